@@ -1,0 +1,289 @@
+"""The ``robopath`` command line (see ../shared/contract.md and the README).
+
+The parser is built apart from :func:`main` so that tests (and users) can call
+``main(["plan", "configs/example1_bezier.toml"])`` and get the exit code back:
+0 success, 2 bad input (one message naming the file, field or knot; no traceback unless
+``--debug``), 3 infeasible (the violated constraints are listed).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import traceback
+from pathlib import Path
+from typing import Sequence
+
+from . import __version__
+from .exceptions import ConfigError, InputError, OutputError, RobopathError
+
+__all__ = ["build_parser", "main"]
+
+EXIT_OK, EXIT_INPUT, EXIT_INFEASIBLE = 0, 2, 3
+
+
+def _floats(text: str, option: str) -> float | list[float]:
+    parts = [p.strip() for p in text.split(",")]
+    values = []
+    for p in parts:
+        try:
+            value = float(p)
+        except ValueError:
+            raise ConfigError(f"{option}: {p!r} is not a number (give H or H1,H2,... in seconds)",
+                              text, field=option) from None
+        if not math.isfinite(value) or value <= 0:
+            raise ConfigError(f"{option}: every interval must be a finite number > 0 s, got {p}",
+                              text, field=option)
+        values.append(value)
+    return values[0] if len(values) == 1 else values
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of every ``robopath`` command."""
+    parser = argparse.ArgumentParser(
+        prog="robopath",
+        description="Minimum-time trajectories for planar robot arms along Cartesian paths "
+                    "(a rebuild of ROBOPATH, Yildirim 1989).")
+    parser.add_argument("--version", action="version", version=f"robopath {__version__}")
+    parser.add_argument("--debug", action="store_true", help="show tracebacks of errors")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+
+    def common(p: argparse.ArgumentParser) -> None:
+        p.add_argument("--curve", choices=["bezier", "bspline", "parabolic", "knots"],
+                       help="override [path] curve")
+        p.add_argument("--scara-dat", metavar="FILE",
+                       help="the thesis's SCARA.DAT (arm parameters and limits) in place of the "
+                            "config's robot and limits")
+        p.add_argument("--json", metavar="FILE", help="write the result JSON here")
+        p.add_argument("--debug", action="store_true", help="show tracebacks of errors")
+
+    p = sub.add_parser("plan", help="minimise the total time of a config's path",
+                       description="Minimise T = sum of the knot intervals subject to every "
+                                   "constraint. Exit 0: feasible; 2: bad input; 3: infeasible.")
+    p.add_argument("config", metavar="CONFIG", help="TOML config file")
+    common(p)
+    p.add_argument("--optimizer", choices=["hooke-jeeves", "slsqp", "hooke-jeeves+slsqp"],
+                   help="override [optimizer] method")
+    p.add_argument("--initial", metavar="H[,H2,...]",
+                   help="initial interval(s) [s]: one for all, or one per interval")
+    p.add_argument("--out", metavar="DIR",
+                   help="write result.json, trajectory.csv and PNG plots to this folder")
+    p.add_argument("--quiet", action="store_true", help="print nothing but errors")
+
+    c = sub.add_parser("check", help="evaluate every constraint for given intervals",
+                       description="Check given knot intervals against every constraint. "
+                                   "Exit 0: every constraint holds; 3: one is violated.")
+    c.add_argument("config", metavar="CONFIG", help="TOML config file")
+    c.add_argument("--intervals", required=True, metavar="H1,H2,...",
+                   help="the knot intervals [s]")
+    common(c)
+    c.add_argument("--quiet", action="store_true", help="print nothing but errors")
+
+    r = sub.add_parser("reproduce", help="the thesis's Examples 1 and 2 beside its tables",
+                       description="Run the thesis's Example 1 (3 curves x 3 initial guesses) "
+                                   "and Example 2 (3 curves x 6 initial sets) with Hooke-Jeeves "
+                                   "and SLSQP, and print them beside the thesis's tables.")
+    r.add_argument("--out", metavar="DIR", help="write every result JSON, CSV and plot here")
+    r.add_argument("--json", metavar="FILE", help="write one summary JSON here")
+    r.add_argument("--quiet", action="store_true", help="no progress display, no tables")
+    r.add_argument("--jobs", type=int, default=0, metavar="N",
+                   help="worker processes (default: one per core)")
+    r.add_argument("--markdown", metavar="FILE",
+                   help="write the comparison as a Markdown table (for the README)")
+    r.add_argument("--debug", action="store_true", help="show tracebacks of errors")
+
+    pl = sub.add_parser("plot", help="PNG figures of a result (outputs 1-7, Figs 6.1-6.23)")
+    pl.add_argument("result", metavar="RESULT.json")
+    pl.add_argument("--out", metavar="DIR", help="folder for the PNGs (default: beside the JSON)")
+    pl.add_argument("--debug", action="store_true", help="show tracebacks of errors")
+
+    an = sub.add_parser("animate", help="play a result in meshcat (browser)")
+    an.add_argument("result", metavar="RESULT.json")
+    an.add_argument("--html", metavar="FILE",
+                    help="write a self-contained HTML file instead of serving live")
+    an.add_argument("--fps", type=float, default=30.0, help="animation frames per second")
+    an.add_argument("--debug", action="store_true", help="show tracebacks of errors")
+    return parser
+
+
+def _problem(args: argparse.Namespace):
+    from .config import load_config
+    from .planner import build_problem
+
+    config = load_config(args.config)
+    overrides = {}
+    if args.curve:
+        overrides["curve"] = args.curve
+    if getattr(args, "scara_dat", None):
+        path = Path(args.scara_dat).resolve()
+        overrides["scara_dat"] = path
+        overrides["urdf"] = None
+    if getattr(args, "optimizer", None):
+        overrides["method"] = args.optimizer
+    if getattr(args, "initial", None):
+        overrides["initial"] = _floats(args.initial, "--initial")
+    if overrides:
+        config = config.with_overrides(**overrides)
+        if "scara_dat" in overrides:
+            # SCARA.DAT replaces the config's robot and limits.
+            from .config import LimitsConfig
+
+            config.limits = LimitsConfig()
+    return build_problem(config)
+
+
+def _check_writable(folder: Path | None, file: Path | None) -> None:
+    """Fail before any work if an output location cannot be written."""
+    import tempfile
+
+    for target in ([folder] if folder else []) + ([file.parent] if file else []):
+        try:
+            target.mkdir(parents=True, exist_ok=True)
+            with tempfile.NamedTemporaryFile(dir=target, prefix=".robopath-check-"):
+                pass
+        except OSError as err:
+            raise OutputError(f"cannot write to {target}: {err.strerror or err}",
+                              str(target)) from None
+
+
+def _summary(result, out=sys.stdout) -> None:
+    """A short human summary of a plan/check result."""
+    from .reporting import result_table
+
+    print(result_table(result), file=out)
+
+
+def _write_outputs(result, robot, folder: Path | None, json_file: Path | None,
+                   plots: bool = True) -> list[Path]:
+    from .results import write_atomic
+
+    written = []
+    if json_file is not None:
+        written.append(write_atomic(json_file, result.to_json()))
+    if folder is not None:
+        written.append(write_atomic(folder / "result.json", result.to_json()))
+        written.append(write_atomic(folder / "trajectory.csv", result.to_csv(robot)))
+        if plots:
+            from .plots import plot_result
+
+            written += plot_result(result.to_dict(), folder, robot=robot)
+    return written
+
+
+def _cmd_plan(args: argparse.Namespace) -> int:
+    from .planner import plan
+
+    out = Path(args.out) if args.out else None
+    json_file = Path(args.json) if args.json else None
+    _check_writable(out, json_file)
+    problem = _problem(args)
+    result = plan(problem)
+    _write_outputs(result, problem.robot, out, json_file)
+    if not args.quiet:
+        _summary(result)
+    if not result.feasible:
+        print("robopath: no feasible trajectory found; violated constraints:", file=sys.stderr)
+        for line in result.violations or [result.optimizer.message if result.optimizer else ""]:
+            print(f"  - {line}", file=sys.stderr)
+        return EXIT_INFEASIBLE
+    return EXIT_OK
+
+
+def _cmd_check(args: argparse.Namespace) -> int:
+    from .planner import check
+
+    json_file = Path(args.json) if args.json else None
+    _check_writable(None, json_file)
+    intervals = _floats(args.intervals, "--intervals")
+    problem = _problem(args)
+    result = check(problem, intervals)
+    _write_outputs(result, problem.robot, None, json_file, plots=False)
+    if not args.quiet:
+        _summary(result)
+    if not result.feasible:
+        print("robopath: constraints violated:", file=sys.stderr)
+        for line in result.violations:
+            print(f"  - {line}", file=sys.stderr)
+        return EXIT_INFEASIBLE
+    return EXIT_OK
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from .reproduce import reproduce
+
+    out = Path(args.out) if args.out else None
+    json_file = Path(args.json) if args.json else None
+    md = Path(args.markdown) if args.markdown else None
+    _check_writable(out, json_file)
+    if md:
+        _check_writable(None, md)
+    report = reproduce(out=out, quiet=args.quiet, jobs=args.jobs or None)
+    from .results import write_atomic
+
+    if json_file:
+        write_atomic(json_file, report.to_json())
+    if md:
+        write_atomic(md, report.markdown())
+    return EXIT_OK if report.all_feasible else EXIT_INFEASIBLE
+
+
+def _cmd_plot(args: argparse.Namespace) -> int:
+    from .plots import plot_result
+    from .results import load_result
+
+    data = load_result(args.result)
+    out = Path(args.out) if args.out else Path(args.result).resolve().parent
+    _check_writable(out, None)
+    for path in plot_result(data, out):
+        print(path)
+    return EXIT_OK
+
+
+def _cmd_animate(args: argparse.Namespace) -> int:
+    from .results import load_result
+    from .visualization import animate_result
+
+    data = load_result(args.result)
+    if args.html:
+        _check_writable(None, Path(args.html))
+    if not (args.fps > 0 and math.isfinite(args.fps)):
+        raise ConfigError(f"--fps: must be > 0, got {args.fps}", args.fps, field="--fps")
+    animate_result(data, html=Path(args.html) if args.html else None, fps=args.fps)
+    return EXIT_OK
+
+
+_COMMANDS = {"plan": _cmd_plan, "check": _cmd_check, "reproduce": _cmd_reproduce,
+             "plot": _cmd_plot, "animate": _cmd_animate}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``robopath`` with ``argv`` (default: ``sys.argv[1:]``) and return the exit code."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # argparse: --help/--version (0) or a usage error (2)
+        return int(exc.code or 0)
+    if not args.command:
+        parser.print_help()
+        return EXIT_OK
+    debug = getattr(args, "debug", False)
+    try:
+        return _COMMANDS[args.command](args)
+    except InputError as err:
+        if debug:
+            traceback.print_exc()
+        print(f"robopath: error: {err.message}", file=sys.stderr)
+        return EXIT_INPUT
+    except RobopathError as err:
+        if debug:
+            traceback.print_exc()
+        print(f"robopath: error: {err.message}", file=sys.stderr)
+        return EXIT_INPUT
+    except KeyboardInterrupt:
+        print("robopath: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,425 @@
+"""Config files (TOML): reading and validating the contract's keys, in user units.
+
+The user-facing units are the thesis's (SCARA.DAT): metres, degrees, seconds, newton-metres,
+kilograms, deg/s, deg/s^2, deg/s^3, m/s^2. :func:`load_config` checks every key, type and shape
+and raises one :class:`~robopath.exceptions.ConfigError` naming the file and field; the values stay
+in user units in :class:`Config` and are converted to SI by the planner.
+
+Paths inside a config are relative to the config file.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import tomllib
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+from .exceptions import ConfigError
+
+__all__ = ["Config", "RobotConfig", "PathConfig", "LimitsConfig", "OptimizerConfig",
+           "EvaluationConfig", "load_config", "config_from_dict", "CURVES", "METHODS"]
+
+CURVES = ("bezier", "bspline", "parabolic", "knots")
+METHODS = ("hooke-jeeves", "slsqp", "hooke-jeeves+slsqp")
+JOINT_LIMITS = ("position", "velocity", "acceleration", "jerk", "torque")
+# Limits that must allow standing still (a trajectory starts and ends at rest).
+_SYMMETRIC_SIGN = ("velocity", "acceleration", "jerk")
+
+_KEYS: dict[str, set[str]] = {
+    "": {"title", "robot", "path", "limits", "optimizer", "evaluation"},
+    "robot": {"urdf", "scara_dat", "joints", "tip", "tip_offset", "locked", "payload", "elbow"},
+    "path": {"curve", "points", "samples", "order"},
+    "limits": set(JOINT_LIMITS) | {"tip_acceleration", "from_urdf"},
+    "optimizer": {"method", "initial", "step", "tolerance", "acceleration", "escape",
+                  "max_evaluations"},
+    "evaluation": {"samples_per_span", "recheck_samples_per_span"},
+}
+
+
+@dataclass
+class RobotConfig:
+    """``[robot]``: the arm.
+
+    Attributes:
+        urdf: URDF file (absolute, resolved against the config's folder).
+        scara_dat: the thesis's data file instead of a URDF (absolute).
+        joints: the two planned joints; None: the first two movable joints.
+        tip: tip frame; None: the chain's last frame.
+        tip_offset: offset of the tip point in the tip frame [m].
+        locked: positions of the other movable joints [m or deg].
+        payload: point mass at the tip [kg].
+        elbow: sign of the second planned joint at the first knot.
+    """
+
+    urdf: Path | None = None
+    scara_dat: Path | None = None
+    joints: list[str] | None = None
+    tip: str | None = None
+    tip_offset: list[float] | None = None
+    locked: dict[str, float] = field(default_factory=dict)
+    payload: float = 0.0
+    elbow: str = "positive"
+
+
+@dataclass
+class PathConfig:
+    """``[path]``: the Cartesian curve.
+
+    Attributes:
+        curve: bezier | bspline | parabolic | knots.
+        points: control points (or the knots themselves) [m].
+        samples: Cartesian knots generated on the curve.
+        order: B-spline order k.
+    """
+
+    curve: str = "bezier"
+    points: list[list[float]] = field(default_factory=list)
+    samples: int = 9
+    order: int = 4
+
+
+@dataclass
+class LimitsConfig:
+    """``[limits]`` in user units; None = not constrained.
+
+    Attributes:
+        position: per joint [lower, upper] or None [deg].
+        velocity: [deg/s].
+        acceleration: [deg/s^2].
+        jerk: [deg/s^3].
+        torque: [N m].
+        tip_acceleration: bound on the tip's acceleration magnitude [m/s^2].
+        from_urdf: fill position, velocity and torque limits not given here from the URDF.
+    """
+
+    position: list[tuple[float, float] | None] | None = None
+    velocity: list[tuple[float, float] | None] | None = None
+    acceleration: list[tuple[float, float] | None] | None = None
+    jerk: list[tuple[float, float] | None] | None = None
+    torque: list[tuple[float, float] | None] | None = None
+    tip_acceleration: float | None = None
+    from_urdf: bool = False
+
+
+@dataclass
+class OptimizerConfig:
+    """``[optimizer]``.
+
+    Attributes:
+        method: hooke-jeeves | slsqp | hooke-jeeves+slsqp.
+        initial: initial interval(s) [s]: one value for every interval, or one per interval.
+        step: Hooke-Jeeves initial step [s] (None: a quarter of the mean initial interval).
+        tolerance: Hooke-Jeeves final step [s].
+        acceleration: Hooke-Jeeves pattern acceleration factor a >= 1 (eq. 4.1).
+        escape: use the escape algorithm (§4.2.2.1).
+        max_evaluations: evaluation budget.
+    """
+
+    method: str = "hooke-jeeves"
+    initial: float | list[float] = 7.0
+    step: float | None = None
+    tolerance: float = 1e-3
+    acceleration: float = 1.0
+    escape: bool = True
+    max_evaluations: int = 20000
+
+
+@dataclass
+class EvaluationConfig:
+    """``[evaluation]``: sampling of torque and tip acceleration.
+
+    Attributes:
+        samples_per_span: points per knot interval in the optimiser's evaluation.
+        recheck_samples_per_span: points per interval in the independent re-check.
+    """
+
+    samples_per_span: int = 16
+    recheck_samples_per_span: int = 64
+
+
+@dataclass
+class Config:
+    """A whole config.
+
+    Attributes:
+        source: the config file (None when built from a dict).
+        title: a name for reports.
+        robot: ``[robot]``.
+        path: ``[path]``.
+        limits: ``[limits]``.
+        optimizer: ``[optimizer]``.
+        evaluation: ``[evaluation]``.
+    """
+
+    source: Path | None
+    title: str
+    robot: RobotConfig
+    path: PathConfig
+    limits: LimitsConfig
+    optimizer: OptimizerConfig
+    evaluation: EvaluationConfig
+
+    def with_overrides(self, **changes: Any) -> "Config":
+        """A copy with some fields of the sections replaced: ``with_overrides(curve="bspline")``."""
+        cfg = replace(self, robot=replace(self.robot), path=replace(self.path),
+                      limits=replace(self.limits), optimizer=replace(self.optimizer),
+                      evaluation=replace(self.evaluation))
+        for key, value in changes.items():
+            for section in (cfg.path, cfg.optimizer, cfg.robot, cfg.limits, cfg.evaluation):
+                if hasattr(section, key):
+                    setattr(section, key, value)
+                    break
+            else:
+                raise KeyError(key)
+        return cfg
+
+
+class _Reader:
+    """Validation helpers that name the file and field in every message."""
+
+    def __init__(self, file: Path | None) -> None:
+        self.file = file
+
+    def fail(self, field_name: str, message: str, value: Any = None) -> ConfigError:
+        where = f"{self.file}: " if self.file else ""
+        return ConfigError(f"{where}{field_name}: {message}", value, field=field_name,
+                           file=None if self.file is None else str(self.file))
+
+    def check_keys(self, section: str, table: dict[str, Any]) -> None:
+        valid = _KEYS[section]
+        for key in table:
+            if key not in valid:
+                name = f"{section}.{key}" if section else key
+                close = difflib.get_close_matches(key, sorted(valid), n=1, cutoff=0.5)
+                hint = f"; did you mean {close[0]!r}?" if close else \
+                    f"; valid keys: {', '.join(sorted(valid))}"
+                raise self.fail(name, f"unknown key{hint}", key)
+
+    def number(self, name: str, value: Any, *, positive: bool = False,
+               nonnegative: bool = False) -> float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise self.fail(name, f"expected a number, got {value!r}", value)
+        value = float(value)
+        if not math.isfinite(value):
+            raise self.fail(name, f"must be finite, got {value}", value)
+        if positive and value <= 0:
+            raise self.fail(name, f"must be > 0, got {value:g}", value)
+        if nonnegative and value < 0:
+            raise self.fail(name, f"must be >= 0, got {value:g}", value)
+        return value
+
+    def integer(self, name: str, value: Any, minimum: int) -> int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise self.fail(name, f"expected a whole number, got {value!r}", value)
+        if value < minimum:
+            raise self.fail(name, f"must be >= {minimum}, got {value}", value)
+        return value
+
+    def string(self, name: str, value: Any, choices: tuple[str, ...] | None = None) -> str:
+        if not isinstance(value, str):
+            raise self.fail(name, f"expected a string, got {value!r}", value)
+        if choices is not None and value not in choices:
+            close = difflib.get_close_matches(value, choices, n=1, cutoff=0.5)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            raise self.fail(name, f"{value!r} is not one of {', '.join(choices)}{hint}", value)
+        return value
+
+    def boolean(self, name: str, value: Any) -> bool:
+        if not isinstance(value, bool):
+            raise self.fail(name, f"expected true or false, got {value!r}", value)
+        return value
+
+    def file_path(self, name: str, value: Any) -> Path:
+        value = self.string(name, value)
+        path = Path(value)
+        if not path.is_absolute() and self.file is not None:
+            path = self.file.parent / path
+        return path.resolve()
+
+    def points(self, name: str, value: Any) -> list[list[float]]:
+        if not isinstance(value, list) or not value:
+            raise self.fail(name, f"expected a list of [x, y] points [m], got {value!r}", value)
+        out = []
+        for i, p in enumerate(value):
+            if not isinstance(p, list) or len(p) != 2:
+                raise self.fail(f"{name}[{i}]", f"expected an [x, y] pair [m], got {p!r}", p)
+            out.append([self.number(f"{name}[{i}]", c) for c in p])
+        return out
+
+    def joint_limits(self, name: str, value: Any, n_joints: int = 2
+                     ) -> list[tuple[float, float] | None]:
+        shape = f"[[lower, upper], [lower, upper]] (one pair per planned joint, {n_joints} joints)"
+        if not isinstance(value, list) or len(value) != n_joints:
+            raise self.fail(name, f"expected {shape}, got {value!r}", value)
+        out: list[tuple[float, float] | None] = []
+        for j, pair in enumerate(value):
+            label = f"{name}[{j}]"
+            if pair == []:
+                out.append(None)
+                continue
+            if not isinstance(pair, list) or len(pair) != 2:
+                raise self.fail(label, f"expected [lower, upper] for joint {j + 1}, got {pair!r}",
+                                pair)
+            lower, upper = (self.number(label, v) for v in pair)
+            if lower >= upper:
+                raise self.fail(label, f"lower {lower:g} must be below upper {upper:g}", pair)
+            key = name.split(".")[-1]
+            if key in _SYMMETRIC_SIGN and not (lower < 0 < upper):
+                raise self.fail(label, f"a {key} limit must allow zero (lower < 0 < upper): "
+                                f"got [{lower:g}, {upper:g}]; a zero {key} limit would forbid "
+                                "any motion", pair)
+            out.append((lower, upper))
+        return out
+
+
+def _table(reader: _Reader, data: dict[str, Any], key: str) -> dict[str, Any]:
+    value = data.get(key, {})
+    if not isinstance(value, dict):
+        raise reader.fail(key, f"expected a [{key}] table, got {value!r}", value)
+    reader.check_keys(key, value)
+    return value
+
+
+def config_from_dict(data: dict[str, Any], source: str | Path | None = None) -> Config:
+    """Validate a parsed config.
+
+    Args:
+        data: the TOML document as a dict.
+        source: the file it came from (for messages and relative paths).
+
+    Returns:
+        The config, in user units.
+
+    Raises:
+        ConfigError: naming the file and field.
+    """
+    file = None if source is None else Path(source).resolve()
+    rd = _Reader(file)
+    rd.check_keys("", data)
+    title = data.get("title", file.stem if file else "robopath")
+    title = rd.string("title", title)
+
+    rt = _table(rd, data, "robot")
+    robot = RobotConfig()
+    if "urdf" in rt:
+        robot.urdf = rd.file_path("robot.urdf", rt["urdf"])
+    if "scara_dat" in rt:
+        robot.scara_dat = rd.file_path("robot.scara_dat", rt["scara_dat"])
+    if robot.urdf is None and robot.scara_dat is None:
+        raise rd.fail("robot.urdf", "missing: give robot.urdf (or robot.scara_dat)")
+    if "joints" in rt:
+        joints = rt["joints"]
+        if not isinstance(joints, list) or len(joints) != 2 or \
+                not all(isinstance(j, str) for j in joints):
+            raise rd.fail("robot.joints", f"expected two joint names, got {joints!r}", joints)
+        robot.joints = list(joints)
+    if "tip" in rt:
+        robot.tip = rd.string("robot.tip", rt["tip"])
+    if "tip_offset" in rt:
+        off = rt["tip_offset"]
+        if not isinstance(off, list) or len(off) != 3:
+            raise rd.fail("robot.tip_offset", f"expected [x, y, z] [m], got {off!r}", off)
+        robot.tip_offset = [rd.number("robot.tip_offset", v) for v in off]
+    if "locked" in rt:
+        locked = rt["locked"]
+        if not isinstance(locked, dict):
+            raise rd.fail("robot.locked", f"expected a table of joint = position, got {locked!r}",
+                          locked)
+        robot.locked = {k: rd.number(f"robot.locked.{k}", v) for k, v in locked.items()}
+    if "payload" in rt:
+        robot.payload = rd.number("robot.payload", rt["payload"], nonnegative=True)
+    if "elbow" in rt:
+        robot.elbow = rd.string("robot.elbow", rt["elbow"], ("positive", "negative"))
+
+    pt = _table(rd, data, "path")
+    path = PathConfig()
+    if "curve" in pt:
+        path.curve = rd.string("path.curve", pt["curve"], CURVES)
+    if "points" not in pt:
+        raise rd.fail("path.points", "missing: give the control points [[x, y], ...] [m]")
+    path.points = rd.points("path.points", pt["points"])
+    if "samples" in pt:
+        path.samples = rd.integer("path.samples", pt["samples"], 2)
+    if "order" in pt:
+        path.order = rd.integer("path.order", pt["order"], 2)
+
+    lt = _table(rd, data, "limits")
+    limits = LimitsConfig()
+    for key in JOINT_LIMITS:
+        if key in lt:
+            setattr(limits, key, rd.joint_limits(f"limits.{key}", lt[key]))
+    if "tip_acceleration" in lt:
+        limits.tip_acceleration = rd.number("limits.tip_acceleration", lt["tip_acceleration"],
+                                            positive=True)
+    if "from_urdf" in lt:
+        limits.from_urdf = rd.boolean("limits.from_urdf", lt["from_urdf"])
+
+    ot = _table(rd, data, "optimizer")
+    opt = OptimizerConfig()
+    if "method" in ot:
+        opt.method = rd.string("optimizer.method", ot["method"], METHODS)
+    if "initial" in ot:
+        opt.initial = parse_initial(ot["initial"], rd)
+    if "step" in ot:
+        opt.step = rd.number("optimizer.step", ot["step"], positive=True)
+    if "tolerance" in ot:
+        opt.tolerance = rd.number("optimizer.tolerance", ot["tolerance"], positive=True)
+    if "acceleration" in ot:
+        opt.acceleration = rd.number("optimizer.acceleration", ot["acceleration"])
+        if opt.acceleration < 1:
+            raise rd.fail("optimizer.acceleration", f"must be >= 1 (eq. 4.1), got "
+                          f"{opt.acceleration:g}", opt.acceleration)
+    if "escape" in ot:
+        opt.escape = rd.boolean("optimizer.escape", ot["escape"])
+    if "max_evaluations" in ot:
+        opt.max_evaluations = rd.integer("optimizer.max_evaluations", ot["max_evaluations"], 1)
+
+    et = _table(rd, data, "evaluation")
+    ev = EvaluationConfig()
+    if "samples_per_span" in et:
+        ev.samples_per_span = rd.integer("evaluation.samples_per_span", et["samples_per_span"], 3)
+    if "recheck_samples_per_span" in et:
+        ev.recheck_samples_per_span = rd.integer("evaluation.recheck_samples_per_span",
+                                                 et["recheck_samples_per_span"], 3)
+    return Config(file, title, robot, path, limits, opt, ev)
+
+
+def parse_initial(value: Any, reader: _Reader | None = None,
+                  name: str = "optimizer.initial") -> float | list[float]:
+    """Validate an initial-interval setting: one positive number or a list of them [s]."""
+    rd = reader or _Reader(None)
+    if isinstance(value, list):
+        if not value:
+            raise rd.fail(name, "expected a number or a non-empty list of intervals [s]", value)
+        return [rd.number(f"{name}[{i}]", v, positive=True) for i, v in enumerate(value)]
+    return rd.number(name, value, positive=True)
+
+
+def load_config(path: str | Path) -> Config:
+    """Read and validate a TOML config.
+
+    Args:
+        path: the config file.
+
+    Returns:
+        The config.
+
+    Raises:
+        ConfigError: missing file, TOML syntax error (with its line), or any invalid field.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ConfigError(f"config file not found: {path}", str(path), file=str(path)) from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise ConfigError(f"{path}: cannot read the config ({err})", str(path),
+                          file=str(path)) from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise ConfigError(f"{path}: TOML syntax error: {err}", str(err), file=str(path)) from None
+    return config_from_dict(data, path)

@@ -1,0 +1,131 @@
+"""A gradient-based optimiser for the knot intervals, beside the thesis's pattern search.
+
+Minimises ``T = sum(h)`` subject to the smooth constraint functions of
+:meth:`robopath.constraints.ConstraintEvaluator.margin_vector` with SciPy's SLSQP. The start is
+first made feasible by uniform time scaling: scaling every interval by ``s`` divides velocities
+by ``s``, accelerations by ``s^2`` and jerks by ``s^3`` (positions stay), so a large enough ``s``
+satisfies every kinematic limit, and (without gravity) every torque and tip limit.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+from scipy.optimize import minimize
+
+__all__ = ["GradientResult", "slsqp", "scale_to_feasible"]
+
+
+@dataclass
+class GradientResult:
+    """Outcome of :func:`slsqp`.
+
+    Attributes:
+        x: the intervals found [s].
+        fun: T there [s].
+        success: SLSQP's own success flag.
+        iterations: SLSQP iterations.
+        evaluations: constraint-vector evaluations (finite differences included).
+        message: SLSQP's message.
+        seconds: wall time [s].
+    """
+
+    x: np.ndarray
+    fun: float
+    success: bool
+    iterations: int
+    evaluations: int
+    message: str
+    seconds: float
+
+
+def scale_to_feasible(h: np.ndarray, violation: Callable[[np.ndarray], float],
+                      max_scale: float = 1e3, rel_tol: float = 1e-6) -> tuple[np.ndarray, float] | None:
+    """Smallest uniform scale ``s >= 1`` at which ``s h`` is feasible, or None if none up to ``max_scale``.
+
+    When ``h`` is already feasible it is shrunk instead: the smallest ``s <= 1`` that stays
+    feasible is returned (bisection; feasibility is assumed monotone in ``s``).
+
+    Args:
+        h: knot intervals [s].
+        violation: total violation of a set of intervals (0 = feasible).
+        max_scale: largest scale tried [-].
+        rel_tol: relative precision of ``s``.
+
+    Returns:
+        ``(s h, s)`` or None.
+    """
+    h = np.asarray(h, dtype=float)
+    if violation(h) == 0:
+        lo, hi = 1e-3, 1.0                     # hi feasible
+        if violation(lo * h) == 0:
+            return lo * h, lo
+    else:
+        lo, hi = 1.0, 2.0
+        while violation(hi * h) > 0:
+            lo, hi = hi, hi * 2
+            if hi > max_scale:
+                return None
+    while hi - lo > rel_tol * hi:
+        mid = 0.5 * (lo + hi)
+        if violation(mid * h) == 0:
+            hi = mid
+        else:
+            lo = mid
+    return hi * h, hi
+
+
+def slsqp(margins: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, lower: np.ndarray,
+          upper: float | np.ndarray = np.inf, max_iterations: int = 200,
+          tolerance: float = 1e-9) -> GradientResult:
+    """Minimise ``sum(x)`` subject to ``margins(x) >= 0`` and ``lower <= x <= upper`` with SLSQP.
+
+    Args:
+        margins: constraint functions, each >= 0 when satisfied (scaled, dimensionless).
+        x0: start [s].
+        lower: lower bounds (eq. 4.17) [s].
+        upper: upper bounds [s].
+        max_iterations: SLSQP's iteration cap.
+        tolerance: SLSQP's ``ftol``.
+
+    Returns:
+        The result (not yet re-checked: the planner does that).
+    """
+    t0 = time.perf_counter()
+    x0 = np.asarray(x0, dtype=float)
+    lower = np.broadcast_to(np.asarray(lower, dtype=float), x0.shape)
+    upper = np.broadcast_to(np.asarray(upper, dtype=float), x0.shape)
+    count = [0]
+    cache: dict[bytes, np.ndarray] = {}
+
+    def cons(x: np.ndarray) -> np.ndarray:
+        key = x.tobytes()
+        if key not in cache:
+            count[0] += 1
+            cache.clear()
+            cache[key] = margins(x)
+        return cache[key]
+
+    def cons_jac(x: np.ndarray) -> np.ndarray:
+        # Forward differences with a step relative to each interval.
+        base = cons(x)
+        jac = np.empty((len(base), len(x)))
+        for i in range(len(x)):
+            step = 1e-7 * max(1.0, abs(x[i]))
+            xp = x.copy()
+            xp[i] += step
+            count[0] += 1
+            jac[:, i] = (margins(xp) - base) / step
+        return jac
+
+    res = minimize(
+        lambda x: float(np.sum(x)), np.clip(x0, lower, upper), jac=lambda x: np.ones_like(x),
+        method="SLSQP", bounds=list(zip(lower, upper)),
+        constraints=[{"type": "ineq", "fun": cons, "jac": cons_jac}],
+        options={"maxiter": max_iterations, "ftol": tolerance},
+    )
+    return GradientResult(np.asarray(res.x, dtype=float), float(np.sum(res.x)), bool(res.success),
+                          int(res.nit), count[0], str(res.message), time.perf_counter() - t0)

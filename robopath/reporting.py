@@ -1,0 +1,55 @@
+"""Plain-text tables for the terminal: a result's summary (``plan``/``check``)."""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .results import PlanResult
+
+__all__ = ["result_table", "format_table"]
+
+_UNITS = {"position": "deg", "velocity": "deg/s", "acceleration": "deg/s^2",
+          "jerk": "deg/s^3", "torque": "N m", "tip_acceleration": "m/s^2"}
+
+
+def format_table(header: list[str], rows: list[list[str]]) -> str:
+    """Align columns: the first left, the others right."""
+    widths = [max(len(str(r[i])) for r in [header] + rows) for i in range(len(header))]
+
+    def line(cells: list[str]) -> str:
+        return "  ".join(str(c).ljust(w) if i == 0 else str(c).rjust(w)
+                         for i, (c, w) in enumerate(zip(cells, widths)))
+
+    rule = "  ".join("-" * w for w in widths)
+    return "\n".join([line(header), rule] + [line(r) for r in rows])
+
+
+def _fmt(x: float | None, digits: int = 3) -> str:
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return "-"
+    return f"{x:.{digits}f}"
+
+
+def result_table(result: "PlanResult") -> str:
+    """A summary: total time, intervals, and every constraint's extremes beside its limits."""
+    lines = [f"{result.title}: T = {result.total_time:.4f} s, "
+             f"{'feasible' if result.feasible else 'INFEASIBLE'}"]
+    opt = result.optimizer
+    if opt is not None:
+        extra = f", {opt.cycles} cycles" if opt.cycles else ""
+        lines.append(f"optimizer: {opt.method}{extra}, {opt.evaluations} evaluations, "
+                     f"{opt.seconds:.3f} s")
+    lines.append("intervals [s]: " + ", ".join(f"{h:.3f}" for h in result.intervals))
+    rows = []
+    for name, c in result.constraint_table().items():
+        unit = _UNITS[name]
+        if name == "tip_acceleration":
+            rows.append([f"tip acceleration [{unit}]", "-", _fmt(c["max"]), "-", _fmt(c["upper"])])
+            continue
+        for j in range(len(c["max"])):
+            rows.append([f"{name} joint {j + 1} [{unit}]", _fmt(c["min"][j]), _fmt(c["max"][j]),
+                         _fmt(c["lower"][j]), _fmt(c["upper"][j])])
+    lines.append(format_table(["constraint", "min", "max", "lower", "upper"], rows))
+    return "\n".join(lines)

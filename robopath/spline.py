@@ -1,0 +1,177 @@
+"""The joint spline (thesis §3.3): a clamped cubic spline in time through the joint knots.
+
+For each joint, the knot accelerations ``w`` solve the symmetric tridiagonal system of eq. 3.26
+(zero velocity at both ends); between knots the acceleration is linear (eq. 3.27), the position
+cubic (eq. 3.28), the velocity quadratic (eq. 3.29, whose second brace is printed with the wrong
+sign: the derivative of eq. 3.28 *subtracts* ``theta_i/h_i - h_i w_i/6``) and the jerk constant
+(eq. 3.30). One tridiagonal solve (LAPACK ``gtsv`` through SciPy, the banded solve of
+``scipy.linalg.solve_banded`` with less overhead) serves every joint at once: O(n).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.linalg.lapack import dgtsv
+
+__all__ = ["JointSpline", "knot_accelerations"]
+
+
+def knot_accelerations(knots: np.ndarray, h: np.ndarray) -> np.ndarray:
+    """Knot accelerations of the clamped cubic spline (eq. 3.26).
+
+    Args:
+        knots: joint positions at the knots, (n, J) [rad].
+        h: knot intervals, (n-1,) [s], all positive.
+
+    Returns:
+        Accelerations at the knots, (n, J) [rad/s^2].
+    """
+    knots = np.asarray(knots, dtype=float)
+    h = np.asarray(h, dtype=float)
+    n = len(knots)
+    slope = np.diff(knots, axis=0) / h[:, None]          # (n-1, J)
+    diag = np.empty(n)
+    diag[0], diag[-1] = 2 * h[0], 2 * h[-1]
+    diag[1:-1] = 2 * (h[:-1] + h[1:])
+    rhs = np.empty_like(knots)
+    rhs[0] = 6 * slope[0]
+    rhs[1:-1] = 6 * (slope[1:] - slope[:-1])
+    rhs[-1] = -6 * slope[-1]
+    # LAPACK's tridiagonal solver: the banded solve of scipy.linalg.solve_banded, less overhead.
+    _, _, _, acc, info = dgtsv(h, diag, h, rhs, overwrite_b=True)
+    if info != 0:  # pragma: no cover - strictly diagonally dominant for positive h
+        raise ValueError(f"the spline system is singular for intervals {h.tolist()}")
+    return acc
+
+
+@dataclass(frozen=True)
+class JointSpline:
+    """Clamped cubic splines through joint knots, one per joint, on shared knot times.
+
+    Build with :meth:`fit`. Attributes:
+        knots: joint positions at the knots, (n, J) [rad].
+        h: knot intervals, (n-1,) [s].
+        times: knot times, (n,) [s], starting at 0.
+        acc: accelerations at the knots, (n, J) [rad/s^2].
+        jerk: constant jerk of each span, (n-1, J) [rad/s^3].
+        vel: velocities at the knots, (n, J) [rad/s] (zero at both ends).
+    """
+
+    knots: np.ndarray
+    h: np.ndarray
+    times: np.ndarray = field(repr=False)
+    acc: np.ndarray = field(repr=False)
+    jerk: np.ndarray = field(repr=False)
+    vel: np.ndarray = field(repr=False)
+
+    @classmethod
+    def fit(cls, knots: np.ndarray, h: np.ndarray) -> "JointSpline":
+        """Fit the splines.
+
+        Args:
+            knots: joint positions at the knots, (n, J) [rad], n >= 2.
+            h: knot intervals, (n-1,) [s], all positive and finite.
+
+        Returns:
+            The fitted splines.
+
+        Raises:
+            ValueError: wrong shapes or non-positive intervals.
+        """
+        knots = np.asarray(knots, dtype=float)
+        if knots.ndim == 1:
+            knots = knots[:, None]
+        h = np.asarray(h, dtype=float).reshape(-1)
+        if len(knots) < 2 or len(h) != len(knots) - 1:
+            raise ValueError(f"{len(knots)} knots need {len(knots) - 1} intervals, got {len(h)}")
+        if not np.all(np.isfinite(h)) or np.any(h <= 0):
+            raise ValueError(f"knot intervals must be positive and finite, got {h.tolist()}")
+        acc = knot_accelerations(knots, h)
+        hh = h[:, None]
+        jerk = np.diff(acc, axis=0) / hh                                  # eq. 3.30
+        slope = np.diff(knots, axis=0) / hh
+        vel = np.empty_like(knots)
+        vel[:-1] = slope - hh * (2 * acc[:-1] + acc[1:]) / 6              # eq. 3.29 at t_i
+        vel[-1] = slope[-1] + h[-1] * (acc[-2] + 2 * acc[-1]) / 6         # eq. 3.29 at t_n
+        times = np.concatenate([[0.0], np.cumsum(h)])
+        return cls(knots, h, times, acc, jerk, vel)
+
+    @property
+    def duration(self) -> float:
+        """Total time T = sum of the intervals [s]."""
+        return float(self.times[-1])
+
+    @property
+    def n_joints(self) -> int:
+        """Number of joints J."""
+        return self.knots.shape[1]
+
+    def span_of(self, t: np.ndarray) -> np.ndarray:
+        """Index of the span holding each time (the last span holds T itself)."""
+        idx = np.searchsorted(self.times, t, side="right") - 1
+        return np.clip(idx, 0, len(self.h) - 1)
+
+    def __call__(self, t: float | np.ndarray, order: int = 0) -> np.ndarray:
+        """Evaluate the splines or their time derivatives.
+
+        Args:
+            t: times in [0, T], scalar or (k,) [s].
+            order: 0 position [rad], 1 velocity [rad/s], 2 acceleration [rad/s^2],
+                3 jerk [rad/s^3] (piecewise constant; at a knot, the following span's).
+
+        Returns:
+            (J,) for a scalar time, else (k, J).
+        """
+        tt = np.asarray(t, dtype=float)
+        scalar = tt.ndim == 0
+        tt = np.atleast_1d(tt)
+        i = self.span_of(tt)
+        tau = (tt - self.times[i])[:, None]            # time since the span's start
+        q0, v0, a0, j = self.knots[i], self.vel[i], self.acc[i], self.jerk[i]
+        if order == 0:
+            out = q0 + tau * (v0 + tau * (a0 / 2 + tau * j / 6))
+        elif order == 1:
+            out = v0 + tau * (a0 + tau * j / 2)
+        elif order == 2:
+            out = a0 + tau * j
+        elif order == 3:
+            out = np.array(j, dtype=float)
+        elif order > 3:
+            out = np.zeros_like(q0)
+        else:
+            raise ValueError(f"order must be >= 0, got {order}")
+        return out[0] if scalar else out
+
+    def state(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Position, velocity and acceleration at many times in one pass.
+
+        Args:
+            t: times in [0, T], (k,) [s].
+
+        Returns:
+            ``(q, v, a)``, each (k, J) [rad, rad/s, rad/s^2].
+        """
+        tt = np.asarray(t, dtype=float).reshape(-1)
+        i = np.searchsorted(self.times, tt, side="right") - 1
+        np.clip(i, 0, len(self.h) - 1, out=i)
+        tau = (tt - self.times[i])[:, None]
+        a0, j = self.acc[i], self.jerk[i]
+        acc = a0 + tau * j
+        vel = self.vel[i] + tau * (a0 + 0.5 * tau * j)
+        pos = self.knots[i] + tau * (self.vel[i] + tau * (0.5 * a0 + tau * j / 6))
+        return pos, vel, acc
+
+    def sample_times(self, per_span: int) -> np.ndarray:
+        """``per_span`` evenly spaced times in every span, both ends included, no duplicates.
+
+        Args:
+            per_span: points per span including its two ends (>= 2).
+
+        Returns:
+            Sorted times, ((per_span - 1) (n - 1) + 1,) [s].
+        """
+        frac = np.linspace(0.0, 1.0, per_span)[:-1]
+        t = (self.times[:-1, None] + self.h[:, None] * frac[None, :]).reshape(-1)
+        return np.concatenate([t, [self.times[-1]]])
