@@ -19,6 +19,7 @@ from .exceptions import (  # noqa: F401
     OptimizerError,
     OutputError,
     RobopathError,
+    RobopathWarning,
     RobotModelError,
     SingularKnotError,
     UnreachableKnotError,

@@ -147,11 +147,11 @@ def _check_writable(folder: Path | None, file: Path | None) -> None:
                               str(target)) from None
 
 
-def _summary(result, out=sys.stdout) -> None:
+def _summary(result) -> None:
     """A short human summary of a plan/check result."""
     from .reporting import result_table
 
-    print(result_table(result), file=out)
+    print(result_table(result))
 
 
 def _write_outputs(result, robot, folder: Path | None, json_file: Path | None,
@@ -178,6 +178,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     json_file = Path(args.json) if args.json else None
     _check_writable(out, json_file)
     problem = _problem(args)
+    if args.initial:  # name the option, not the config field, in a length error
+        problem.intervals(_floats(args.initial, "--initial"), field="--initial")
     result = plan(problem)
     _write_outputs(result, problem.robot, out, json_file)
     if not args.quiet:

@@ -14,7 +14,8 @@ Torque (Pinocchio RNEA, eq. 4.15) and the tip's acceleration magnitude (eq. 4.16
 form: they are sampled at ``samples_per_span`` evenly spaced times per span (both ends included),
 and each worst sample is then refined on a grid 16 times finer around it, finished by a parabola
 through the three best points. The reported extreme is within 0.1 % of the true one (tested against
-sampling at 4000 points per span).
+sampling at 4000 points per span). Every sampled local extreme within 2 % of the worst is
+refined, since an optimum puts several peaks on a limit at once.
 
 Everything here is SI (rad, rad/s, ..., N m, m/s^2).
 """
@@ -244,10 +245,10 @@ class ConstraintEvaluator:
         # For the fast violation(): limits stacked as (4, J) for position, velocity,
         # acceleration, jerk, then torque and tip; the inverse magnitudes scale the excesses.
         kin = ("position", "velocity", "acceleration", "jerk")
-        self._kin_lower = np.array([self._bounds[n][0] for n in kin])
-        self._kin_upper = np.array([self._bounds[n][1] for n in kin])
-        self._dyn_lower = np.concatenate([self._bounds["torque"][0], [-np.inf]])
-        self._dyn_upper = np.concatenate([self._bounds["torque"][1], self._tip_bounds[1]])
+        self._kin_limits = _Scaled(np.array([self._bounds[n][0] for n in kin]),
+                                   np.array([self._bounds[n][1] for n in kin]))
+        self._dyn_limits = _Scaled(np.concatenate([self._bounds["torque"][0], [-np.inf]]),
+                                   np.concatenate([self._bounds["torque"][1], self._tip_bounds[1]]))
         self._dq = np.diff(self.knots, axis=0)
 
     # ----------------------------------------------------------------- dynamics helpers
@@ -271,10 +272,24 @@ class ConstraintEvaluator:
         tmin, tmax = t[vals.argmin(axis=0)], t[vals.argmax(axis=0)]
         if not self.refine:
             return mins, maxs, tmin, tmax
-        # Every torque's max and min, and the tip's max: refined in one batched call on a grid
-        # 16 times finer than the sampling, spanning one sampling step either side.
-        jobs = [(c, 1.0, tmax[c]) for c in range(ncol)] + \
-               [(c, -1.0, tmin[c]) for c in range(ncol - 1)]
+        # Refine around every sampled local extreme that comes within 2 % (of the column's
+        # range) of the worst one: at an optimum several peaks sit on the limit together, and
+        # refining only the single worst sample would leave the others under-estimated. Every
+        # candidate is refined in one batched call on a grid 16 times finer than the sampling,
+        # spanning one sampling step either side, finished by a parabola through the best three.
+        jobs = []
+        span = np.maximum(maxs - mins, 1e-12)
+        for c in range(ncol):
+            signs = (1.0, -1.0) if c < ncol - 1 else (1.0,)   # the tip's magnitude: max only
+            for s in signs:
+                f = s * vals[:, c]
+                best = f.max()
+                peak = np.ones(len(f), dtype=bool)
+                peak[1:] &= f[1:] >= f[:-1]
+                peak[:-1] &= f[:-1] >= f[1:]
+                idx = np.flatnonzero(peak & (f >= best - 0.02 * span[c]))
+                idx = idx[np.argsort(-f[idx])][:8]
+                jobs += [(c, s, t[i]) for i in idx]
         dt = float(np.max(spline.h)) / (self.samples_per_span - 1)
         offsets = np.linspace(-1.0, 1.0, 33) * dt
         grid = np.clip(np.array([t0 + offsets for _, _, t0 in jobs]), 0.0, spline.duration)
@@ -290,9 +305,9 @@ class ConstraintEvaluator:
                 if denom < 0:
                     u = 0.5 * (f[i - 1] - f[i + 1]) / denom
                     if abs(u) < 1.0:
-                        peak = f[i] - 0.25 * (f[i - 1] - f[i + 1]) * u
-                        if peak > best:
-                            best_t, best = g[i] + u * d, peak
+                        peak_value = f[i] - 0.25 * (f[i - 1] - f[i + 1]) * u
+                        if peak_value > best:
+                            best_t, best = g[i] + u * d, peak_value
             if s > 0 and best > maxs[c]:
                 maxs[c], tmax[c] = best, best_t
             elif s < 0 and -best < mins[c]:
@@ -401,14 +416,17 @@ class ConstraintEvaluator:
                          jerk.max(0)])
         mins = np.array([(np.minimum(K[:-1], K[1:]) - reach).min(0), vmin.min(0), acc.min(0),
                          jerk.min(0)])
-        excess = _excess_array(mins, maxs, self._kin_lower, self._kin_upper)
-        if np.any(excess[0] > 0):  # the position bound reaches a limit: exact extremes
+        excess = self._kin_limits.excess(mins, maxs)
+        others = float(excess[1:].sum())
+        if np.any(excess[0] > 0) and others == 0:
+            # The position bound reaches a limit while everything else holds: exact extremes.
+            # (When another limit is already exceeded the bound's excess stands in for the
+            # position term: the point is infeasible either way.)
             sp = JointSpline.fit(K, h)
             cand = self._kinematic_candidates(sp)["position"][0]
-            excess[0] = _excess_array(cand.min(0)[None], cand.max(0)[None],
-                                      self._kin_lower[:1], self._kin_upper[:1])[0]
+            excess[0] = self._kin_limits.excess(cand.min(0)[None], cand.max(0)[None], rows=1)[0]
             return float(excess.sum()), sp
-        return float(excess.sum()), None
+        return float(excess[0].sum()) + others, None
 
     def violation(self, h: np.ndarray) -> float:
         """Total relative constraint violation of ``h`` (0 = feasible): the optimisers' test.
@@ -431,15 +449,11 @@ class ConstraintEvaluator:
         if total > 0 or self.robot is None:
             return total
         sp = sp or JointSpline.fit(self.knots, h)
-        lower, upper = self._dyn_lower, self._dyn_upper
         vals = self._dynamics(sp, sp.sample_times(self.samples_per_span))
         mn, mx = vals.min(axis=0), vals.max(axis=0)
-        with np.errstate(invalid="ignore"):
-            near = np.any(mx > upper - 0.05 * np.abs(upper)) or \
-                np.any(mn < lower + 0.05 * np.abs(lower))
-        if self.refine and near:
+        if self.refine and self._dyn_limits.near(mn, mx, 0.05):
             mn, mx, _, _ = self._dynamics_extremes(sp)
-        return total + float(_excess_array(mn, mx, lower, upper).sum())
+        return total + float(self._dyn_limits.excess(mn, mx).sum())
 
     def margin_vector(self, h: np.ndarray) -> np.ndarray:
         """Smooth constraint functions for a gradient optimiser: all >= 0 when feasible.
@@ -489,13 +503,28 @@ class ConstraintEvaluator:
             add(dyn[:, J:], *self._tip_bounds)
         return np.concatenate(terms) if terms else np.zeros(1)
 
-def _excess_array(mins: np.ndarray, maxs: np.ndarray, lower: np.ndarray, upper: np.ndarray
-                  ) -> np.ndarray:
-    """Relative excesses of extremes over their limits, elementwise (infinite limits: 0)."""
-    with np.errstate(invalid="ignore", divide="ignore"):
-        up = np.maximum(maxs - upper, 0.0) / np.maximum(np.abs(upper), 1e-12)
-        low = np.maximum(lower - mins, 0.0) / np.maximum(np.abs(lower), 1e-12)
-    return np.nan_to_num(up) + np.nan_to_num(low)
+class _Scaled:
+    """Limits prepared for fast relative-excess sums (infinite limits contribute nothing)."""
+
+    def __init__(self, lower: np.ndarray, upper: np.ndarray) -> None:
+        self.lower = np.where(np.isfinite(lower), lower, -1e300)
+        self.upper = np.where(np.isfinite(upper), upper, 1e300)
+        self.inv_lower = np.where(np.isfinite(lower), 1 / np.maximum(np.abs(lower), 1e-12), 0.0)
+        self.inv_upper = np.where(np.isfinite(upper), 1 / np.maximum(np.abs(upper), 1e-12), 0.0)
+
+    def excess(self, mins: np.ndarray, maxs: np.ndarray, rows: int | None = None) -> np.ndarray:
+        """Relative excesses ``max(0, max - upper)/|upper| + max(0, lower - min)/|lower|``."""
+        sl = slice(None) if rows is None else slice(0, rows)
+        out = np.maximum(maxs - self.upper[sl], 0.0) * self.inv_upper[sl] + \
+            np.maximum(self.lower[sl] - mins, 0.0) * self.inv_lower[sl]
+        return np.where(np.isnan(out), np.inf, out)
+
+    def near(self, mins: np.ndarray, maxs: np.ndarray, fraction: float) -> bool:
+        """Whether an extreme comes within ``fraction`` of a finite limit."""
+        up = self.upper - fraction * np.abs(self.upper)
+        low = self.lower + fraction * np.abs(self.lower)
+        return bool(np.any((maxs > up) & (self.inv_upper > 0)) or
+                    np.any((mins < low) & (self.inv_lower > 0)))
 
 
 def _quadratic_roots(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

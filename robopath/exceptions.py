@@ -117,3 +117,7 @@ class OutputError(InputError):
 
 class OptimizerError(RobopathError):
     """An optimiser was asked for something it cannot do (unknown method, bad settings)."""
+
+
+class RobopathWarning(UserWarning):
+    """A questionable but usable input (for example URDF limits that are all zero)."""

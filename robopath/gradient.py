@@ -78,27 +78,9 @@ def scale_to_feasible(h: np.ndarray, violation: Callable[[np.ndarray], float],
     return hi * h, hi
 
 
-def slsqp(margins: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, lower: np.ndarray,
-          upper: float | np.ndarray = np.inf, max_iterations: int = 200,
-          tolerance: float = 1e-9) -> GradientResult:
-    """Minimise ``sum(x)`` subject to ``margins(x) >= 0`` and ``lower <= x <= upper`` with SLSQP.
-
-    Args:
-        margins: constraint functions, each >= 0 when satisfied (scaled, dimensionless).
-        x0: start [s].
-        lower: lower bounds (eq. 4.17) [s].
-        upper: upper bounds [s].
-        max_iterations: SLSQP's iteration cap.
-        tolerance: SLSQP's ``ftol``.
-
-    Returns:
-        The result (not yet re-checked: the planner does that).
-    """
-    t0 = time.perf_counter()
-    x0 = np.asarray(x0, dtype=float)
-    lower = np.broadcast_to(np.asarray(lower, dtype=float), x0.shape)
-    upper = np.broadcast_to(np.asarray(upper, dtype=float), x0.shape)
-    count = [0]
+def _slsqp_box(margins: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, lower: np.ndarray,
+               upper: np.ndarray, max_iterations: int, tolerance: float, count: list[int]):
+    """One SciPy SLSQP run in the box [lower, upper]."""
     cache: dict[bytes, np.ndarray] = {}
 
     def cons(x: np.ndarray) -> np.ndarray:
@@ -121,11 +103,66 @@ def slsqp(margins: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, lower: np
             jac[:, i] = (margins(xp) - base) / step
         return jac
 
-    res = minimize(
+    return minimize(
         lambda x: float(np.sum(x)), np.clip(x0, lower, upper), jac=lambda x: np.ones_like(x),
         method="SLSQP", bounds=list(zip(lower, upper)),
         constraints=[{"type": "ineq", "fun": cons, "jac": cons_jac}],
         options={"maxiter": max_iterations, "ftol": tolerance},
     )
-    return GradientResult(np.asarray(res.x, dtype=float), float(np.sum(res.x)), bool(res.success),
-                          int(res.nit), count[0], str(res.message), time.perf_counter() - t0)
+
+
+def slsqp(margins: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, lower: np.ndarray,
+          upper: float | np.ndarray = np.inf, max_iterations: int = 200,
+          tolerance: float = 1e-9, trust: float = 1.5, rounds: int = 40,
+          feasibility: float = 1e-6) -> GradientResult:
+    """Minimise ``sum(x)`` subject to ``margins(x) >= 0`` and ``lower <= x <= upper``.
+
+    SciPy's SLSQP linearises the constraints; the trajectory's grow like ``1/h^2`` and ``1/h^3``,
+    so a full step from a feasible start can land where the linearisation is meaningless (SLSQP
+    then stops on "positive directional derivative for linesearch"). SLSQP is therefore run in a
+    moving box ``[x/trust, x*trust]`` (a trust region): each round starts from the previous
+    round's result; a round whose result breaks the constraints by more than ``feasibility``
+    halves the box instead; the rounds stop when T no longer decreases.
+
+    Args:
+        margins: constraint functions, each >= 0 when satisfied (scaled, dimensionless).
+        x0: a feasible start [s].
+        lower: lower bounds (eq. 4.17) [s].
+        upper: upper bounds [s].
+        max_iterations: SLSQP's iteration cap per round.
+        tolerance: SLSQP's ``ftol``.
+        trust: the box's initial ratio (> 1).
+        rounds: the most SLSQP rounds.
+        feasibility: the largest scaled constraint violation a round may end with.
+
+    Returns:
+        The result (not yet re-checked: the planner does that).
+    """
+    t0 = time.perf_counter()
+    x = np.asarray(x0, dtype=float)
+    lower = np.broadcast_to(np.asarray(lower, dtype=float), x.shape).copy()
+    upper = np.broadcast_to(np.asarray(upper, dtype=float), x.shape).copy()
+    x = np.clip(x, lower, upper)
+    count = [0]
+    iterations, success, message = 0, False, "no SLSQP round was run"
+    for _ in range(rounds):
+        res = _slsqp_box(margins, x, np.maximum(lower, x / trust), np.minimum(upper, x * trust),
+                         max_iterations, tolerance, count)
+        iterations += int(res.nit)
+        message = str(res.message)
+        cand = np.asarray(res.x, dtype=float)
+        worst = -float(np.min(margins(cand)))
+        count[0] += 1
+        if not np.all(np.isfinite(cand)) or worst > feasibility:
+            trust = 1.0 + (trust - 1.0) / 2
+            if trust < 1.0 + 1e-6:
+                break
+            continue
+        success = bool(res.success)
+        if np.sum(cand) >= np.sum(x) - 1e-10:
+            if np.sum(cand) < np.sum(x):
+                x = cand
+            break
+        x = cand
+    return GradientResult(x, float(np.sum(x)), success, iterations, count[0], message,
+                          time.perf_counter() - t0)

@@ -80,8 +80,11 @@ class HookeJeevesResult:
             thesis's "13 cycles"); it counts the starting-point search's updates, the main
             search's and one per successful escape, but not the updates made inside escape
             attempts (their points become the base only through the escape).
-        evaluations: number of distinct points evaluated (``violation`` and ``objective`` were
-            each called once per point).
+        evaluations: number of distinct points whose constraints were evaluated
+            (``violation`` was called once per point).
+        objective_evaluations: number of distinct points whose objective was evaluated (once
+            per point); it exceeds ``evaluations`` because from a feasible base a test point
+            whose objective is not better is rejected without evaluating its constraints.
         escapes: number of successful escapes.
         start_feasible: whether the (clipped) starting point was feasible.
         history: the objective at the base point after each cycle (``len(history) == cycles``).
@@ -98,6 +101,7 @@ class HookeJeevesResult:
     start_feasible: bool
     history: list[float] = field(default_factory=list)
     message: str = ""
+    objective_evaluations: int = 0
 
 
 class _Value(NamedTuple):
@@ -125,6 +129,8 @@ class _Search:
         self.reduction = reduction
         self.max_evaluations = max_evaluations
         self.cache: dict[tuple[float, ...], _Value] = {}
+        self.fcache: dict[tuple[float, ...], float] = {}
+        self.lazy = True
         self.best_x: np.ndarray | None = None
         self.best: _Value | None = None
         self.cycles = 0
@@ -152,18 +158,46 @@ class _Search:
                 v = math.inf
             elif v < 0.0:
                 raise OptimizerError(f"violation(x) must be >= 0, got {v} at x = {x.tolist()}", v)
-        f = float(self.objective(x.copy()))
-        if math.isnan(f):
-            f = math.inf
+        f = self.objective_value(x, key)
         value = _Value(v, f)
         self.cache[key] = value
         if self.best is None or self.better(value, self.best):
             self.best, self.best_x = value, x.copy()
         return value
 
+    def objective_value(self, x: np.ndarray, key: tuple[float, ...] | None = None) -> float:
+        """The objective at ``x`` (memoised; no constraint evaluation)."""
+        key = tuple(x.tolist()) if key is None else key
+        f = self.fcache.get(key)
+        if f is None:
+            f = float(self.objective(x.copy()))
+            if math.isnan(f):
+                f = math.inf
+            self.fcache[key] = f
+        return f
+
+    def trial(self, x: np.ndarray, current: _Value) -> _Value | None:
+        """Evaluate a test point against the current point, constraints only when they matter.
+
+        From a feasible current point a test point is accepted only if it is feasible and its
+        objective is better; when the objective is not better nothing the constraints say can
+        change that, so they are not evaluated and None is returned. (The decisions are those of
+        checking the constraints first, as the thesis does, with fewer costly evaluations.)
+        """
+        if self.lazy and current.violation == 0.0 and self.violation is not None:
+            key = tuple(x.tolist())
+            if key not in self.cache and not self.better(_Value(0.0, self.objective_value(x, key)),
+                                                         current):
+                return None
+        return self.evaluate(x)
+
     @property
     def evaluations(self) -> int:
         return len(self.cache)
+
+    @property
+    def objective_evaluations(self) -> int:
+        return len(self.fcache)
 
     # -- goal programming comparison ---------------------------------------------------------
     def better(self, a: _Value, b: _Value) -> bool:
@@ -202,7 +236,9 @@ class _Search:
                 if trial[i] == x[i]:
                     blocked = True
                     continue
-                trial_value = self.evaluate(trial)
+                trial_value = self.trial(trial, value)
+                if trial_value is None:  # feasible base, objective not better: rejected
+                    continue
                 if self.better(trial_value, value):
                     x, value = trial, trial_value
                     self.signs[i] = sign  # the successful direction is tried first next time
@@ -301,7 +337,8 @@ def hooke_jeeves(objective: Callable[[np.ndarray], float], x0, *,
                  violation: Callable[[np.ndarray], float] | None = None, step=None,
                  tolerance: float = 1e-3, acceleration: float = 1.0, reduction: float = 0.5,
                  lower=None, upper=None, goal: float | None = None, escape: bool = True,
-                 escape_step=None, escape_depth: int | None = 2, max_evaluations: int = 20000,
+                 escape_step=None, escape_depth: int | None = 2,
+                 escape_scales: tuple[float, ...] = (1.0, 0.25), max_evaluations: int = 20000,
                  rng: np.random.Generator | int | None = None) -> HookeJeevesResult:
     """Minimise ``objective`` subject to ``violation(x) == 0`` by the modified pattern search.
 
@@ -335,6 +372,8 @@ def hooke_jeeves(objective: Callable[[np.ndarray], float], x0, *,
         escape_depth: how many times an escape search may halve (``reduction``) its steps
             before the escape along that variable is given up (``None``: down to the
             tolerance, the most thorough and by far the costliest).
+        escape_scales: multipliers of ``escape_step`` tried in turn when no variable escapes
+            at the previous one (e.g. ``(1.0, 0.25)``: a finer escape before giving up).
         max_evaluations: the most distinct points to evaluate (>= 1); the best point so far is
             returned when it is reached.
         rng: ``None`` (the thesis's fixed order) or a seed/``numpy.random.Generator`` that
@@ -436,6 +475,14 @@ def hooke_jeeves(objective: Callable[[np.ndarray], float], x0, *,
                                      escape_depth < 0):
         raise OptimizerError(f"escape_depth must be None or an integer >= 0, got "
                              f"{escape_depth!r}", escape_depth)
+    try:
+        escape_scales = tuple(float(v) for v in escape_scales)
+    except (TypeError, ValueError) as exc:
+        raise OptimizerError(f"escape_scales must be a sequence of positive numbers, got "
+                             f"{escape_scales!r}", escape_scales) from exc
+    if not escape_scales or not all(math.isfinite(v) and v > 0 for v in escape_scales):
+        raise OptimizerError(f"escape_scales must be a non-empty sequence of positive numbers, "
+                             f"got {escape_scales!r}", escape_scales)
     state = _Search(objective, violation, lo, hi, goal, tolerance, acceleration, reduction,
                     int(max_evaluations))
     state.escape_depth = escape_depth
@@ -468,27 +515,35 @@ def hooke_jeeves(objective: Callable[[np.ndarray], float], x0, *,
                 if last is not None and last in moves:  # the last escape's direction first
                     moves.remove(last)
                     moves.insert(0, last)
-                for i, sign in moves:
-                    trial = base.copy()
-                    trial[i] = min(max(base[i] + sign * escape_steps[i], lo[i]), hi[i])
-                    if trial[i] == base[i]:
-                        continue
-                    # search the other variables, x_i held at its perturbed value, until a point
-                    # better than the base (an escape point) is found or the steps run out
-                    end, end_value, _ = state.search(
-                        trial, state.evaluate(trial), escape_steps, accelerate=True,
-                        order=[j for j in order if j != i], record=False, target=value)
-                    if state.better(end_value, value):
-                        escapes += 1
-                        last = (i, sign)
-                        state.record(end_value)
-                        previous, base, value = base, end, end_value
-                        # restart from the escape point, accelerating along the escape direction
-                        base, value, blocked = state.search(
-                            base, value, escape_steps, accelerate=True, order=order,
-                            record=True, previous=previous)
+                escaped = False
+                for scale in escape_scales:
+                    esc = escape_steps * scale
+                    for i, sign in moves:
+                        trial = base.copy()
+                        trial[i] = min(max(base[i] + sign * esc[i], lo[i]), hi[i])
+                        if trial[i] == base[i]:
+                            continue
+                        # search the other variables, x_i held at its perturbed value, until a
+                        # point better than the base (an escape point) is found or the steps
+                        # run out
+                        end, end_value, _ = state.search(
+                            trial, state.evaluate(trial), esc, accelerate=True,
+                            order=[j for j in order if j != i], record=False, target=value)
+                        if state.better(end_value, value):
+                            escapes += 1
+                            last = (i, sign)
+                            state.record(end_value)
+                            previous, base, value = base, end, end_value
+                            # restart from the escape point, accelerating along the escape
+                            # direction
+                            base, value, blocked = state.search(
+                                base, value, esc, accelerate=True, order=order,
+                                record=True, previous=previous)
+                            escaped = True
+                            break
+                    if escaped:
                         break
-                else:  # no variable gives an escape
+                if not escaped:  # no variable gives an escape, at any escape scale
                     break
             message = (f"converged: every step below tolerance {tolerance:g} after {state.cycles} "
                        f"cycles and {escapes} escapes")
@@ -502,4 +557,4 @@ def hooke_jeeves(objective: Callable[[np.ndarray], float], x0, *,
         x=np.array(base, dtype=float), fun=float(value.fun), feasible=value.violation == 0.0,
         violation=float(value.violation), cycles=state.cycles, evaluations=state.evaluations,
         escapes=escapes, start_feasible=start_feasible, history=list(state.history),
-        message=message)
+        message=message, objective_evaluations=state.objective_evaluations)

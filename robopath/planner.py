@@ -174,7 +174,7 @@ def _recheck(problem: Problem, h: np.ndarray) -> tuple[np.ndarray, Evaluation]:
     """Re-check ``h`` independently; stretch it by a hair if the finer check needs it."""
     checker = problem.recheck_evaluator()
     ev = checker.evaluate(h)
-    if ev.feasible or ev.violation > 1e-3:
+    if ev.feasible or ev.violation > 0.02:
         return h, ev
     scaled = scale_to_feasible(h, checker.violation, max_scale=1.01, rel_tol=1e-9)
     if scaled is None:
@@ -241,9 +241,26 @@ def plan(problem: Problem, method: str | None = None,
     info = OptimizerInfo(method=method, initial=h0.tolist())
     h = h0
     if method.startswith("hooke-jeeves"):
-        res = hooke_jeeves(lambda x: float(np.sum(x)), h0, violation=ev.violation, step=step,
-                           tolerance=tolerance, acceleration=acceleration, lower=lower,
-                           escape=escape, max_evaluations=max_evaluations)
+        def search(start: np.ndarray):
+            return hooke_jeeves(lambda x: float(np.sum(x)), start, violation=ev.violation,
+                                step=step, tolerance=tolerance, acceleration=acceleration,
+                                lower=lower, escape=escape, max_evaluations=max_evaluations)
+
+        res = search(h0)
+        if not res.feasible:
+            # The starting-point algorithm ended outside the constraints (the thesis's case 1):
+            # "try another starting point": the initial intervals stretched uniformly to the
+            # feasible boundary (velocities scale as 1/s, accelerations 1/s^2, jerks 1/s^3).
+            stretched = scale_to_feasible(np.maximum(h0, lower), ev.violation)
+            if stretched is not None:
+                first = res
+                res = search(stretched[0])
+                res.evaluations += first.evaluations
+                res.cycles += first.cycles
+                res.start_feasible = False
+                res.message = (f"the starting-point search from the initial intervals ended "
+                               f"infeasible; restarted from them stretched x{stretched[1]:.4g}: "
+                               + res.message)
         h = res.x
         info.cycles, info.evaluations, info.escapes = res.cycles, res.evaluations, res.escapes
         info.start_feasible = res.start_feasible

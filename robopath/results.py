@@ -14,6 +14,7 @@ import json
 import math
 import os
 import tempfile
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -21,7 +22,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .constraints import CONSTRAINTS, Evaluation
-from .exceptions import ConfigError, OutputError
+from .exceptions import ConfigError, OutputError, RobopathError, RobopathWarning
 from .spline import JointSpline
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -109,6 +110,7 @@ class PlanResult:
     control_points: list[list[float]] = field(default_factory=list)
     curve: str = ""
     violations: list[str] = field(default_factory=list)
+    path: dict[str, Any] = field(default_factory=dict)
 
     @property
     def total_time(self) -> float:
@@ -130,10 +132,13 @@ class PlanResult:
                  "tip": r.tip_name, "tip_offset": r.tip_offset, "payload": r.payload,
                  "locked": r.locked, "link_lengths": [g.l1, g.l2],
                  "plane_axes": [g.e1.tolist(), g.e2.tolist()]}
+        path = {"curve": problem.curve.kind, "samples": len(problem.cartesian_knots)}
+        if getattr(problem.curve, "order", None) is not None and problem.curve.kind == "bspline":
+            path["order"] = int(problem.curve.order)
         return cls(problem.title, np.asarray(ev.h, dtype=float), bool(ev.feasible),
                    problem.cartesian_knots, problem.joint_knots, ev, optimizer, robot,
                    np.asarray(problem.curve.points).tolist(), problem.curve.kind,
-                   _user_violations(ev))
+                   _user_violations(ev), path)
 
     def constraint_table(self) -> dict[str, dict[str, Any]]:
         """The contract's ``constraints`` object: extremes and limits per joint, user units."""
@@ -142,7 +147,13 @@ class PlanResult:
             v = self.evaluation.values.get(name)
             if v is None:
                 continue
-            f = math.degrees if name in _ANGULAR else float
+            conv = math.degrees if name in _ANGULAR else float
+
+            def f(x: float, conv=conv) -> float:
+                # 12 significant digits: the limits come back from radians without binary noise
+                # (239.99999999999997 -> 240.0); far below any physical precision.
+                return float(f"{conv(x):.12g}")
+
             if name == "tip_acceleration":
                 out[name] = {"max": float(v.max[0]), "upper": _num(v.upper[0])}
                 continue
@@ -168,6 +179,7 @@ class PlanResult:
         out["title"] = self.title
         out["curve"] = self.curve
         out["control_points"] = self.control_points
+        out["path"] = self.path
         out["robot"] = self.robot
         out["units"] = {"time": "s", "length": "m", "angle": "deg", "velocity": "deg/s",
                         "acceleration": "deg/s^2", "jerk": "deg/s^3", "torque": "N m",
@@ -358,7 +370,9 @@ def trajectory_from_result(data: dict[str, Any], per_span: int = CSV_SAMPLES_PER
     if robot is None:
         try:
             robot = robot_from_result(data)
-        except Exception:  # noqa: BLE001 - plots still work without torques
+        except RobopathError as err:  # plots still work without torques: say why they are missing
+            warnings.warn(f"torques and tip acceleration left out: the result's robot cannot be "
+                          f"rebuilt ({err.message})", RobopathWarning, stacklevel=2)
             robot = None
     cols = _sample_spline(sp, per_span, robot)
     cols["knot_times"] = sp.times

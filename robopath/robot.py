@@ -33,6 +33,7 @@ import pinocchio as pin
 
 from .exceptions import (
     FrameNameError,
+    RobopathWarning,
     JointNameError,
     NotPlanarError,
     SingularKnotError,
@@ -48,10 +49,6 @@ _CONTINUOUS = {"JointModelRUBX", "JointModelRUBY", "JointModelRUBZ",
 _PRISMATIC = {"JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned"}
 
 
-class RobopathWarning(UserWarning):
-    """A questionable but usable input (for example URDF limits that are all zero)."""
-
-
 @dataclass(frozen=True)
 class PlanarGeometry:
     """The 2R geometry of the planned joints, read from the model at the zero configuration.
@@ -65,6 +62,9 @@ class PlanarGeometry:
         l2: distance from joint 2's axis to the tip in the plane [m].
         offset1: angle of link 1 (joint 1 to joint 2) in the plane at zero configuration [rad].
         offset2: angle of link 2 relative to link 1 at zero configuration [rad].
+        sign2: +1 when joint 2's axis points along ``normal`` (joint 1's axis), -1 when it
+            points the opposite way (then a positive joint 2 angle turns link 2 clockwise in the
+            plane); the in-plane relative angle of link 2 is ``offset2 + sign2 * theta2``.
     """
 
     normal: np.ndarray
@@ -75,6 +75,7 @@ class PlanarGeometry:
     l2: float
     offset1: float
     offset2: float
+    sign2: float = 1.0
 
     def to_plane(self, p: np.ndarray) -> np.ndarray:
         """World points ``(..., 3)`` [m] to plane coordinates ``(..., 2)`` [m]."""
@@ -197,6 +198,9 @@ class RobotModel:
             if not full.existJointName(name):
                 raise JointNameError(f"{path}: robot.joints: no joint named {name!r} "
                                      f"(movable joints: {', '.join(movable)})", name, file=str(path))
+            if name not in movable:
+                raise JointNameError(f"{path}: robot.joints: joint {name!r} is not movable "
+                                     f"(movable joints: {', '.join(movable)})", name, file=str(path))
         if joints[0] == joints[1]:
             raise JointNameError(f"{path}: robot.joints names {joints[0]!r} twice", joints,
                                  file=str(path))
@@ -304,7 +308,8 @@ class RobotModel:
                                  "robot.tip_offset)", (l1, l2), file=str(path))
         a1 = float(np.arctan2(d1[1], d1[0]))
         a2 = float(np.arctan2(d2[1], d2[0])) - a1
-        return PlanarGeometry(normal, e1, e2, c1, l1, l2, a1, a2)
+        sign2 = 1.0 if float(axes[0] @ axes[1]) > 0 else -1.0  # antiparallel axes
+        return PlanarGeometry(normal, e1, e2, c1, l1, l2, a1, a2, sign2)
 
     # ------------------------------------------------------------------ helpers
     def _q(self, theta: np.ndarray) -> np.ndarray:
@@ -372,10 +377,13 @@ class RobotModel:
         return out[0] if single else out
 
     def jacobian_determinant(self, theta: np.ndarray) -> np.ndarray:
-        """Closed-form determinant of the in-plane Jacobian, ``l1 l2 sin(theta2)`` (eq. B.14) [m^2]."""
+        """Closed-form determinant of the in-plane Jacobian, ``l1 l2 sin(theta2)`` (eq. B.14) [m^2].
+
+        With offsets and an antiparallel joint 2 it is ``sign2 l1 l2 sin(offset2 + sign2 theta2)``.
+        """
         th = np.asarray(theta, dtype=float)
         g = self.geometry
-        return g.l1 * g.l2 * np.sin(th[..., 1] + g.offset2)
+        return g.sign2 * g.l1 * g.l2 * np.sin(g.sign2 * th[..., 1] + g.offset2)
 
     def inverse_kinematics(self, points: np.ndarray, elbow: str = "positive",
                            previous: np.ndarray | None = None) -> np.ndarray:
@@ -425,7 +433,7 @@ class RobotModel:
                 th2 = np.arctan2(s2, c2)                                # eq. 2.31
                 k1, k2 = g.l1 + g.l2 * c2, g.l2 * s2                     # eq. 2.33a
                 th1 = np.arctan2(k1 * dy - k2 * dx, k1 * dx + k2 * dy)   # eq. 2.34-2.36
-                candidates.append(np.array([th1 - g.offset1, th2 - g.offset2]))
+                candidates.append(np.array([th1 - g.offset1, g.sign2 * (th2 - g.offset2)]))
             if prev is None:
                 pick = candidates[0] if elbow == "positive" else candidates[1]
                 # "positive" means the second planned joint is positive at the first knot.
@@ -483,9 +491,9 @@ class RobotModel:
         if method == "closed-form":
             g = self.geometry
             pa = th[:, 0] + g.offset1
-            pb = pa + th[:, 1] + g.offset2
-            w1, w12 = v[:, 0], v[:, 0] + v[:, 1]
-            al1, al12 = a[:, 0], a[:, 0] + a[:, 1]
+            pb = pa + g.sign2 * th[:, 1] + g.offset2
+            w1, w12 = v[:, 0], v[:, 0] + g.sign2 * v[:, 1]
+            al1, al12 = a[:, 0], a[:, 0] + g.sign2 * a[:, 1]
             ca, sa, cb, sb = np.cos(pa), np.sin(pa), np.cos(pb), np.sin(pb)
             res = np.stack([
                 -g.l1 * (sa * al1 + ca * w1 ** 2) - g.l2 * (sb * al12 + cb * w12 ** 2),

@@ -74,7 +74,9 @@ def test_escape_leaves_the_constraint_boundary(x0):
         return x[0] + x[1]
 
     stuck = hooke_jeeves(objective, x0, violation=_x1x2_violation, lower=1e-3, escape=False)
-    freed = hooke_jeeves(objective, x0, violation=_x1x2_violation, lower=1e-3, escape=True)
+    # escape_depth=None: the thorough escape (its searches run down to the tolerance).
+    freed = hooke_jeeves(objective, x0, violation=_x1x2_violation, lower=1e-3, escape=True,
+                         escape_depth=None)
 
     for result in (stuck, freed):
         assert result.feasible
@@ -90,7 +92,7 @@ def test_classical_search_gets_stuck_where_escape_does_not():
         return x[0] + x[1]
 
     stuck = hooke_jeeves(objective, [0.5, 4.0], violation=_x1x2_violation, escape=False)
-    freed = hooke_jeeves(objective, [0.5, 4.0], violation=_x1x2_violation)
+    freed = hooke_jeeves(objective, [0.5, 4.0], violation=_x1x2_violation, escape_depth=None)
 
     assert stuck.fun > 3.0  # stuck on the hyperbola at (0.3125, 3.2)
     assert stuck.x[0] * stuck.x[1] == pytest.approx(1.0, abs=0.01)
@@ -125,7 +127,8 @@ def test_sum_subject_to_inverse_squares(n, c, x0, start_feasible):
     x_opt = math.sqrt(n / c)
     t_opt = n * x_opt
 
-    result = hooke_jeeves(np.sum, x0, violation=_inverse_square_violation(c), lower=0.05)
+    result = hooke_jeeves(np.sum, x0, violation=_inverse_square_violation(c), lower=0.05,
+                          escape_depth=None)
 
     assert result.start_feasible is start_feasible
     assert result.feasible
@@ -238,8 +241,10 @@ def test_each_distinct_point_is_evaluated_once():
     result = hooke_jeeves(objective, [0.5, 4.0], violation=violation)
 
     assert result.evaluations > 0 and result.cycles > 0
-    assert calls["objective"] == calls["violation"] == result.evaluations == len(points)
-    assert order[:4] == ["v", "f", "v", "f"]  # constraints are checked before the objective
+    assert calls["violation"] == result.evaluations
+    assert calls["objective"] == result.objective_evaluations == len(points)
+    assert result.objective_evaluations > result.evaluations  # lazy constraint checks
+    assert order[:2] == ["v", "f"]  # the start: constraints are checked before the objective
 
 
 def test_unconstrained_counting_objective():
@@ -292,6 +297,9 @@ def test_max_evaluations_before_feasibility():
         ({"lower": [2.0, 0.0], "upper": [1.0, 1.0]}, "lower"),
         ({"escape_step": 0.0}, "escape_step"),
         ({"max_evaluations": 0}, "max_evaluations"),
+        ({"escape_scales": ()}, "escape_scales"),
+        ({"escape_scales": (1.0, -0.5)}, "escape_scales"),
+        ({"escape_depth": -1}, "escape_depth"),
         ({"max_evaluations": 2.5}, "max_evaluations"),
         ({"goal": math.nan}, "goal"),
         ({"violation": 3.0}, "violation"),

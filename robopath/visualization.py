@@ -1,0 +1,998 @@
+"""3D animation of a planned trajectory in MeshCat (the arm, its path and the optimal timing).
+
+The arm is drawn from its URDF's visual geometry with Pinocchio's
+:class:`pinocchio.visualize.MeshcatVisualizer`; the Cartesian path is a MeshCat line in the arm's
+plane, lifted to the tip's height, and the knots are small spheres. The motion is a
+:class:`meshcat.animation.Animation` whose keyframes follow the trajectory's own clock: frame ``k``
+is at ``t_k = k / fps`` with the joint angles ``spline(t_k)``, plus a last frame at ``T`` exactly
+(when ``T * fps`` is not a whole number), so the clip lasts the optimal time ``T``.
+
+Two ways to look at it:
+
+* :func:`static_html` / ``animate_result(data, html=FILE)``: one self-contained HTML file (the
+  MeshCat viewer's JavaScript inline, the scene and the animation embedded, no external URL). It
+  is built **without a MeshCat server**: a recording stand-in for meshcat's ``ViewerWindow`` keeps
+  the scene tree the server would keep, and ``meshcat.Visualizer.static_html()`` asks it for the
+  page. Unlike meshcat's own ``static_html`` the commands are replayed synchronously and the
+  animation last, so the animation binds to the loaded geometry (meshcat 0.3.2 emits the
+  animation first, before the objects it animates).
+* :func:`serve_result` / ``animate_result(data)``: a live MeshCat server bound to ``127.0.0.1``
+  only (meshcat 0.3.2's ``meshcat-server`` serves HTTP on every interface; :class:`MeshcatServer`
+  runs the same server with its web port bound to the loopback address), playing the animation
+  in a loop until Ctrl-C, then shutting the server down (its whole process group).
+
+meshcat and Pinocchio's visualizer are imported inside the functions: importing this module is
+cheap. ``python -m robopath.visualization meshcat-server`` runs the loopback-only server (what
+:class:`MeshcatServer` starts).
+"""
+
+from __future__ import annotations
+
+import atexit
+import base64
+import html as html_lib
+import math
+import os
+import queue
+import re
+import signal
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+import webbrowser
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Callable, Sequence
+
+import numpy as np
+
+from .exceptions import RobopathError
+from .results import robot_from_result, write_atomic
+
+if TYPE_CHECKING:  # pragma: no cover
+    import meshcat
+    import meshcat.animation
+
+    from .robot import RobotModel
+
+__all__ = ["AnimationScene", "MeshcatServer", "animate_result", "build_scene", "external_urls",
+           "frame_times", "html_commands", "inline_html", "package_dirs", "serve_result",
+           "static_html", "DEFAULT_FPS", "SERVER_MARKER"]
+
+#: Default animation frame rate [frames/s].
+DEFAULT_FPS = 30.0
+#: Word on the command line of the server subprocess (so ``pgrep -f meshcat-server`` finds it).
+SERVER_MARKER = "meshcat-server"
+
+_PATH_COLOR = 0x1F77B4      # the path line (matplotlib's tab:blue, as in robopath.plots)
+_KNOT_COLOR = 0xFF7F0E      # the knots (tab:orange)
+_TRACE_COLOR = 0x2CA02C     # the tip's trace, when the designed curve cannot be rebuilt
+# XML namespace names are identifiers, not resources: the browser never loads them.
+_NAMESPACE_URLS = ("http://www.w3.org/1999/xhtml", "http://www.w3.org/2000/svg",
+                   "http://www.w3.org/1999/xlink", "http://www.w3.org/1998/Math/MathML",
+                   "http://www.w3.org/XML/1998/namespace", "http://www.w3.org/2000/xmlns/")
+
+
+# ---------------------------------------------------------------------------------------- timing
+def frame_times(duration: float, fps: float = DEFAULT_FPS) -> np.ndarray:
+    """The animation's frame times on the trajectory's own clock.
+
+    Frame ``k`` is at ``k / fps`` for every ``k / fps < T``, and the last frame is at ``T``
+    exactly; so there are ``floor(T * fps) + 1`` frames when ``T * fps`` is a whole number, and one
+    more otherwise.
+
+    Args:
+        duration: the trajectory's duration T [s], > 0.
+        fps: frames per second, > 0.
+
+    Returns:
+        Increasing times from 0 to T, (n_frames,) [s].
+
+    Raises:
+        ValueError: a non-positive or non-finite duration or frame rate.
+    """
+    duration, fps = float(duration), float(fps)
+    if not (math.isfinite(duration) and duration > 0):
+        raise ValueError(f"duration must be positive and finite, got {duration}")
+    if not (math.isfinite(fps) and fps > 0):
+        raise ValueError(f"fps must be positive and finite, got {fps}")
+    n = int(math.floor(duration * fps * (1 + 1e-12)))
+    t = np.arange(n + 1, dtype=float) / fps
+    if duration - t[-1] > 1e-9 * max(1.0, duration):
+        t = np.append(t, duration)
+    else:
+        t[-1] = duration
+    return t
+
+
+# ------------------------------------------------------------------------------------- geometry
+def package_dirs(robot: "RobotModel | None" = None) -> list[str]:
+    """Folders that resolve ``package://`` URIs and relative mesh paths of a URDF.
+
+    example-robot-data installs its robots in ``<site-packages>/cmeel.prefix/share`` (found
+    through ``importlib.metadata``), where ``package://example-robot-data/robots/...`` resolves;
+    the URDF's own folder and its parent come next.
+
+    Args:
+        robot: the robot whose URDF folder is added (optional).
+
+    Returns:
+        Existing folders, most specific first, without duplicates.
+    """
+    import importlib.metadata
+
+    dirs: list[str] = []
+    if robot is not None:
+        here = Path(robot.urdf_path).resolve().parent
+        dirs += [str(here), str(here.parent), str(here.parent.parent)]
+    try:
+        dist = importlib.metadata.distribution("example-robot-data")
+        share = Path(str(dist.locate_file("cmeel.prefix/share")))
+        dirs += [str(share), str(share / "example-robot-data" / "robots")]
+    except importlib.metadata.PackageNotFoundError:
+        pass
+    return [d for d in dict.fromkeys(dirs) if os.path.isdir(d)]
+
+
+def _visual_model(robot: "RobotModel"):
+    """The URDF's visual geometry, on the FULL model (every joint, including the locked ones)."""
+    import pinocchio as pin
+
+    dirs = package_dirs(robot)
+    path = Path(robot.urdf_path)
+    if path.is_file() and path.suffix.lower() == ".urdf":
+        return pin.buildGeomFromUrdf(robot.full_model, str(path), pin.GeometryType.VISUAL,
+                                     package_dirs=dirs)
+    return pin.buildGeomFromUrdfString(robot.full_model, robot.urdf_xml, pin.GeometryType.VISUAL,
+                                       package_dirs=dirs)
+
+
+def _full_configurations(robot: "RobotModel", theta: np.ndarray) -> np.ndarray:
+    """Full-model configurations: locked joints at their values, planned joints at ``theta``.
+
+    Args:
+        robot: the robot.
+        theta: planned joint angles, (k, 2) [rad].
+
+    Returns:
+        (k, full_model.nq); the reduced -> full map goes by joint name.
+    """
+    import pinocchio as pin
+
+    full = robot.full_model
+    q0 = np.asarray(pin.neutral(full), dtype=float)
+
+    def put(q: np.ndarray, name: str, value: np.ndarray | float) -> None:
+        jm = full.joints[full.getJointId(name)]
+        if jm.nq == 2:  # unbounded revolute: (cos, sin)
+            q[..., jm.idx_q] = np.cos(value)
+            q[..., jm.idx_q + 1] = np.sin(value)
+        elif jm.nq == 1:
+            q[..., jm.idx_q] = value
+        else:  # pragma: no cover - RobotModel only plans and locks 1-DOF joints
+            raise RobopathError(f"joint {name!r} has {jm.nq} coordinates", name)
+
+    for name, value in robot.locked.items():
+        put(q0, name, float(value))
+    theta = np.atleast_2d(np.asarray(theta, dtype=float))
+    q = np.repeat(q0[None, :], len(theta), axis=0)
+    for j, name in enumerate(robot.joint_names):
+        put(q, name, theta[:, j])
+    return q
+
+
+def _tip_height(robot: "RobotModel", theta0: np.ndarray) -> float:
+    """The tip's coordinate along the plane's normal (constant for a planar motion) [m]."""
+    import pinocchio as pin
+
+    fid = getattr(robot, "_fid", None)
+    if fid is None:  # pragma: no cover - every RobotModel has one
+        return 0.0
+    pin.framesForwardKinematics(robot.model, robot.data, robot._q(np.asarray(theta0, dtype=float)))
+    return float(robot.data.oMf[fid].translation @ robot.geometry.normal)
+
+
+def _to_world(robot: "RobotModel", plane: np.ndarray, height: float) -> np.ndarray:
+    """Plane coordinates (k, 2) [m] to world points (k, 3) [m] at ``height`` along the normal."""
+    g = robot.geometry
+    plane = np.atleast_2d(np.asarray(plane, dtype=float))[:, :2]
+    return (plane[:, :1] * g.e1[None, :] + plane[:, 1:2] * g.e2[None, :]
+            + height * np.asarray(g.normal, dtype=float)[None, :])
+
+
+def _design_curve(data: dict[str, Any], knots: np.ndarray, samples: int = 400) -> np.ndarray | None:
+    """Dense points of the result's designed curve, or None when it cannot be rebuilt.
+
+    The curve (kind and control points from the JSON) is accepted only if it reproduces the
+    Cartesian knots; the JSON does not store the B-spline order, so a few orders are tried.
+    """
+    from .curves import make_curve
+
+    kind, ctrl = data.get("curve"), data.get("control_points")
+    if not isinstance(kind, str) or not ctrl:
+        return None
+    if kind.strip().lower() == "knots":
+        return np.asarray(knots, dtype=float)
+    pts = np.asarray(ctrl, dtype=float)
+    orders = [4]
+    if kind.strip().lower() == "bspline":
+        orders = [4, 3, 2] + list(range(5, len(pts) + 1))
+    scale = max(float(np.ptp(knots)) if knots.size else 1.0, 1e-9)
+    for order in orders:
+        try:
+            curve = make_curve(kind, pts, order)
+            got = np.asarray(curve.knots(len(knots)), dtype=float)[:, :2]
+        except Exception:  # noqa: BLE001 - an unusable curve falls back to the tip's trace
+            continue
+        if got.shape == knots.shape and np.max(np.abs(got - knots)) <= 1e-6 * scale:
+            s0, s1 = curve.path_interval
+            return np.asarray(curve(np.linspace(s0, s1, samples)), dtype=float)[:, :2]
+    return None
+
+
+# ------------------------------------------------------------------------- serverless recording
+class _SceneRecorder:
+    """A stand-in for ``meshcat.visualizer.ViewerWindow`` that needs no server.
+
+    It keeps the scene tree exactly as ``meshcat-server`` does (same caching, deletion and
+    property rules), so ``meshcat.Visualizer(window=_SceneRecorder()).static_html()`` builds the
+    page the server would build - but in a robust form: the commands are decoded and run
+    synchronously, in order, with the animation last (see :func:`_scene_html`).
+    """
+
+    def __init__(self, title: str = "robopath", label: str = "") -> None:
+        from meshcat.servers.tree import SceneTree
+
+        self.tree = SceneTree()
+        self.title = title
+        self.label = label
+        self.camera: tuple[np.ndarray, np.ndarray] | None = None
+        self.zmq_url = None
+        self.web_url = None
+        self.server_proc = None
+
+    def send(self, command: Any) -> None:
+        """Record one meshcat command (``SetObject``, ``SetTransform``, ``SetAnimation``...)."""
+        import umsgpack
+        from meshcat.servers.tree import SceneTree, find_node
+
+        data = command.lower()
+        cmd = data["type"]
+        path = [p for p in str(data.get("path", "")).split("/") if p]
+        packed = umsgpack.packb(data)
+        node = find_node(self.tree, path)
+        if cmd == "set_transform":
+            node.transform = packed
+        elif cmd == "set_object":
+            node.object = packed
+            node.properties = []
+        elif cmd == "set_property":
+            node.properties.append(packed)
+        elif cmd == "set_animation":
+            node.animation = packed
+        elif cmd == "delete":
+            if path:
+                parent = find_node(self.tree, path[:-1])
+                parent.pop(path[-1], None)
+            else:
+                self.tree = SceneTree()
+        else:
+            raise RobopathError(f"meshcat command {cmd!r} cannot be recorded", cmd)
+
+    def commands(self) -> list[bytes]:
+        """The scene as msgpack blobs: objects, properties and transforms, then animations."""
+        from meshcat.servers.tree import walk
+
+        out, animations = [], []
+        for node in walk(self.tree):
+            if node.object is not None:
+                out.append(node.object)
+            out.extend(node.properties)
+            if node.transform is not None:
+                out.append(node.transform)
+            if node.animation is not None:
+                animations.append(node.animation)
+        return out + animations
+
+    def get_scene(self) -> str:
+        """The self-contained HTML page (what ``Visualizer.static_html()`` returns)."""
+        return _scene_html(self.commands(), self.title, self.label, self.camera)
+
+    def request_web_url(self) -> None:
+        return None
+
+    def open(self) -> "_SceneRecorder":
+        return self
+
+    def wait(self) -> str:
+        return "ok"
+
+    def close(self) -> None:
+        return None
+
+
+_HTML_TEMPLATE = """<!DOCTYPE html>
+<html>
+<head>
+<meta charset="utf-8">
+<title>{title}</title>
+<style>
+body {{ margin: 0; }}
+#meshcat-pane {{ width: 100vw; height: 100vh; overflow: hidden; }}
+#robopath-label {{ position: absolute; left: 10px; bottom: 10px; padding: 4px 8px;
+  font: 14px sans-serif; color: #222; background: rgba(255, 255, 255, 0.75);
+  border-radius: 3px; pointer-events: none; }}
+</style>
+</head>
+<body>
+<div id="meshcat-pane"></div>
+<div id="robopath-label">{label}</div>
+<script>
+{mainminjs}
+</script>
+<script id="robopath-scene" type="application/json">
+{commands}
+</script>
+<script>
+var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
+(function () {{
+  // Each command is a base64 msgpack blob, as sent to the browser by meshcat-server. They are
+  // replayed synchronously and in order (objects first, the animation last).
+  var commands = JSON.parse(document.getElementById("robopath-scene").textContent);
+  for (var i = 0; i < commands.length; i++) {{
+    var raw = atob(commands[i]);
+    var bytes = new Uint8Array(raw.length);
+    for (var j = 0; j < raw.length; j++) {{ bytes[j] = raw.charCodeAt(j); }}
+    viewer.handle_command_bytearray(bytes);
+  }}
+  // Look at the workspace's centre (meshcat 0.3.2 has no command for the orbit target).
+  var camera = {camera};
+  if (camera !== null) {{
+    viewer.controls.target.set(camera.target[0], camera.target[1], camera.target[2]);
+    viewer.camera.position.set(camera.position[0], camera.position[1], camera.position[2]);
+    viewer.controls.update();
+    viewer.set_dirty();
+  }}
+}})();
+</script>
+</body>
+</html>
+"""
+
+
+def _scene_html(commands: Sequence[bytes], title: str, label: str,
+                camera: tuple[np.ndarray, np.ndarray] | None = None) -> str:
+    """The page: meshcat's viewer inline, the commands, and the camera's target and position."""
+    import json
+
+    from meshcat.servers.zmqserver import VIEWER_ROOT
+
+    js = Path(VIEWER_ROOT, "main.min.js").read_text(encoding="utf-8")
+    if re.search(r"</script", js, re.IGNORECASE):  # pragma: no cover - not in meshcat 0.3.2
+        js = re.sub(r"</(script)", r"<\\/\1", js, flags=re.IGNORECASE)
+    blobs = json.dumps([base64.b64encode(c).decode("ascii") for c in commands])
+    cam = "null"
+    if camera is not None:
+        # The orbit controls work in three.js world coordinates (y up): (x, y, z) -> (x, z, -y).
+        t, p = (np.asarray(v, dtype=float) for v in camera)
+        cam = json.dumps({"target": [t[0], t[2], -t[1]], "position": [p[0], p[2], -p[1]]})
+    return _HTML_TEMPLATE.format(title=html_lib.escape(title), label=html_lib.escape(label),
+                                 mainminjs=js, commands=blobs, camera=cam)
+
+
+def html_commands(page: str) -> list[dict[str, Any]]:
+    """Decode the MeshCat commands embedded in a page written by :func:`static_html`.
+
+    Args:
+        page: the HTML text.
+
+    Returns:
+        The commands in replay order, as msgpack-decoded dicts (``type``, ``path``, ...).
+
+    Raises:
+        ValueError: the page has no embedded robopath scene.
+    """
+    import json
+
+    import umsgpack
+
+    m = re.search(r'<script id="robopath-scene" type="application/json">\s*(.*?)\s*</script>',
+                  page, re.DOTALL)
+    if m is None:
+        raise ValueError("not a robopath animation page (no embedded scene)")
+    return [umsgpack.unpackb(base64.b64decode(b)) for b in json.loads(m.group(1))]
+
+
+def external_urls(page: str) -> list[str]:
+    """The URLs in a page that a browser could load from the network.
+
+    Every ``http://``, ``https://``, ``ws://``, ``wss://`` or protocol-relative (``//host``)
+    address in a ``src``/``href``/``action`` attribute, a CSS ``url(...)`` or ``@import``, plus any
+    other ``http(s)://`` or ``ws(s)://`` text except XML namespace names
+    (``http://www.w3.org/1999/xhtml`` ...) and the same-origin template ``ws://${location.host}``
+    of meshcat's (never called) websocket ``connect()``.
+
+    Args:
+        page: the HTML text.
+
+    Returns:
+        The offending URLs (empty for a self-contained page).
+    """
+    found = []
+    attr = re.compile(r"""(?:src|href|action|srcset|data)\s*=\s*["']?\s*((?:https?:|wss?:)?//[^"'\s>]+)""",
+                      re.IGNORECASE)
+    css = re.compile(r"""(?:url\(|@import\s+)\s*["']?\s*((?:https?:|wss?:)?//[^"'\s)]+)""",
+                     re.IGNORECASE)
+    for rx in (attr, css):
+        found += [m.group(1) for m in rx.finditer(page)]
+    for m in re.finditer(r"""(?:https?|wss?)://[^\s"'<>)\\]+""", page, re.IGNORECASE):
+        url = m.group(0)
+        if any(url.startswith(ns) for ns in _NAMESPACE_URLS):
+            continue
+        if url.split("//", 1)[1].startswith("${location."):
+            continue  # meshcat's ``connect()`` default, ws://${location.host}: same origin, unused
+        found.append(url)
+    return list(dict.fromkeys(found))
+
+
+# ---------------------------------------------------------------------------------------- scene
+@dataclass
+class AnimationScene:
+    """A MeshCat scene with the arm, its path and the time-optimal animation.
+
+    Attributes:
+        visualizer: the ``meshcat.Visualizer`` the scene was drawn in.
+        animation: the ``meshcat.animation.Animation`` (not yet sent; see :meth:`send_animation`).
+        times: frame times, ``frame_times(T, fps)`` [s].
+        joint_angles: planned joint angles at the frames, ``spline(times)``, (n_frames, 2) [rad].
+        configurations: full-model configurations at the frames, (n_frames, full nq).
+        fps: frames per second.
+        duration: the clip's duration, the trajectory's T [s].
+        path_points: the drawn path in world coordinates, (k, 3) [m] (empty if not drawn).
+        knot_points: the knots in world coordinates, (n, 3) [m] (empty if not drawn).
+        path_kind: ``"curve"`` (the designed curve), ``"trace"`` (the tip's trace from the
+            trajectory, when the curve cannot be rebuilt) or ``""`` (not drawn).
+        pinocchio_visualizer: the ``pinocchio.visualize.MeshcatVisualizer`` (None if the robot
+            is not drawn).
+        camera_target: the point the camera looks at (the workspace's centre), world [m].
+        camera_position: the camera's position, world [m].
+    """
+
+    visualizer: Any
+    animation: Any
+    times: np.ndarray
+    joint_angles: np.ndarray
+    configurations: np.ndarray
+    fps: float
+    duration: float
+    path_points: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    knot_points: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    path_kind: str = ""
+    pinocchio_visualizer: Any = None
+    camera_target: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    camera_position: np.ndarray = field(default_factory=lambda: np.zeros(3))
+
+    @property
+    def n_frames(self) -> int:
+        """Number of keyframes."""
+        return len(self.times)
+
+    def send_animation(self, repetitions: float = math.inf, play: bool = True) -> None:
+        """Send the animation to the viewer (``set_animation``).
+
+        Args:
+            repetitions: how many times to play it; ``math.inf`` loops forever.
+            play: start playing at once.
+        """
+        if self.pinocchio_visualizer is None:
+            return
+        self.visualizer.set_animation(self.animation, play=play, repetitions=repetitions)
+
+
+def _camera(vis: "meshcat.Visualizer", robot: "RobotModel",
+            points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Place the default camera to look down on the arm's plane at an angle.
+
+    For a horizontal plane the camera stands behind the base (opposite the path's centroid),
+    55 degrees above the plane; for a vertical plane it faces the plane from 25 degrees above.
+    Its distance fits the workspace (base, knots and the tip's trace) in the 75 degree field of
+    view.
+
+    meshcat 0.3.2's orbit controls always look at the world origin and it has no command to move
+    their target, so the scene only gets the camera's position (a live viewer looks at the origin
+    from there); the static page also moves the target to the workspace's centre (see
+    :func:`_scene_html`).
+
+    Returns:
+        The target (workspace centre) and the camera position, world coordinates [m].
+    """
+    g = robot.geometry
+    n = np.asarray(g.normal, dtype=float)
+    centre = 0.5 * (points.min(axis=0) + points.max(axis=0))
+    radius = max(float(np.max(np.linalg.norm(points - centre, axis=1))), 0.2 * (g.l1 + g.l2), 1e-3)
+    up = np.array([0.0, 0.0, 1.0])
+    if abs(n @ up) > 0.7:  # horizontal plane (a SCARA): look down from behind the base
+        base = _to_world(robot, g.origin[None, :], float(centre @ n))[0]
+        back = base - centre
+        back -= (back @ n) * n
+        if np.linalg.norm(back) < 1e-6 * radius:
+            back = -np.asarray(g.e2, dtype=float)
+        back /= np.linalg.norm(back)
+        view = math.cos(math.radians(55)) * back + math.sin(math.radians(55)) * up
+    else:  # vertical plane: face it from the side where the plane's e1 points right
+        normal = n - (n @ up) * up
+        normal /= np.linalg.norm(normal)
+        if np.cross(-normal, up) @ np.asarray(g.e1, dtype=float) < 0:
+            normal = -normal
+        view = math.cos(math.radians(25)) * normal + math.sin(math.radians(25)) * up
+    view /= np.linalg.norm(view)
+    distance = 1.05 * radius / math.tan(math.radians(37.5))
+    position = centre + distance * view
+    # The camera lives in the "rotated" frame (three.js y-up): world (x, y, z) -> (x, z, -y).
+    vis["/Cameras/default/rotated/<object>"].set_property(
+        "position", [float(position[0]), float(position[2]), float(-position[1])])
+    return centre, position
+
+
+def build_scene(data: dict[str, Any], visualizer: "meshcat.Visualizer | None" = None,
+                fps: float = DEFAULT_FPS, robot: "RobotModel | None" = None, *,
+                draw_robot: bool = True, draw_path: bool = True) -> AnimationScene:
+    """Draw a planned result in a MeshCat viewer and build its animation.
+
+    Args:
+        data: a result JSON (as loaded by :func:`robopath.results.load_result`).
+        visualizer: the ``meshcat.Visualizer`` to draw in; default: a serverless recorder (for
+            :func:`static_html`).
+        fps: frames per second.
+        robot: the :class:`~robopath.robot.RobotModel`; default: rebuilt from ``data["robot"]``.
+        draw_robot: draw the arm (and animate it).
+        draw_path: draw the path line and the knots.
+
+    Returns:
+        The scene (the animation is built but not sent: call :meth:`AnimationScene.send_animation`).
+
+    Raises:
+        RobopathError: the result has no robot entry, or its URDF cannot be loaded.
+        ValueError: a non-positive frame rate or duration.
+    """
+    import meshcat
+    import meshcat.animation
+    import meshcat.geometry as mg
+
+    from .spline import JointSpline
+
+    if robot is None:
+        robot = robot_from_result(data)
+        if robot is None:
+            raise RobopathError("the result has no robot entry: cannot draw the arm", None)
+    knots_deg = np.asarray(data["joint_knots_deg"], dtype=float)
+    spline = JointSpline.fit(np.radians(knots_deg), np.asarray(data["intervals"], dtype=float))
+    duration = spline.duration
+    times = frame_times(duration, fps)
+    theta = np.asarray(spline(times), dtype=float)
+    qs = _full_configurations(robot, theta)
+    if visualizer is None:
+        title = str(data.get("title") or "robopath")
+        label = f"{title}: T = {duration:.4f} s"
+        visualizer = meshcat.Visualizer(window=_SceneRecorder(title, label))
+
+    anim = meshcat.animation.Animation(default_framerate=fps)
+    scene = AnimationScene(visualizer, anim, times, theta, qs, float(fps), duration)
+    height = _tip_height(robot, theta[0])
+    cart = np.asarray(data["cartesian_knots"], dtype=float)[:, :2]
+    trace = robot.forward_kinematics(theta)
+    scale = robot.geometry.l1 + robot.geometry.l2
+
+    if draw_path:
+        pts = _design_curve(data, cart)
+        scene.path_kind = "curve"
+        if pts is None:
+            pts, scene.path_kind = trace, "trace"
+        world = _to_world(robot, pts, height)
+        color = _PATH_COLOR if scene.path_kind == "curve" else _TRACE_COLOR
+        visualizer["robopath/path"].set_object(
+            mg.Line(mg.PointsGeometry(world.T.astype(np.float32)),
+                    mg.LineBasicMaterial(color=color, linewidth=3)))
+        scene.path_points = world
+        knots_world = _to_world(robot, cart, height)
+        radius = 0.012 * scale
+        for i, p in enumerate(knots_world):
+            node = visualizer[f"robopath/knots/{i + 1:02d}"]
+            node.set_object(mg.Sphere(radius), mg.MeshLambertMaterial(color=_KNOT_COLOR))
+            tf = np.eye(4)
+            tf[:3, 3] = p
+            node.set_transform(tf)
+        scene.knot_points = knots_world
+
+    if draw_robot:
+        from pinocchio.visualize import MeshcatVisualizer
+
+        viz = MeshcatVisualizer(robot.full_model, collision_model=None,
+                                visual_model=_visual_model(robot))
+        viz.initViewer(viewer=visualizer)
+        viz.loadViewerModel(rootNodeName="robopath/robot")
+        viz.display(qs[0])
+        try:
+            for k, (t, q) in enumerate(zip(times, qs)):
+                # Keyframe number t * fps: three.js plays it at t (k / fps, and T for the last).
+                viz.viewer = anim.at_frame(visualizer, float(t * fps) if k == len(times) - 1 else k)
+                viz.display(q)
+        finally:
+            viz.viewer = visualizer
+        scene.pinocchio_visualizer = viz
+
+    base = _to_world(robot, robot.geometry.origin[None, :], height)
+    scene.camera_target, scene.camera_position = _camera(
+        visualizer, robot, np.vstack([_to_world(robot, trace, height),
+                                      _to_world(robot, cart, height), base]))
+    window = getattr(visualizer, "window", None)
+    if isinstance(window, _SceneRecorder):
+        window.camera = (scene.camera_target, scene.camera_position)
+    return scene
+
+
+def static_html(data: dict[str, Any], fps: float = DEFAULT_FPS, robot: "RobotModel | None" = None,
+                *, draw_robot: bool = True, draw_path: bool = True) -> str:
+    """A self-contained HTML page of the animation (no server, no external URL).
+
+    Args:
+        data: a result JSON.
+        fps: frames per second.
+        robot: the robot model (default: rebuilt from the result).
+        draw_robot: draw and animate the arm; False (with ``draw_path=False``) gives the empty
+            scene, same viewer and camera.
+        draw_path: draw the path and the knots.
+
+    Returns:
+        The HTML text (the MeshCat viewer's JavaScript inline, about 0.9 MB plus the scene).
+    """
+    scene = build_scene(data, None, fps, robot, draw_robot=draw_robot, draw_path=draw_path)
+    scene.send_animation(repetitions=math.inf)
+    return scene.visualizer.static_html()
+
+
+def inline_html(data: dict[str, Any], fps: float = DEFAULT_FPS, robot: "RobotModel | None" = None,
+                height: int = 450):
+    """The animation for a Jupyter cell: an ``<iframe srcdoc>`` of :func:`static_html`.
+
+    Works without a MeshCat server (the page is embedded in the notebook's output).
+
+    Returns:
+        An ``IPython.display.HTML`` object.
+    """
+    from IPython.display import HTML
+
+    page = static_html(data, fps, robot)
+    srcdoc = page.replace("&", "&amp;").replace('"', "&quot;")
+    return HTML(f'<iframe srcdoc="{srcdoc}" style="width: 100%; height: {int(height)}px; '
+                f'border: none"></iframe>')
+
+
+# ---------------------------------------------------------------------------------- live server
+def _read_lines(stream, out: "queue.Queue[str | None]") -> None:
+    try:
+        for raw in iter(stream.readline, b""):
+            out.put(raw.decode("utf-8", "replace").strip())
+    except (OSError, ValueError):
+        pass
+    out.put(None)
+
+
+class MeshcatServer:
+    """A MeshCat server subprocess whose ports are bound to the loopback address only.
+
+    meshcat 0.3.2's ``meshcat-server`` binds its ZeroMQ socket to ``127.0.0.1`` but serves HTTP
+    and the websocket on every interface (``Application.listen(port)``, no address), and its
+    ``start_zmq_server_as_subprocess`` cannot forward more than one argument. This runs the same
+    server (``meshcat.servers.zmqserver.ZMQWebSocketBridge``) through
+    ``python -m robopath.visualization meshcat-server --host 127.0.0.1``, which binds the web port
+    to ``host`` too, sends a connecting browser the objects before the animation, and exits when
+    its parent process dies.
+
+    The subprocess runs in its own session (Ctrl-C in a terminal or Jupyter does not reach it);
+    :meth:`stop` (also registered with ``atexit``, and run by ``with``) terminates its process
+    group, then kills it if needed.
+
+    Args:
+        host: the address to bind (default ``127.0.0.1``).
+        timeout: seconds to wait for the server to start.
+
+    Attributes:
+        process: the ``subprocess.Popen`` (None before :meth:`start`).
+        zmq_url: ``tcp://127.0.0.1:PORT`` of the command socket.
+        web_url: ``http://127.0.0.1:PORT/static/`` of the viewer.
+    """
+
+    def __init__(self, host: str = "127.0.0.1", timeout: float = 30.0) -> None:
+        self.host = host
+        self.timeout = float(timeout)
+        self.process: subprocess.Popen | None = None
+        self.zmq_url: str | None = None
+        self.web_url: str | None = None
+        self._stderr = None
+
+    @property
+    def pid(self) -> int | None:
+        """The server's process id (also its process group id)."""
+        return None if self.process is None else self.process.pid
+
+    def start(self) -> "MeshcatServer":
+        """Start the server and wait for its URLs.
+
+        Raises:
+            RobopathError: the server exited or did not report its URLs in time.
+        """
+        if self.process is not None:
+            return self
+        env = dict(os.environ)
+        src = str(Path(__file__).resolve().parent.parent)
+        env["PYTHONPATH"] = os.pathsep.join([src] + ([env["PYTHONPATH"]] if env.get("PYTHONPATH")
+                                                     else []))
+        self._stderr = tempfile.TemporaryFile()
+        cmd = [sys.executable, "-u", "-m", "robopath.visualization", SERVER_MARKER,
+               "--host", self.host]
+        self.process = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                                        stderr=self._stderr, env=env, start_new_session=True)
+        atexit.register(self.stop)
+        lines: queue.Queue[str | None] = queue.Queue()
+        threading.Thread(target=_read_lines, args=(self.process.stdout, lines), daemon=True).start()
+        deadline = time.monotonic() + self.timeout
+        try:
+            while self.zmq_url is None or self.web_url is None:
+                remaining = deadline - time.monotonic()
+                if remaining <= 0:
+                    raise RobopathError(f"the meshcat server did not start in {self.timeout:g} s"
+                                        f"{self._stderr_tail()}", None)
+                try:
+                    line = lines.get(timeout=remaining)
+                except queue.Empty:
+                    continue
+                if line is None:
+                    self.process.wait(timeout=5)
+                    raise RobopathError("the meshcat server exited with code "
+                                        f"{self.process.returncode}{self._stderr_tail()}", None)
+                if line.startswith("zmq_url="):
+                    self.zmq_url = line.split("=", 1)[1]
+                elif line.startswith("web_url="):
+                    self.web_url = line.split("=", 1)[1]
+        except BaseException:
+            self.stop()
+            raise
+        return self
+
+    def _stderr_tail(self) -> str:
+        if self._stderr is None:
+            return ""
+        try:
+            self._stderr.seek(0)
+            text = self._stderr.read().decode("utf-8", "replace").strip()
+        except (OSError, ValueError):
+            return ""
+        return f":\n{text[-2000:]}" if text else ""
+
+    def visualizer(self) -> "meshcat.Visualizer":
+        """A ``meshcat.Visualizer`` connected to this server (10 s timeouts on its socket)."""
+        import meshcat
+        import zmq
+
+        if self.zmq_url is None:
+            raise RobopathError("the meshcat server is not running", None)
+        vis = meshcat.Visualizer(zmq_url=self.zmq_url)
+        for opt in (zmq.RCVTIMEO, zmq.SNDTIMEO):
+            vis.window.zmq_socket.setsockopt(opt, 10_000)
+        vis.window.zmq_socket.setsockopt(zmq.LINGER, 0)
+        return vis
+
+    def stop(self) -> None:
+        """Terminate the server's process group (SIGTERM, then SIGKILL after 5 s); idempotent."""
+        proc = self.process
+        if proc is not None:
+            if proc.poll() is None:
+                for sig, wait in ((signal.SIGTERM, 5.0), (signal.SIGKILL, 5.0)):
+                    try:
+                        os.killpg(proc.pid, sig)
+                    except (ProcessLookupError, PermissionError):
+                        pass
+                    try:
+                        proc.wait(timeout=wait)
+                        break
+                    except subprocess.TimeoutExpired:
+                        continue
+            else:  # the leader exited: make sure nothing of its group is left
+                try:
+                    os.killpg(proc.pid, signal.SIGKILL)
+                except (ProcessLookupError, PermissionError):
+                    pass
+            if proc.stdout is not None:
+                proc.stdout.close()
+        if self._stderr is not None:
+            self._stderr.close()
+            self._stderr = None
+        self.process = None
+        atexit.unregister(self.stop)
+
+    def __enter__(self) -> "MeshcatServer":
+        return self.start()
+
+    def __exit__(self, *exc: Any) -> None:
+        self.stop()
+
+
+def _close_visualizer(vis: Any) -> None:
+    sock = getattr(getattr(vis, "window", None), "zmq_socket", None)
+    if sock is not None:
+        try:
+            sock.close(linger=0)
+        except Exception:  # noqa: BLE001 - closing is best effort
+            pass
+
+
+def serve_result(data: dict[str, Any], fps: float = DEFAULT_FPS, robot: "RobotModel | None" = None,
+                 duration: float | None = None, open_browser: bool = False,
+                 ready: Callable[[MeshcatServer], Any] | None = None, pause: float = 1.0) -> str:
+    """Play the animation in a live MeshCat viewer on ``127.0.0.1`` until Ctrl-C.
+
+    Starts a :class:`MeshcatServer` (loopback only), draws the scene, prints the viewer's URL and
+    replays the animation every ``T + pause`` seconds. Ctrl-C (KeyboardInterrupt) ends it
+    quietly; on any exit the server's process group is terminated.
+
+    Args:
+        data: a result JSON.
+        fps: frames per second.
+        robot: the robot model (default: rebuilt from the result).
+        duration: stop after this many seconds (default: run until Ctrl-C); for tests.
+        open_browser: open the URL in the default web browser.
+        ready: called with the running server once the scene is loaded (for tests).
+        pause: seconds between two playbacks.
+
+    Returns:
+        The viewer's URL (the server is stopped when this returns).
+    """
+    server = MeshcatServer()
+    vis = None
+    url = ""
+    try:
+        server.start()
+        vis = server.visualizer()
+        scene = build_scene(data, vis, fps, robot)
+        scene.send_animation(repetitions=1)
+        url = str(server.web_url)
+        print(f"robopath: the animation plays at {url} (T = {scene.duration:.4f} s, "
+              f"{scene.n_frames} frames at {fps:g} fps); Ctrl-C to stop", flush=True)
+        if open_browser:
+            webbrowser.open(url, new=2)
+        if ready is not None:
+            ready(server)
+        start = time.monotonic()
+        last = start
+        period = scene.duration + max(0.0, float(pause))
+        while True:
+            now = time.monotonic()
+            if duration is not None and now - start >= duration:
+                break
+            if now - last >= period:
+                scene.send_animation(repetitions=1)
+                last = now
+            wait = period - (now - last)
+            if duration is not None:
+                wait = min(wait, duration - (now - start))
+            time.sleep(max(0.0, min(wait, 0.25)))
+    except KeyboardInterrupt:
+        print("robopath: stopped", flush=True)
+    finally:
+        if vis is not None:
+            _close_visualizer(vis)
+        server.stop()
+    return url
+
+
+def animate_result(data: dict[str, Any], html: str | Path | None = None, fps: float = DEFAULT_FPS,
+                   robot: "RobotModel | None" = None, open_browser: bool = False) -> Path | None:
+    """Animate a planned trajectory: the arm moving along its path in real time.
+
+    Args:
+        data: a result JSON (as loaded by :func:`robopath.results.load_result`).
+        html: write a self-contained HTML file here (no server needed to build or view it);
+            None: serve the animation live on ``127.0.0.1`` until Ctrl-C.
+        fps: frames per second of the keyframes.
+        robot: the robot model (default: rebuilt from the result's ``robot`` entry).
+        open_browser: open the HTML file or the live viewer in the default web browser.
+
+    Returns:
+        The HTML file written, or None in live mode.
+
+    Raises:
+        RobopathError: the robot cannot be rebuilt; OutputError: the file cannot be written.
+    """
+    if html is None:
+        serve_result(data, fps, robot, open_browser=open_browser)
+        return None
+    page = static_html(data, fps, robot)
+    bad = external_urls(page)
+    if bad:  # pragma: no cover - guarded by the tests
+        raise RobopathError(f"the animation page would load external URLs: {bad[:3]}", bad)
+    path = write_atomic(Path(html), page)
+    _default_mode(path)
+    if open_browser:
+        webbrowser.open(path.resolve().as_uri(), new=2)
+    return path
+
+
+def _default_mode(path: Path) -> None:
+    """Give a file the mode a plain ``open()`` would (``write_atomic``'s temporary file is 0600)."""
+    mask = os.umask(0)
+    os.umask(mask)
+    try:
+        os.chmod(path, 0o666 & ~mask)
+    except OSError:  # pragma: no cover - e.g. a file system without modes
+        pass
+
+
+# ---------------------------------------------------------------------- the server subprocess
+def _server_main(argv: Sequence[str]) -> int:
+    """Run meshcat's server with every port bound to ``--host`` (``python -m ... meshcat-server``)."""
+    import argparse
+
+    parser = argparse.ArgumentParser(prog="python -m robopath.visualization meshcat-server",
+                                     description="MeshCat server bound to one address only")
+    parser.add_argument("--host", default="127.0.0.1")
+    parser.add_argument("--zmq-url", default=None)
+    parser.add_argument("--port", type=int, default=None, help="web port (default: 7000 or next)")
+    args = parser.parse_args(list(argv))
+
+    import tornado.ioloop
+    import tornado.web
+    from meshcat.servers import zmqserver as zs
+
+    host = args.host
+
+    class _App(tornado.web.Application):
+        def listen(self, port, address=None, **kwargs):  # noqa: D102 - bind to host only
+            return super().listen(port, address=host, **kwargs)
+
+    class _Bridge(zs.ZMQWebSocketBridge):
+        def make_app(self):  # noqa: D102 - meshcat's handlers, on a loopback-only app
+            return _App([
+                (r"/static/(.*)", zs.StaticFileHandlerNoCache,
+                 {"path": zs.VIEWER_ROOT, "default_filename": zs.VIEWER_HTML}),
+                (r"/", zs.WebSocketHandler, {"bridge": self}),
+            ])
+
+        def send_scene(self, websocket):  # noqa: D102 - animations after the objects
+            animations = []
+            for node in zs.walk(self.tree):
+                if node.object is not None:
+                    websocket.write_message(node.object, binary=True)
+                for p in node.properties:
+                    websocket.write_message(p, binary=True)
+                if node.transform is not None:
+                    websocket.write_message(node.transform, binary=True)
+                if node.animation is not None:
+                    animations.append(node.animation)
+            for a in animations:
+                websocket.write_message(a, binary=True)
+
+    bridge = _Bridge(zmq_url=args.zmq_url, host=host, port=args.port)
+    print(f"zmq_url={bridge.zmq_url}", flush=True)
+    print(f"web_url={bridge.web_url}", flush=True)
+    parent = os.getppid()
+    loop = tornado.ioloop.IOLoop.current()
+
+    def orphaned() -> None:
+        if os.getppid() != parent:
+            loop.stop()
+
+    tornado.ioloop.PeriodicCallback(orphaned, 500).start()
+    try:
+        bridge.run()
+    except KeyboardInterrupt:
+        pass
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover - the server subprocess
+    if len(sys.argv) > 1 and sys.argv[1] == SERVER_MARKER:
+        sys.exit(_server_main(sys.argv[2:]))
+    sys.exit("usage: python -m robopath.visualization meshcat-server [--host 127.0.0.1]")

@@ -1,0 +1,285 @@
+"""The command line through ``main(argv)``: exit codes, messages, files (../shared/contract.md)."""
+
+from __future__ import annotations
+
+import json
+import os
+import stat
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from robopath.cli import main
+
+from conftest import CONFIGS, URDF, make_config
+from thesis_data import EX1_POINTS, T6
+
+BEZIER = str(CONFIGS / "example1_bezier.toml")
+T6_BEZIER = ",".join(str(h) for h in T6["bezier"])
+
+
+def run(capsys, *argv):
+    code = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def write_toml(tmp_path: Path, text: str, name: str = "c.toml") -> Path:
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def toml_from_dict(data: dict) -> str:
+    """A tiny TOML writer for the tests' configs (tables of scalars and nested lists)."""
+    def val(v):
+        if isinstance(v, str):
+            return json.dumps(v)
+        if isinstance(v, bool):
+            return "true" if v else "false"
+        if isinstance(v, (list, tuple)):
+            return "[" + ", ".join(val(x) for x in v) + "]"
+        if isinstance(v, dict):
+            return "{ " + ", ".join(f"{k} = {val(x)}" for k, x in v.items()) + " }"
+        return repr(float(v)) if isinstance(v, float) else str(v)
+
+    lines = []
+    for section, table in data.items():
+        lines.append(f"[{section}]")
+        lines += [f"{k} = {val(v)}" for k, v in table.items()]
+    return "\n".join(lines) + "\n"
+
+
+def one_message(err: str) -> str:
+    """Bad input gives one message line, no traceback."""
+    assert "Traceback" not in err
+    lines = [ln for ln in err.strip().splitlines() if ln.strip()]
+    assert len(lines) == 1, err
+    assert lines[0].startswith("robopath: error: ")
+    return lines[0]
+
+
+# ----------------------------------------------------------------------------- success paths
+def test_version_and_help(capsys):
+    code, out, _ = run(capsys, "--version")
+    assert code == 0 and out.startswith("robopath ")
+    code, out, _ = run(capsys, "--help")
+    assert code == 0
+    for command in ("plan", "check", "reproduce", "plot", "animate"):
+        assert command in out
+
+
+def test_plan_writes_json_csv_and_plots(capsys, tmp_path):
+    out_dir = tmp_path / "out"
+    code, out, err = run(capsys, "plan", BEZIER, "--optimizer", "slsqp", "--out", out_dir,
+                         "--json", tmp_path / "r.json")
+    assert code == 0, err
+    assert "feasible" in out
+    data = json.loads((tmp_path / "r.json").read_text())
+    assert data["feasible"] is True and data["optimizer"]["method"] == "slsqp"
+    assert data["total_time"] < 6.105  # the thesis's Table 5 from 7 s
+    assert json.loads((out_dir / "result.json").read_text())["intervals"] == data["intervals"]
+    csv = (out_dir / "trajectory.csv").read_text().splitlines()
+    assert csv[0].startswith("time_s,joint1_position_deg,joint2_position_deg")
+    assert "tip_acceleration_m_s2" in csv[0]
+    assert len(csv) == 1 + 8 * 49 + 1  # 50 samples per interval, knots not repeated
+    assert (out_dir / "joint_accelerations.png").stat().st_size > 1000
+    assert not list(out_dir.glob(".*.tmp"))  # no half-written files left
+
+
+def test_plan_overrides_initial_and_curve(capsys, tmp_path):
+    code, _, err = run(capsys, "plan", BEZIER, "--curve", "bspline", "--optimizer", "slsqp",
+                       "--initial", "3", "--json", tmp_path / "r.json", "--quiet")
+    assert code == 0, err
+    data = json.loads((tmp_path / "r.json").read_text())
+    assert data["curve"] == "bspline"
+    assert data["optimizer"]["initial"] == [3.0] * 8
+
+
+def test_check_thesis_optimum_and_violations(capsys, tmp_path):
+    # Table 6's Bezier optimum holds every limit on the exact knots, with joint 2's acceleration
+    # on its limit (70 deg/s^2): the thesis's active constraint.
+    code, out, err = run(capsys, "check", BEZIER, "--intervals", T6_BEZIER,
+                         "--json", tmp_path / "c.json")
+    assert code == 0, err
+    data = json.loads((tmp_path / "c.json").read_text())
+    assert "optimizer" not in data and data["feasible"] is True
+    acc = data["constraints"]["acceleration"]
+    assert max(acc["max"][1], -acc["min"][1]) == pytest.approx(70.0, rel=0.01)
+    faster = ",".join(str(h * 0.97) for h in T6["bezier"])
+    code, out, err = run(capsys, "check", BEZIER, "--intervals", faster)
+    assert code == 3
+    assert "acceleration of joint 2" in err and "upper limit 70" in err
+
+
+def test_scara_dat_gives_the_same_result_as_the_toml(capsys, tmp_path):
+    code, _, err = run(capsys, "check", BEZIER, "--intervals", "2,2,2,2,2,2,2,2",
+                       "--json", tmp_path / "toml.json")
+    assert code == 0, err
+    code, _, err = run(capsys, "check", BEZIER, "--intervals", "2,2,2,2,2,2,2,2",
+                       "--scara-dat", CONFIGS / "SCARA.DAT", "--json", tmp_path / "dat.json")
+    assert code == 0, err
+    a = json.loads((tmp_path / "toml.json").read_text())
+    b = json.loads((tmp_path / "dat.json").read_text())
+    np.testing.assert_allclose(a["joint_knots_deg"], b["joint_knots_deg"], atol=1e-12)
+    for name, c in a["constraints"].items():
+        for key, values in c.items():
+            assert b["constraints"][name][key] == pytest.approx(values, abs=1e-9), (name, key)
+
+
+# ----------------------------------------------------------------------------- bad input
+def test_missing_config(capsys, tmp_path):
+    code, _, err = run(capsys, "plan", tmp_path / "nope.toml")
+    assert code == 2
+    assert "config file not found" in one_message(err) and "nope.toml" in err
+
+
+def test_toml_syntax_error_names_line(capsys, tmp_path):
+    path = write_toml(tmp_path, "[robot]\nurdf = \"x.urdf\"\n[path\ncurve = 1\n")
+    code, _, err = run(capsys, "plan", path)
+    assert code == 2
+    msg = one_message(err)
+    assert "TOML syntax error" in msg and "line 3" in msg and str(path) in msg
+
+
+def test_unknown_key_suggests_nearest(capsys, tmp_path):
+    data = make_config(EX1_POINTS, curve="bezier")
+    data["limits"]["acceleraton"] = data["limits"].pop("acceleration")
+    code, _, err = run(capsys, "plan", write_toml(tmp_path, toml_from_dict(data)))
+    assert code == 2
+    msg = one_message(err)
+    assert "limits.acceleraton" in msg and "did you mean 'acceleration'" in msg
+
+
+@pytest.mark.parametrize("field,value,expected", [
+    ("velocity", [[-200, 200]], "limits.velocity"),                       # one joint only
+    ("velocity", [[200, -200], [-150, 150]], "lower 200 must be below upper -200"),
+    ("jerk", [[0, 60], [-60, 60]], "a zero jerk limit"),
+    ("velocity", [[-200, 0], [-150, 150]], "velocity limit must allow zero"),
+    ("acceleration", [[-90, 90], [-70, "fast"]], "expected a number"),
+    ("torque", [[-20, 20, 5], [-10, 10]], "expected [lower, upper] for joint 1"),
+    ("tip_acceleration", -1.0, "must be > 0"),
+])
+def test_bad_limits(capsys, tmp_path, field, value, expected):
+    data = make_config(EX1_POINTS, curve="bezier")
+    data["limits"][field] = value
+    code, _, err = run(capsys, "plan", write_toml(tmp_path, toml_from_dict(data)))
+    assert code == 2
+    msg = one_message(err)
+    assert f"limits.{field}" in msg and expected in msg
+
+
+def test_non_finite_value(capsys, tmp_path):
+    text = toml_from_dict(make_config(EX1_POINTS, curve="bezier")).replace(
+        "tip_acceleration = 19.62", "tip_acceleration = nan")
+    code, _, err = run(capsys, "plan", write_toml(tmp_path, text))
+    assert code == 2 and "must be finite" in one_message(err)
+
+
+@pytest.mark.parametrize("initial,expected", [
+    ("1,2,3", "3 intervals given, but the path has 9 knots, so 8 intervals are needed"),
+    ("1,1,1,1,-1,1,1,1", "every interval must be a finite number > 0"),
+    ("abc", "'abc' is not a number"),
+])
+def test_bad_initial_intervals(capsys, initial, expected):
+    code, _, err = run(capsys, "plan", BEZIER, "--initial", initial)
+    assert code == 2
+    msg = one_message(err)
+    assert "--initial" in msg and expected in msg
+
+
+def test_bad_initial_in_config(capsys, tmp_path):
+    data = make_config(EX1_POINTS, curve="bezier")
+    data["optimizer"] = {"initial": [1.0, 2.0]}
+    code, _, err = run(capsys, "plan", write_toml(tmp_path, toml_from_dict(data)))
+    assert code == 2 and "optimizer.initial: 2 intervals given" in one_message(err)
+
+
+def test_unreachable_knot_names_the_knot(capsys, tmp_path):
+    data = make_config([(-0.8, 0.5), (0.3, 0.4), (1.2, 0.3), (0.8, 0.55)], curve="knots")
+    code, _, err = run(capsys, "plan", write_toml(tmp_path, toml_from_dict(data)))
+    assert code == 2
+    msg = one_message(err)
+    assert "knot 3 at (1.2000, 0.3000) m is out of reach" in msg
+
+
+def test_singular_knot(capsys, tmp_path):
+    data = make_config([(-0.8, 0.5), (1.0, 0.0), (0.8, 0.55)], curve="knots")
+    code, _, err = run(capsys, "plan", write_toml(tmp_path, toml_from_dict(data)))
+    assert code == 2
+    assert "knot 2" in one_message(err) and "singular" in err
+
+
+def test_missing_urdf_and_unknown_joint(capsys, tmp_path):
+    data = make_config(EX1_POINTS, curve="bezier")
+    data["robot"]["urdf"] = str(tmp_path / "missing.urdf")
+    code, _, err = run(capsys, "plan", write_toml(tmp_path, toml_from_dict(data)))
+    assert code == 2 and "URDF file not found" in one_message(err) and "missing.urdf" in err
+    data = make_config(EX1_POINTS, curve="bezier", joints=["joint1", "elbow"])
+    code, _, err = run(capsys, "plan", write_toml(tmp_path, toml_from_dict(data)))
+    assert code == 2
+    msg = one_message(err)
+    assert "no joint named 'elbow'" in msg and str(URDF) in msg
+
+
+def test_bad_curve_fields(capsys, tmp_path):
+    data = make_config(EX1_POINTS, curve="bspline")
+    data["path"]["order"] = 9
+    code, _, err = run(capsys, "plan", write_toml(tmp_path, toml_from_dict(data)))
+    assert code == 2 and "path.order" in one_message(err) and "9" in err
+    data = make_config(EX1_POINTS, curve="spiral")
+    code, _, err = run(capsys, "plan", write_toml(tmp_path, toml_from_dict(data)))
+    assert code == 2 and "path.curve" in one_message(err) and "spiral" in err
+    data = make_config(EX1_POINTS, curve="bezier", samples=1)
+    code, _, err = run(capsys, "plan", write_toml(tmp_path, toml_from_dict(data)))
+    assert code == 2 and "path.samples" in one_message(err)
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root can write anywhere")
+def test_unwritable_output_folder(capsys, tmp_path):  # pragma: no cover - CI runs as root
+    locked = tmp_path / "locked"
+    locked.mkdir()
+    locked.chmod(stat.S_IRUSR | stat.S_IXUSR)
+    code, _, err = run(capsys, "plan", BEZIER, "--out", locked / "x")
+    assert code == 2 and "cannot write" in one_message(err)
+
+
+def test_output_folder_that_is_a_file(capsys, tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    code, _, err = run(capsys, "plan", BEZIER, "--out", blocker / "sub")
+    assert code == 2
+    assert "cannot write" in one_message(err) and str(blocker) in err
+
+
+def test_infeasible_plan_exits_3_and_lists_violations(capsys, tmp_path):
+    # A position limit the knots themselves break: nothing can be feasible.
+    data = make_config(EX1_POINTS, curve="bezier")
+    data["limits"]["position"] = [[-240, 100], [-270, 270]]
+    code, _, err = run(capsys, "plan", write_toml(tmp_path, toml_from_dict(data)),
+                       "--optimizer", "slsqp", "--json", tmp_path / "r.json")
+    assert code == 3
+    assert "position of joint 1" in err and "upper limit 100" in err
+    assert json.loads((tmp_path / "r.json").read_text())["feasible"] is False
+
+
+def test_debug_shows_traceback(capsys, tmp_path):
+    code, _, err = run(capsys, "plan", tmp_path / "nope.toml", "--debug")
+    assert code == 2 and "Traceback" in err
+
+
+def test_plot_and_animate_reject_bad_result_files(capsys, tmp_path):
+    bad = tmp_path / "bad.json"
+    bad.write_text("{not json")
+    code, _, err = run(capsys, "plot", bad)
+    assert code == 2 and "not a readable result JSON" in one_message(err)
+    other = tmp_path / "other.json"
+    other.write_text('{"a": 1}')
+    code, _, err = run(capsys, "animate", other)
+    assert code == 2 and "key 'intervals' is missing" in one_message(err)
+
+
+def test_usage_error_exit_code(capsys):
+    code, _, err = run(capsys, "check", BEZIER)  # --intervals is required
+    assert code == 2 and "--intervals" in err

@@ -1,0 +1,431 @@
+"""Tests of robopath.visualization: the MeshCat animation, its static HTML and the live server.
+
+Without a browser: the frames follow the trajectory's clock, the keyframes place the arm where
+Pinocchio puts it, the HTML is self-contained and built without any server, and the live server
+listens on 127.0.0.1 only and leaves no process behind. With headless Chromium (installed by
+``.ci/install-browser.sh``; skipped otherwise): the arm is drawn, and the browser's animation clip
+lasts T with the expected number of keyframes.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import math
+import os
+import re
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import urllib.error
+import urllib.request
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from robopath import visualization as vis
+from robopath.config import load_config
+from robopath.planner import build_problem, plan
+from robopath.results import robot_from_result, trajectory_from_result
+
+ROOT = Path(__file__).resolve().parent.parent
+FPS = 30.0
+
+
+@pytest.fixture(scope="module")
+def result() -> dict:
+    """Example 1 (Bezier) planned with SLSQP, as its result JSON."""
+    problem = build_problem(load_config(ROOT / "configs" / "example1_bezier.toml"))
+    return plan(problem, method="slsqp").to_dict()
+
+
+@pytest.fixture(scope="module")
+def robot(result):
+    return robot_from_result(result)
+
+
+@pytest.fixture(scope="module")
+def scene(result, robot) -> vis.AnimationScene:
+    return vis.build_scene(result, fps=FPS, robot=robot)
+
+
+@pytest.fixture(scope="module")
+def page(result, robot) -> str:
+    return vis.static_html(result, FPS, robot)
+
+
+def _animation(commands: list[dict]) -> dict:
+    found = [c for c in commands if c["type"] == "set_animation"]
+    assert len(found) == 1
+    return found[0]
+
+
+# ----------------------------------------------------------------------------------- the clock
+def test_frame_times_end_at_T_exactly():
+    t = vis.frame_times(1.0, 30.0)
+    assert len(t) == 31 and t[-1] == 1.0
+    np.testing.assert_allclose(t, np.arange(31) / 30.0, rtol=0, atol=1e-15)
+    T = 5.8549
+    t = vis.frame_times(T, 30.0)
+    assert len(t) == math.floor(T * 30) + 2
+    np.testing.assert_array_equal(t[:-1], np.arange(len(t) - 1) / 30.0)
+    assert t[-1] == T and 0 < t[-1] - t[-2] <= 1 / 30.0
+    for bad in ((0.0, 30.0), (1.0, 0.0), (math.inf, 30.0), (1.0, math.nan)):
+        with pytest.raises(ValueError):
+            vis.frame_times(*bad)
+
+
+def test_frames_follow_the_trajectory_clock(result, scene):
+    T = result["total_time"]
+    spline = trajectory_from_result(result)["spline"]
+    assert scene.duration == pytest.approx(T, abs=1e-12)
+    assert scene.n_frames == math.floor(T * FPS) + (1 if float(T * FPS).is_integer() else 2)
+    k = np.arange(scene.n_frames - 1)
+    np.testing.assert_allclose(scene.times[:-1], k / FPS, rtol=0, atol=1e-12)
+    assert scene.times[-1] == pytest.approx(T, abs=1e-12)
+    np.testing.assert_allclose(scene.joint_angles, spline(scene.times), rtol=0, atol=1e-12)
+    # The clip's keys are frame numbers t * fps at the clip's frame rate: key time = t_k.
+    clips = scene.animation.lower()
+    assert clips and all(c["clip"]["fps"] == FPS for c in clips)
+    for c in clips:
+        for track in c["clip"]["tracks"]:
+            times = np.array([key["time"] for key in track["keys"]]) / FPS
+            np.testing.assert_allclose(times, scene.times, rtol=0, atol=1e-12)
+
+
+def test_keyframes_place_the_arm_where_pinocchio_does(robot, scene):
+    """The keyframe of every visual equals its placement at spline(t_k), and the tip is on the path."""
+    import pinocchio as pin
+
+    geom = vis._visual_model(robot)
+    data, gdata = robot.full_model.createData(), geom.createData()
+    clips = {c["path"]: c["clip"] for c in scene.animation.lower()}
+    link2 = [o for o in geom.geometryObjects if o.name.startswith("link2")]
+    assert link2, "the SCARA URDF has link2 visuals"
+    gid = geom.getGeometryId(link2[0].name)
+    track = {t["name"]: t for t in clips[f"/meshcat/robopath/robot/visuals/{link2[0].name}"]["tracks"]}
+    positions = np.array([key["value"] for key in track[".position"]["keys"]])
+    tool = robot.full_model.getFrameId(robot.tip_name)
+    for k in range(0, scene.n_frames, 7):
+        q = scene.configurations[k]
+        pin.framesForwardKinematics(robot.full_model, data, q)
+        pin.updateGeometryPlacements(robot.full_model, data, geom, gdata)
+        np.testing.assert_allclose(positions[k], gdata.oMg[gid].translation, atol=1e-9)
+        # Reduced -> full by joint names: the full model's tip is the reduced model's tip.
+        tip = robot.geometry.to_plane(data.oMf[tool].translation)
+        np.testing.assert_allclose(tip, robot.forward_kinematics(scene.joint_angles[k]), atol=1e-9)
+    # Locked joints sit at their locked values.
+    for name, value in robot.locked.items():
+        jm = robot.full_model.joints[robot.full_model.getJointId(name)]
+        np.testing.assert_allclose(scene.configurations[:, jm.idx_q], value)
+
+
+def test_path_is_drawn_in_the_plane_at_tip_height(result, robot, scene):
+    assert scene.path_kind == "curve"
+    knots = np.asarray(result["cartesian_knots"])
+    np.testing.assert_allclose(robot.geometry.to_plane(scene.knot_points), knots, atol=1e-12)
+    heights = scene.path_points @ robot.geometry.normal
+    tip_height = vis._tip_height(robot, scene.joint_angles[0])
+    np.testing.assert_allclose(heights, tip_height, atol=1e-12)
+    # The drawn curve passes through the knots (its first and last points are knots 1 and n).
+    plane = robot.geometry.to_plane(scene.path_points)
+    np.testing.assert_allclose(plane[[0, -1]], knots[[0, -1]], atol=1e-9)
+
+
+# ---------------------------------------------------------------------------------------- HTML
+def test_html_is_self_contained(page):
+    assert vis.external_urls(page) == []
+    assert not re.search(r"""<(?:script|link|img|iframe)[^>]*\s(?:src|href)\s*=""", page, re.I)
+    assert not re.search(r"""(?:src|href)\s*=\s*["']?\s*(?:https?:)?//""", page, re.I)
+    assert "MeshCat.Viewer" in page
+
+
+def test_external_urls_are_detected():
+    assert vis.external_urls('<script src="https://cdn.example.org/three.js"></script>') == [
+        "https://cdn.example.org/three.js"]
+    assert vis.external_urls("<link href='//fonts.example.org/a.css'>") == ["//fonts.example.org/a.css"]
+    assert vis.external_urls("<style>@import url(http://x.org/s.css)</style>")
+    assert vis.external_urls('e.createElementNS("http://www.w3.org/1999/xhtml","canvas")') == []
+    assert vis.external_urls("e=`ws://${location.host}`") == []
+
+
+def test_html_holds_the_scene_and_the_animation(result, scene, page):
+    commands = vis.html_commands(page)
+    types = [c["type"] for c in commands]
+    assert types[-1] == "set_animation", "the animation is replayed after the objects it animates"
+    paths = {c["path"] for c in commands if c["type"] == "set_object"}
+    assert "/meshcat/robopath/path" in paths and any(p.startswith("/meshcat/robopath/robot/visuals/") for p in paths)
+    assert sum(p.startswith("/meshcat/robopath/knots/") for p in paths) == len(result["cartesian_knots"])
+    anim = _animation(commands)
+    assert anim["options"]["play"] is True and anim["options"]["repetitions"] == math.inf
+    T = result["total_time"]
+    for a in anim["animations"]:
+        clip = a["clip"]
+        assert clip["fps"] == FPS
+        for track in clip["tracks"]:
+            keys = [key["time"] / clip["fps"] for key in track["keys"]]
+            assert len(keys) == scene.n_frames
+            assert keys[0] == 0.0 and keys[-1] == pytest.approx(T, abs=1e-9)
+            assert max(np.diff(keys)) <= 1 / FPS + 1e-12
+
+
+def test_html_is_built_without_any_server(result, robot, monkeypatch, tmp_path):
+    """No meshcat server, no subprocess: the page comes from the serverless recorder."""
+    import meshcat.servers.zmqserver as zs
+    import meshcat.visualizer as mv
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("no server or subprocess may be started for the static HTML")
+
+    monkeypatch.setattr(zs, "start_zmq_server_as_subprocess", refuse)
+    monkeypatch.setattr(mv, "start_zmq_server_as_subprocess", refuse)
+    monkeypatch.setattr(subprocess, "Popen", refuse)
+    out = vis.animate_result(result, html=tmp_path / "sub" / "anim.html", robot=robot)
+    assert out == tmp_path / "sub" / "anim.html"
+    assert out.read_text(encoding="utf-8").lstrip().startswith("<!DOCTYPE html>")
+    assert [p.name for p in out.parent.iterdir()] == ["anim.html"]  # atomic: no temporary left
+
+
+def test_empty_scene_has_the_same_viewer_and_nothing_drawn(result, robot):
+    empty = vis.static_html(result, FPS, robot, draw_robot=False, draw_path=False)
+    types = [c["type"] for c in vis.html_commands(empty)]
+    assert "set_object" not in types and "set_animation" not in types
+    assert vis.external_urls(empty) == []
+
+
+def test_result_without_robot_is_refused(result):
+    from robopath.exceptions import RobopathError
+
+    bare = {k: v for k, v in result.items() if k != "robot"}
+    with pytest.raises(RobopathError, match="no robot"):
+        vis.static_html(bare)
+
+
+# --------------------------------------------------------------------------------- live server
+def _listening(pid: int) -> list[tuple[str, int]]:
+    """(address, port) of the TCP sockets process ``pid`` listens on (from /proc)."""
+    inodes = set()
+    for fd in os.listdir(f"/proc/{pid}/fd"):
+        try:
+            target = os.readlink(f"/proc/{pid}/fd/{fd}")
+        except OSError:
+            continue
+        m = re.fullmatch(r"socket:\[(\d+)\]", target)
+        if m:
+            inodes.add(m.group(1))
+    out = []
+    for table, family in (("/proc/net/tcp", socket.AF_INET), ("/proc/net/tcp6", socket.AF_INET6)):
+        try:
+            lines = Path(table).read_text().splitlines()[1:]
+        except OSError:
+            continue
+        for line in lines:
+            f = line.split()
+            if f[3] != "0A" or f[9] not in inodes:  # 0A = LISTEN
+                continue
+            hexaddr, hexport = f[1].split(":")
+            raw = bytes.fromhex(hexaddr)
+            if family == socket.AF_INET:
+                addr = socket.inet_ntop(family, raw[::-1])
+            else:
+                addr = socket.inet_ntop(family, b"".join(raw[i:i + 4][::-1] for i in range(0, 16, 4)))
+            out.append((addr, int(hexport, 16)))
+    return out
+
+
+def _gone(pid: int) -> bool:
+    try:
+        os.killpg(pid, 0)
+    except ProcessLookupError:
+        return True
+    stat = Path(f"/proc/{pid}/stat")
+    return not stat.exists() or stat.read_text().rsplit(")", 1)[1].split()[0] == "Z"
+
+
+def _other_address() -> str | None:
+    """A non-loopback IPv4 address of this machine, if any."""
+    try:
+        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+            s.connect(("192.0.2.1", 9))  # TEST-NET-1: no packet is sent for UDP connect
+            addr = s.getsockname()[0]
+    except OSError:
+        return None
+    return None if addr.startswith("127.") or addr == "0.0.0.0" else addr
+
+
+async def _websocket_scene(url: str, quiet: float = 1.0) -> list[dict]:
+    """The messages a browser connecting to the server receives (until ``quiet`` s of silence)."""
+    import tornado.websocket
+    import umsgpack
+
+    conn = await tornado.websocket.websocket_connect(url, connect_timeout=5)
+    out = []
+    try:
+        while True:
+            try:
+                msg = await asyncio.wait_for(conn.read_message(), quiet)
+            except asyncio.TimeoutError:
+                break
+            if msg is None:
+                break
+            out.append(umsgpack.unpackb(msg))
+    finally:
+        conn.close()
+    return out
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+def test_live_server_binds_loopback_only_and_leaves_nothing(result, robot, capsys):
+    seen: dict = {}
+
+    def ready(server: vis.MeshcatServer) -> None:
+        seen["pid"] = server.pid
+        seen["cmdline"] = Path(f"/proc/{server.pid}/cmdline").read_bytes().split(b"\0")
+        seen["listening"] = _listening(server.pid)
+        seen["url"] = server.web_url
+        with urllib.request.urlopen(server.web_url, timeout=5) as reply:
+            seen["status"], seen["page"] = reply.status, reply.read().decode("utf-8")
+        port = int(server.web_url.rsplit(":", 1)[1].split("/")[0])
+        other = _other_address()
+        if other is not None:
+            with pytest.raises(OSError):
+                socket.create_connection((other, port), timeout=2).close()
+        ws = "ws://" + server.web_url.split("//", 1)[1].split("/", 1)[0] + "/"
+        seen["ws"] = asyncio.run(_websocket_scene(ws))
+
+    url = vis.serve_result(result, FPS, robot, duration=0.5, ready=ready)
+    assert url == seen["url"] and url.startswith("http://127.0.0.1:")
+    assert vis.SERVER_MARKER.encode() in seen["cmdline"]
+    assert seen["listening"], "the server listens on a web port and a ZeroMQ port"
+    assert {addr for addr, _ in seen["listening"]} == {"127.0.0.1"}, seen["listening"]
+    assert len(seen["listening"]) == 2
+    assert seen["status"] == 200 and "MeshCat" in seen["page"]
+    types = [m["type"] for m in seen["ws"]]
+    assert "set_object" in types and types[-1] == "set_animation", types
+    assert url in capsys.readouterr().out
+    assert _gone(seen["pid"]), "the meshcat server process group is gone"
+    with pytest.raises(urllib.error.URLError):
+        urllib.request.urlopen(url, timeout=2)
+
+
+def test_live_server_stops_on_ctrl_c(result, robot):
+    seen: dict = {}
+
+    def interrupt(server: vis.MeshcatServer) -> None:
+        seen["pid"] = server.pid
+        raise KeyboardInterrupt
+
+    vis.serve_result(result, FPS, robot, duration=30.0, ready=interrupt)
+    assert _gone(seen["pid"])
+
+
+def test_server_stop_is_idempotent_and_kills_the_group():
+    server = vis.MeshcatServer().start()
+    pid = server.pid
+    assert server.zmq_url.startswith("tcp://127.0.0.1:")
+    server.stop()
+    server.stop()
+    assert _gone(pid) and server.process is None
+
+
+# ------------------------------------------------------------------------------------- browser
+def _chromium() -> str | None:
+    if os.access("/usr/bin/chromium", os.X_OK):
+        return "/usr/bin/chromium"
+    return shutil.which("chromium") or shutil.which("chromium-browser")
+
+
+CHROMIUM = _chromium()
+needs_chromium = pytest.mark.skipif(CHROMIUM is None,
+                                    reason="Chromium not installed: run .ci/install-browser.sh")
+
+
+def _chromium_args(profile: Path, *extra: str) -> list[str]:
+    return [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu",
+            "--disable-background-networking", "--disable-component-update", "--disable-sync",
+            "--no-first-run", "--disable-quic", "--use-gl=swiftshader",
+            "--enable-unsafe-swiftshader", f"--user-data-dir={profile}", "--window-size=800,600",
+            "--virtual-time-budget=5000", *extra]
+
+
+def _run_browsers(jobs: list[list[str]], timeout: float = 60.0) -> list[str]:
+    """Run the Chromium command lines in parallel; kill each one's process group at the end."""
+    procs = [subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+                              stdin=subprocess.DEVNULL, start_new_session=True) for cmd in jobs]
+    outs = []
+    try:
+        for p in procs:
+            try:
+                out, _ = p.communicate(timeout=timeout)
+            except subprocess.TimeoutExpired:
+                os.killpg(p.pid, signal.SIGKILL)
+                p.communicate()
+                pytest.fail(f"headless Chromium hung for {timeout} s: {p.args[-1]}")
+            outs.append(out.decode("utf-8", "replace"))
+    finally:
+        for p in procs:
+            try:
+                os.killpg(p.pid, signal.SIGKILL)  # renderer/GPU children, if any are left
+            except ProcessLookupError:
+                pass
+            if p.poll() is None:
+                p.wait(timeout=10)
+    return outs
+
+
+_PROBE = """<pre id="robopath-probe"></pre><script>
+(function () {
+  var a = viewer.animator, out = {actions: a.actions.length, duration: a.duration, keys: []};
+  a.actions.forEach(function (act) {
+    act.getClip().tracks.forEach(function (t) { out.keys.push(t.times.length); });
+  });
+  out.last = a.actions.length ? a.actions[0].getClip().tracks[0].times.slice(-1)[0] : null;
+  document.getElementById("robopath-probe").textContent = "PROBE" + JSON.stringify(out) + "END";
+})();
+</script></body>"""
+
+
+@needs_chromium
+def test_browser_draws_the_arm_and_plays_T(result, robot, scene, page, tmp_path):
+    import json
+
+    from matplotlib.image import imread
+
+    files = {
+        "full": page,
+        "empty": vis.static_html(result, FPS, robot, draw_robot=False, draw_path=False),
+        "path": vis.static_html(result, FPS, robot, draw_robot=False),
+        "probe": page.replace("</body>", _PROBE, 1),
+    }
+    for name, text in files.items():
+        (tmp_path / f"{name}.html").write_text(text, encoding="utf-8")
+    jobs = [_chromium_args(tmp_path / f"profile-{n}", f"--screenshot={tmp_path / n}.png",
+                           (tmp_path / f"{n}.html").as_uri()) for n in ("full", "empty", "path")]
+    jobs.append(_chromium_args(tmp_path / "profile-probe", "--dump-dom",
+                               (tmp_path / "probe.html").as_uri()))
+    outs = _run_browsers(jobs)
+
+    shots = {n: imread(tmp_path / f"{n}.png")[..., :3] for n in ("full", "empty", "path")}
+    assert all(s.shape == (600, 800, 3) for s in shots.values())
+    def diff(a: str, b: str) -> tuple[float, float]:
+        """Mean absolute pixel difference [0-1] and the fraction of pixels that changed."""
+        d = np.abs(shots[a] - shots[b])
+        return float(np.mean(d)), float(np.mean(np.any(d > 0.1, axis=-1)))
+
+    drawn, drawn_px = diff("full", "empty")
+    arm, arm_px = diff("full", "path")
+    print(f"full vs empty: {drawn:.4f} ({drawn_px:.1%} of pixels), "
+          f"full vs path only: {arm:.4f} ({arm_px:.1%})")
+    # The arm covers about 4 % of the 800 x 600 frame; identical scenes differ by 0.
+    assert drawn > 0.004 and drawn_px > 0.015, f"the scene is not drawn ({drawn:.4f}, {drawn_px:.3f})"
+    assert arm > 0.004 and arm_px > 0.015, f"the arm is not drawn ({arm:.4f}, {arm_px:.3f})"
+
+    m = re.search(r"PROBE(.*?)END", outs[-1])
+    assert m, "the page's script did not run in the browser"
+    probe = json.loads(m.group(1))
+    assert probe["actions"] == len(scene.animation.clips) > 0
+    assert probe["duration"] == pytest.approx(result["total_time"], abs=1e-6)
+    assert probe["last"] == pytest.approx(result["total_time"], abs=1e-6)
+    assert set(probe["keys"]) == {scene.n_frames}
