@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 import traceback
 from pathlib import Path
@@ -251,7 +252,9 @@ def _cmd_animate(args: argparse.Namespace) -> int:
         _check_writable(None, Path(args.html))
     if not (args.fps > 0 and math.isfinite(args.fps)):
         raise ConfigError(f"--fps: must be > 0, got {args.fps}", args.fps, field="--fps")
-    animate_result(data, html=Path(args.html) if args.html else None, fps=args.fps)
+    written = animate_result(data, html=Path(args.html) if args.html else None, fps=args.fps)
+    if written is not None:
+        print(written)
     return EXIT_OK
 
 
@@ -259,8 +262,20 @@ _COMMANDS = {"plan": _cmd_plan, "check": _cmd_check, "reproduce": _cmd_reproduce
              "plot": _cmd_plot, "animate": _cmd_animate}
 
 
+def _single_threaded_blas() -> None:
+    """Ask BLAS for one thread unless the user chose otherwise.
+
+    robopath's linear algebra is tiny (8-variable SLSQP, tridiagonal solves): BLAS threads only
+    add overhead (SLSQP on Example 1: 0.07 s with one thread, 0.19-0.5 s with the default).
+    Effective only before NumPy is first imported, which the command line ensures.
+    """
+    for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``robopath`` with ``argv`` (default: ``sys.argv[1:]``) and return the exit code."""
+    _single_threaded_blas()
     parser = build_parser()
     try:
         args = parser.parse_args(argv)

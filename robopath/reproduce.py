@@ -89,6 +89,7 @@ def _cases() -> list[Case]:
 
 
 CASES = _cases()
+_THREAD_VARS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 _PROBLEMS: dict[str, Any] = {}
 
 
@@ -338,16 +339,30 @@ def reproduce(out: Path | None = None, quiet: bool = False, jobs: int | None = N
                 if progress:
                     progress.update(task, advance=1, description=c.key)
         else:
-            with ProcessPoolExecutor(max_workers=jobs) as pool:
-                futures = {pool.submit(_run, c, str(out) if out else None, wants_plots(c)): c
-                           for c in cases}
-                from concurrent.futures import as_completed
+            # Each worker runs single-threaded BLAS: the problems are tiny, and BLAS threads in
+            # several processes on few cores only fight each other (measured: 13 s -> 7 s).
+            # Spawned workers inherit these variables (kept until every worker has started).
+            import multiprocessing
+            from concurrent.futures import as_completed
 
-                for fut in as_completed(futures):
-                    c = futures[fut]
-                    results[c.key] = fut.result()
-                    if progress:
-                        progress.update(task, advance=1, description=c.key)
+            saved = {k: os.environ.get(k) for k in _THREAD_VARS}
+            os.environ.update({k: "1" for k in _THREAD_VARS})
+            try:
+                with ProcessPoolExecutor(max_workers=jobs,
+                                         mp_context=multiprocessing.get_context("spawn")) as pool:
+                    futures = {pool.submit(_run, c, str(out) if out else None, wants_plots(c)): c
+                               for c in cases}
+                    for fut in as_completed(futures):
+                        c = futures[fut]
+                        results[c.key] = fut.result()
+                        if progress:
+                            progress.update(task, advance=1, description=c.key)
+            finally:
+                for k, v in saved.items():
+                    if v is None:
+                        os.environ.pop(k, None)
+                    else:
+                        os.environ[k] = v
     finally:
         if progress:
             progress.stop()

@@ -13,9 +13,9 @@ Two ways to look at it:
   MeshCat viewer's JavaScript inline, the scene and the animation embedded, no external URL). It
   is built **without a MeshCat server**: a recording stand-in for meshcat's ``ViewerWindow`` keeps
   the scene tree the server would keep, and ``meshcat.Visualizer.static_html()`` asks it for the
-  page. Unlike meshcat's own ``static_html`` the commands are replayed synchronously and the
-  animation last, so the animation binds to the loaded geometry (meshcat 0.3.2 emits the
-  animation first, before the objects it animates).
+  page. Unlike meshcat's own page (one asynchronous ``fetch`` per command) the commands are
+  embedded as one JSON list and replayed synchronously, in order, and the camera's orbit target
+  is moved to the workspace's centre.
 * :func:`serve_result` / ``animate_result(data)``: a live MeshCat server bound to ``127.0.0.1``
   only (meshcat 0.3.2's ``meshcat-server`` serves HTTP on every interface; :class:`MeshcatServer`
   runs the same server with its web port bound to the loopback address), playing the animation
@@ -48,7 +48,7 @@ from typing import TYPE_CHECKING, Any, Callable, Sequence
 
 import numpy as np
 
-from .exceptions import RobopathError
+from .exceptions import InputError, RobopathError, URDFError
 from .results import robot_from_result, write_atomic
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -69,6 +69,7 @@ SERVER_MARKER = "meshcat-server"
 _PATH_COLOR = 0x1F77B4      # the path line (matplotlib's tab:blue, as in robopath.plots)
 _KNOT_COLOR = 0xFF7F0E      # the knots (tab:orange)
 _TRACE_COLOR = 0x2CA02C     # the tip's trace, when the designed curve cannot be rebuilt
+_CAMERA_FOV = 40.0          # vertical field of view [deg] (meshcat's default is 75)
 # XML namespace names are identifiers, not resources: the browser never loads them.
 _NAMESPACE_URLS = ("http://www.w3.org/1999/xhtml", "http://www.w3.org/2000/svg",
                    "http://www.w3.org/1999/xlink", "http://www.w3.org/1998/Math/MathML",
@@ -142,11 +143,16 @@ def _visual_model(robot: "RobotModel"):
 
     dirs = package_dirs(robot)
     path = Path(robot.urdf_path)
-    if path.is_file() and path.suffix.lower() == ".urdf":
-        return pin.buildGeomFromUrdf(robot.full_model, str(path), pin.GeometryType.VISUAL,
-                                     package_dirs=dirs)
-    return pin.buildGeomFromUrdfString(robot.full_model, robot.urdf_xml, pin.GeometryType.VISUAL,
-                                       package_dirs=dirs)
+    try:
+        if path.is_file() and path.suffix.lower() == ".urdf":
+            return pin.buildGeomFromUrdf(robot.full_model, str(path), pin.GeometryType.VISUAL,
+                                         package_dirs=dirs)
+        return pin.buildGeomFromUrdfString(robot.full_model, robot.urdf_xml,
+                                           pin.GeometryType.VISUAL, package_dirs=dirs)
+    except (ValueError, RuntimeError) as err:  # Pinocchio: "Mesh ... could not be found."
+        raise URDFError(f"{path}: cannot load the visual geometry ({err}); package:// URIs and "
+                        f"relative mesh paths are searched in: {', '.join(dirs)}", str(path),
+                        file=str(path)) from None
 
 
 def _full_configurations(robot: "RobotModel", theta: np.ndarray) -> np.ndarray:
@@ -236,10 +242,10 @@ def _design_curve(data: dict[str, Any], knots: np.ndarray, samples: int = 400) -
 class _SceneRecorder:
     """A stand-in for ``meshcat.visualizer.ViewerWindow`` that needs no server.
 
-    It keeps the scene tree exactly as ``meshcat-server`` does (same caching, deletion and
-    property rules), so ``meshcat.Visualizer(window=_SceneRecorder()).static_html()`` builds the
-    page the server would build - but in a robust form: the commands are decoded and run
-    synchronously, in order, with the animation last (see :func:`_scene_html`).
+    It keeps the scene tree as ``meshcat-server`` does (the same rules for objects, properties,
+    transforms, animations and deletions), so ``meshcat.Visualizer(window=_SceneRecorder()).static_html()`` builds the
+    page the server would build, in a simpler form: the commands are decoded and run
+    synchronously, in tree order, with the animation last (see :func:`_scene_html`).
     """
 
     def __init__(self, title: str = "robopath", label: str = "") -> None:
@@ -496,14 +502,14 @@ def _camera(vis: "meshcat.Visualizer", robot: "RobotModel",
     """Place the default camera to look down on the arm's plane at an angle.
 
     For a horizontal plane the camera stands behind the base (opposite the path's centroid),
-    55 degrees above the plane; for a vertical plane it faces the plane from 25 degrees above.
-    Its distance fits the workspace (base, knots and the tip's trace) in the 75 degree field of
-    view.
+    65 degrees above the plane; for a vertical plane it faces the plane from 25 degrees above.
+    The field of view is narrowed to 40 degrees (less perspective distortion than meshcat's 75) and
+    the distance fits the workspace (base, knots and the tip's trace).
 
     meshcat 0.3.2's orbit controls always look at the world origin and it has no command to move
-    their target, so the scene only gets the camera's position (a live viewer looks at the origin
-    from there); the static page also moves the target to the workspace's centre (see
-    :func:`_scene_html`).
+    their target, so the scene's own camera looks at the origin from far enough to see the whole
+    workspace (what a live viewer shows); the static page then moves the target to the
+    workspace's centre and the camera closer (see :func:`_scene_html`).
 
     Returns:
         The target (workspace centre) and the camera position, world coordinates [m].
@@ -520,7 +526,7 @@ def _camera(vis: "meshcat.Visualizer", robot: "RobotModel",
         if np.linalg.norm(back) < 1e-6 * radius:
             back = -np.asarray(g.e2, dtype=float)
         back /= np.linalg.norm(back)
-        view = math.cos(math.radians(55)) * back + math.sin(math.radians(55)) * up
+        view = math.cos(math.radians(65)) * back + math.sin(math.radians(65)) * up
     else:  # vertical plane: face it from the side where the plane's e1 points right
         normal = n - (n @ up) * up
         normal /= np.linalg.norm(normal)
@@ -528,11 +534,15 @@ def _camera(vis: "meshcat.Visualizer", robot: "RobotModel",
             normal = -normal
         view = math.cos(math.radians(25)) * normal + math.sin(math.radians(25)) * up
     view /= np.linalg.norm(view)
-    distance = 1.05 * radius / math.tan(math.radians(37.5))
-    position = centre + distance * view
+    fit = 1.1 / math.tan(math.radians(_CAMERA_FOV / 2))  # distance / radius to fit a sphere
+    position = centre + fit * radius * view
+    # A live viewer's orbit controls look at the world origin: back off from there instead.
+    reach = max(float(np.max(np.linalg.norm(points, axis=1))), radius)
+    live = fit * reach * view
+    camera = vis["/Cameras/default/rotated/<object>"]
+    camera.set_property("fov", _CAMERA_FOV)
     # The camera lives in the "rotated" frame (three.js y-up): world (x, y, z) -> (x, z, -y).
-    vis["/Cameras/default/rotated/<object>"].set_property(
-        "position", [float(position[0]), float(position[2]), float(-position[1])])
+    camera.set_property("position", [float(live[0]), float(live[2]), float(-live[1])])
     return centre, position
 
 
@@ -554,7 +564,8 @@ def build_scene(data: dict[str, Any], visualizer: "meshcat.Visualizer | None" = 
         The scene (the animation is built but not sent: call :meth:`AnimationScene.send_animation`).
 
     Raises:
-        RobopathError: the result has no robot entry, or its URDF cannot be loaded.
+        InputError: the result has no robot entry; URDFError (an InputError): its URDF or a mesh
+            cannot be loaded.
         ValueError: a non-positive frame rate or duration.
     """
     import meshcat
@@ -566,7 +577,8 @@ def build_scene(data: dict[str, Any], visualizer: "meshcat.Visualizer | None" = 
     if robot is None:
         robot = robot_from_result(data)
         if robot is None:
-            raise RobopathError("the result has no robot entry: cannot draw the arm", None)
+            raise InputError("the result has no robot entry: cannot draw the arm (animate a "
+                             "result JSON written by robopath plan or check)", None)
     knots_deg = np.asarray(data["joint_knots_deg"], dtype=float)
     spline = JointSpline.fit(np.radians(knots_deg), np.asarray(data["intervals"], dtype=float))
     duration = spline.duration
@@ -666,8 +678,9 @@ def inline_html(data: dict[str, Any], fps: float = DEFAULT_FPS, robot: "RobotMod
 
     page = static_html(data, fps, robot)
     srcdoc = page.replace("&", "&amp;").replace('"', "&quot;")
-    return HTML(f'<iframe srcdoc="{srcdoc}" style="width: 100%; height: {int(height)}px; '
-                f'border: none"></iframe>')
+    return HTML(f'<div style="width: 100%; height: {int(height)}px; resize: both; overflow: hidden">'
+                f'<iframe srcdoc="{srcdoc}" style="width: 100%; height: 100%; border: none">'
+                '</iframe></div>')
 
 
 # ---------------------------------------------------------------------------------- live server
@@ -688,8 +701,7 @@ class MeshcatServer:
     ``start_zmq_server_as_subprocess`` cannot forward more than one argument. This runs the same
     server (``meshcat.servers.zmqserver.ZMQWebSocketBridge``) through
     ``python -m robopath.visualization meshcat-server --host 127.0.0.1``, which binds the web port
-    to ``host`` too, sends a connecting browser the objects before the animation, and exits when
-    its parent process dies.
+    to ``host`` too, and exits when its parent process dies.
 
     The subprocess runs in its own session (Ctrl-C in a terminal or Jupyter does not reach it);
     :meth:`stop` (also registered with ``atexit``, and run by ``with``) terminates its process
@@ -904,7 +916,8 @@ def animate_result(data: dict[str, Any], html: str | Path | None = None, fps: fl
         The HTML file written, or None in live mode.
 
     Raises:
-        RobopathError: the robot cannot be rebuilt; OutputError: the file cannot be written.
+        InputError: the robot cannot be rebuilt (no robot entry, URDF or mesh not found);
+            OutputError: the file cannot be written.
     """
     if html is None:
         serve_result(data, fps, robot, open_browser=open_browser)
@@ -959,20 +972,6 @@ def _server_main(argv: Sequence[str]) -> int:
                  {"path": zs.VIEWER_ROOT, "default_filename": zs.VIEWER_HTML}),
                 (r"/", zs.WebSocketHandler, {"bridge": self}),
             ])
-
-        def send_scene(self, websocket):  # noqa: D102 - animations after the objects
-            animations = []
-            for node in zs.walk(self.tree):
-                if node.object is not None:
-                    websocket.write_message(node.object, binary=True)
-                for p in node.properties:
-                    websocket.write_message(p, binary=True)
-                if node.transform is not None:
-                    websocket.write_message(node.transform, binary=True)
-                if node.animation is not None:
-                    animations.append(node.animation)
-            for a in animations:
-                websocket.write_message(a, binary=True)
 
     bridge = _Bridge(zmq_url=args.zmq_url, host=host, port=args.port)
     print(f"zmq_url={bridge.zmq_url}", flush=True)

@@ -1,0 +1,33 @@
+# robopath: two commands do all the set-up on a fresh machine (Python >= 3.11 and git):
+#   make demo   # create .venv, install robopath, run the thesis reproduction on the bundled configs
+#   make test   # create .venv, install robopath with its test extras, run the test suite
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.robopath-installed
+OUT    ?= out/reproduce
+
+.PHONY: demo test bench clean readme
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e '.[test]'
+	touch $(STAMP)
+
+demo: $(STAMP)
+	$(BIN)/robopath reproduce --out $(OUT)
+
+test: $(STAMP)
+	bash .ci/install-browser.sh
+	$(BIN)/python -m pytest
+
+bench: $(STAMP)
+	$(BIN)/python benchmarks/bench_robot.py
+	$(BIN)/python benchmarks/bench_optimizers.py
+
+clean:
+	rm -rf $(VENV) out build *.egg-info
+
+readme: $(STAMP)
+	$(BIN)/python scripts/update_readme.py
