@@ -7,8 +7,8 @@ This is the optimiser ROBOPATH uses to shorten the time intervals ``h_i`` (Yildi
 The pieces, as in the thesis:
 
 * **Local exploration** (section 4.2.1): the variables are changed in rotation, one at a time, by
-  ``+step`` and then ``-step``; the first improvement is kept and the next variable is perturbed
-  from it (classical Hooke and Jeeves 1961).
+  ``+step`` and ``-step``; the first improvement is kept and the next variable is perturbed from
+  it (classical Hooke and Jeeves 1961). Each variable's last successful direction is tried first.
 * **Pattern move** (eq. 4.1): after a successful exploration from base ``b_k`` to ``b_{k+1}`` the
   temporary base ``x_t = b_{k+1} + a (b_{k+1} - b_k)`` (``a = acceleration >= 1``) is explored; if
   that gives a point better than ``b_{k+1}`` it becomes the new base and the pattern repeats, else
@@ -25,11 +25,14 @@ The pieces, as in the thesis:
   constraints away from the optimum (every axis move either violates a constraint or worsens the
   objective). When the steps fall below the tolerance at a feasible base point that is on such a
   boundary (a test point of the last exploration was infeasible, or a bound stopped it), the base
-  is perturbed by ``+escape_step`` and then ``-escape_step`` along each variable ``x_i`` in turn,
-  and a pattern search (steps reset to ``escape_step``, no further escapes, the same
+  is perturbed by ``+escape_step`` and by ``-escape_step`` along each variable ``x_i`` in turn
+  (first the directions whose exploratory probe stayed feasible, then those that broke a
+  constraint), and a pattern search (steps reset to ``escape_step``, no further escapes, the same
   lexicographic rule, so the perturbed point may be infeasible) is run over the *other* variables
   from there, ``x_i`` held at its perturbed value, until it finds a point strictly better than the
-  base or its steps fall below the tolerance. The first such escape point is adopted ("no other
+  base, or has halved its steps ``escape_depth`` times, or has used ``escape_evaluations``
+  evaluations. When no variable escapes, the perturbation is retried at the next of
+  ``escape_scales`` (default: a quarter of it). The first escape point found is adopted ("no other
   escape is done because this algorithm is only to find the approximate acceleration
   direction"): the main search restarts from it, with the steps reset to ``escape_step`` and a
   pattern move along ``escape point - old base``, and the escape algorithm runs again when it is
@@ -43,8 +46,11 @@ The pieces, as in the thesis:
   converges while still infeasible (the thesis's case 1) the result says so, and the caller can
   try another start.
 
-Every distinct point is evaluated once: ``violation`` first (constraints are checked before the
-objective), then ``objective``; both results are memoised on the point's coordinates.
+Every distinct point is evaluated at most once, memoised on its coordinates. From an infeasible
+base, ``violation`` is evaluated first (constraints before the objective). From a feasible base a
+test point is accepted only if it is feasible *and* better, so its (cheap) objective is looked at
+first and its (costly) constraints only when the objective is better: the same decisions as
+checking the constraints first, with about half the constraint evaluations.
 """
 
 from __future__ import annotations
@@ -138,6 +144,7 @@ class _Search:
         self.signs = np.ones(len(lower))
         self.infeasible_moves: set[tuple[int, float]] = set()
         self.escape_depth: int | None = None
+        self.escape_budget: int | None = None
 
     # -- evaluation -------------------------------------------------------------------------
     def clip(self, x: np.ndarray) -> np.ndarray:
@@ -277,7 +284,11 @@ class _Search:
         base, base_value = x, value
         prev = previous if accelerate else None
         reductions = 0
+        budget = None if target is None or self.escape_budget is None else \
+            self.evaluations + self.escape_budget
         while True:
+            if budget is not None and self.evaluations >= budget:
+                return base, base_value, False  # this escape attempt has used its evaluations
             if prev is not None:
                 temp = self.clip(base + self.acceleration * (base - prev))
                 cand, cand_value, _ = self.explore(temp, self.evaluate(temp), steps, order, False)
@@ -338,7 +349,8 @@ def hooke_jeeves(objective: Callable[[np.ndarray], float], x0, *,
                  tolerance: float = 1e-3, acceleration: float = 1.0, reduction: float = 0.5,
                  lower=None, upper=None, goal: float | None = None, escape: bool = True,
                  escape_step=None, escape_depth: int | None = 2,
-                 escape_scales: tuple[float, ...] = (1.0, 0.25), max_evaluations: int = 20000,
+                 escape_scales: tuple[float, ...] = (1.0, 0.25),
+                 escape_evaluations: int | None = -1, max_evaluations: int = 20000,
                  rng: np.random.Generator | int | None = None) -> HookeJeevesResult:
     """Minimise ``objective`` subject to ``violation(x) == 0`` by the modified pattern search.
 
@@ -374,6 +386,12 @@ def hooke_jeeves(objective: Callable[[np.ndarray], float], x0, *,
             tolerance, the most thorough and by far the costliest).
         escape_scales: multipliers of ``escape_step`` tried in turn when no variable escapes
             at the previous one (e.g. ``(1.0, 0.25)``: a finer escape before giving up).
+        escape_evaluations: the most constraint evaluations one escape attempt (one variable,
+            one sign, one scale) may use before it is given up; ``-1`` (default) means
+            ``20 * n`` for n variables, ``None`` no limit. Most attempts fail, and a failing
+            attempt otherwise runs its whole search: on the thesis's 27 runs this budget cuts
+            the evaluations by a quarter with the same results (a budget of ``12 * n`` cuts
+            them by 45 % but loses one run's escape).
         max_evaluations: the most distinct points to evaluate (>= 1); the best point so far is
             returned when it is reached.
         rng: ``None`` (the thesis's fixed order) or a seed/``numpy.random.Generator`` that
@@ -486,6 +504,14 @@ def hooke_jeeves(objective: Callable[[np.ndarray], float], x0, *,
     state = _Search(objective, violation, lo, hi, goal, tolerance, acceleration, reduction,
                     int(max_evaluations))
     state.escape_depth = escape_depth
+    if escape_evaluations == -1:
+        escape_evaluations = 20 * n
+    if escape_evaluations is not None and (isinstance(escape_evaluations, bool) or
+                                           not isinstance(escape_evaluations, (int, np.integer))
+                                           or escape_evaluations < 1):
+        raise OptimizerError(f"escape_evaluations must be None, -1 or an integer >= 1, got "
+                             f"{escape_evaluations!r}", escape_evaluations)
+    state.escape_budget = escape_evaluations
     order = list(range(n))
     escapes = 0
     start_feasible = False

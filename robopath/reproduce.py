@@ -350,8 +350,10 @@ def reproduce(out: Path | None = None, quiet: bool = False, jobs: int | None = N
             try:
                 with ProcessPoolExecutor(max_workers=jobs,
                                          mp_context=multiprocessing.get_context("spawn")) as pool:
+                    # The slow pattern searches first, so the workers finish together.
+                    ordered = sorted(cases, key=lambda c: c.method != "hooke-jeeves")
                     futures = {pool.submit(_run, c, str(out) if out else None, wants_plots(c)): c
-                               for c in cases}
+                               for c in ordered}
                     for fut in as_completed(futures):
                         c = futures[fut]
                         results[c.key] = fut.result()

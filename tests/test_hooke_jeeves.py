@@ -300,6 +300,7 @@ def test_max_evaluations_before_feasibility():
         ({"escape_scales": ()}, "escape_scales"),
         ({"escape_scales": (1.0, -0.5)}, "escape_scales"),
         ({"escape_depth": -1}, "escape_depth"),
+        ({"escape_evaluations": 0}, "escape_evaluations"),
         ({"max_evaluations": 2.5}, "max_evaluations"),
         ({"goal": math.nan}, "goal"),
         ({"violation": 3.0}, "violation"),
