@@ -53,10 +53,11 @@ def test_hooke_jeeves_no_worse_than_thesis(example, curve, initial, thesis_total
     assert result.optimizer.cycles > 0 and result.optimizer.evaluations > 0
 
 
-# Example 2, parabolic, set 2: the problem has two local minima, T = 8.6014 s and T = 8.6355 s,
-# with infeasible intervals between them. SLSQP from the set-2 start converges to the upper
-# one; the pattern search happens to cross into the lower basin (8.615 s), which SLSQP then
-# refines to 8.6014 s. See test_two_local_minima_in_example2_parabolic.
+# Example 2, parabolic: the problem has two local minima, T = 8.6014 s and T = 8.6355 s, with
+# infeasible intervals between them (test_two_local_minima_in_example2_parabolic). SLSQP from
+# the set-2 start converges to the upper one, and the pattern search from there ends in the
+# lower basin (which SLSQP then refines to 8.6014 s); when it ends below 8.6355 s, standalone
+# SLSQP is not better than it there, and that is the one allowed exception.
 TWO_BASINS = "ex2-parabolic-2.5-2.9"
 
 
@@ -69,12 +70,13 @@ def test_gradient_no_worse_than_hooke_jeeves(example, curve, initial, thesis_tot
     refined = plan(problem_for(example, curve), method="hooke-jeeves+slsqp", initial=initial)
     assert refined.feasible
     assert refined.total_time <= hj.total_time + 1e-9
-    assert refined.total_time <= grad.total_time + 1e-6 or TWO_BASINS in request.node.name
     if TWO_BASINS in request.node.name:
         assert grad.total_time == pytest.approx(8.6355, abs=1e-3)
         assert refined.total_time == pytest.approx(8.6014, abs=1e-3)
+        assert grad.total_time <= hj.total_time + 1e-9 or hj.total_time < 8.6355
     else:
         assert grad.total_time <= hj.total_time + 1e-9
+        assert refined.total_time <= grad.total_time + 1e-6
 
 
 def test_two_local_minima_in_example2_parabolic():
