@@ -23,7 +23,7 @@ Everything here is SI (rad, rad/s, ..., N m, m/s^2).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 

@@ -114,7 +114,8 @@ def _slsqp_box(margins: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, lowe
 def slsqp(margins: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, lower: np.ndarray,
           upper: float | np.ndarray = np.inf, max_iterations: int = 200,
           tolerance: float = 1e-9, trust: float = 1.5, rounds: int = 40,
-          feasibility: float = 1e-6) -> GradientResult:
+          feasibility: float = 1e-6, prune: float | None = 0.75,
+          prune_above: int = 2000) -> GradientResult:
     """Minimise ``sum(x)`` subject to ``margins(x) >= 0`` and ``lower <= x <= upper``.
 
     SciPy's SLSQP linearises the constraints; the trajectory's grow like ``1/h^2`` and ``1/h^3``,
@@ -134,6 +135,11 @@ def slsqp(margins: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, lower: np
         trust: the box's initial ratio (> 1).
         rounds: the most SLSQP rounds.
         feasibility: the largest scaled constraint violation a round may end with.
+        prune: a round leaves out the constraints whose scaled margin exceeds this at its start
+            (``None``: keep all). With ``trust = 1.5``, ``1 - 1/1.5^3 = 0.70`` is the margin
+            below which a constraint might bind inside the box.
+        prune_above: prune only problems with more constraint functions than this (a small QP
+            is cheaper whole: 9 knots have about 850).
 
     Returns:
         The result (not yet re-checked: the planner does that).
@@ -146,8 +152,19 @@ def slsqp(margins: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, lower: np
     count = [0]
     iterations, success, message = 0, False, "no SLSQP round was run"
     for _ in range(rounds):
-        res = _slsqp_box(margins, x, np.maximum(lower, x / trust), np.minimum(upper, x * trust),
-                         max_iterations, tolerance, count)
+        # Constraints far from binding at the round's start cannot bind inside its box (a value
+        # at 1/trust^3 of its limit stays below it when the intervals shrink by 1/trust, and
+        # jerks grow as 1/h^3): leave them out of this round's QP, which is what makes SLSQP
+        # slow with many knots. The round's result is checked on every constraint below.
+        current = margins(x)
+        count[0] += 1
+        keep = current < prune if prune is not None and len(current) > prune_above else \
+            np.ones(len(current), dtype=bool)
+        if not np.any(keep):
+            keep[np.argmin(current)] = True
+        round_margins = (lambda m: (lambda y: m(y)[keep]))(margins)
+        res = _slsqp_box(round_margins, x, np.maximum(lower, x / trust),
+                         np.minimum(upper, x * trust), max_iterations, tolerance, count)
         iterations += int(res.nit)
         message = str(res.message)
         cand = np.asarray(res.x, dtype=float)

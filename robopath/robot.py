@@ -550,6 +550,82 @@ class RobotModel:
                               stacklevel=2)
         return out
 
+    # ------------------------------------------------------------------ visualisation support
+    def full_configurations(self, theta: np.ndarray) -> np.ndarray:
+        """Configurations of the FULL model: locked joints at their values, planned at ``theta``.
+
+        Args:
+            theta: planned joint angles, (k, 2) [rad].
+
+        Returns:
+            (k, full_model.nq); the reduced -> full map goes by joint name.
+        """
+        full = self.full_model
+        q0 = np.asarray(pin.neutral(full), dtype=float)
+
+        def put(q: np.ndarray, name: str, value: np.ndarray | float) -> None:
+            jm = full.joints[full.getJointId(name)]
+            if jm.nq == 2:  # unbounded revolute: (cos, sin)
+                q[..., jm.idx_q] = np.cos(value)
+                q[..., jm.idx_q + 1] = np.sin(value)
+            else:  # RobotModel only plans and locks 1-DOF joints
+                q[..., jm.idx_q] = value
+
+        for name, value in self.locked.items():
+            put(q0, name, float(value))
+        theta = np.atleast_2d(np.asarray(theta, dtype=float))
+        q = np.repeat(q0[None, :], len(theta), axis=0)
+        for j, name in enumerate(self.joint_names):
+            put(q, name, theta[:, j])
+        return q
+
+    def tip_height(self, theta: np.ndarray) -> float:
+        """The tip's coordinate along the plane's normal (constant in a planar motion) [m]."""
+        pin.framesForwardKinematics(self.model, self.data, self._q(np.asarray(theta, dtype=float)))
+        return float(self.data.oMf[self._fid].translation @ self.geometry.normal)
+
+    def visual_model(self, package_dirs: Sequence[str]):
+        """The URDF's visual geometry (a Pinocchio GeometryModel) on the FULL model.
+
+        Args:
+            package_dirs: folders searched for ``package://`` and relative mesh paths.
+
+        Raises:
+            URDFError: a mesh cannot be found or loaded (names the folders searched).
+        """
+        path = Path(self.urdf_path)
+        try:
+            if path.is_file() and path.suffix.lower() == ".urdf":
+                return pin.buildGeomFromUrdf(self.full_model, str(path), pin.GeometryType.VISUAL,
+                                             package_dirs=list(package_dirs))
+            return pin.buildGeomFromUrdfString(self.full_model, self.urdf_xml,
+                                               pin.GeometryType.VISUAL,
+                                               package_dirs=list(package_dirs))
+        except (ValueError, RuntimeError) as err:  # Pinocchio: "Mesh ... could not be found."
+            raise URDFError(f"{path}: cannot load the visual geometry ({err}); package:// URIs "
+                            f"and relative mesh paths are searched in: {', '.join(package_dirs)}",
+                            str(path), file=str(path)) from None
+
+    def meshcat_visualizer(self, viewer, package_dirs: Sequence[str], root: str = "robot"):
+        """Pinocchio's MeshcatVisualizer for the full model, loaded into a meshcat ``viewer``.
+
+        Args:
+            viewer: a ``meshcat.Visualizer`` (or one of its sub-paths).
+            package_dirs: folders searched for meshes.
+            root: the scene node the robot is loaded under.
+
+        Returns:
+            The ``pinocchio.visualize.MeshcatVisualizer``; ``display(q)`` takes full-model
+            configurations (:meth:`full_configurations`).
+        """
+        from pinocchio.visualize import MeshcatVisualizer
+
+        viz = MeshcatVisualizer(self.full_model, collision_model=None,
+                                visual_model=self.visual_model(package_dirs))
+        viz.initViewer(viewer=viewer)
+        viz.loadViewerModel(rootNodeName=root)
+        return viz
+
     def __repr__(self) -> str:
         g = self.geometry
         return (f"RobotModel({self.name!r}, joints={self.joint_names}, tip={self.tip_name!r}, "

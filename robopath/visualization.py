@@ -48,7 +48,7 @@ from typing import TYPE_CHECKING, Any, Callable, Sequence
 
 import numpy as np
 
-from .exceptions import InputError, RobopathError, URDFError
+from .exceptions import InputError, RobopathError
 from .results import robot_from_result, write_atomic
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -135,69 +135,6 @@ def package_dirs(robot: "RobotModel | None" = None) -> list[str]:
     except importlib.metadata.PackageNotFoundError:
         pass
     return [d for d in dict.fromkeys(dirs) if os.path.isdir(d)]
-
-
-def _visual_model(robot: "RobotModel"):
-    """The URDF's visual geometry, on the FULL model (every joint, including the locked ones)."""
-    import pinocchio as pin
-
-    dirs = package_dirs(robot)
-    path = Path(robot.urdf_path)
-    try:
-        if path.is_file() and path.suffix.lower() == ".urdf":
-            return pin.buildGeomFromUrdf(robot.full_model, str(path), pin.GeometryType.VISUAL,
-                                         package_dirs=dirs)
-        return pin.buildGeomFromUrdfString(robot.full_model, robot.urdf_xml,
-                                           pin.GeometryType.VISUAL, package_dirs=dirs)
-    except (ValueError, RuntimeError) as err:  # Pinocchio: "Mesh ... could not be found."
-        raise URDFError(f"{path}: cannot load the visual geometry ({err}); package:// URIs and "
-                        f"relative mesh paths are searched in: {', '.join(dirs)}", str(path),
-                        file=str(path)) from None
-
-
-def _full_configurations(robot: "RobotModel", theta: np.ndarray) -> np.ndarray:
-    """Full-model configurations: locked joints at their values, planned joints at ``theta``.
-
-    Args:
-        robot: the robot.
-        theta: planned joint angles, (k, 2) [rad].
-
-    Returns:
-        (k, full_model.nq); the reduced -> full map goes by joint name.
-    """
-    import pinocchio as pin
-
-    full = robot.full_model
-    q0 = np.asarray(pin.neutral(full), dtype=float)
-
-    def put(q: np.ndarray, name: str, value: np.ndarray | float) -> None:
-        jm = full.joints[full.getJointId(name)]
-        if jm.nq == 2:  # unbounded revolute: (cos, sin)
-            q[..., jm.idx_q] = np.cos(value)
-            q[..., jm.idx_q + 1] = np.sin(value)
-        elif jm.nq == 1:
-            q[..., jm.idx_q] = value
-        else:  # pragma: no cover - RobotModel only plans and locks 1-DOF joints
-            raise RobopathError(f"joint {name!r} has {jm.nq} coordinates", name)
-
-    for name, value in robot.locked.items():
-        put(q0, name, float(value))
-    theta = np.atleast_2d(np.asarray(theta, dtype=float))
-    q = np.repeat(q0[None, :], len(theta), axis=0)
-    for j, name in enumerate(robot.joint_names):
-        put(q, name, theta[:, j])
-    return q
-
-
-def _tip_height(robot: "RobotModel", theta0: np.ndarray) -> float:
-    """The tip's coordinate along the plane's normal (constant for a planar motion) [m]."""
-    import pinocchio as pin
-
-    fid = getattr(robot, "_fid", None)
-    if fid is None:  # pragma: no cover - every RobotModel has one
-        return 0.0
-    pin.framesForwardKinematics(robot.model, robot.data, robot._q(np.asarray(theta0, dtype=float)))
-    return float(robot.data.oMf[fid].translation @ robot.geometry.normal)
 
 
 def _to_world(robot: "RobotModel", plane: np.ndarray, height: float) -> np.ndarray:
@@ -584,7 +521,7 @@ def build_scene(data: dict[str, Any], visualizer: "meshcat.Visualizer | None" = 
     duration = spline.duration
     times = frame_times(duration, fps)
     theta = np.asarray(spline(times), dtype=float)
-    qs = _full_configurations(robot, theta)
+    qs = robot.full_configurations(theta)
     if visualizer is None:
         title = str(data.get("title") or "robopath")
         label = f"{title}: T = {duration:.4f} s"
@@ -592,7 +529,7 @@ def build_scene(data: dict[str, Any], visualizer: "meshcat.Visualizer | None" = 
 
     anim = meshcat.animation.Animation(default_framerate=fps)
     scene = AnimationScene(visualizer, anim, times, theta, qs, float(fps), duration)
-    height = _tip_height(robot, theta[0])
+    height = robot.tip_height(theta[0])
     cart = np.asarray(data["cartesian_knots"], dtype=float)[:, :2]
     trace = robot.forward_kinematics(theta)
     scale = robot.geometry.l1 + robot.geometry.l2
@@ -619,12 +556,7 @@ def build_scene(data: dict[str, Any], visualizer: "meshcat.Visualizer | None" = 
         scene.knot_points = knots_world
 
     if draw_robot:
-        from pinocchio.visualize import MeshcatVisualizer
-
-        viz = MeshcatVisualizer(robot.full_model, collision_model=None,
-                                visual_model=_visual_model(robot))
-        viz.initViewer(viewer=visualizer)
-        viz.loadViewerModel(rootNodeName="robopath/robot")
+        viz = robot.meshcat_visualizer(visualizer, package_dirs(robot), root="robopath/robot")
         viz.display(qs[0])
         try:
             for k, (t, q) in enumerate(zip(times, qs)):

@@ -99,7 +99,7 @@ def test_keyframes_place_the_arm_where_pinocchio_does(robot, scene):
     """The keyframe of every visual equals its placement at spline(t_k), and the tip is on the path."""
     import pinocchio as pin
 
-    geom = vis._visual_model(robot)
+    geom = robot.visual_model(vis.package_dirs(robot))
     data, gdata = robot.full_model.createData(), geom.createData()
     clips = {c["path"]: c["clip"] for c in scene.animation.lower()}
     link2 = [o for o in geom.geometryObjects if o.name.startswith("link2")]
@@ -127,7 +127,7 @@ def test_path_is_drawn_in_the_plane_at_tip_height(result, robot, scene):
     knots = np.asarray(result["cartesian_knots"])
     np.testing.assert_allclose(robot.geometry.to_plane(scene.knot_points), knots, atol=1e-12)
     heights = scene.path_points @ robot.geometry.normal
-    tip_height = vis._tip_height(robot, scene.joint_angles[0])
+    tip_height = robot.tip_height(scene.joint_angles[0])
     np.testing.assert_allclose(heights, tip_height, atol=1e-12)
     # The drawn curve passes through the knots (its first and last points are knots 1 and n).
     plane = robot.geometry.to_plane(scene.path_points)
