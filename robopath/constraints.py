@@ -250,6 +250,8 @@ class ConstraintEvaluator:
         self._dyn_limits = _Scaled(np.concatenate([self._bounds["torque"][0], [-np.inf]]),
                                    np.concatenate([self._bounds["torque"][1], self._tip_bounds[1]]))
         self._dq = np.diff(self.knots, axis=0)
+        self._kmax = np.maximum(self.knots[:-1], self.knots[1:])
+        self._kmin = np.minimum(self.knots[:-1], self.knots[1:])
 
     # ----------------------------------------------------------------- dynamics helpers
     def _dynamics(self, spline: JointSpline, t: np.ndarray) -> np.ndarray:
@@ -378,55 +380,105 @@ class ConstraintEvaluator:
                 tmx[J:])
         return ev
 
-    def _kinematic_excess(self, h: np.ndarray) -> tuple[float, JointSpline | None]:
-        """Relative excess of the kinematic limits, fused for speed (the optimisers' hot path).
+    def _kinematic_excess(self, H: np.ndarray) -> np.ndarray:
+        """Relative excess of the kinematic limits for many sets of intervals at once.
 
-        The same extremes as :meth:`_kinematic_candidates` (acceleration at the knots, jerk per
-        span, velocity at the knots and acceleration zeros). Position is first tested against a
-        rigorous bound (each span stays within its knots widened by max |velocity| x h); only when
-        that bound reaches a limit are the exact extremes at the velocity roots computed.
+        The optimisers' hot path, fused and batched: the same extremes as
+        :meth:`_kinematic_candidates` (acceleration at the knots, jerk per span, velocity at the
+        knots and at the acceleration's zeros), for B interval vectors in one pass; their B
+        tridiagonal systems (eq. 3.26) are solved as one block-diagonal system by LAPACK.
+        Position is tested against a rigorous bound (each span stays within its knots widened
+        by max |velocity| x h); :meth:`violation_batch` computes the exact position extremes
+        where that bound reaches a limit.
+
+        Args:
+            H: knot intervals, (B, n-1) [s].
 
         Returns:
-            ``(excess, spline)``; the spline is built only when the slow position path ran.
+            (B, 4, J) relative excesses of position (the bound), velocity, acceleration, jerk.
         """
         K = self.knots
-        n = len(K)
-        hh = h[:, None]
-        slope = self._dq / hh
-        diag = np.empty(n)
-        diag[0], diag[-1] = 2 * h[0], 2 * h[-1]
-        diag[1:-1] = 2 * (h[:-1] + h[1:])
-        rhs = np.empty_like(K)
-        rhs[0] = slope[0]
-        rhs[1:-1] = slope[1:] - slope[:-1]
-        rhs[-1] = -slope[-1]
+        n, J = K.shape
+        B = H.shape[0]
+        hh = H[:, :, None]
+        slope = self._dq[None] / hh
+        diag = np.empty((B, n))
+        diag[:, 0], diag[:, -1] = 2 * H[:, 0], 2 * H[:, -1]
+        diag[:, 1:-1] = 2 * (H[:, :-1] + H[:, 1:])
+        rhs = np.empty((B, n, J))
+        rhs[:, 0] = slope[:, 0]
+        rhs[:, 1:-1] = slope[:, 1:] - slope[:, :-1]
+        rhs[:, -1] = -slope[:, -1]
         rhs *= 6.0
-        acc = _dgtsv(h, diag, h, rhs, overwrite_b=True)[3]          # eq. 3.26
-        a0, a1 = acc[:-1], acc[1:]
+        off = np.zeros((B, n))
+        off[:, :-1] = H                       # zero between consecutive systems
+        off = off.reshape(-1)[:-1]
+        acc = _dgtsv(off, diag.reshape(-1), off.copy(), rhs.reshape(B * n, J),
+                     overwrite_b=True)[3].reshape(B, n, J)      # eq. 3.26
+        a0, a1 = acc[:, :-1], acc[:, 1:]
         da = a1 - a0
-        jerk = da / hh                                              # eq. 3.30
-        v0 = slope - hh * (2 * a0 + a1) / 6                         # eq. 3.29 at t_i
-        v1 = slope + hh * (a0 + 2 * a1) / 6                         # eq. 3.29 at t_i+1
+        jerk = da / hh                                          # eq. 3.30
+        v0 = slope - hh * (2 * a0 + a1) / 6                     # eq. 3.29 at t_i
+        v1 = slope + hh * (a0 + 2 * a1) / 6                     # eq. 3.29 at t_i+1
         with np.errstate(divide="ignore", invalid="ignore"):
             vbar = np.where(a0 * a1 < 0, v0 - a0 * a0 * hh / (2 * da), v0)   # eq. 4.11
         vmax = np.maximum(np.maximum(v0, v1), vbar)
         vmin = np.minimum(np.minimum(v0, v1), vbar)
         reach = np.maximum(vmax, -vmin) * hh
-        maxs = np.array([(np.maximum(K[:-1], K[1:]) + reach).max(0), vmax.max(0), acc.max(0),
-                         jerk.max(0)])
-        mins = np.array([(np.minimum(K[:-1], K[1:]) - reach).min(0), vmin.min(0), acc.min(0),
-                         jerk.min(0)])
-        excess = self._kin_limits.excess(mins, maxs)
-        others = float(excess[1:].sum())
-        if np.any(excess[0] > 0) and others == 0:
-            # The position bound reaches a limit while everything else holds: exact extremes.
-            # (When another limit is already exceeded the bound's excess stands in for the
-            # position term: the point is infeasible either way.)
-            sp = JointSpline.fit(K, h)
-            cand = self._kinematic_candidates(sp)["position"][0]
-            excess[0] = self._kin_limits.excess(cand.min(0)[None], cand.max(0)[None], rows=1)[0]
-            return float(excess.sum()), sp
-        return float(excess[0].sum()) + others, None
+        maxs = np.stack([(self._kmax + reach).max(1), vmax.max(1), acc.max(1), jerk.max(1)], 1)
+        mins = np.stack([(self._kmin - reach).min(1), vmin.min(1), acc.min(1), jerk.min(1)], 1)
+        return self._kin_limits.excess(mins, maxs)
+
+    def screen_batch(self, H: np.ndarray) -> np.ndarray:
+        """The kinematic part of :meth:`violation` for many sets of intervals at once.
+
+        Returns the violation where a kinematic limit is exceeded (it is then the whole
+        violation) and NaN where the kinematics hold, leaving the costlier torque/tip check (and
+        the exact position extremes) to :meth:`violation`: the batch for Hooke-Jeeves'
+        prefetching.
+
+        Args:
+            H: knot intervals, (B, n-1) [s].
+
+        Returns:
+            (B,) violations or NaN.
+        """
+        H = np.atleast_2d(np.asarray(H, dtype=float))
+        self.evaluations += len(H)
+        excess = self._kinematic_excess(H)
+        others = excess[:, 1:].sum(axis=(1, 2))
+        out = excess[:, 0].sum(axis=1) + others
+        out[others == 0] = np.nan
+        return out
+
+    def violation_batch(self, H: np.ndarray) -> np.ndarray:
+        """:meth:`violation` of many sets of intervals at once (B, n-1) -> (B,)."""
+        H = np.atleast_2d(np.asarray(H, dtype=float))
+        self.evaluations += len(H)
+        excess = self._kinematic_excess(H)
+        others = excess[:, 1:].sum(axis=(1, 2))
+        out = excess[:, 0].sum(axis=1) + others
+        for b in np.flatnonzero(others == 0):
+            sp = None
+            if np.any(excess[b, 0] > 0):
+                # The position bound reaches a limit while everything else holds: exact
+                # extremes. (When another limit is exceeded the bound's excess stands in for the
+                # position term: the point is infeasible either way.)
+                sp = JointSpline.fit(self.knots, H[b])
+                cand = self._kinematic_candidates(sp)["position"][0]
+                out[b] = float(self._kin_limits.excess(cand.min(0)[None], cand.max(0)[None],
+                                                       rows=1).sum())
+            if out[b] == 0 and self.robot is not None:
+                out[b] = self._dynamic_excess(sp or JointSpline.fit(self.knots, H[b]))
+        return out
+
+    def _dynamic_excess(self, sp: JointSpline) -> float:
+        """Relative excess of the torque and tip limits (sampled; refined within 5 %)."""
+        vals = self._dynamics(sp, sp.sample_times(self.samples_per_span))
+        mn, mx = vals.min(axis=0), vals.max(axis=0)
+        if self.refine and self._dyn_limits.near(mn, mx, 0.05):
+            mn, mx, _, _ = self._dynamics_extremes(sp)
+        return float(self._dyn_limits.excess(mn, mx).sum())
 
     def violation(self, h: np.ndarray) -> float:
         """Total relative constraint violation of ``h`` (0 = feasible): the optimisers' test.
@@ -443,17 +495,7 @@ class ConstraintEvaluator:
         Returns:
             The violation [-].
         """
-        self.evaluations += 1
-        h = np.asarray(h, dtype=float)
-        total, sp = self._kinematic_excess(h)
-        if total > 0 or self.robot is None:
-            return total
-        sp = sp or JointSpline.fit(self.knots, h)
-        vals = self._dynamics(sp, sp.sample_times(self.samples_per_span))
-        mn, mx = vals.min(axis=0), vals.max(axis=0)
-        if self.refine and self._dyn_limits.near(mn, mx, 0.05):
-            mn, mx, _, _ = self._dynamics_extremes(sp)
-        return total + float(self._dyn_limits.excess(mn, mx).sum())
+        return float(self.violation_batch(np.asarray(h, dtype=float)[None])[0])
 
     def margin_vector(self, h: np.ndarray) -> np.ndarray:
         """Smooth constraint functions for a gradient optimiser: all >= 0 when feasible.

@@ -136,6 +136,10 @@ class _Search:
         self.max_evaluations = max_evaluations
         self.cache: dict[tuple[float, ...], _Value] = {}
         self.fcache: dict[tuple[float, ...], float] = {}
+        self.violation_batch: Callable | None = None
+        self.visited: set[tuple[float, ...]] = set()
+        self.visits = 0  # distinct points asked for by the search: prefetching does not count
+        self.prefetch_window = 4
         self.lazy = True
         self.best_x: np.ndarray | None = None
         self.best: _Value | None = None
@@ -150,27 +154,67 @@ class _Search:
     def clip(self, x: np.ndarray) -> np.ndarray:
         return np.minimum(np.maximum(x, self.lower), self.upper)
 
+    def prefetch(self, x: np.ndarray, value: _Value, steps: np.ndarray, order: list[int]) -> None:
+        """Evaluate in one batch the test points the exploration from ``x`` will ask for next.
+
+        These are the points of the variables in ``order``, both directions, that
+        :meth:`trial` would send to the constraints if no move were accepted (from a feasible
+        ``x``, only those whose objective is better). The exploration then finds them in the
+        cache; a move accepted on the way makes the rest stale, and they are prefetched again
+        from the new point. The decisions are exactly those of evaluating one point at a time.
+        """
+        points, keys = [], []
+        feasible = value.violation == 0.0
+        for i in order[:self.prefetch_window]:
+            # From a feasible point the second direction is rarely needed (its objective is
+            # usually worse, and such points are never sent to the constraints).
+            signs = (self.signs[i],) if feasible else (self.signs[i], -self.signs[i])
+            for sign in signs:
+                trial = x.copy()
+                trial[i] = min(max(x[i] + sign * steps[i], self.lower[i]), self.upper[i])
+                if trial[i] == x[i]:
+                    continue
+                key = tuple(trial.tolist())
+                if key in self.cache or key in keys:
+                    continue
+                if feasible and not self.better(_Value(0.0, self.objective_value(trial, key)),
+                                                value):
+                    continue
+                points.append(trial)
+                keys.append(key)
+        room = self.max_evaluations - len(self.cache)
+        points, keys = points[:max(room, 0)], keys[:max(room, 0)]
+        if len(points) < 2:
+            return  # nothing to gain over the one-point path
+        values = np.asarray(self.violation_batch(np.array(points)), dtype=float).reshape(-1)
+        for point, key, v in zip(points, keys, values):
+            if not math.isnan(v):  # NaN: left for ``violation`` when the search asks for it
+                self.store(point, key, float(v))
+
+    def store(self, x: np.ndarray, key: tuple[float, ...], v: float) -> _Value:
+        """Record a point's violation (checked) and objective in the cache."""
+        if math.isnan(v):
+            v = math.inf
+        elif v < 0.0:
+            raise OptimizerError(f"violation(x) must be >= 0, got {v} at x = {x.tolist()}", v)
+        value = _Value(v, self.objective_value(x, key))
+        self.cache[key] = value
+        if self.best is None or self.better(value, self.best):
+            self.best, self.best_x = value, x.copy()
+        return value
+
     def evaluate(self, x: np.ndarray) -> _Value:
         key = tuple(x.tolist())
+        if key not in self.visited:  # a point the search itself asks for (not a prefetch)
+            self.visited.add(key)
+            self.visits += 1
         value = self.cache.get(key)
         if value is not None:
             return value
         if len(self.cache) >= self.max_evaluations:
             raise _BudgetExhausted
-        if self.violation is None:
-            v = 0.0
-        else:
-            v = float(self.violation(x.copy()))
-            if math.isnan(v):
-                v = math.inf
-            elif v < 0.0:
-                raise OptimizerError(f"violation(x) must be >= 0, got {v} at x = {x.tolist()}", v)
-        f = self.objective_value(x, key)
-        value = _Value(v, f)
-        self.cache[key] = value
-        if self.best is None or self.better(value, self.best):
-            self.best, self.best_x = value, x.copy()
-        return value
+        v = 0.0 if self.violation is None else float(self.violation(x.copy()))
+        return self.store(x, key, v)
 
     def objective_value(self, x: np.ndarray, key: tuple[float, ...] | None = None) -> float:
         """The objective at ``x`` (memoised; no constraint evaluation)."""
@@ -235,7 +279,9 @@ class _Search:
         x = x.copy()
         blocked = False
         self.infeasible_moves = set()
-        for i in order:
+        if self.violation_batch is not None:
+            self.prefetch(x, value, steps, order)
+        for position, i in enumerate(order):
             first = self.signs[i]
             for sign in (first, -first):
                 trial = x.copy()
@@ -249,6 +295,8 @@ class _Search:
                 if self.better(trial_value, value):
                     x, value = trial, trial_value
                     self.signs[i] = sign  # the successful direction is tried first next time
+                    if self.violation_batch is not None and position + 1 < len(order):
+                        self.prefetch(x, value, steps, order[position + 1:])
                     break
                 if trial_value.violation > 0.0 and value.violation == 0.0:
                     blocked = True
@@ -285,9 +333,9 @@ class _Search:
         prev = previous if accelerate else None
         reductions = 0
         budget = None if target is None or self.escape_budget is None else \
-            self.evaluations + self.escape_budget
+            self.visits + self.escape_budget
         while True:
-            if budget is not None and self.evaluations >= budget:
+            if budget is not None and self.visits >= budget:
                 return base, base_value, False  # this escape attempt has used its evaluations
             if prev is not None:
                 temp = self.clip(base + self.acceleration * (base - prev))
@@ -351,6 +399,7 @@ def hooke_jeeves(objective: Callable[[np.ndarray], float], x0, *,
                  escape_step=None, escape_depth: int | None = 2,
                  escape_scales: tuple[float, ...] = (1.0, 0.25),
                  escape_evaluations: int | None = -1, max_evaluations: int = 20000,
+                 violation_batch: Callable[[np.ndarray], np.ndarray] | None = None,
                  rng: np.random.Generator | int | None = None) -> HookeJeevesResult:
     """Minimise ``objective`` subject to ``violation(x) == 0`` by the modified pattern search.
 
@@ -392,6 +441,12 @@ def hooke_jeeves(objective: Callable[[np.ndarray], float], x0, *,
             attempt otherwise runs its whole search: on the thesis's 27 runs this budget cuts
             the evaluations by a quarter with the same results (a budget of ``12 * n`` cuts
             them by 45 % but loses one run's escape).
+        violation_batch: optional ``violation_batch(X) -> array`` for many points at once
+            (rows of ``X``), equal to ``violation`` row by row, or NaN for a row it leaves to
+            ``violation`` (e.g. one whose full check is costly). Each exploration then
+            evaluates the next test points it will need (up to 4 variables ahead) in one call:
+            the same search, faster where one batched call costs less than several single
+            ones; prefetched points that a move makes stale count as evaluations.
         max_evaluations: the most distinct points to evaluate (>= 1); the best point so far is
             returned when it is reached.
         rng: ``None`` (the thesis's fixed order) or a seed/``numpy.random.Generator`` that
@@ -504,6 +559,10 @@ def hooke_jeeves(objective: Callable[[np.ndarray], float], x0, *,
     state = _Search(objective, violation, lo, hi, goal, tolerance, acceleration, reduction,
                     int(max_evaluations))
     state.escape_depth = escape_depth
+    if violation_batch is not None and not callable(violation_batch):
+        raise OptimizerError(f"violation_batch must be callable or None, got {violation_batch!r}",
+                             violation_batch)
+    state.violation_batch = violation_batch if violation is not None else None
     if escape_evaluations == -1:
         escape_evaluations = 20 * n
     if escape_evaluations is not None and (isinstance(escape_evaluations, bool) or

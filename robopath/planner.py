@@ -243,8 +243,9 @@ def plan(problem: Problem, method: str | None = None,
     if method.startswith("hooke-jeeves"):
         def search(start: np.ndarray):
             return hooke_jeeves(lambda x: float(np.sum(x)), start, violation=ev.violation,
-                                step=step, tolerance=tolerance, acceleration=acceleration,
-                                lower=lower, escape=escape, max_evaluations=max_evaluations)
+                                violation_batch=ev.screen_batch, step=step,
+                                tolerance=tolerance, acceleration=acceleration, lower=lower,
+                                escape=escape, max_evaluations=max_evaluations)
 
         res = search(h0)
         if not res.feasible:

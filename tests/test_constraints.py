@@ -172,3 +172,18 @@ def test_unconstrained_limits_report_infinite_bounds():
 def test_limits_validate_pairs():
     with pytest.raises(ValueError, match="limits.jerk"):
         Limits(jerk=((1.0, -1.0), None))
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.lists(intervals, min_size=1, max_size=6))
+def test_batched_violations_equal_single_ones(bezier, hs):
+    ev = bezier.evaluator()
+    H = np.array(hs)
+    single = np.array([ev.violation(h) for h in H])
+    np.testing.assert_array_equal(ev.violation_batch(H), single)
+    screened = ev.screen_batch(H)
+    np.testing.assert_array_equal(np.isnan(screened), [
+        all(np.all(ev.evaluate(h).values[n].margin >= 0) for n in ("velocity", "acceleration",
+                                                                     "jerk")) for h in H])
+    known = ~np.isnan(screened)
+    np.testing.assert_array_equal(screened[known], single[known])

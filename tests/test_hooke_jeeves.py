@@ -345,3 +345,23 @@ def test_random_convex_quadratics_reach_the_minimiser(n, seed):
     assert result.message.startswith("converged")
     assert np.linalg.norm(result.x - x_star) < 1e-3
     assert np.all(np.diff(result.history) < 0)
+
+
+def test_batched_prefetch_makes_the_same_search():
+    """With violation_batch (NaN rows left to violation) the search visits the same points."""
+    calls = {"batch": 0}
+
+    def batch(X):
+        calls["batch"] += 1
+        out = np.array([_inverse_square_violation(3.0)(x) for x in X])
+        out[out == 0] = np.nan  # feasible rows: left to the single-point path
+        return out
+
+    plain = hooke_jeeves(np.sum, [2.0, 3.0, 4.0], violation=_inverse_square_violation(3.0),
+                         lower=0.05)
+    batched = hooke_jeeves(np.sum, [2.0, 3.0, 4.0], violation=_inverse_square_violation(3.0),
+                           violation_batch=batch, lower=0.05)
+    assert calls["batch"] > 0
+    np.testing.assert_array_equal(plain.x, batched.x)
+    assert plain.cycles == batched.cycles and plain.escapes == batched.escapes
+    assert plain.history == batched.history
