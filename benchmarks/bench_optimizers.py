@@ -52,13 +52,20 @@ def main() -> None:
         t_marg = best(lambda: ev.margin_vector(h), 50)
         hj_s = hj_t = hj_e = sq_s = sq_t = float("nan")
         if not (args.quick and n > 50):
-            budget = 20000 if n <= 50 else 60000
+            initial = 7.0 * 8 / (n - 1)
             t0 = time.perf_counter()
-            r = plan(pr, method="hooke-jeeves", initial=7.0 * 8 / (n - 1), max_evaluations=budget)
+            r = plan(pr, method="hooke-jeeves", initial=initial, max_evaluations=20000)
             hj_s, hj_t, hj_e = time.perf_counter() - t0, r.total_time, r.optimizer.evaluations
             t0 = time.perf_counter()
-            r = plan(pr, method="slsqp", initial=7.0 * 8 / (n - 1))
-            sq_s, sq_t = time.perf_counter() - t0, r.total_time
+            if n <= 50:
+                r = plan(pr, method="slsqp", initial=initial)
+                sq_t = r.total_time
+            else:  # a capped run: ten trust-box rounds of SLSQP from the stretched start
+                from robopath.gradient import slsqp
+
+                start = scale_to_feasible(pr.intervals(initial), ev.violation)[0]
+                sq_t = slsqp(ev.margin_vector, start, pr.lower_bounds, rounds=10).fun
+            sq_s = time.perf_counter() - t0
         print(f"{n:5d}  {t_eval * 1e6:8.0f}us  {t_viol * 1e6:8.0f}us  {t_marg * 1e6:8.0f}us  "
               f"{hj_s:8.3f}  {hj_t:8.4f}  {hj_e:8.0f}  {sq_s:9.3f}  {sq_t:8.4f}", flush=True)
 

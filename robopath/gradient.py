@@ -114,7 +114,7 @@ def _slsqp_box(margins: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, lowe
 def slsqp(margins: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, lower: np.ndarray,
           upper: float | np.ndarray = np.inf, max_iterations: int = 200,
           tolerance: float = 1e-9, trust: float = 1.5, rounds: int = 40,
-          feasibility: float = 1e-6, prune: float | None = 0.75,
+          feasibility: float = 1e-6, prune: float | None = None,
           prune_above: int = 2000) -> GradientResult:
     """Minimise ``sum(x)`` subject to ``margins(x) >= 0`` and ``lower <= x <= upper``.
 
@@ -136,8 +136,10 @@ def slsqp(margins: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, lower: np
         rounds: the most SLSQP rounds.
         feasibility: the largest scaled constraint violation a round may end with.
         prune: a round leaves out the constraints whose scaled margin exceeds this at its start
-            (``None``: keep all). With ``trust = 1.5``, ``1 - 1/1.5^3 = 0.70`` is the margin
-            below which a constraint might bind inside the box.
+            (``None``, the default: keep all). With ``trust = 1.5``, ``1 - 1/1.5^3 = 0.70`` is
+            the margin below which a constraint might bind inside the box. It makes a round's
+            QP much smaller on long paths (200 knots: 5 iterations in 1.3 s instead of 5.1 s)
+            but measured worse optima (50 knots: T = 7.38 s instead of 5.77 s), so it is off.
         prune_above: prune only problems with more constraint functions than this (a small QP
             is cheaper whole: 9 knots have about 850).
 
@@ -152,10 +154,9 @@ def slsqp(margins: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, lower: np
     count = [0]
     iterations, success, message = 0, False, "no SLSQP round was run"
     for _ in range(rounds):
-        # Constraints far from binding at the round's start cannot bind inside its box (a value
-        # at 1/trust^3 of its limit stays below it when the intervals shrink by 1/trust, and
-        # jerks grow as 1/h^3): leave them out of this round's QP, which is what makes SLSQP
-        # slow with many knots. The round's result is checked on every constraint below.
+        # Optionally (prune), constraints far from binding at the round's start are left out of
+        # its QP (a value at 1/trust^3 of its limit stays below it when the intervals shrink by
+        # 1/trust, and jerks grow as 1/h^3). The round's result is checked on every constraint.
         current = margins(x)
         count[0] += 1
         keep = current < prune if prune is not None and len(current) > prune_above else \

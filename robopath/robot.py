@@ -479,8 +479,8 @@ class RobotModel:
             ddtheta: joint accelerations, same shape [rad/s^2].
             method: ``"pinocchio"``: Pinocchio's frame classical acceleration, one call per
                 sample (the reference); ``"closed-form"``: the 2R formula (eq. 2.46) on the
-                geometry read from the model, vectorised (about 100 times faster; the
-                optimisers use it, and the tests check it equals Pinocchio's to 1e-12).
+                geometry read from the model, vectorised (15-40 times faster; the
+                optimisers use it, and the tests check it equals Pinocchio's to 1e-9).
 
         Returns:
             In-plane acceleration vectors, (2,) or (k, 2) [m/s^2].

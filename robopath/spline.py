@@ -4,8 +4,10 @@ For each joint, the knot accelerations ``w`` solve the symmetric tridiagonal sys
 (zero velocity at both ends); between knots the acceleration is linear (eq. 3.27), the position
 cubic (eq. 3.28), the velocity quadratic (eq. 3.29, whose second brace is printed with the wrong
 sign: the derivative of eq. 3.28 *subtracts* ``theta_i/h_i - h_i w_i/6``) and the jerk constant
-(eq. 3.30). One tridiagonal solve (LAPACK ``gtsv`` through SciPy, the banded solve of
-``scipy.linalg.solve_banded`` with less overhead) serves every joint at once: O(n).
+(eq. 3.30). One tridiagonal solve serves every joint at once, O(n): LAPACK ``gtsv`` through
+``scipy.linalg.lapack``, the very routine ``scipy.linalg.solve_banded`` calls for a (1, 1)-banded
+matrix, called directly to skip the wrapper's checks (17 us -> 6 us for 9 knots, which matters
+in the optimisers' inner loop; ``tests/test_spline.py`` checks it against ``solve_banded``).
 """
 
 from __future__ import annotations

@@ -7,6 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.interpolate import CubicSpline
+from scipy.linalg import solve_banded
 
 from robopath.spline import JointSpline, knot_accelerations
 
@@ -80,6 +81,12 @@ def test_knot_accelerations_solve_the_printed_tridiagonal_system():
     d = np.diff(knots, axis=0) / h[:, None]
     b = np.vstack([6 * d[0], 6 * (d[1:] - d[:-1]), -6 * d[-1]])
     np.testing.assert_allclose(knot_accelerations(knots, h), np.linalg.solve(A, b), atol=1e-10)
+    banded = np.zeros((3, n))
+    banded[0, 1:] = np.diag(A, 1)
+    banded[1] = np.diag(A)
+    banded[2, :-1] = np.diag(A, -1)
+    np.testing.assert_allclose(knot_accelerations(knots, h), solve_banded((1, 1), banded, b),
+                               atol=1e-12)
 
 
 def test_velocity_eq_3_29_has_a_sign_typo():
