@@ -116,7 +116,7 @@ class _Value(NamedTuple):
 
 
 class _BudgetExhausted(Exception):
-    """Raised inside the search when ``max_evaluations`` distinct points have been evaluated."""
+    """Raised inside the search when it has asked for ``max_evaluations`` distinct points."""
 
 
 class _Search:
@@ -182,8 +182,6 @@ class _Search:
                     continue
                 points.append(trial)
                 keys.append(key)
-        room = self.max_evaluations - len(self.cache)
-        points, keys = points[:max(room, 0)], keys[:max(room, 0)]
         if len(points) < 2:
             return  # nothing to gain over the one-point path
         values = np.asarray(self.violation_batch(np.array(points)), dtype=float).reshape(-1)
@@ -199,20 +197,26 @@ class _Search:
             raise OptimizerError(f"violation(x) must be >= 0, got {v} at x = {x.tolist()}", v)
         value = _Value(v, self.objective_value(x, key))
         self.cache[key] = value
+        if key in self.visited:
+            self.note_best(x, value)
+        return value
+
+    def note_best(self, x: np.ndarray, value: _Value) -> None:
+        """Track the best point the search has asked for (returned if the budget runs out)."""
         if self.best is None or self.better(value, self.best):
             self.best, self.best_x = value, x.copy()
-        return value
 
     def evaluate(self, x: np.ndarray) -> _Value:
         key = tuple(x.tolist())
         if key not in self.visited:  # a point the search itself asks for (not a prefetch)
+            if self.visits >= self.max_evaluations:
+                raise _BudgetExhausted
             self.visited.add(key)
             self.visits += 1
         value = self.cache.get(key)
         if value is not None:
+            self.note_best(x, value)
             return value
-        if len(self.cache) >= self.max_evaluations:
-            raise _BudgetExhausted
         v = 0.0 if self.violation is None else float(self.violation(x.copy()))
         return self.store(x, key, v)
 
@@ -447,7 +451,9 @@ def hooke_jeeves(objective: Callable[[np.ndarray], float], x0, *,
             evaluates the next test points it will need (up to 4 variables ahead) in one call:
             the same search, faster where one batched call costs less than several single
             ones; prefetched points that a move makes stale count as evaluations.
-        max_evaluations: the most distinct points to evaluate (>= 1); the best point so far is
+        max_evaluations: the most distinct points the search may ask for (>= 1; prefetched
+            points do not count, so the search is the same with or without
+            ``violation_batch``); the best point so far is
             returned when it is reached.
         rng: ``None`` (the thesis's fixed order) or a seed/``numpy.random.Generator`` that
             shuffles the order in which the escape algorithm tries the variables.
