@@ -101,21 +101,32 @@ def _check_urdf_file(path: Path) -> ET.Element:
     return root
 
 
-def _urdf_joint_limits(root: ET.Element) -> dict[str, dict[str, float]]:
-    """Raw ``<limit>`` attributes of every joint of a URDF, in SI units."""
+def _urdf_joint_limits(source: Path | str) -> dict[str, dict[str, float]]:
+    """The ``<limit>`` of every joint as written in the URDF (SI units), read with yourdfpy.
+
+    Pinocchio turns URDF limits into its own defaults (e.g. infinite for a missing one), so the
+    raw values are read from the file: robopath must tell "0" from "absent".
+
+    Args:
+        source: the URDF file, or its text (already checked to be URDF XML).
+
+    Returns:
+        ``{joint name: {"lower", "upper", "velocity", "effort"}}`` with the attributes present.
+    """
+    import io
+
+    import yourdfpy
+
+    handle = io.StringIO(source) if isinstance(source, str) else str(source)
+    urdf = yourdfpy.URDF.load(handle, build_scene_graph=False, load_meshes=False,
+                              load_collision_meshes=False)
     out: dict[str, dict[str, float]] = {}
-    for joint in root.iter("joint"):
-        limit = joint.find("limit")
-        if limit is None:
+    for name, joint in urdf.joint_map.items():
+        if joint.limit is None:
             continue
-        values = {}
-        for key in ("lower", "upper", "velocity", "effort"):
-            if key in limit.attrib:
-                try:
-                    values[key] = float(limit.attrib[key])
-                except ValueError:
-                    continue
-        out[joint.attrib.get("name", "")] = values
+        out[name] = {key: float(getattr(joint.limit, key)) for key in
+                     ("lower", "upper", "velocity", "effort")
+                     if getattr(joint.limit, key, None) is not None}
     return out
 
 
@@ -163,11 +174,11 @@ class RobotModel:
     ) -> None:
         path = Path(urdf)
         if urdf_xml is None:
-            root = _check_urdf_file(path)
+            _check_urdf_file(path)
             self.urdf_xml = path.read_text(encoding="utf-8", errors="replace")
         else:
             try:
-                root = ET.fromstring(urdf_xml)
+                ET.fromstring(urdf_xml)
             except ET.ParseError as err:
                 raise URDFError(f"{path}: malformed URDF XML ({err})", str(path),
                                 file=str(path)) from None
@@ -277,7 +288,7 @@ class RobotModel:
                                  f"{model.nv} degrees of freedom, expected 2", model.nv,
                                  file=str(path))
         self.geometry = self._planar_geometry(path)
-        self._raw_limits = _urdf_joint_limits(root)
+        self._raw_limits = _urdf_joint_limits(path if urdf_xml is None else urdf_xml)
 
     # ------------------------------------------------------------------ geometry
     def _planar_geometry(self, path: Path) -> PlanarGeometry:
