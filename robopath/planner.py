@@ -160,8 +160,8 @@ def build_problem(config: Config) -> Problem:
                            payload=rc.payload, tip_offset=rc.tip_offset)
     pc = config.path
     curve = make_curve(pc.curve, pc.points, order=pc.order)
-    knots = curve.knots(None if pc.curve == "knots" else pc.samples) if pc.curve == "knots" \
-        else curve.knots(pc.samples)
+    # Explicit knots are the points themselves; a curve is sampled into `samples` knots.
+    knots = curve.knots() if pc.curve == "knots" else curve.knots(pc.samples)
     joint_knots = robot.inverse_kinematics(knots, elbow=rc.elbow)
     limits = limits_from_config(config, robot, scara_limits)
     return Problem(config.title, robot, curve, np.asarray(knots, dtype=float), joint_knots, limits,
@@ -212,7 +212,7 @@ def plan(problem: Problem, method: str | None = None,
             ``hooke-jeeves+slsqp`` (pattern search, then SLSQP from its result). Default: the
             config's.
         initial: initial intervals [s]; default: the config's.
-        step: Hooke-Jeeves initial step [s]; default: a quarter of the mean initial interval.
+        step: Hooke-Jeeves initial step [s]; default: a tenth of each initial interval.
         tolerance: Hooke-Jeeves final step [s].
         acceleration: Hooke-Jeeves pattern acceleration factor (>= 1).
         escape: use the escape algorithm.
@@ -232,9 +232,8 @@ def plan(problem: Problem, method: str | None = None,
     acceleration = acceleration if acceleration is not None else (oc.acceleration if oc else 1.0)
     escape = escape if escape is not None else (oc.escape if oc else True)
     max_evaluations = max_evaluations or (oc.max_evaluations if oc else 20000)
-    step = step if step is not None else (oc.step if oc and oc.step else None)
-    if step is None:
-        step = None  # Hooke-Jeeves default: a tenth of each initial interval
+    # None: the Hooke-Jeeves default, a tenth of each initial interval.
+    step = step if step is not None else (oc.step if oc else None)
     ev = problem.evaluator()
     lower = problem.lower_bounds
     t0 = time.perf_counter()

@@ -128,3 +128,14 @@ def test_bad_scara_dat(tmp_path, edit, message):
 def test_missing_scara_dat(tmp_path):
     with pytest.raises(ConfigError, match="SCARA.DAT file not found"):
         read_scara_dat(tmp_path / "none.dat")
+
+
+def test_locked_joints_take_metres_and_degrees():
+    data = make_config(EX1_POINTS, curve="bezier", locked={"joint3": -0.1, "joint4": 90.0})
+    problem = build_problem(config_from_dict(data))
+    assert problem.robot.locked == pytest.approx({"joint3": -0.1, "joint4": np.pi / 2})
+    free = build_problem(config_from_dict(make_config(EX1_POINTS, curve="bezier")))
+    q = problem.joint_knots[:1]
+    assert problem.robot.tip_height(q[0]) == pytest.approx(free.robot.tip_height(q[0]) - 0.1)
+    # Rolling the gripper about the tool's own axis leaves the path's joint angles unchanged.
+    np.testing.assert_allclose(problem.joint_knots, free.joint_knots, atol=1e-12)
