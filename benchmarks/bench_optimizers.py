@@ -1,6 +1,6 @@
 """Speed of the timing core: one constraint evaluation, Hooke-Jeeves and SLSQP, versus knots.
 
-Run: .venv/bin/python benchmarks/bench_optimizers.py [--quick]
+Run: .venv/bin/python benchmarks/bench_optimizers.py [--quick] [--full]
 Prints wall times (best of several repeats for the evaluations) on the thesis's Example 1 Bezier
 path with 9, 50 and 200 knots, and a cProfile summary of one 9-knot Hooke-Jeeves run.
 """
@@ -37,6 +37,8 @@ def best(func, number: int, repeat: int = 5) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--quick", action="store_true", help="skip the 200-knot optimisations")
+    parser.add_argument("--full", action="store_true",
+                        help="also run SLSQP on 200 knots (ten trust-box rounds: about 11 min)")
     args = parser.parse_args()
     print(f"{'knots':>5}  {'evaluate':>10}  {'violation':>10}  {'margins':>10}  "
           f"{'HJ [s]':>8}  {'HJ T':>8}  {'HJ evals':>8}  {'SLSQP [s]':>9}  {'SLSQP T':>8}")
@@ -60,12 +62,12 @@ def main() -> None:
             if n <= 50:
                 r = plan(pr, method="slsqp", initial=initial)
                 sq_t = r.total_time
-            else:  # a capped run: ten trust-box rounds of SLSQP from the stretched start
+            elif args.full:  # a capped run: ten trust-box rounds of SLSQP from the stretched start
                 from robopath.gradient import slsqp
 
                 start = scale_to_feasible(pr.intervals(initial), ev.violation)[0]
                 sq_t = slsqp(ev.margin_vector, start, pr.lower_bounds, rounds=10).fun
-            sq_s = time.perf_counter() - t0
+            sq_s = time.perf_counter() - t0 if (n <= 50 or args.full) else float("nan")
         print(f"{n:5d}  {t_eval * 1e6:8.0f}us  {t_viol * 1e6:8.0f}us  {t_marg * 1e6:8.0f}us  "
               f"{hj_s:8.3f}  {hj_t:8.4f}  {hj_e:8.0f}  {sq_s:9.3f}  {sq_t:8.4f}", flush=True)
 
