@@ -116,21 +116,22 @@ def _problem(args: argparse.Namespace):
     overrides = {}
     if args.curve:
         overrides["curve"] = args.curve
-    if getattr(args, "scara_dat", None):
-        path = Path(args.scara_dat).resolve()
-        overrides["scara_dat"] = path
-        overrides["urdf"] = None
     if getattr(args, "optimizer", None):
         overrides["method"] = args.optimizer
     if getattr(args, "initial", None):
         overrides["initial"] = _floats(args.initial, "--initial")
     if overrides:
         config = config.with_overrides(**overrides)
-        if "scara_dat" in overrides:
-            # SCARA.DAT replaces the config's robot and limits.
-            from .config import LimitsConfig
+    if getattr(args, "scara_dat", None):
+        # SCARA.DAT replaces the config's robot (arm and payload m3) and limits; the path and
+        # the elbow choice stay.
+        from dataclasses import replace
 
-            config.limits = LimitsConfig()
+        from .config import LimitsConfig, RobotConfig
+
+        config = replace(config, robot=RobotConfig(scara_dat=Path(args.scara_dat).resolve(),
+                                                   elbow=config.robot.elbow),
+                         limits=LimitsConfig())
     return build_problem(config)
 
 
