@@ -11,6 +11,7 @@ __version__ = "0.1.0"
 from .exceptions import (  # noqa: F401
     ConfigError,
     CurveError,
+    ElbowError,
     FrameNameError,
     InputError,
     JointNameError,

@@ -136,17 +136,23 @@ def _problem(args: argparse.Namespace):
 
 
 def _check_writable(folder: Path | None, file: Path | None) -> None:
-    """Fail before any work if an output location cannot be written."""
-    import tempfile
+    """Fail before any work if an output location cannot be written, creating nothing.
 
+    The nearest existing ancestor of each target folder must be a writable folder (the
+    folders themselves are made only when the outputs are written, after the work succeeded).
+    """
     for target in ([folder] if folder else []) + ([file.parent] if file else []):
-        try:
-            target.mkdir(parents=True, exist_ok=True)
-            with tempfile.NamedTemporaryFile(dir=target, prefix=".robopath-check-"):
-                pass
-        except OSError as err:
-            raise OutputError(f"cannot write to {target}: {err.strerror or err}",
-                              str(target)) from None
+        target = Path(target).absolute()
+        probe = target
+        while not probe.exists():
+            probe = probe.parent
+        if not probe.is_dir():
+            raise OutputError(f"cannot write to {target}: {probe} is a file, not a folder",
+                              str(target))
+        if not os.access(probe, os.W_OK | os.X_OK):
+            raise OutputError(f"cannot write to {target}: {probe} is not writable", str(target))
+        if file is not None and target == file.parent.absolute() and file.is_dir():
+            raise OutputError(f"cannot write {file}: it is a folder", str(file))
 
 
 def _summary(result) -> None:
@@ -161,8 +167,6 @@ def _write_outputs(result, robot, folder: Path | None, json_file: Path | None,
     from .results import write_atomic
 
     written = []
-    if json_file is not None:
-        written.append(write_atomic(json_file, result.to_json()))
     if folder is not None:
         written.append(write_atomic(folder / "result.json", result.to_json()))
         written.append(write_atomic(folder / "trajectory.csv", result.to_csv(robot)))
@@ -170,6 +174,8 @@ def _write_outputs(result, robot, folder: Path | None, json_file: Path | None,
             from .plots import plot_result
 
             written += plot_result(result.to_dict(), folder, robot=robot)
+    if json_file is not None:  # last: a failure above leaves no result file claiming success
+        written.append(write_atomic(json_file, result.to_json()))
     return written
 
 
@@ -277,6 +283,11 @@ def _single_threaded_blas() -> None:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``robopath`` with ``argv`` (default: ``sys.argv[1:]``) and return the exit code."""
     _single_threaded_blas()
+    import warnings
+
+    # Warnings as one line each, like the errors (no source line).
+    warnings.formatwarning = lambda message, category, *args, **kwargs: \
+        f"robopath: warning: {message}\n"
     parser = build_parser()
     try:
         args = parser.parse_args(argv)

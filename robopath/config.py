@@ -34,7 +34,7 @@ _KEYS: dict[str, set[str]] = {
     "path": {"curve", "points", "samples", "order"},
     "limits": set(JOINT_LIMITS) | {"tip_acceleration", "from_urdf"},
     "optimizer": {"method", "initial", "step", "tolerance", "acceleration", "escape",
-                  "max_evaluations"},
+                  "max_evaluations", "goal"},
     "evaluation": {"samples_per_span", "recheck_samples_per_span"},
 }
 
@@ -111,11 +111,13 @@ class OptimizerConfig:
     Attributes:
         method: hooke-jeeves | slsqp | hooke-jeeves+slsqp.
         initial: initial interval(s) [s]: one value for every interval, or one per interval.
-        step: Hooke-Jeeves initial step [s] (None: a quarter of the mean initial interval).
+        step: Hooke-Jeeves initial step [s] (None: a tenth of each initial interval).
         tolerance: Hooke-Jeeves final step [s].
         acceleration: Hooke-Jeeves pattern acceleration factor a >= 1 (eq. 4.1).
         escape: use the escape algorithm (§4.2.2.1).
         max_evaluations: evaluation budget.
+        goal: the goal on T for goal programming [s]: the pattern search stops improving once
+            T <= goal (None: as short as it can).
     """
 
     method: str = "hooke-jeeves"
@@ -125,6 +127,7 @@ class OptimizerConfig:
     acceleration: float = 1.0
     escape: bool = True
     max_evaluations: int = 20000
+    goal: float | None = None
 
 
 @dataclass
@@ -376,6 +379,8 @@ def config_from_dict(data: dict[str, Any], source: str | Path | None = None) -> 
         opt.escape = rd.boolean("optimizer.escape", ot["escape"])
     if "max_evaluations" in ot:
         opt.max_evaluations = rd.integer("optimizer.max_evaluations", ot["max_evaluations"], 1)
+    if "goal" in ot:
+        opt.goal = rd.number("optimizer.goal", ot["goal"], positive=True)
 
     et = _table(rd, data, "evaluation")
     ev = EvaluationConfig()

@@ -135,16 +135,12 @@ class ConstraintValues:
 
     @property
     def relative_excess(self) -> np.ndarray:
-        """Excess over each limit divided by the limit's magnitude (0 where satisfied)."""
-        up = np.where(np.isfinite(self.upper),
-                      np.maximum(0.0, self.max - self.upper) / np.maximum(np.abs(self.upper), 1e-12),
-                      0.0)
-        if self.min is None:
-            return up
-        low = np.where(np.isfinite(self.lower),
-                       np.maximum(0.0, self.lower - self.min) / np.maximum(np.abs(self.lower), 1e-12),
-                       0.0)
-        return up + low
+        """Excess over each limit divided by the limits' scale (:func:`limit_scale`; 0 if held)."""
+        scale = limit_scale(self.lower, self.upper)
+        up = np.where(np.isfinite(self.upper), np.maximum(0.0, self.max - self.upper), 0.0)
+        if self.min is not None:
+            up = up + np.where(np.isfinite(self.lower), np.maximum(0.0, self.lower - self.min), 0.0)
+        return up / scale
 
 
 @dataclass
@@ -516,11 +512,12 @@ class ConstraintEvaluator:
         terms: list[np.ndarray] = []
 
         def add(values: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> None:
+            scale = limit_scale(lower, upper)
             for j in range(values.shape[1]):
                 if np.isfinite(upper[j]):
-                    terms.append((upper[j] - values[:, j]) / abs(upper[j]))
+                    terms.append((upper[j] - values[:, j]) / scale[j])
                 if np.isfinite(lower[j]):
-                    terms.append((values[:, j] - lower[j]) / abs(lower[j]))
+                    terms.append((values[:, j] - lower[j]) / scale[j])
 
         a0, a1, jerk, v0 = sp.acc[:-1], sp.acc[1:], sp.jerk, sp.vel[:-1]
         hh = h[:, None]
@@ -545,17 +542,31 @@ class ConstraintEvaluator:
             add(dyn[:, J:], *self._tip_bounds)
         return np.concatenate(terms) if terms else np.zeros(1)
 
+def limit_scale(lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+    """The magnitude relative excesses and margins are measured in, per joint.
+
+    The larger finite magnitude of a joint's two bounds (so a one-sided limit such as
+    ``[-10, 0]`` N m is measured in 10 N m, never divided by its zero bound); 1 where neither
+    bound is finite and non-zero.
+    """
+    lower, upper = np.asarray(lower, dtype=float), np.asarray(upper, dtype=float)
+    mags = np.maximum(np.where(np.isfinite(lower), np.abs(lower), 0.0),
+                      np.where(np.isfinite(upper), np.abs(upper), 0.0))
+    return np.where(mags > 0, mags, 1.0)
+
+
 class _Scaled:
     """Limits prepared for fast relative-excess sums (infinite limits contribute nothing)."""
 
     def __init__(self, lower: np.ndarray, upper: np.ndarray) -> None:
+        scale = limit_scale(lower, upper)
         self.lower = np.where(np.isfinite(lower), lower, -1e300)
         self.upper = np.where(np.isfinite(upper), upper, 1e300)
-        self.inv_lower = np.where(np.isfinite(lower), 1 / np.maximum(np.abs(lower), 1e-12), 0.0)
-        self.inv_upper = np.where(np.isfinite(upper), 1 / np.maximum(np.abs(upper), 1e-12), 0.0)
+        self.inv_lower = np.where(np.isfinite(lower), 1 / scale, 0.0)
+        self.inv_upper = np.where(np.isfinite(upper), 1 / scale, 0.0)
 
     def excess(self, mins: np.ndarray, maxs: np.ndarray, rows: int | None = None) -> np.ndarray:
-        """Relative excesses ``max(0, max - upper)/|upper| + max(0, lower - min)/|lower|``."""
+        """Relative excesses ``(max(0, max - upper) + max(0, lower - min)) / scale``."""
         sl = slice(None) if rows is None else slice(0, rows)
         out = np.maximum(maxs - self.upper[sl], 0.0) * self.inv_upper[sl] + \
             np.maximum(self.lower[sl] - mins, 0.0) * self.inv_lower[sl]

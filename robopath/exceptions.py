@@ -111,6 +111,10 @@ class SingularKnotError(KinematicsError):
     """A knot lies on a singularity (det J = l1 l2 sin(theta2) = 0)."""
 
 
+class ElbowError(KinematicsError):
+    """No inverse-kinematics solution at the first knot has the configured elbow sign."""
+
+
 class OutputError(InputError):
     """An output file or folder cannot be written."""
 

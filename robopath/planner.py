@@ -147,16 +147,8 @@ def build_problem(config: Config) -> Problem:
                            tip_offset=rc.tip_offset)
         scara_limits = dat.limits_dict()
     else:
-        locked = {}
-        # Locked positions are given in degrees for revolute joints, metres for prismatic ones.
-        probe = RobotModel(rc.urdf, joints=rc.joints, tip=rc.tip, tip_offset=rc.tip_offset) \
-            if rc.locked else None
-        for name, value in rc.locked.items():
-            kind = probe.full_model.joints[probe.full_model.getJointId(name)].shortname() \
-                if probe.full_model.existJointName(name) else ""
-            locked[name] = value if "Prismatic" in kind or kind.startswith("JointModelP") \
-                else math.radians(value)
-        robot = RobotModel(rc.urdf, joints=rc.joints, tip=rc.tip, locked=locked,
+        robot = RobotModel(rc.urdf, joints=rc.joints, tip=rc.tip, locked=rc.locked,
+                           locked_units="user",
                            payload=rc.payload, tip_offset=rc.tip_offset)
     pc = config.path
     curve = make_curve(pc.curve, pc.points, order=pc.order)
@@ -202,7 +194,8 @@ def check(problem: Problem, intervals: float | Sequence[float]) -> PlanResult:
 def plan(problem: Problem, method: str | None = None,
          initial: float | Sequence[float] | None = None, *, step: float | None = None,
          tolerance: float | None = None, acceleration: float | None = None,
-         escape: bool | None = None, max_evaluations: int | None = None) -> PlanResult:
+         escape: bool | None = None, max_evaluations: int | None = None,
+         goal: float | None = None) -> PlanResult:
     """Minimise the total time ``T = sum(h)`` subject to every constraint.
 
     Args:
@@ -217,6 +210,8 @@ def plan(problem: Problem, method: str | None = None,
         acceleration: Hooke-Jeeves pattern acceleration factor (>= 1).
         escape: use the escape algorithm.
         max_evaluations: evaluation budget.
+        goal: the goal on T [s] (Hooke-Jeeves' goal programming, §4.2.2): the pattern search
+            stops improving once T <= goal; default: the config's (none).
 
     Returns:
         The result, re-checked independently.
@@ -232,6 +227,7 @@ def plan(problem: Problem, method: str | None = None,
     acceleration = acceleration if acceleration is not None else (oc.acceleration if oc else 1.0)
     escape = escape if escape is not None else (oc.escape if oc else True)
     max_evaluations = max_evaluations or (oc.max_evaluations if oc else 20000)
+    goal = goal if goal is not None else (oc.goal if oc else None)
     # None: the Hooke-Jeeves default, a tenth of each initial interval.
     step = step if step is not None else (oc.step if oc else None)
     ev = problem.evaluator()
@@ -244,7 +240,7 @@ def plan(problem: Problem, method: str | None = None,
             return hooke_jeeves(lambda x: float(np.sum(x)), start, violation=ev.violation,
                                 violation_batch=ev.screen_batch, step=step,
                                 tolerance=tolerance, acceleration=acceleration, lower=lower,
-                                escape=escape, max_evaluations=max_evaluations)
+                                goal=goal, escape=escape, max_evaluations=max_evaluations)
 
         res = search(h0)
         if not res.feasible:

@@ -39,7 +39,7 @@ def result_table(result: "PlanResult") -> str:
     opt = result.optimizer
     if opt is not None:
         extra = f", {opt.cycles} cycles" if opt.cycles else ""
-        lines.append(f"optimizer: {opt.method}{extra}, {opt.evaluations} evaluations, "
+        lines.append(f"optimizer: {opt.method}{extra}, {opt.evaluations or 0} evaluations, "
                      f"{opt.seconds:.3f} s")
     lines.append("intervals [s]: " + ", ".join(f"{h:.3f}" for h in result.intervals))
     rows = []

@@ -305,8 +305,8 @@ def reproduce(out: Path | None = None, quiet: bool = False, jobs: int | None = N
     """Run the reproduction.
 
     Args:
-        out: folder for every result JSON and CSV (one sub-folder per case), and the plots of
-            the thesis's figures (the Example 1 runs from 7 s and the Example 2 runs from set 1).
+        out: folder for every result JSON, CSV and plot (one sub-folder per case), plus
+            ``summary.json`` and ``tables.txt``.
         quiet: no progress display and no tables.
         jobs: worker processes (default: one per core).
         plots: write the plots when ``out`` is given.
@@ -321,7 +321,7 @@ def reproduce(out: Path | None = None, quiet: bool = False, jobs: int | None = N
     results: dict[str, dict[str, Any]] = {}
 
     def wants_plots(c: Case) -> bool:
-        return plots and out is not None and c.start in ("7 s", "set 1")
+        return plots and out is not None
 
     progress = None
     if not quiet:

@@ -130,7 +130,9 @@ class PlanResult:
         g = r.geometry
         robot = {"name": r.name, "urdf": str(r.urdf_path), "joints": r.joint_names,
                  "tip": r.tip_name, "tip_offset": r.tip_offset, "payload": r.payload,
-                 "locked": r.locked, "link_lengths": [g.l1, g.l2],
+                 "locked": r.locked_user, "link_lengths": [g.l1, g.l2],
+                 "scara_dat": r.urdf_path.suffix.upper() == ".DAT" or (
+                     problem.config is not None and problem.config.robot.scara_dat is not None),
                  "plane_axes": [g.e1.tolist(), g.e2.tolist()]}
         path = {"curve": problem.curve.kind, "samples": len(problem.cartesian_knots)}
         if getattr(problem.curve, "order", None) is not None and problem.curve.kind == "bspline":
@@ -322,6 +324,30 @@ def load_result(path: str | Path) -> dict[str, Any]:
         if key not in data:
             raise ConfigError(f"{path}: not a robopath result: key {key!r} is missing", key,
                               field=key, file=str(path))
+
+    def bad(key: str, what: str) -> ConfigError:
+        return ConfigError(f"{path}: {key}: {what}", data.get(key), field=key, file=str(path))
+
+    def numbers(key: str, shape_text: str, width: int | None) -> np.ndarray:
+        try:
+            arr = np.asarray(data[key], dtype=float)
+        except (TypeError, ValueError):
+            raise bad(key, f"expected {shape_text}") from None
+        if (width is None and arr.ndim != 1) or (width is not None and
+                                                 (arr.ndim != 2 or arr.shape[1] != width)):
+            raise bad(key, f"expected {shape_text}")
+        if not np.all(np.isfinite(arr)):
+            raise bad(key, "values must be finite")
+        return arr
+
+    h = numbers("intervals", "a list of knot intervals [s]", None)
+    if h.size < 1 or np.any(h <= 0):
+        raise bad("intervals", "expected at least one interval, every one > 0 s")
+    joints = numbers("joint_knots_deg", "a list of [theta1, theta2] per knot [deg]", 2)
+    cart = numbers("cartesian_knots", "a list of [x, y] per knot [m]", 2)
+    for key, arr in (("joint_knots_deg", joints), ("cartesian_knots", cart)):
+        if len(arr) != len(h) + 1:
+            raise bad(key, f"{len(arr)} knots for {len(h)} intervals (expected {len(h) + 1})")
     return data
 
 
@@ -342,8 +368,8 @@ def robot_from_result(data: dict[str, Any]):
     urdf = Path(desc["urdf"])
     kwargs = dict(joints=desc.get("joints"), tip=desc.get("tip"),
                   tip_offset=desc.get("tip_offset"), payload=desc.get("payload", 0.0),
-                  locked=desc.get("locked") or None)
-    if urdf.suffix.upper() == ".DAT":
+                  locked=desc.get("locked") or None, locked_units="user")
+    if desc.get("scara_dat") or urdf.suffix.upper() == ".DAT":
         from .scara_dat import read_scara_dat
 
         return RobotModel(urdf, urdf_xml=read_scara_dat(urdf).urdf(),

@@ -32,6 +32,7 @@ import numpy as np
 import pinocchio as pin
 
 from .exceptions import (
+    ElbowError,
     FrameNameError,
     RobopathWarning,
     JointNameError,
@@ -153,6 +154,8 @@ class RobotModel:
             on a joint axis (e.g. example-robot-data's double pendulum).
         singularity_tolerance: a knot is singular when ``|sin(theta2)|`` is below this [-].
         urdf_xml: the URDF's text, when it does not come from a file (e.g. from SCARA.DAT).
+        locked_units: ``"si"`` (``locked`` in rad and m) or ``"user"`` (deg for revolute
+            joints, m for prismatic ones, as in a config).
 
     Raises:
         URDFError: the file is missing or is not URDF XML that Pinocchio accepts.
@@ -171,6 +174,7 @@ class RobotModel:
         tip_offset: Sequence[float] | None = None,
         singularity_tolerance: float = 1e-6,
         urdf_xml: str | None = None,
+        locked_units: str = "si",
     ) -> None:
         path = Path(urdf)
         if urdf_xml is None:
@@ -233,6 +237,13 @@ class RobotModel:
             if name in joints:
                 raise JointNameError(f"{path}: robot.locked: {name!r} is a planned joint", name,
                                      file=str(path))
+        if locked_units not in ("si", "user"):
+            raise ValueError(f"locked_units must be 'si' or 'user', got {locked_units!r}")
+        self._prismatic = {n for n in movable
+                           if full.joints[full.getJointId(n)].shortname() in _PRISMATIC}
+        if locked_units == "user":
+            locked = {n: (v if n in self._prismatic else float(np.radians(v)))
+                      for n, v in locked.items()}
         q_ref = pin.neutral(full)
         lock_ids = []
         for name in movable:
@@ -446,10 +457,15 @@ class RobotModel:
                 th1 = np.arctan2(k1 * dy - k2 * dx, k1 * dx + k2 * dy)   # eq. 2.34-2.36
                 candidates.append(np.array([th1 - g.offset1, g.sign2 * (th2 - g.offset2)]))
             if prev is None:
-                pick = candidates[0] if elbow == "positive" else candidates[1]
                 # "positive" means the second planned joint is positive at the first knot.
                 sign = 1.0 if elbow == "positive" else -1.0
-                pick = next((c for c in candidates if sign * _wrap(c[1]) > 0), pick)
+                pick = next((c for c in candidates if sign * _wrap(c[1]) > 0), None)
+                if pick is None:  # possible when the tip is offset from link 2's line
+                    values = ", ".join(f"{np.degrees(_wrap(c[1])):+.2f}" for c in candidates)
+                    raise ElbowError(
+                        f"robot.elbow = {elbow!r}: at {where} no solution has joint "
+                        f"{self.joint_names[1]!r} {elbow} (the two solutions: {values} deg); "
+                        "choose the other elbow", elbow, index=i + 1)
                 pick = np.array([_wrap(pick[0]), _wrap(pick[1])])
             else:
                 unwrapped = [prev + _wrap(c - prev) for c in candidates]
@@ -560,6 +576,12 @@ class RobotModel:
                               f"({', '.join(ignored)}); treated as absent", RobopathWarning,
                               stacklevel=2)
         return out
+
+    @property
+    def locked_user(self) -> dict[str, float]:
+        """The locked joints' positions in user units (deg for revolute joints, m prismatic)."""
+        return {n: (v if n in self._prismatic else float(np.degrees(v)))
+                for n, v in self.locked.items()}
 
     # ------------------------------------------------------------------ visualisation support
     def full_configurations(self, theta: np.ndarray) -> np.ndarray:

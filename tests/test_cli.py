@@ -283,3 +283,48 @@ def test_plot_and_animate_reject_bad_result_files(capsys, tmp_path):
 def test_usage_error_exit_code(capsys):
     code, _, err = run(capsys, "check", BEZIER)  # --intervals is required
     assert code == 2 and "--intervals" in err
+
+
+@pytest.mark.parametrize("edit,message", [
+    (lambda d: d.update(intervals="abc"), "intervals: expected a list of knot intervals"),
+    (lambda d: d.update(intervals=[1, 2]), "joint_knots_deg: 9 knots for 2 intervals"),
+    (lambda d: d.update(joint_knots_deg=[[1, 2]]), "joint_knots_deg: 1 knots for 8 intervals"),
+    (lambda d: d.update(intervals=[1, 1, 1, 1, -1, 1, 1, 1]), "every one > 0 s"),
+    (lambda d: d.update(cartesian_knots=[[0, "x"]] * 9), "cartesian_knots: expected"),
+])
+def test_plot_and_animate_reject_edited_results(capsys, tmp_path, edit, message):
+    code, _, err = run(capsys, "check", BEZIER, "--intervals", "2,2,2,2,2,2,2,2",
+                       "--json", tmp_path / "r.json")
+    assert code == 0, err
+    data = json.loads((tmp_path / "r.json").read_text())
+    edit(data)
+    (tmp_path / "r.json").write_text(json.dumps(data))
+    for command in ("plot", "animate"):
+        code, _, err = run(capsys, command, tmp_path / "r.json", *(
+            ["--out", tmp_path / "p"] if command == "plot" else ["--html", tmp_path / "a.html"]))
+        assert code == 2
+        assert message in one_message(err)
+    assert not (tmp_path / "p").exists() and not (tmp_path / "a.html").exists()
+
+
+@pytest.mark.skipif(not Path("/proc/self").is_dir(), reason="needs Linux's /proc")
+def test_output_folder_that_cannot_be_created_even_by_root(capsys, tmp_path):
+    """/proc refuses new folders to every user, root included (CI runs as root)."""
+    code, _, err = run(capsys, "plan", BEZIER, "--optimizer", "slsqp", "--out",
+                       "/proc/robopath-test-out", "--json", tmp_path / "r.json")
+    assert code == 2
+    msg = one_message(err)
+    assert "cannot write /proc/robopath-test-out" in msg
+    assert not (tmp_path / "r.json").exists()
+
+
+def test_result_of_a_scara_dat_with_any_name_can_be_plotted(capsys, tmp_path):
+    params = tmp_path / "scara_params.txt"
+    params.write_text((CONFIGS / "SCARA.DAT").read_text())
+    code, _, err = run(capsys, "check", BEZIER, "--intervals", "2,2,2,2,2,2,2,2",
+                       "--scara-dat", params, "--json", tmp_path / "r.json")
+    assert code == 0, err
+    assert json.loads((tmp_path / "r.json").read_text())["robot"]["scara_dat"] is True
+    code, out, err = run(capsys, "plot", tmp_path / "r.json", "--out", tmp_path / "png")
+    assert code == 0, err
+    assert (tmp_path / "png" / "joint_torques.png").is_file()

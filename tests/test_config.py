@@ -139,3 +139,12 @@ def test_locked_joints_take_metres_and_degrees():
     assert problem.robot.tip_height(q[0]) == pytest.approx(free.robot.tip_height(q[0]) - 0.1)
     # Rolling the gripper about the tool's own axis leaves the path's joint angles unchanged.
     np.testing.assert_allclose(problem.joint_knots, free.joint_knots, atol=1e-12)
+    # The result JSON speaks user units, and the robot is rebuilt from it the same.
+    from robopath.planner import check
+    from robopath.results import robot_from_result
+
+    data = check(problem, 2.0).to_dict()
+    assert data["robot"]["locked"] == pytest.approx({"joint3": -0.1, "joint4": 90.0})
+    again = robot_from_result(data)
+    assert again.locked == pytest.approx(problem.robot.locked)
+    assert again.tip_height(q[0]) == pytest.approx(problem.robot.tip_height(q[0]))

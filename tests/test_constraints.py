@@ -135,9 +135,9 @@ def test_torque_and_tip_extremes_within_0_1_percent_of_dense(bezier, h):
     acc = bezier.robot.tip_acceleration(q, v, a, method="closed-form")
     tip = np.hypot(acc[:, 0], acc[:, 1])
     tq = ev.values["torque"]
-    scale = np.abs(tau).max(0)
-    np.testing.assert_allclose(tq.max, tau.max(0), atol=1e-3 * scale.max())
-    np.testing.assert_allclose(tq.min, tau.min(0), atol=1e-3 * scale.max())
+    scale = np.abs(tau).max(0)  # per joint: 0.1 % of each joint's own peak
+    np.testing.assert_array_less(np.abs(tq.max - tau.max(0)), 1e-3 * scale)
+    np.testing.assert_array_less(np.abs(tq.min - tau.min(0)), 1e-3 * scale)
     assert ev.values["tip_acceleration"].max[0] == pytest.approx(tip.max(), rel=1e-3)
 
 
@@ -187,3 +187,20 @@ def test_batched_violations_equal_single_ones(bezier, hs):
                                                                      "jerk")) for h in H])
     known = ~np.isnan(screened)
     np.testing.assert_array_equal(screened[known], single[known])
+
+
+def test_one_sided_limits_with_a_zero_bound():
+    """A bound of exactly 0 (e.g. joint 2 kept on the negative elbow) is scaled by the other."""
+    limits = {"position": [(-240, 240), (-170, 0)], "velocity": [(-200, 200), (-150, 150)],
+              "acceleration": [(-90, 90), (-70, 70)], "jerk": [(-60, 60), (-60, 60)],
+              "torque": [(-20, 20), (-10, 0.5)], "tip_acceleration": 19.62}
+    problem = make_problem(EX1_POINTS, curve="bezier", limits=limits, elbow="negative")
+    ev = problem.evaluator()
+    h = np.array(T6["bezier"]) * 1.2
+    m = ev.margin_vector(h)
+    assert np.all(np.isfinite(m))
+    assert ev.violation(h) == 0 and ev.evaluate(h).feasible
+    from robopath.planner import plan
+
+    grad = plan(problem, method="slsqp", initial=7.0)
+    assert grad.feasible and grad.total_time < 6.0  # not stuck at the uniform start (13.3 s)

@@ -54,10 +54,9 @@ def test_hooke_jeeves_no_worse_than_thesis(example, curve, initial, thesis_total
 
 
 # Example 2, parabolic: the problem has two local minima, T = 8.6014 s and T = 8.6355 s, with
-# infeasible intervals between them (test_two_local_minima_in_example2_parabolic). SLSQP from
-# the set-2 start converges to the upper one, and the pattern search from there ends in the
-# lower basin (which SLSQP then refines to 8.6014 s); when it ends below 8.6355 s, standalone
-# SLSQP is not better than it there, and that is the one allowed exception.
+# infeasible intervals between them (test_two_local_minima_in_example2_parabolic). From set 2
+# SLSQP converges to the upper one, and the pattern search ends in the lower basin (8.667 s),
+# which SLSQP refines to 8.6014 s.
 TWO_BASINS = "ex2-parabolic-2.5-2.9"
 
 
@@ -70,12 +69,11 @@ def test_gradient_no_worse_than_hooke_jeeves(example, curve, initial, thesis_tot
     refined = plan(problem_for(example, curve), method="hooke-jeeves+slsqp", initial=initial)
     assert refined.feasible
     assert refined.total_time <= hj.total_time + 1e-9
+    assert grad.total_time <= hj.total_time + 1e-9
     if TWO_BASINS in request.node.name:
         assert grad.total_time == pytest.approx(8.6355, abs=1e-3)
         assert refined.total_time == pytest.approx(8.6014, abs=1e-3)
-        assert grad.total_time <= hj.total_time + 1e-9 or hj.total_time < 8.6355
     else:
-        assert grad.total_time <= hj.total_time + 1e-9
         assert refined.total_time <= grad.total_time + 1e-6
 
 
@@ -165,3 +163,13 @@ def test_result_json_has_the_contract_keys():
     assert data["constraints"]["tip_acceleration"]["upper"] == pytest.approx(19.62)
     assert set(data["optimizer"]) >= {"method", "initial", "cycles", "evaluations", "seconds"}
     assert data["joint_knots_deg"][0] == pytest.approx([128.62, 38.74], abs=0.01)
+
+
+def test_goal_on_total_time_stops_the_search_there():
+    """Goal programming: with a goal of 6.5 s the pattern search stops once T <= 6.5 s."""
+    problem = problem_for(1, "bezier")
+    free = hooke_jeeves_result(1, "bezier", [7.0] * 8)
+    goal = plan(problem, method="hooke-jeeves", initial=7.0, goal=6.5)
+    assert goal.feasible
+    assert free.total_time < goal.total_time <= 6.5
+    assert goal.optimizer.evaluations < free.optimizer.evaluations

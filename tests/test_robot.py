@@ -898,3 +898,17 @@ def test_singular_knot_folded(scara):
 def test_ik_rejects_unknown_elbow(scara):
     with pytest.raises(ValueError, match="elbow"):
         scara.inverse_kinematics([(0.5, 0.5)], elbow="up")
+
+
+def test_elbow_sign_that_no_solution_has_is_an_error(tmp_path):
+    """With the tip offset sideways from link 2 (here by 16.7 deg), both IK solutions can have
+    joint 2 of one sign: asking for the other is an error naming the knot, not a silent swap."""
+    from robopath.exceptions import ElbowError
+
+    robot = RobotModel(SCARA_URDF, tip_offset=[0.0, 0.15, 0.05])
+    point = robot.forward_kinematics(np.radians([30.0, -10.0]))
+    solutions = [robot.inverse_kinematics(point[None], elbow="negative")[0, 1]]
+    assert np.degrees(solutions[0]) < 0
+    with pytest.raises(ElbowError, match="no solution has joint 'joint2' positive") as info:
+        robot.inverse_kinematics(point[None], elbow="positive")
+    assert info.value.index == 1
