@@ -46,7 +46,7 @@ from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
 
-from .results import trajectory_from_result, write_atomic
+from .results import curve_from_result, trajectory_from_result, write_atomic
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes
@@ -604,35 +604,6 @@ def _save(fig: "Figure", path: Path, dpi: int) -> Path:
     return write_atomic(path, buf.getvalue())
 
 
-def _rebuild_curve(data: dict[str, Any], knots: np.ndarray) -> "CurvePath | None":
-    """The result's curve rebuilt from its kind and control points, or None (polyline).
-
-    The curve is accepted only if its knots reproduce the result's Cartesian knots; the JSON
-    does not record the B-spline order, so orders 4, 3, 2, 5, ... are tried in turn.
-    """
-    from .curves import make_curve
-
-    kind = data.get("curve")
-    ctrl = data.get("control_points")
-    if not kind or not isinstance(kind, str) or kind.strip().lower() == "knots" or not ctrl:
-        return None
-    pts = np.asarray(ctrl, dtype=float)
-    orders = [4]
-    if kind.strip().lower() == "bspline":
-        given = data.get("order") or (data.get("path") or {}).get("order")
-        orders = ([int(given)] if given else []) + [4, 3, 2] + list(range(5, len(pts) + 1))
-    scale = max(float(np.ptp(knots)) if knots.size else 1.0, 1e-9)
-    for order in dict.fromkeys(orders):
-        try:
-            curve = make_curve(kind, pts, order)
-            got = np.asarray(curve.knots(len(knots)), dtype=float)[:, :2]
-        except Exception:  # noqa: BLE001 - an unusable curve falls back to the polyline
-            continue
-        if got.shape == knots.shape and np.max(np.abs(got - knots)) <= 1e-6 * scale:
-            return curve
-    return None
-
-
 def _arm_model(data: dict[str, Any], traj: dict[str, Any], knots: np.ndarray) -> Any:
     """What to draw the arm with: the robot model, else a 2R arm from the link lengths.
 
@@ -700,7 +671,7 @@ def plot_result(data: dict[str, Any], out: str | Path, robot: Any = None,
         fig.suptitle(f"Optimum end-effector acceleration - {heading}", fontsize=12)
         written.append(_save(fig, out / PLOT_FILES["tip_acceleration"], dpi))
 
-    curve = _rebuild_curve(data, knots)
+    curve = curve_from_result(data)
     ctrl = data.get("control_points") or []
     if (data.get("curve") or "").strip().lower() == "knots":
         ctrl = []  # the "control points" are the knots themselves

@@ -412,3 +412,39 @@ def trajectory_from_result(data: dict[str, Any], per_span: int = CSV_SAMPLES_PER
     cols["robot"] = robot
     cols["spline"] = sp
     return cols
+
+
+def curve_from_result(data: dict[str, Any]):
+    """The designed curve of a result, rebuilt from its kind and control points, or None.
+
+    None for explicit knots (``curve = "knots"``) and when the curve cannot be rebuilt. The curve
+    is accepted only if it reproduces the result's Cartesian knots; the B-spline order is taken
+    from ``path.order`` when the result records it, else orders 4, 3, 2, 5, ... are tried.
+
+    Args:
+        data: a result JSON.
+
+    Returns:
+        A :class:`robopath.curves.Path`, or None.
+    """
+    from .curves import make_curve
+
+    kind, ctrl = data.get("curve"), data.get("control_points")
+    if not isinstance(kind, str) or kind.strip().lower() == "knots" or not ctrl:
+        return None
+    knots = np.asarray(data.get("cartesian_knots", []), dtype=float)
+    pts = np.asarray(ctrl, dtype=float)
+    orders = [4]
+    if kind.strip().lower() == "bspline":
+        given = data.get("order") or (data.get("path") or {}).get("order")
+        orders = ([int(given)] if given else []) + [4, 3, 2] + list(range(5, len(pts) + 1))
+    scale = max(float(np.ptp(knots)) if knots.size else 1.0, 1e-9)
+    for order in dict.fromkeys(orders):
+        try:
+            curve = make_curve(kind, pts, order)
+            got = np.asarray(curve.knots(len(knots)), dtype=float)[:, :2]
+        except Exception:  # noqa: BLE001 - an unusable curve: the caller falls back
+            continue
+        if got.shape == knots.shape and np.max(np.abs(got - knots)) <= 1e-6 * scale:
+            return curve
+    return None

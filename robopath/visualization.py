@@ -146,33 +146,17 @@ def _to_world(robot: "RobotModel", plane: np.ndarray, height: float) -> np.ndarr
 
 
 def _design_curve(data: dict[str, Any], knots: np.ndarray, samples: int = 400) -> np.ndarray | None:
-    """Dense points of the result's designed curve, or None when it cannot be rebuilt.
+    """Dense points of the result's designed curve (the knots themselves for ``"knots"``), or
+    None when it cannot be rebuilt (:func:`robopath.results.curve_from_result`)."""
+    from .results import curve_from_result
 
-    The curve (kind and control points from the JSON) is accepted only if it reproduces the
-    Cartesian knots; the JSON does not store the B-spline order, so a few orders are tried.
-    """
-    from .curves import make_curve
-
-    kind, ctrl = data.get("curve"), data.get("control_points")
-    if not isinstance(kind, str) or not ctrl:
-        return None
-    if kind.strip().lower() == "knots":
+    if str(data.get("curve", "")).strip().lower() == "knots":
         return np.asarray(knots, dtype=float)
-    pts = np.asarray(ctrl, dtype=float)
-    orders = [4]
-    if kind.strip().lower() == "bspline":
-        orders = [4, 3, 2] + list(range(5, len(pts) + 1))
-    scale = max(float(np.ptp(knots)) if knots.size else 1.0, 1e-9)
-    for order in orders:
-        try:
-            curve = make_curve(kind, pts, order)
-            got = np.asarray(curve.knots(len(knots)), dtype=float)[:, :2]
-        except Exception:  # noqa: BLE001 - an unusable curve falls back to the tip's trace
-            continue
-        if got.shape == knots.shape and np.max(np.abs(got - knots)) <= 1e-6 * scale:
-            s0, s1 = curve.path_interval
-            return np.asarray(curve(np.linspace(s0, s1, samples)), dtype=float)[:, :2]
-    return None
+    curve = curve_from_result(data)
+    if curve is None:
+        return None
+    s0, s1 = curve.path_interval
+    return np.asarray(curve(np.linspace(s0, s1, samples)), dtype=float)[:, :2]
 
 
 # ------------------------------------------------------------------------- serverless recording
