@@ -162,25 +162,9 @@ def _summary(result) -> None:
     print(result_table(result))
 
 
-def _write_outputs(result, robot, folder: Path | None, json_file: Path | None,
-                   plots: bool = True) -> list[Path]:
-    from .results import write_atomic
-
-    written = []
-    if folder is not None:
-        written.append(write_atomic(folder / "result.json", result.to_json()))
-        written.append(write_atomic(folder / "trajectory.csv", result.to_csv(robot)))
-        if plots:
-            from .plots import plot_result
-
-            written += plot_result(result.to_dict(), folder, robot=robot)
-    if json_file is not None:  # last: a failure above leaves no result file claiming success
-        written.append(write_atomic(json_file, result.to_json()))
-    return written
-
-
 def _cmd_plan(args: argparse.Namespace) -> int:
     from .planner import plan
+    from .results import write_result_files
 
     out = Path(args.out) if args.out else None
     json_file = Path(args.json) if args.json else None
@@ -189,7 +173,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     if args.initial:  # name the option, not the config field, in a length error
         problem.intervals(_floats(args.initial, "--initial"), field="--initial")
     result = plan(problem)
-    _write_outputs(result, problem.robot, out, json_file)
+    write_result_files(result, out, problem.robot, json_file)
     if not args.quiet:
         _summary(result)
     if not result.feasible:
@@ -202,13 +186,14 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
 def _cmd_check(args: argparse.Namespace) -> int:
     from .planner import check
+    from .results import write_result_files
 
     json_file = Path(args.json) if args.json else None
     _check_writable(None, json_file)
     intervals = _floats(args.intervals, "--intervals")
     problem = _problem(args)
     result = check(problem, intervals)
-    _write_outputs(result, problem.robot, None, json_file, plots=False)
+    write_result_files(result, None, problem.robot, json_file, plots=False)
     if not args.quiet:
         _summary(result)
     if not result.feasible:

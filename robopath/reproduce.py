@@ -109,18 +109,11 @@ def _run(case: Case, out: str | None, plots: bool) -> dict[str, Any]:
 
     problem = _problem(case.example, case.curve)
     result = plan(problem, method=case.method, initial=list(case.initial))
-    data = result.to_dict()
     if out:
-        from .results import write_atomic
+        from .results import write_result_files
 
-        folder = Path(out) / case.key
-        write_atomic(folder / "result.json", json.dumps(data, indent=2) + "\n")
-        write_atomic(folder / "trajectory.csv", result.to_csv(problem.robot))
-        if plots:
-            from .plots import plot_result
-
-            plot_result(data, folder, robot=problem.robot)
-    return data
+        write_result_files(result, Path(out) / case.key, problem.robot, plots=plots)
+    return result.to_dict()
 
 
 @dataclass

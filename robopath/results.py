@@ -303,6 +303,36 @@ def write_atomic(path: str | Path, data: str | bytes) -> Path:
     return path
 
 
+def write_result_files(result: PlanResult, folder: Path | None = None, robot=None,
+                       json_file: Path | None = None, plots: bool = True) -> list[Path]:
+    """Write a result's files: ``result.json``, ``trajectory.csv`` and the PNG figures into
+    ``folder``, then the result JSON to ``json_file`` (last, so a failure before it leaves no
+    result file claiming success). Every file is written atomically.
+
+    Args:
+        result: the result.
+        folder: the output folder (None: none).
+        robot: the robot model, for the CSV's torques and tip columns and the figures.
+        json_file: a separate result JSON (None: none).
+        plots: write the figures into ``folder``.
+
+    Returns:
+        The paths written.
+    """
+    written: list[Path] = []
+    if folder is not None:
+        folder = Path(folder)
+        written.append(write_atomic(folder / "result.json", result.to_json()))
+        written.append(write_atomic(folder / "trajectory.csv", result.to_csv(robot)))
+        if plots:
+            from .plots import plot_result
+
+            written += plot_result(result.to_dict(), folder, robot=robot)
+    if json_file is not None:
+        written.append(write_atomic(json_file, result.to_json()))
+    return written
+
+
 def load_result(path: str | Path) -> dict[str, Any]:
     """Read a result JSON written by ``plan`` or ``check``.
 
