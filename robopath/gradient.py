@@ -157,13 +157,15 @@ def slsqp(margins: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, lower: np
         # Optionally (prune), constraints far from binding at the round's start are left out of
         # its QP (a value at 1/trust^3 of its limit stays below it when the intervals shrink by
         # 1/trust, and jerks grow as 1/h^3). The round's result is checked on every constraint.
-        current = margins(x)
-        count[0] += 1
-        keep = current < prune if prune is not None and len(current) > prune_above else \
-            np.ones(len(current), dtype=bool)
-        if not np.any(keep):
-            keep[np.argmin(current)] = True
-        round_margins = (lambda m: (lambda y: m(y)[keep]))(margins)
+        round_margins = margins
+        if prune is not None:  # only then are the margins at the round's start needed
+            current = margins(x)
+            count[0] += 1
+            if len(current) > prune_above:
+                keep = current < prune
+                if not np.any(keep):
+                    keep[np.argmin(current)] = True
+                round_margins = (lambda m, k: (lambda y: m(y)[k]))(margins, keep)
         res = _slsqp_box(round_margins, x, np.maximum(lower, x / trust),
                          np.minimum(upper, x * trust), max_iterations, tolerance, count)
         iterations += int(res.nit)
