@@ -46,7 +46,7 @@ def main() -> None:
         pr = problem(n)
         ev = pr.evaluator()
         h = pr.intervals(7.0 * 8 / (n - 1))
-        from robopath.gradient import scale_to_feasible
+        from robopath.optimize.slsqp import scale_to_feasible
 
         h = scale_to_feasible(h, ev.violation)[0] * 1.2
         t_eval = best(lambda: ev.evaluate(h), 50)
@@ -63,7 +63,7 @@ def main() -> None:
                 r = plan(pr, method="slsqp", initial=initial)
                 sq_t = r.total_time
             elif args.full:  # a capped run: ten trust-box rounds of SLSQP from the stretched start
-                from robopath.gradient import slsqp
+                from robopath.optimize.slsqp import slsqp
 
                 start = scale_to_feasible(pr.intervals(initial), ev.violation)[0]
                 sq_t = slsqp(ev.margin_vector, start, pr.lower_bounds, rounds=10).fun

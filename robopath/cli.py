@@ -157,14 +157,14 @@ def _check_writable(folder: Path | None, file: Path | None) -> None:
 
 def _summary(result) -> None:
     """A short human summary of a plan/check result."""
-    from .reporting import result_table
+    from .output.tables import result_table
 
     print(result_table(result))
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
+    from .output.files import write_result_files
     from .planner import plan
-    from .results import write_result_files
 
     out = Path(args.out) if args.out else None
     json_file = Path(args.json) if args.json else None
@@ -185,8 +185,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
 
 def _cmd_check(args: argparse.Namespace) -> int:
+    from .output.files import write_result_files
     from .planner import check
-    from .results import write_result_files
 
     json_file = Path(args.json) if args.json else None
     _check_writable(None, json_file)
@@ -214,7 +214,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     if md:
         _check_writable(None, md)
     report = reproduce(out=out, quiet=args.quiet, jobs=args.jobs or None)
-    from .results import write_atomic
+    from .output.files import write_atomic
 
     if json_file:
         write_atomic(json_file, report.to_json())
@@ -224,8 +224,8 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
 
 def _cmd_plot(args: argparse.Namespace) -> int:
-    from .plots import plot_result
-    from .results import load_result
+    from .output.plots import plot_result
+    from .output.rebuild import load_result
 
     data = load_result(args.result)
     out = Path(args.out) if args.out else Path(args.result).resolve().parent
@@ -236,8 +236,8 @@ def _cmd_plot(args: argparse.Namespace) -> int:
 
 
 def _cmd_animate(args: argparse.Namespace) -> int:
-    from .results import load_result
-    from .visualization import animate_result
+    from .output.animation import animate_result
+    from .output.rebuild import load_result
 
     data = load_result(args.result)
     if args.html:

@@ -26,8 +26,7 @@ from .constraints import ConstraintEvaluator, Evaluation, Limits, interval_lower
 from .curves import Path as CurvePath
 from .curves import make_curve
 from .exceptions import ConfigError, OptimizerError
-from .gradient import scale_to_feasible, slsqp
-from .hooke_jeeves import hooke_jeeves
+from .optimize import hooke_jeeves, scale_to_feasible, slsqp
 from .results import OptimizerInfo, PlanResult
 from .robot import RobotModel
 
@@ -139,7 +138,7 @@ def build_problem(config: Config) -> Problem:
     rc = config.robot
     scara_limits = None
     if rc.scara_dat is not None:
-        from .scara_dat import read_scara_dat
+        from .robot.scara_dat import read_scara_dat
 
         dat = read_scara_dat(rc.scara_dat)
         payload = rc.payload if rc.payload else dat.payload

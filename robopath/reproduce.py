@@ -24,8 +24,8 @@ from typing import Any
 
 import numpy as np
 
-from .data import config_path
-from .reporting import format_table
+from .data import config_path, thesis_tables_path
+from .output.tables import format_table
 
 __all__ = ["Case", "Report", "reproduce", "thesis_tables", "CASES"]
 
@@ -36,7 +36,7 @@ METHODS = ("hooke-jeeves", "slsqp")
 
 def thesis_tables() -> dict[str, Any]:
     """The thesis's tables, as typed into ``robopath/data/thesis_tables.toml``."""
-    path = Path(__file__).with_name("data") / "thesis_tables.toml"
+    path = thesis_tables_path()
     with path.open("rb") as fh:
         return tomllib.load(fh)
 
@@ -110,7 +110,7 @@ def _run(case: Case, out: str | None, plots: bool) -> dict[str, Any]:
     problem = _problem(case.example, case.curve)
     result = plan(problem, method=case.method, initial=list(case.initial))
     if out:
-        from .results import write_result_files
+        from .output.files import write_result_files
 
         write_result_files(result, Path(out) / case.key, problem.robot, plots=plots)
     return result.to_dict()
@@ -363,7 +363,7 @@ def reproduce(out: Path | None = None, quiet: bool = False, jobs: int | None = N
             progress.stop()
     report = Report(results, cases, time.perf_counter() - t0, _knots())
     if out is not None:
-        from .results import write_atomic
+        from .output.files import write_atomic
 
         write_atomic(Path(out) / "summary.json", report.to_json())
         write_atomic(Path(out) / "tables.txt", report.text() + "\n")

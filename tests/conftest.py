@@ -12,8 +12,8 @@ from robopath.planner import build_problem
 from thesis_data import LIMITS
 
 ROOT = Path(__file__).resolve().parent.parent
-URDF = ROOT / "urdf" / "scara.urdf"
-CONFIGS = ROOT / "configs"
+URDF = ROOT / "robopath" / "data" / "urdf" / "scara.urdf"
+CONFIGS = ROOT / "robopath" / "data" / "configs"
 
 
 def make_config(points, curve="knots", limits=None, samples=9, **robot):

@@ -8,7 +8,7 @@ import pytest
 from robopath.config import config_from_dict, load_config
 from robopath.exceptions import ConfigError
 from robopath.planner import build_problem
-from robopath.scara_dat import read_scara_dat
+from robopath.robot.scara_dat import read_scara_dat
 
 from conftest import CONFIGS, URDF, make_config
 from thesis_data import EX1_POINTS, LIMITS
@@ -141,7 +141,7 @@ def test_locked_joints_take_metres_and_degrees():
     np.testing.assert_allclose(problem.joint_knots, free.joint_knots, atol=1e-12)
     # The result JSON speaks user units, and the robot is rebuilt from it the same.
     from robopath.planner import check
-    from robopath.results import robot_from_result
+    from robopath.output.rebuild import robot_from_result
 
     data = check(problem, 2.0).to_dict()
     assert data["robot"]["locked"] == pytest.approx({"joint3": -0.1, "joint4": 90.0})

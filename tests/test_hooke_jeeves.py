@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from robopath.exceptions import OptimizerError
-from robopath.hooke_jeeves import HookeJeevesResult, hooke_jeeves
+from robopath.optimize.hooke_jeeves import HookeJeevesResult, hooke_jeeves
 
 
 def _x1x2_violation(x):

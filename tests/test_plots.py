@@ -38,7 +38,7 @@ def data(problem) -> dict:
 
 @pytest.fixture(scope="module")
 def written(data, tmp_path_factory) -> tuple[Path, list[Path]]:
-    from robopath.plots import plot_result
+    from robopath.output.plots import plot_result
 
     out = tmp_path_factory.mktemp("plots")
     return out, plot_result(data, out, robot=None, dpi=50)
@@ -46,7 +46,7 @@ def written(data, tmp_path_factory) -> tuple[Path, list[Path]]:
 
 @pytest.fixture(scope="module")
 def traj(data, problem) -> dict:
-    from robopath.results import trajectory_from_result
+    from robopath.output.rebuild import trajectory_from_result
 
     return trajectory_from_result(data, robot=problem.robot)
 
@@ -72,15 +72,15 @@ def test_plot_result_writes_every_figure(written):
 
 
 def test_import_does_not_import_matplotlib():
-    code = ("import sys, robopath.plots; "
+    code = ("import sys, robopath.output.plots; "
             "sys.exit(1 if 'matplotlib' in sys.modules else 0)")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           timeout=60)
-    assert proc.returncode == 0, proc.stderr or "matplotlib was imported by robopath.plots"
+    assert proc.returncode == 0, proc.stderr or "matplotlib was imported by robopath.output.plots"
 
 
 def test_without_robot_skips_torque_and_tip_plots(data, tmp_path):
-    from robopath.plots import plot_result
+    from robopath.output.plots import plot_result
 
     no_robot = copy.deepcopy(data)
     del no_robot["robot"]
@@ -96,7 +96,7 @@ def test_without_robot_skips_torque_and_tip_plots(data, tmp_path):
 
 def test_arm_view_falls_back_to_link_lengths(data, tmp_path):
     """An unloadable URDF: no torques, but the arm is still drawn from the link lengths."""
-    from robopath.plots import plot_result
+    from robopath.output.plots import plot_result
 
     broken = copy.deepcopy(data)
     broken["robot"]["urdf"] = str(tmp_path / "missing.urdf")
@@ -117,7 +117,7 @@ def _dashed_lines_at(ax, value: float) -> list:
 def test_acceleration_limit_line_drawn_at_limit(traj):
     from matplotlib.figure import Figure
 
-    from robopath.plots import plot_joint_quantity
+    from robopath.output.plots import plot_joint_quantity
 
     fig = Figure(figsize=(10, 6))
     axes = fig.subplots(2, 1, sharex=True)
@@ -138,7 +138,7 @@ def test_acceleration_limit_line_drawn_at_limit(traj):
 def test_far_limits_are_drawn_but_marked_off_scale(traj):
     from matplotlib.figure import Figure
 
-    from robopath.plots import plot_joint_quantity
+    from robopath.output.plots import plot_joint_quantity
 
     fig = Figure()
     axes = fig.subplots(2, 1)
@@ -151,7 +151,7 @@ def test_far_limits_are_drawn_but_marked_off_scale(traj):
 def test_single_axes_draws_every_joint(traj):
     from matplotlib.figure import Figure
 
-    from robopath.plots import plot_joint_quantity
+    from robopath.output.plots import plot_joint_quantity
 
     ax = Figure().subplots()
     plot_joint_quantity(ax, traj, "velocity")
@@ -162,7 +162,7 @@ def test_single_axes_draws_every_joint(traj):
 def test_plot_joint_quantity_errors(traj):
     from matplotlib.figure import Figure
 
-    from robopath.plots import plot_joint_quantity
+    from robopath.output.plots import plot_joint_quantity
 
     axes = Figure().subplots(2, 1)
     with pytest.raises(ValueError, match="unknown quantity"):
@@ -176,7 +176,7 @@ def test_path_and_arm_helpers(data, problem, traj):
     from matplotlib.figure import Figure
 
     from robopath.curves import make_curve
-    from robopath.plots import plot_arm, plot_path
+    from robopath.output.plots import plot_arm, plot_path
 
     fig = Figure()
     ax1, ax2 = fig.subplots(1, 2)

@@ -37,9 +37,10 @@ from robopath.exceptions import (
     UnreachableKnotError,
     URDFError,
 )
-from robopath.robot import PlanarGeometry, RobopathWarning, RobotModel
+from robopath.exceptions import RobopathWarning
+from robopath.robot import PlanarGeometry, RobotModel
 
-SCARA_URDF = Path(__file__).resolve().parents[1] / "urdf" / "scara.urdf"
+SCARA_URDF = Path(__file__).resolve().parents[1] / "robopath" / "data" / "urdf" / "scara.urdf"
 
 # Table 1 (thesis), SI units.
 L1 = L2 = 0.5

@@ -25,10 +25,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from robopath import visualization as vis
+from robopath.output import animation as vis
 from robopath.config import load_config
 from robopath.planner import build_problem, plan
-from robopath.results import robot_from_result, trajectory_from_result
+from robopath.output.rebuild import robot_from_result, trajectory_from_result
 
 ROOT = Path(__file__).resolve().parent.parent
 FPS = 30.0

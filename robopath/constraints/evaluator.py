@@ -29,10 +29,10 @@ import numpy as np
 
 from scipy.linalg.lapack import dgtsv as _dgtsv
 
-from .spline import JointSpline
+from ..spline import JointSpline
 
 if TYPE_CHECKING:  # pragma: no cover
-    from .robot import RobotModel
+    from ..robot import RobotModel
 
 __all__ = [
     "JOINT_CONSTRAINTS",

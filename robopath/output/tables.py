@@ -6,7 +6,7 @@ import math
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:  # pragma: no cover
-    from .results import PlanResult
+    from ..results import PlanResult
 
 __all__ = ["result_table", "format_table"]
 

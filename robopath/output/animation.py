@@ -22,7 +22,7 @@ Two ways to look at it:
   in a loop until Ctrl-C, then shutting the server down (its whole process group).
 
 meshcat and Pinocchio's visualizer are imported inside the functions: importing this module is
-cheap. ``python -m robopath.visualization meshcat-server`` runs the loopback-only server (what
+cheap. ``python -m robopath.output.animation meshcat-server`` runs the loopback-only server (what
 :class:`MeshcatServer` starts).
 """
 
@@ -48,14 +48,15 @@ from typing import TYPE_CHECKING, Any, Callable, Sequence
 
 import numpy as np
 
-from .exceptions import InputError, RobopathError
-from .results import robot_from_result, write_atomic
+from ..exceptions import InputError, RobopathError
+from .files import write_atomic
+from .rebuild import robot_from_result
 
 if TYPE_CHECKING:  # pragma: no cover
     import meshcat
     import meshcat.animation
 
-    from .robot import RobotModel
+    from ..robot import RobotModel
 
 __all__ = ["AnimationScene", "MeshcatServer", "animate_result", "build_scene", "external_urls",
            "frame_times", "html_commands", "inline_html", "package_dirs", "serve_result",
@@ -66,7 +67,7 @@ DEFAULT_FPS = 30.0
 #: Word on the command line of the server subprocess (so ``pgrep -f meshcat-server`` finds it).
 SERVER_MARKER = "meshcat-server"
 
-_PATH_COLOR = 0x1F77B4      # the path line (matplotlib's tab:blue, as in robopath.plots)
+_PATH_COLOR = 0x1F77B4      # the path line (matplotlib's tab:blue, as in robopath.output.plots)
 _KNOT_COLOR = 0xFF7F0E      # the knots (tab:orange)
 _TRACE_COLOR = 0x2CA02C     # the tip's trace, when the designed curve cannot be rebuilt
 _CAMERA_FOV = 40.0          # vertical field of view [deg] (meshcat's default is 75)
@@ -147,8 +148,8 @@ def _to_world(robot: "RobotModel", plane: np.ndarray, height: float) -> np.ndarr
 
 def _design_curve(data: dict[str, Any], knots: np.ndarray, samples: int = 400) -> np.ndarray | None:
     """Dense points of the result's designed curve (the knots themselves for ``"knots"``), or
-    None when it cannot be rebuilt (:func:`robopath.results.curve_from_result`)."""
-    from .results import curve_from_result
+    None when it cannot be rebuilt (:func:`robopath.output.rebuild.curve_from_result`)."""
+    from .rebuild import curve_from_result
 
     if str(data.get("curve", "")).strip().lower() == "knots":
         return np.asarray(knots, dtype=float)
@@ -473,7 +474,7 @@ def build_scene(data: dict[str, Any], visualizer: "meshcat.Visualizer | None" = 
     """Draw a planned result in a MeshCat viewer and build its animation.
 
     Args:
-        data: a result JSON (as loaded by :func:`robopath.results.load_result`).
+        data: a result JSON (as loaded by :func:`robopath.output.rebuild.load_result`).
         visualizer: the ``meshcat.Visualizer`` to draw in; default: a serverless recorder (for
             :func:`static_html`).
         fps: frames per second.
@@ -493,7 +494,7 @@ def build_scene(data: dict[str, Any], visualizer: "meshcat.Visualizer | None" = 
     import meshcat.animation
     import meshcat.geometry as mg
 
-    from .spline import JointSpline
+    from ..spline import JointSpline
 
     if robot is None:
         robot = robot_from_result(data)
@@ -616,7 +617,7 @@ class MeshcatServer:
     and the websocket on every interface (``Application.listen(port)``, no address), and its
     ``start_zmq_server_as_subprocess`` cannot forward more than one argument. This runs the same
     server (``meshcat.servers.zmqserver.ZMQWebSocketBridge``) through
-    ``python -m robopath.visualization meshcat-server --host 127.0.0.1``, which binds the web port
+    ``python -m robopath.output.animation meshcat-server --host 127.0.0.1``, which binds the web port
     to ``host`` too, and exits when its parent process dies.
 
     The subprocess runs in its own session (Ctrl-C in a terminal or Jupyter does not reach it);
@@ -659,7 +660,7 @@ class MeshcatServer:
         env["PYTHONPATH"] = os.pathsep.join([src] + ([env["PYTHONPATH"]] if env.get("PYTHONPATH")
                                                      else []))
         self._stderr = tempfile.TemporaryFile()
-        cmd = [sys.executable, "-u", "-m", "robopath.visualization", SERVER_MARKER,
+        cmd = [sys.executable, "-u", "-m", "robopath.output.animation", SERVER_MARKER,
                "--host", self.host]
         self.process = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
                                         stderr=self._stderr, env=env, start_new_session=True)
@@ -821,7 +822,7 @@ def animate_result(data: dict[str, Any], html: str | Path | None = None, fps: fl
     """Animate a planned trajectory: the arm moving along its path in real time.
 
     Args:
-        data: a result JSON (as loaded by :func:`robopath.results.load_result`).
+        data: a result JSON (as loaded by :func:`robopath.output.rebuild.load_result`).
         html: write a self-contained HTML file here (no server needed to build or view it);
             None: serve the animation live on ``127.0.0.1`` until Ctrl-C.
         fps: frames per second of the keyframes.
@@ -864,7 +865,7 @@ def _server_main(argv: Sequence[str]) -> int:
     """Run meshcat's server with every port bound to ``--host`` (``python -m ... meshcat-server``)."""
     import argparse
 
-    parser = argparse.ArgumentParser(prog="python -m robopath.visualization meshcat-server",
+    parser = argparse.ArgumentParser(prog="python -m robopath.output.animation meshcat-server",
                                      description="MeshCat server bound to one address only")
     parser.add_argument("--host", default="127.0.0.1")
     parser.add_argument("--zmq-url", default=None)
@@ -910,4 +911,4 @@ def _server_main(argv: Sequence[str]) -> int:
 if __name__ == "__main__":  # pragma: no cover - the server subprocess
     if len(sys.argv) > 1 and sys.argv[1] == SERVER_MARKER:
         sys.exit(_server_main(sys.argv[2:]))
-    sys.exit("usage: python -m robopath.visualization meshcat-server [--host 127.0.0.1]")
+    sys.exit("usage: python -m robopath.output.animation meshcat-server [--host 127.0.0.1]")

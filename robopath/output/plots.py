@@ -25,8 +25,8 @@ The helpers :func:`plot_joint_quantity`, :func:`plot_tip_acceleration`, :func:`p
 :func:`plot_arm` draw on given matplotlib Axes, for composing figures in notebooks::
 
     import matplotlib.pyplot as plt
-    from robopath.results import load_result, trajectory_from_result
-    from robopath.plots import plot_joint_quantity
+    from robopath.output import load_result, trajectory_from_result
+    from robopath.output.plots import plot_joint_quantity
 
     traj = trajectory_from_result(load_result("result.json"))
     fig, axes = plt.subplots(2, 1, sharex=True)
@@ -46,13 +46,14 @@ from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
 
-from .results import curve_from_result, trajectory_from_result, write_atomic
+from .files import write_atomic
+from .rebuild import curve_from_result, trajectory_from_result
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-    from .curves import Path as CurvePath
+    from ..curves import Path as CurvePath
 
 __all__ = [
     "QUANTITIES",
@@ -426,7 +427,7 @@ def _curve_points(curve: "CurvePath | str | None", control_points: np.ndarray,
         if curve.strip().lower() == "knots":
             curve = None
         else:
-            from .curves import make_curve
+            from ..curves import make_curve
 
             curve = make_curve(curve, control_points)
     if curve is None:

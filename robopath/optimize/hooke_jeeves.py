@@ -61,7 +61,7 @@ from typing import Callable, NamedTuple
 
 import numpy as np
 
-from .exceptions import OptimizerError
+from ..exceptions import OptimizerError
 
 __all__ = ["HookeJeevesResult", "hooke_jeeves", "DEFAULT_STEP_FRACTION", "DEFAULT_ESCAPE_FRACTION"]
 

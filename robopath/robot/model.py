@@ -31,7 +31,7 @@ from typing import Mapping, Sequence
 import numpy as np
 import pinocchio as pin
 
-from .exceptions import (
+from ..exceptions import (
     ElbowError,
     FrameNameError,
     RobopathWarning,

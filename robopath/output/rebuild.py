@@ -1,0 +1,163 @@
+"""Rebuilding from a result JSON: loading and validating it, its robot, trajectory and curve."""
+
+from __future__ import annotations
+
+import json
+import warnings
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..exceptions import ConfigError, RobopathError, RobopathWarning
+from ..results import CSV_SAMPLES_PER_SPAN, _sample_spline
+from ..spline import JointSpline
+
+__all__ = ["load_result", "robot_from_result", "trajectory_from_result", "curve_from_result"]
+
+
+def load_result(path: str | Path) -> dict[str, Any]:
+    """Read a result JSON written by ``plan`` or ``check``.
+
+    Raises:
+        ConfigError: missing file, not JSON, or not a robopath result (names the file and key).
+    """
+    path = Path(path)
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ConfigError(f"result file not found: {path}", str(path), file=str(path)) from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
+        raise ConfigError(f"{path}: not a readable result JSON ({err})", str(path),
+                          file=str(path)) from None
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: not a robopath result (expected a JSON object)", None,
+                          file=str(path))
+    for key in ("intervals", "joint_knots_deg", "cartesian_knots"):
+        if key not in data:
+            raise ConfigError(f"{path}: not a robopath result: key {key!r} is missing", key,
+                              field=key, file=str(path))
+
+    def bad(key: str, what: str) -> ConfigError:
+        return ConfigError(f"{path}: {key}: {what}", data.get(key), field=key, file=str(path))
+
+    def numbers(key: str, shape_text: str, width: int | None) -> np.ndarray:
+        try:
+            arr = np.asarray(data[key], dtype=float)
+        except (TypeError, ValueError):
+            raise bad(key, f"expected {shape_text}") from None
+        if (width is None and arr.ndim != 1) or (width is not None and
+                                                 (arr.ndim != 2 or arr.shape[1] != width)):
+            raise bad(key, f"expected {shape_text}")
+        if not np.all(np.isfinite(arr)):
+            raise bad(key, "values must be finite")
+        return arr
+
+    h = numbers("intervals", "a list of knot intervals [s]", None)
+    if h.size < 1 or np.any(h <= 0):
+        raise bad("intervals", "expected at least one interval, every one > 0 s")
+    joints = numbers("joint_knots_deg", "a list of [theta1, theta2] per knot [deg]", 2)
+    cart = numbers("cartesian_knots", "a list of [x, y] per knot [m]", 2)
+    for key, arr in (("joint_knots_deg", joints), ("cartesian_knots", cart)):
+        if len(arr) != len(h) + 1:
+            raise bad(key, f"{len(arr)} knots for {len(h)} intervals (expected {len(h) + 1})")
+    return data
+
+
+def robot_from_result(data: dict[str, Any]):
+    """Rebuild the robot model a result JSON was planned with (its ``robot`` entry).
+
+    Returns:
+        A :class:`~robopath.robot.RobotModel`, or None when the result has no robot entry.
+
+    Raises:
+        RobopathError: the URDF named in the result cannot be loaded.
+    """
+    desc = data.get("robot")
+    if not desc:
+        return None
+    from ..robot import RobotModel
+
+    urdf = Path(desc["urdf"])
+    kwargs = dict(joints=desc.get("joints"), tip=desc.get("tip"),
+                  tip_offset=desc.get("tip_offset"), payload=desc.get("payload", 0.0),
+                  locked=desc.get("locked") or None, locked_units="user")
+    if desc.get("scara_dat") or urdf.suffix.upper() == ".DAT":
+        from ..robot.scara_dat import read_scara_dat
+
+        return RobotModel(urdf, urdf_xml=read_scara_dat(urdf).urdf(),
+                          payload=kwargs["payload"], tip_offset=kwargs["tip_offset"])
+    return RobotModel(urdf, **kwargs)
+
+
+def trajectory_from_result(data: dict[str, Any], per_span: int = CSV_SAMPLES_PER_SPAN,
+                           robot=None) -> dict[str, Any]:
+    """Resample a trajectory from its result JSON (for plots and animations).
+
+    The joint spline is rebuilt from ``joint_knots_deg`` and ``intervals``; torques and the tip
+    come from the robot (``robot``, or rebuilt from the JSON's ``robot`` entry).
+
+    Args:
+        data: a result JSON (as loaded by :func:`load_result`).
+        per_span: samples per interval.
+        robot: the robot model, if already loaded.
+
+    Returns:
+        The columns of :meth:`PlanResult.sample`, plus ``knot_times`` [s], ``joint_knots`` (n, J)
+        [deg], ``cartesian_knots`` (n, 2) [m], ``limits`` (the result's ``constraints``) and
+        ``robot`` (the model, or None).
+    """
+    knots = np.radians(np.asarray(data["joint_knots_deg"], dtype=float))
+    h = np.asarray(data["intervals"], dtype=float)
+    sp = JointSpline.fit(knots, h)
+    if robot is None:
+        try:
+            robot = robot_from_result(data)
+        except RobopathError as err:  # plots still work without torques: say why they are missing
+            warnings.warn(f"torques and tip acceleration left out: the result's robot cannot be "
+                          f"rebuilt ({err.message})", RobopathWarning, stacklevel=2)
+            robot = None
+    cols = _sample_spline(sp, per_span, robot)
+    cols["knot_times"] = sp.times
+    cols["joint_knots"] = np.degrees(knots)
+    cols["cartesian_knots"] = np.asarray(data["cartesian_knots"], dtype=float)
+    cols["limits"] = data.get("constraints", {})
+    cols["robot"] = robot
+    cols["spline"] = sp
+    return cols
+
+
+def curve_from_result(data: dict[str, Any]):
+    """The designed curve of a result, rebuilt from its kind and control points, or None.
+
+    None for explicit knots (``curve = "knots"``) and when the curve cannot be rebuilt. The curve
+    is accepted only if it reproduces the result's Cartesian knots; the B-spline order is taken
+    from ``path.order`` when the result records it, else orders 4, 3, 2, 5, ... are tried.
+
+    Args:
+        data: a result JSON.
+
+    Returns:
+        A :class:`robopath.curves.Path`, or None.
+    """
+    from ..curves import make_curve
+
+    kind, ctrl = data.get("curve"), data.get("control_points")
+    if not isinstance(kind, str) or kind.strip().lower() == "knots" or not ctrl:
+        return None
+    knots = np.asarray(data.get("cartesian_knots", []), dtype=float)
+    pts = np.asarray(ctrl, dtype=float)
+    orders = [4]
+    if kind.strip().lower() == "bspline":
+        given = data.get("order") or (data.get("path") or {}).get("order")
+        orders = ([int(given)] if given else []) + [4, 3, 2] + list(range(5, len(pts) + 1))
+    scale = max(float(np.ptp(knots)) if knots.size else 1.0, 1e-9)
+    for order in dict.fromkeys(orders):
+        try:
+            curve = make_curve(kind, pts, order)
+            got = np.asarray(curve.knots(len(knots)), dtype=float)[:, :2]
+        except Exception:  # noqa: BLE001 - an unusable curve: the caller falls back
+            continue
+        if got.shape == knots.shape and np.max(np.abs(got - knots)) <= 1e-6 * scale:
+            return curve
+    return None
