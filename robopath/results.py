@@ -239,7 +239,7 @@ def _sample_spline(sp: JointSpline, per_span: int, robot=None) -> dict[str, np.n
         cols["torque"] = robot.torques(q, v, a)
         cols["tip"] = robot.forward_kinematics(q)
         acc = robot.tip_acceleration(q, v, a, method="closed-form")
-        cols["tip_acceleration"] = np.hypot(acc[:, 0], acc[:, 1])
+        cols["tip_acceleration"] = np.linalg.norm(acc, axis=1)
     return cols
 
 

@@ -813,13 +813,13 @@ def test_non_movable_joint_name():
         RobotModel(SCARA_URDF, joints=["universe", "joint2"])
 
 
-@pytest.mark.parametrize("joints, match", [
-    (["joint1"], "exactly two"),
-    (["joint1", "joint1"], "twice"),
-    (["joint2", "joint1"], "root to tip"),
+@pytest.mark.parametrize("joints, exc, match", [
+    (["joint1"], NotPlanarError, "at least two planned joints"),
+    (["joint1", "joint1"], JointNameError, "twice"),
+    (["joint2", "joint1"], JointNameError, "root to tip"),
 ])
-def test_bad_joint_lists(joints, match):
-    with pytest.raises(JointNameError, match=match):
+def test_bad_joint_lists(joints, exc, match):
+    with pytest.raises(exc, match=match):
         RobotModel(SCARA_URDF, joints=joints)
 
 
@@ -838,14 +838,14 @@ def test_non_planar_urdf(tmp_path):
 
 
 def test_prismatic_planned_joint():
-    with pytest.raises(NotPlanarError, match="'joint3' is JointModelPZ, not revolute"):
+    with pytest.raises(NotPlanarError, match="'joint3' \\(prismatic\\) slides out of the plane"):
         RobotModel(SCARA_URDF, joints=["joint1", "joint3"])
 
 
 def test_prismatic_joint_in_a_two_joint_urdf(tmp_path):
     path = tmp_path / "prismatic.urdf"
     path.write_text(two_link_urdf(type2="prismatic"))
-    with pytest.raises(NotPlanarError, match="'j2' .* not revolute"):
+    with pytest.raises(NotPlanarError, match="'j2' \\(prismatic\\) slides out of the plane"):
         RobotModel(path)
 
 

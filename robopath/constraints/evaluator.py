@@ -255,7 +255,7 @@ class ConstraintEvaluator:
         q, v, a = spline.state(t)
         tau = self.robot.torques(q, v, a)
         acc = self.robot.tip_acceleration(q, v, a, method=self.tip_method)
-        return np.column_stack([tau, np.hypot(acc[:, 0], acc[:, 1])])
+        return np.column_stack([tau, np.linalg.norm(acc, axis=1)])
 
     def _dynamics_extremes(self, spline: JointSpline) -> tuple:
         """Sampled (and refined) extremes of the torques and the tip acceleration.

@@ -1,32 +1,32 @@
-"""The robot model (thesis ch. 2): kinematics and dynamics of a planar arm from its URDF, on Pinocchio.
+"""The robot model (thesis ch. 2): any serial arm from a URDF, on Pinocchio.
 
-This is the only module that imports Pinocchio. A :class:`RobotModel` loads any URDF, keeps the two
-*planned* joints (revolute, parallel axes) and locks every other movable joint at a given position
-with ``pinocchio.buildReducedModel``. It then provides, vectorised over many samples:
+A :class:`RobotModel` loads a URDF (``<mimic>`` joints honoured), keeps the *planned* joints —
+any number, root to tip — and locks every other movable joint at a given position with
+``pinocchio.buildReducedModel`` (a locked directing joint locks its mimics with it). It provides,
+vectorised over many samples:
 
-- forward kinematics of the tip in the arm's plane and the in-plane Jacobian (Pinocchio);
-- inverse kinematics of the 2R arm in closed form (thesis eq. 2.27-2.36) with the link lengths and
-  angle offsets read from the model, the first knot on the configured elbow, every later knot on the
-  solution nearest the previous one, unwrapped so the angles are continuous;
-- reach and singularity checks (Appendix B.3: det J = l1 l2 sin(theta2));
-- joint torques by Pinocchio's RNEA (``rneaInParallel``, gravity included) and the tip's linear
-  (classical) acceleration from Pinocchio's frame accelerations.
+- forward kinematics of the tip (plane coordinates for a planar arm, world coordinates
+  otherwise), its orientation in the plane, and Jacobians (Pinocchio);
+- inverse kinematics of planar arms: closed form for two revolute joints (thesis eq.
+  2.27-2.36) and for three with a given tip orientation (the wrist point onto the 2R solution);
+  damped least squares elsewhere (:mod:`robopath.robot.ik`); IK branches and the +-360 degree
+  shift of each revolute joint chosen to fit the position limits (``elbow = "auto"``);
+- joint torques by Pinocchio's RNEA (``rneaInParallel``, gravity included), the torques the
+  locked joints must hold, and the tip's linear (classical) acceleration.
+
+The arm is *planar* when its planned revolute joints turn about parallel axes and its prismatic
+joints slide perpendicular to them (tested on the tip frame's Jacobian at several
+configurations, mimic joints included); Cartesian paths need a planar arm, joint-space paths
+(``curve = "joints"``) take any serial chain. The plane and its axes: :mod:`robopath.robot.plane`.
 
 Angles are radians and everything is SI inside robopath; degrees only at the edges.
-
-The arm's plane is the plane perpendicular to the planned joints' common axis ``n``. Plane
-coordinates are ``(p . e1, p . e2)`` of a world point ``p``, with ``e1`` the first of the world's x, y,
-z axes that is not parallel to ``n``, projected on the plane, and ``e2 = n x e1``. For the SCARA
-(``n`` = z) they are the base frame's x and y.
 """
 
 from __future__ import annotations
 
 import warnings
-import xml.etree.ElementTree as ET
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Mapping, Sequence
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 import pinocchio as pin
@@ -34,134 +34,71 @@ import pinocchio as pin
 from ..exceptions import (
     ElbowError,
     FrameNameError,
-    RobopathWarning,
     JointNameError,
+    KinematicsError,
     NotPlanarError,
+    RobopathWarning,
     SingularKnotError,
     UnreachableKnotError,
     URDFError,
 )
+from . import ik as _ik
+from .plane import PlanarGeometry, TwoLink, axis_label, default_plane, parse_plane, wrap
+from .urdf_file import check_urdf_file, check_urdf_text, mimics, urdf_joint_limits
 
-__all__ = ["RobotModel", "PlanarGeometry", "RobopathWarning", "load_robot"]
+__all__ = ["RobotModel", "load_robot", "joint_kind"]
 
 _REVOLUTE = {"JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned"}
 _CONTINUOUS = {"JointModelRUBX", "JointModelRUBY", "JointModelRUBZ",
                "JointModelRevoluteUnboundedUnaligned"}
 _PRISMATIC = {"JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned"}
 
+#: FK(IK) must meet every knot to this [m] and [rad].
+IK_TOLERANCE = 1e-9
 
-@dataclass(frozen=True)
-class PlanarGeometry:
-    """The 2R geometry of the planned joints, read from the model at the zero configuration.
-
-    Attributes:
-        normal: the joints' common axis in the world frame (unit vector).
-        e1: first in-plane axis in the world frame (unit vector).
-        e2: second in-plane axis, ``normal x e1`` (unit vector).
-        origin: joint 1's axis in plane coordinates [m].
-        l1: distance from joint 1's axis to joint 2's axis in the plane [m].
-        l2: distance from joint 2's axis to the tip in the plane [m].
-        offset1: angle of link 1 (joint 1 to joint 2) in the plane at zero configuration [rad].
-        offset2: angle of link 2 relative to link 1 at zero configuration [rad].
-        sign2: +1 when joint 2's axis points along ``normal`` (joint 1's axis), -1 when it
-            points the opposite way (then a positive joint 2 angle turns link 2 clockwise in the
-            plane); the in-plane relative angle of link 2 is ``offset2 + sign2 * theta2``.
-    """
-
-    normal: np.ndarray
-    e1: np.ndarray
-    e2: np.ndarray
-    origin: np.ndarray
-    l1: float
-    l2: float
-    offset1: float
-    offset2: float
-    sign2: float = 1.0
-
-    def to_plane(self, p: np.ndarray) -> np.ndarray:
-        """World points ``(..., 3)`` [m] to plane coordinates ``(..., 2)`` [m]."""
-        p = np.asarray(p, dtype=float)
-        return np.stack([p @ self.e1, p @ self.e2], axis=-1)
-
-    def vectors_to_plane(self, v: np.ndarray) -> np.ndarray:
-        """World vectors ``(..., 3)`` to their in-plane components ``(..., 2)``."""
-        return self.to_plane(v)
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
-def _check_urdf_file(path: Path) -> ET.Element:
-    """Check that ``path`` exists and is URDF XML; return the XML root."""
-    if not path.is_file():
-        raise URDFError(f"URDF file not found: {path}", str(path), file=str(path))
-    try:
-        root = ET.parse(path).getroot()
-    except ET.ParseError as err:
-        raise URDFError(f"{path}: malformed URDF XML ({err})", str(path), file=str(path)) from None
-    if root.tag != "robot":
-        raise URDFError(f"{path}: not a URDF file (root element <{root.tag}>, expected <robot>)",
-                        root.tag, file=str(path))
-    return root
-
-
-def _urdf_joint_limits(source: Path | str) -> dict[str, dict[str, float]]:
-    """The ``<limit>`` of every joint as written in the URDF (SI units), read with yourdfpy.
-
-    Pinocchio turns URDF limits into its own defaults (e.g. infinite for a missing one), so the
-    raw values are read from the file: robopath must tell "0" from "absent".
-
-    Args:
-        source: the URDF file, or its text (already checked to be URDF XML).
-
-    Returns:
-        ``{joint name: {"lower", "upper", "velocity", "effort"}}`` with the attributes present.
-    """
-    import io
-
-    import yourdfpy
-
-    handle = io.StringIO(source) if isinstance(source, str) else str(source)
-    urdf = yourdfpy.URDF.load(handle, build_scene_graph=False, load_meshes=False,
-                              load_collision_meshes=False)
-    out: dict[str, dict[str, float]] = {}
-    for name, joint in urdf.joint_map.items():
-        if joint.limit is None:
-            continue
-        out[name] = {key: float(getattr(joint.limit, key)) for key in
-                     ("lower", "upper", "velocity", "effort")
-                     if getattr(joint.limit, key, None) is not None}
-    return out
-
-
-def _plane_axes(normal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    for axis in np.eye(3):
-        e1 = axis - (axis @ normal) * normal
-        if np.linalg.norm(e1) > 1e-6:
-            e1 = e1 / np.linalg.norm(e1)
-            return e1, np.cross(normal, e1)
-    raise AssertionError("unreachable")  # pragma: no cover
+def joint_kind(shortname: str) -> str | None:
+    """``"revolute"``, ``"continuous"``, ``"prismatic"`` or None for a Pinocchio joint model name."""
+    if shortname in _REVOLUTE:
+        return "revolute"
+    if shortname in _CONTINUOUS:
+        return "continuous"
+    if shortname in _PRISMATIC:
+        return "prismatic"
+    return None
 
 
 class RobotModel:
-    """A planar two-joint arm taken from a URDF.
+    """A serial arm taken from a URDF, with N planned joints.
 
     Args:
         urdf: the URDF file (with ``urdf_xml``: the name used in messages).
-        joints: the two planned joints, root to tip; default: the first two movable joints.
+        joints: the planned joints, root to tip; default (``None``): the first two movable
+            joints, or every movable joint when ``all_joints`` is true.
         tip: the frame that follows the path; default: the chain's last frame.
         locked: positions of the other movable joints [rad for revolute, m for prismatic];
             default 0.
         payload: point mass at the tip [kg] (the thesis's m3).
         tip_offset: offset of the tip point in the tip frame [m], for URDFs whose last frame sits
             on a joint axis (e.g. example-robot-data's double pendulum).
-        singularity_tolerance: a knot is singular when ``|sin(theta2)|`` is below this [-].
+        singularity_tolerance: a 2R knot is singular when ``|sin(theta2)|`` is below this [-].
         urdf_xml: the URDF's text, when it does not come from a file (e.g. from SCARA.DAT).
         locked_units: ``"si"`` (``locked`` in rad and m) or ``"user"`` (deg for revolute
             joints, m for prismatic ones, as in a config).
+        plane: the arm's plane by two world axes (``"xz"``, ``"x-z"``...); default: automatic
+            (:mod:`robopath.robot.plane`).
+        gravity: gravity in the world frame [m/s^2]; default ``(0, 0, -9.81)``.
+        all_joints: with ``joints=None``, plan every movable joint (joint-space paths).
+        require_planar: raise :class:`NotPlanarError` when the planned joints do not move the
+            tip in a plane (Cartesian paths need it).
 
     Raises:
         URDFError: the file is missing or is not URDF XML that Pinocchio accepts.
         JointNameError: a joint name does not exist, is not movable, or cannot be planned.
         FrameNameError: the tip frame does not exist.
-        NotPlanarError: the planned joints are not revolute with parallel axes.
+        NotPlanarError: ``require_planar`` and the planned joints are not planar.
     """
 
     def __init__(
@@ -175,72 +112,94 @@ class RobotModel:
         singularity_tolerance: float = 1e-6,
         urdf_xml: str | None = None,
         locked_units: str = "si",
+        plane: str | None = None,
+        gravity: Sequence[float] | None = None,
+        all_joints: bool = False,
+        require_planar: bool = True,
     ) -> None:
         path = Path(urdf)
+        self.urdf_path = path
         if urdf_xml is None:
-            _check_urdf_file(path)
+            root = check_urdf_file(path)
             self.urdf_xml = path.read_text(encoding="utf-8", errors="replace")
         else:
-            try:
-                ET.fromstring(urdf_xml)
-            except ET.ParseError as err:
-                raise URDFError(f"{path}: malformed URDF XML ({err})", str(path),
-                                file=str(path)) from None
+            root = check_urdf_text(urdf_xml, path)
             self.urdf_xml = urdf_xml
-        self.urdf_path = path
+        where = str(path)
+        self.mimics = mimics(root, path)
         self.singularity_tolerance = float(singularity_tolerance)
         try:
-            if urdf_xml is None:
-                full = pin.buildModelFromUrdf(str(path))
-            else:
-                full = pin.buildModelFromXML(urdf_xml)
+            full = pin.buildModelFromXML(self.urdf_xml, mimic=bool(self.mimics))
         except (ValueError, RuntimeError) as err:  # Pinocchio reports parse errors as bare ValueError
             raise URDFError(f"{path}: Pinocchio cannot read this URDF ({err})", str(path),
-                            file=str(path)) from None
+                            file=where) from None
+        if gravity is not None:
+            full.gravity.linear = np.asarray(gravity, dtype=float).reshape(3)
+        self.gravity = np.array(full.gravity.linear, dtype=float)
         self.full_model = full
         self.name = full.name
         movable = [full.names[i] for i in range(1, full.njoints) if full.joints[i].nv > 0]
+        self.movable = movable
+        listing = f"movable joints: {', '.join(movable) or 'none'}"
+        if self.mimics:
+            listing += "; mimic joints: " + ", ".join(
+                f"{m.joint} (follows {m.directing})" for m in self.mimics.values())
         if joints is None:
-            if len(movable) < 2:
-                raise JointNameError(f"{path}: the URDF has {len(movable)} movable joint(s); "
-                                     "two revolute joints are needed", movable, file=str(path))
-            joints = movable[:2]
+            if all_joints:
+                joints = list(movable)
+            else:
+                if len(movable) < 2:
+                    raise JointNameError(f"{path}: the URDF has {len(movable)} movable joint(s); "
+                                         "a Cartesian path needs at least two", movable, file=where)
+                joints = movable[:2]
         joints = list(joints)
-        if len(joints) != 2:
-            raise JointNameError(f"{path}: robot.joints must name exactly two planned joints, "
-                                 f"got {joints}", joints, file=str(path))
+        if not joints:
+            raise JointNameError(f"{path}: robot.joints is empty ({listing})", joints, file=where)
         for name in joints:
+            if name in self.mimics:
+                raise JointNameError(f"{path}: robot.joints: {name!r} is a mimic joint (it follows "
+                                     f"{self.mimics[name].directing!r}); plan its directing joint",
+                                     name, file=where)
             if not full.existJointName(name):
-                raise JointNameError(f"{path}: robot.joints: no joint named {name!r} "
-                                     f"(movable joints: {', '.join(movable)})", name, file=str(path))
+                raise JointNameError(f"{path}: robot.joints: no joint named {name!r} ({listing})",
+                                     name, file=where)
             if name not in movable:
                 raise JointNameError(f"{path}: robot.joints: joint {name!r} is not movable "
-                                     f"(movable joints: {', '.join(movable)})", name, file=str(path))
-        if joints[0] == joints[1]:
-            raise JointNameError(f"{path}: robot.joints names {joints[0]!r} twice", joints,
-                                 file=str(path))
+                                     f"({listing})", name, file=where)
+        if len(set(joints)) != len(joints):
+            dup = next(n for n in joints if joints.count(n) > 1)
+            raise JointNameError(f"{path}: robot.joints names {dup!r} twice", joints, file=where)
         ids = [full.getJointId(n) for n in joints]
-        if ids[0] > ids[1]:
+        if ids != sorted(ids):
             raise JointNameError(f"{path}: robot.joints must be ordered root to tip, got {joints}",
-                                 joints, file=str(path))
+                                 joints, file=where)
+        kinds = []
         for name, jid in zip(joints, ids):
-            kind = full.joints[jid].shortname()
-            if kind not in _REVOLUTE | _CONTINUOUS:
-                raise NotPlanarError(f"{path}: planned joint {name!r} is {kind}, not revolute",
-                                     name, file=str(path))
-        # Lock every other movable joint.
+            kind = joint_kind(full.joints[jid].shortname())
+            if kind is None:
+                raise JointNameError(
+                    f"{path}: planned joint {name!r} is a {full.joints[jid].shortname()} joint "
+                    f"with {full.joints[jid].nv} degrees of freedom; robopath plans revolute, "
+                    "continuous and prismatic joints", name, file=where)
+            kinds.append(kind)
+        self.joint_kinds = kinds
+        # Lock every other movable joint (and the mimics of a locked directing joint).
         locked = dict(locked or {})
         for name in locked:
+            if name in self.mimics:
+                raise JointNameError(f"{path}: robot.locked: {name!r} is a mimic joint; lock its "
+                                     f"directing joint {self.mimics[name].directing!r}", name,
+                                     file=where)
             if not full.existJointName(name) or name not in movable:
                 raise JointNameError(f"{path}: robot.locked: no movable joint named {name!r} "
-                                     f"(movable joints: {', '.join(movable)})", name, file=str(path))
+                                     f"({listing})", name, file=where)
             if name in joints:
                 raise JointNameError(f"{path}: robot.locked: {name!r} is a planned joint", name,
-                                     file=str(path))
+                                     file=where)
         if locked_units not in ("si", "user"):
             raise ValueError(f"locked_units must be 'si' or 'user', got {locked_units!r}")
         self._prismatic = {n for n in movable
-                           if full.joints[full.getJointId(n)].shortname() in _PRISMATIC}
+                           if joint_kind(full.joints[full.getJointId(n)].shortname()) == "prismatic"}
         if locked_units == "user":
             locked = {n: (v if n in self._prismatic else float(np.radians(v)))
                       for n, v in locked.items()}
@@ -260,9 +219,19 @@ class RobotModel:
             elif name in locked:
                 raise JointNameError(f"{path}: robot.locked: joint {name!r} has {jm.nq} "
                                      "coordinates; only 1-DOF joints can be locked at a value",
-                                     name, file=str(path))
-        model = pin.buildReducedModel(full, lock_ids, q_ref) if lock_ids else full.copy()
+                                     name, file=where)
+        for m in self.mimics.values():
+            if full.getJointId(m.directing) in lock_ids:
+                lock_ids.append(full.getJointId(m.joint))
         self.locked = {n: float(locked.get(n, 0.0)) for n in movable if n not in joints}
+        self.locked_mimics = [m.joint for m in self.mimics.values() if m.directing in self.locked]
+        self.followers = {m.joint: m for m in self.mimics.values() if m.directing in joints}
+        self._q_locked = np.array(q_ref, dtype=float)
+        try:
+            model = pin.buildReducedModel(full, sorted(lock_ids), q_ref) if lock_ids else full.copy()
+        except (ValueError, RuntimeError) as err:
+            raise URDFError(f"{path}: cannot lock joints {sorted(self.locked)} ({err})",
+                            sorted(self.locked), file=where) from None
         self.joint_names = joints
         self._jids = [model.getJointId(n) for n in joints]
         # Tip frame.
@@ -273,7 +242,7 @@ class RobotModel:
             if not model.existFrame(tip):
                 names = sorted({f.name for f in model.frames})
                 raise FrameNameError(f"{path}: robot.tip: no frame named {tip!r} "
-                                     f"(frames: {', '.join(names)})", tip, file=str(path))
+                                     f"(frames: {', '.join(names)})", tip, file=where)
             fid = model.getFrameId(tip)
         frame = model.frames[fid]
         placement = frame.placement
@@ -287,55 +256,144 @@ class RobotModel:
         self._fid = fid
         self._tip_joint = model.frames[fid].parentJoint
         self.payload = float(payload)
+        full_with_payload = full.copy()
         if self.payload:
             point = pin.Inertia(self.payload, np.zeros(3), np.zeros((3, 3)))
             model.inertias[self._tip_joint] = model.inertias[self._tip_joint] + placement.act(point)
+            fj = full.getJointId(model.names[self._tip_joint])
+            full_with_payload.inertias[fj] = full_with_payload.inertias[fj] + placement.act(point)
         self.model = model
         self.data = model.createData()
         self._pool = pin.ModelPool(model, 1)
+        self._full_dyn = full_with_payload
+        self._full_pool = pin.ModelPool(full_with_payload, 1)
         self._continuous = [model.joints[j].shortname() in _CONTINUOUS for j in self._jids]
-        if model.nv != 2:
+        if model.nv != len(joints):
             raise NotPlanarError(f"{path}: after locking the other joints the model has "
-                                 f"{model.nv} degrees of freedom, expected 2", model.nv,
-                                 file=str(path))
-        self.geometry = self._planar_geometry(path)
-        self._raw_limits = _urdf_joint_limits(path if urdf_xml is None else urdf_xml)
+                                 f"{model.nv} degrees of freedom, expected {len(joints)}",
+                                 model.nv, file=where)
+        self.n_joints = len(joints)
+        self.joint_units = ["m" if k == "prismatic" else "deg" for k in kinds]
+        self._raw_limits = urdf_joint_limits(path if urdf_xml is None else urdf_xml)
+        self.planar_error: str | None = None
+        self.geometry: PlanarGeometry | None = self._planar_geometry(plane)
+        if self.geometry is None and require_planar:
+            raise NotPlanarError(f"{path}: {self.planar_error}", joints, file=where)
 
     # ------------------------------------------------------------------ geometry
-    def _planar_geometry(self, path: Path) -> PlanarGeometry:
-        q = self._q(np.zeros(2))
-        pin.computeJointJacobians(self.model, self.data, q)
-        pin.updateFramePlacements(self.model, self.data)
-        axes = []
-        for k, jid in enumerate(self._jids):
-            jac = pin.getJointJacobian(self.model, self.data, jid, pin.ReferenceFrame.WORLD)
-            w = jac[3:, k]
-            axes.append(w / np.linalg.norm(w))
-        if np.linalg.norm(np.cross(axes[0], axes[1])) > 1e-9:
-            raise NotPlanarError(f"{path}: planned joints {self.joint_names} are not parallel "
-                                 f"(axes {np.round(axes[0], 6).tolist()} and "
-                                 f"{np.round(axes[1], 6).tolist()})", self.joint_names,
-                                 file=str(path))
-        normal = axes[0]
-        e1, e2 = _plane_axes(normal)
+    @property
+    def planar(self) -> bool:
+        """Whether the planned joints move the tip in a plane."""
+        return self.geometry is not None
+
+    def _world_jacobian(self, q: np.ndarray) -> np.ndarray:
+        # (6, nv); Pinocchio returns a flat (6,) array for a one-joint model.
+        return np.asarray(pin.computeFrameJacobian(self.model, self.data, q, self._fid, _LWA)
+                          ).reshape(6, self.model.nv)
+
+    def _planar_geometry(self, plane: str | None) -> PlanarGeometry | None:
+        """The plane of the planned joints, or None (with :attr:`planar_error` saying why)."""
+        rng = np.random.default_rng(12345)
+        configs = [np.zeros(self.n_joints)] + [rng.uniform(-1.5, 1.5, self.n_joints)
+                                               for _ in range(3)]
+        jacs = [self._world_jacobian(self._q(c)) for c in configs]
+        ang = jacs[0][3:, :]
+        rev = [k for k in range(self.n_joints) if self.joint_kinds[k] != "prismatic"]
+        normal = None
+        for k in rev:
+            w = ang[:, k]
+            if np.linalg.norm(w) > 1e-9:
+                normal = w / np.linalg.norm(w)
+                break
+        if self.n_joints < 2:
+            self.planar_error = (f"a Cartesian path needs at least two planned joints, got "
+                                 f"{self.joint_names}")
+            return None
+        if normal is None:
+            lin = jacs[0][:3, :]
+            cross = np.cross(lin[:, 0], lin[:, 1]) if self.n_joints >= 2 else np.zeros(3)
+            if np.linalg.norm(cross) < 1e-9:
+                self.planar_error = (f"planned joints {self.joint_names} do not span a plane "
+                                     "(a Cartesian path needs two in-plane degrees of freedom)")
+                return None
+            normal = cross / np.linalg.norm(cross)
+        for q, jac in zip(configs, jacs):
+            w, v = jac[3:, :], jac[:3, :]
+            off_axis = np.linalg.norm(np.cross(w.T, normal), axis=1)
+            out_of_plane = np.abs(v.T @ normal)
+            bad = np.flatnonzero((off_axis > 1e-9) | (out_of_plane > 1e-9))
+            if bad.size:
+                k = int(bad[0])
+                what = ("slides out of the plane" if self.joint_kinds[k] == "prismatic" else
+                        "turns about an axis not parallel to the others")
+                self.planar_error = (
+                    f"planned joints {self.joint_names} do not move the tip in a plane: joint "
+                    f"{self.joint_names[k]!r} ({self.joint_kinds[k]}) {what} (plane normal "
+                    f"{np.round(normal, 6).tolist()}; revolute joints need parallel axes, "
+                    "prismatic joints must slide in the plane); use curve = \"joints\" for a "
+                    "non-planar arm")
+                return None
+        two_revolute = self.n_joints == 2 and "prismatic" not in self.joint_kinds
+        if self.n_joints < 2 or (not two_revolute and
+                                 np.linalg.matrix_rank(jacs[1][:3, :], tol=1e-9) < 2):
+            self.planar_error = (f"planned joints {self.joint_names} do not span a plane "
+                                 "(a Cartesian path needs two in-plane degrees of freedom)")
+            return None
+        if plane is None:
+            e1, e2, labels = default_plane(normal)
+        else:
+            e1, e2, labels = parse_plane(plane)
+            n_plane = np.cross(e1, e2)
+            if abs(abs(float(n_plane @ normal)) - 1.0) > 1e-9:
+                raise NotPlanarError(
+                    f"{self.urdf_path}: robot.plane = {plane!r} is not the arm's plane: its "
+                    f"joints turn about {axis_label(normal)} {np.round(normal, 6).tolist()}, so "
+                    f"the plane is \"{'/'.join(default_plane(normal)[2])}\" (or its sign variants)",
+                    plane, file=str(self.urdf_path))
+        n_plane = np.cross(e1, e2)
+        signs = []
+        for k in range(self.n_joints):
+            if self.joint_kinds[k] == "prismatic":
+                signs.append(0.0)
+            else:
+                signs.append(1.0 if float(ang[:, k] @ n_plane) > 0 else -1.0)
         to_plane = lambda p: np.array([p @ e1, p @ e2])  # noqa: E731
-        c1 = to_plane(self.data.oMi[self._jids[0]].translation)
-        c2 = to_plane(self.data.oMi[self._jids[1]].translation)
+        pin.framesForwardKinematics(self.model, self.data, self._q(np.zeros(self.n_joints)))
+        centres = [to_plane(self.data.oMi[j].translation) for j in self._jids]
         tip = to_plane(self.data.oMf[self._fid].translation)
-        d1, d2 = c2 - c1, tip - c2
-        l1, l2 = float(np.hypot(*d1)), float(np.hypot(*d2))
-        if l1 < 1e-9 or l2 < 1e-9:
-            raise NotPlanarError(f"{path}: degenerate arm: in-plane link lengths l1={l1:.6g} m, "
-                                 f"l2={l2:.6g} m (is the tip frame on joint 2's axis? set "
-                                 "robot.tip_offset)", (l1, l2), file=str(path))
-        a1 = float(np.arctan2(d1[1], d1[0]))
-        a2 = float(np.arctan2(d2[1], d2[0])) - a1
-        sign2 = 1.0 if float(axes[0] @ axes[1]) > 0 else -1.0  # antiparallel axes
-        return PlanarGeometry(normal, e1, e2, c1, l1, l2, a1, a2, sign2)
+        pts = centres + [tip]
+        reach = float(sum(np.hypot(*(b - a)) for a, b in zip(pts[:-1], pts[1:])))
+        for k, name in enumerate(self.joint_names):
+            if self.joint_kinds[k] == "prismatic":
+                lim = self._raw_limits.get(name, {})
+                lo, up = lim.get("lower"), lim.get("upper")
+                reach += max(abs(lo or 0.0), abs(up or 0.0)) if (lo is not None or up is not None) \
+                    else 1.0
+        two_link = None
+        if self.n_joints == 2 and all(k != "prismatic" for k in self.joint_kinds) and \
+                not self.followers:
+            d1, d2 = centres[1] - centres[0], tip - centres[1]
+            if np.hypot(*d1) < 1e-9 or np.hypot(*d2) < 1e-9:
+                raise NotPlanarError(
+                    f"{self.urdf_path}: degenerate arm: in-plane link lengths "
+                    f"l1={np.hypot(*d1):.6g} m, l2={np.hypot(*d2):.6g} m (is the tip frame on "
+                    "joint 2's axis? set robot.tip_offset)", (float(np.hypot(*d1)),
+                                                             float(np.hypot(*d2))),
+                    file=str(self.urdf_path))
+            two_link = TwoLink.from_points(centres[0], centres[1], tip, signs[0], signs[1])
+        return PlanarGeometry(n_plane / np.linalg.norm(n_plane), e1, e2, centres[0], labels,
+                              tuple(signs), max(reach, 1e-3), two_link)
+
+    def require_planar(self) -> PlanarGeometry:
+        """The plane, or :class:`NotPlanarError` saying why there is none."""
+        if self.geometry is None:
+            raise NotPlanarError(f"{self.urdf_path}: {self.planar_error}", self.joint_names,
+                                 file=str(self.urdf_path))
+        return self.geometry
 
     # ------------------------------------------------------------------ helpers
     def _q(self, theta: np.ndarray) -> np.ndarray:
-        """Planned joint angles (2,) [rad] to a Pinocchio configuration vector."""
+        """Planned joint values (n,) [rad, m] to a Pinocchio configuration vector."""
         if not any(self._continuous):
             return np.asarray(theta, dtype=float)
         q = []
@@ -344,7 +402,7 @@ class RobotModel:
         return np.asarray(q)
 
     def _qs(self, theta: np.ndarray) -> np.ndarray:
-        """Many angle pairs (k, 2) to configurations (nq, k), Fortran order for the pool."""
+        """Many joint vectors (k, n) to configurations (nq, k), Fortran order for the pool."""
         theta = np.asarray(theta, dtype=float)
         if not any(self._continuous):
             return np.asfortranarray(theta.T)
@@ -356,186 +414,498 @@ class RobotModel:
                 cols.append(theta[:, j])
         return np.asfortranarray(np.array(cols))
 
-    @staticmethod
-    def _batch(theta: np.ndarray) -> tuple[np.ndarray, bool]:
+    def _batch(self, theta: np.ndarray) -> tuple[np.ndarray, bool]:
         theta = np.asarray(theta, dtype=float)
         single = theta.ndim == 1
-        return np.atleast_2d(theta), single
+        return np.atleast_2d(theta).reshape(-1, self.n_joints), single
+
+    @property
+    def tip_dim(self) -> int:
+        """Coordinates of the tip's path: 2 for a planar arm, 3 otherwise."""
+        return 2 if self.planar else 3
 
     # ------------------------------------------------------------------ kinematics
-    def forward_kinematics(self, theta: np.ndarray) -> np.ndarray:
-        """Tip position in the plane.
-
-        Args:
-            theta: joint angles, (2,) or (k, 2) [rad].
-
-        Returns:
-            Plane coordinates of the tip, (2,) or (k, 2) [m].
-        """
+    def tip_world(self, theta: np.ndarray) -> np.ndarray:
+        """The tip's position in the world frame, (3,) or (k, 3) [m]."""
         th, single = self._batch(theta)
-        out = np.empty((len(th), 2))
+        out = np.empty((len(th), 3))
         for i, row in enumerate(th):
             pin.framesForwardKinematics(self.model, self.data, self._q(row))
-            out[i] = self.geometry.to_plane(self.data.oMf[self._fid].translation)
+            out[i] = self.data.oMf[self._fid].translation
         return out[0] if single else out
 
-    def jacobian(self, theta: np.ndarray) -> np.ndarray:
-        """In-plane Jacobian of the tip's position, d(x, y)/d(theta1, theta2).
+    def forward_kinematics(self, theta: np.ndarray) -> np.ndarray:
+        """Tip position: plane coordinates for a planar arm, world coordinates otherwise.
 
         Args:
-            theta: joint angles, (2,) or (k, 2) [rad].
+            theta: joint values, (n,) or (k, n) [rad, m].
 
         Returns:
-            (2, 2) or (k, 2, 2) [m/rad].
+            (d,) or (k, d) [m], d = :attr:`tip_dim`.
+        """
+        world = self.tip_world(theta)
+        return world if self.geometry is None else self.geometry.to_plane(world)
+
+    def orientation(self, theta: np.ndarray) -> np.ndarray:
+        """Angle of the tip frame's x axis in the plane, from e1 towards e2 [rad], unwrapped
+        along the samples (planar arms only)."""
+        g = self.require_planar()
+        th, single = self._batch(theta)
+        out = np.empty(len(th))
+        for i, row in enumerate(th):
+            pin.framesForwardKinematics(self.model, self.data, self._q(row))
+            x = self.data.oMf[self._fid].rotation[:, 0]
+            out[i] = np.arctan2(x @ g.e2, x @ g.e1)
+        out = np.unwrap(out)
+        return out[0] if single else out
+
+    def joint_points(self, theta: np.ndarray) -> np.ndarray:
+        """Positions of the planned joints and the tip, (k, n + 1, d) [m] (for drawing the arm)."""
+        th, _ = self._batch(theta)
+        out = np.empty((len(th), self.n_joints + 1, 3))
+        for i, row in enumerate(th):
+            pin.framesForwardKinematics(self.model, self.data, self._q(row))
+            for k, j in enumerate(self._jids):
+                out[i, k] = self.data.oMi[j].translation
+            out[i, -1] = self.data.oMf[self._fid].translation
+        return out if self.geometry is None else self.geometry.to_plane(out)
+
+    def jacobian(self, theta: np.ndarray) -> np.ndarray:
+        """Jacobian of the tip's position, d(tip)/d(joints).
+
+        Args:
+            theta: joint values, (n,) or (k, n) [rad, m].
+
+        Returns:
+            (d, n) or (k, d, n) [m/rad, -]; d = :attr:`tip_dim` (in-plane rows for a planar arm).
         """
         th, single = self._batch(theta)
-        out = np.empty((len(th), 2, 2))
-        basis = np.stack([self.geometry.e1, self.geometry.e2])
+        out = np.empty((len(th), self.tip_dim, self.n_joints))
+        g = self.geometry
         for i, row in enumerate(th):
-            q = self._q(row)
-            jac = pin.computeFrameJacobian(self.model, self.data, q, self._fid,
-                                           pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
-            out[i] = basis @ jac[:3, :]
+            jac = self._world_jacobian(self._q(row))[:3, :]
+            out[i] = jac if g is None else np.stack([g.e1, g.e2]) @ jac
         return out[0] if single else out
 
     def jacobian_determinant(self, theta: np.ndarray) -> np.ndarray:
-        """Closed-form determinant of the in-plane Jacobian, ``l1 l2 sin(theta2)`` (eq. B.14) [m^2].
+        """Closed-form determinant of the 2R in-plane Jacobian (eq. B.14) [m^2].
 
-        With offsets and an antiparallel joint 2 it is ``sign2 l1 l2 sin(offset2 + sign2 theta2)``.
+        ``s1 s2 l1 l2 sin(offset2 + s2 theta2)`` with ``s1``, ``s2`` the joints' turning senses
+        in the plane (``l1 l2 sin(theta2)`` for the thesis's SCARA). Two revolute joints only.
         """
         th = np.asarray(theta, dtype=float)
-        g = self.geometry
-        return g.sign2 * g.l1 * g.l2 * np.sin(g.sign2 * th[..., 1] + g.offset2)
+        tl = self._two_link()
+        return tl.sign1 * tl.sign2 * tl.l1 * tl.l2 * np.sin(tl.sign2 * th[..., 1] + tl.offset2)
 
+    def _two_link(self) -> TwoLink:
+        g = self.require_planar()
+        if g.two_link is None:
+            raise ValueError("closed-form 2R geometry: exactly two planned revolute joints needed")
+        return g.two_link
+
+    # ------------------------------------------------------------------ limits in SI
+    def _position_bounds(self, limits: Sequence | None) -> tuple[np.ndarray, np.ndarray]:
+        lo = np.full(self.n_joints, -np.inf)
+        up = np.full(self.n_joints, np.inf)
+        for k, b in enumerate(limits or ()):
+            if k < self.n_joints and b is not None:
+                lo[k], up[k] = b
+        return lo, up
+
+    # ------------------------------------------------------------------ inverse kinematics
     def inverse_kinematics(self, points: np.ndarray, elbow: str = "positive",
-                           previous: np.ndarray | None = None) -> np.ndarray:
-        """Joint angles for a sequence of Cartesian knots (thesis eq. 2.27-2.36, KINMATIC).
+                           previous: np.ndarray | None = None,
+                           orientation: np.ndarray | None = None,
+                           position_limits: Sequence | None = None) -> np.ndarray:
+        """Joint values for a sequence of Cartesian knots (thesis eq. 2.27-2.36, KINMATIC).
 
-        The first knot takes the solution whose second planned joint has the sign ``elbow``
-        (unless ``previous`` is given); every later knot takes the solution nearest the previous
-        knot's, and both angles are unwrapped so they are continuous along the path.
+        The first knot takes the branch whose second planned joint has the sign ``elbow``
+        (``"auto"``: the branch whose whole path fits ``position_limits``, ``"positive"``
+        where both fit); every later knot takes the solution nearest the previous knot's, and
+        the revolute joints are unwrapped so they are continuous along the path. Each revolute
+        joint's whole path is then shifted by the multiple of 360 degrees that fits its
+        position limits, 0 where it already fits (or where none fits). A change of branch
+        between knots (the elbow passing a fold) is warned about, naming the knots.
 
         Args:
-            points: Cartesian knots in the plane, (k, 2) [m].
-            elbow: ``"positive"`` or ``"negative"``: sign of the second planned joint at knot 1.
-            previous: joint angles (2,) [rad] the first knot should be nearest to (optional).
+            points: knots in the plane, (k, 2) [m].
+            elbow: ``"positive"``, ``"negative"`` or ``"auto"``.
+            previous: joint values (n,) the first knot should be nearest to (optional).
+            orientation: the tip's angle in the plane per knot, (k,) [rad]; None: free (no
+                orientation task; with 3+ joints the redundancy rule of
+                :mod:`robopath.robot.ik`).
+            position_limits: ``(lower, upper)`` or None per planned joint [rad, m].
 
         Returns:
-            Joint angles, (k, 2) [rad].
+            Joint values, (k, n) [rad, m].
 
         Raises:
-            UnreachableKnotError: a knot is outside the reachable annulus (names the knot).
-            SingularKnotError: a knot is on a singularity, det J = l1 l2 sin(theta2) = 0.
+            UnreachableKnotError: a knot is out of reach (names the knot).
+            SingularKnotError: a 2R knot is on a singularity, det J = 0.
+            ElbowError: no first-knot solution has the requested elbow sign.
+            KinematicsError: the numerical IK did not meet a knot to 1e-9.
         """
-        if elbow not in ("positive", "negative"):
-            raise ValueError(f"elbow must be 'positive' or 'negative', got {elbow!r}")
+        if elbow not in ("positive", "negative", "auto"):
+            raise ValueError(f"elbow must be 'positive', 'negative' or 'auto', got {elbow!r}")
+        g = self.require_planar()
         pts = np.atleast_2d(np.asarray(points, dtype=float))
+        orient = None if orientation is None else np.asarray(orientation, dtype=float).reshape(-1)
+        lo, up = self._position_bounds(position_limits)
+        if orient is not None and self.n_joints < 3:
+            raise KinematicsError(f"path.orientation: a tip orientation needs 3 or more planned "
+                                  f"joints; {self.joint_names} can only place the tip", None)
+        branches = [elbow] if elbow != "auto" else ["positive", "negative"]
+        first_error: Exception | None = None
+        tried = []
+        for branch in branches:
+            try:
+                q = self._ik_branch(pts, orient, branch, previous, lo, up)
+            except ElbowError as err:
+                first_error = first_error or err
+                continue
+            q = self._shift_to_limits(q, lo, up)
+            fits = bool(np.all(q >= lo[None] - 1e-12) and np.all(q <= up[None] + 1e-12))
+            tried.append((branch, q, fits))
+            if fits:
+                break
+        if not tried:
+            if elbow == "auto" and isinstance(first_error, ElbowError):
+                raise first_error
+            raise first_error  # type: ignore[misc]
+        pick = next((t for t in tried if t[2]), tried[0])
+        self.elbow_used = pick[0]
+        q = pick[1]
+        self._verify(pts, orient, q)
+        self._warn_flips(q)
+        return q
+
+    def _ik_branch(self, pts: np.ndarray, orient: np.ndarray | None, branch: str,
+                   previous: np.ndarray | None, lo: np.ndarray, up: np.ndarray) -> np.ndarray:
         g = self.geometry
+        assert g is not None
+        if g.two_link is not None and orient is None:
+            return self._ik_2r(pts, branch, previous)
+        if orient is not None and self.n_joints == 3 and all(
+                k != "prismatic" for k in self.joint_kinds) and not self.followers:
+            return self._ik_3r(pts, orient, branch, previous)
+        return self._ik_numeric(pts, orient, branch, previous, lo, up)
+
+    def _where(self, i: int, p: np.ndarray) -> str:
+        g = self.geometry
+        return f"knot {i + 1} at ({p[0]:.4f}, {p[1]:.4f}) m"
+
+    def _pick_branch(self, candidates: list[np.ndarray], branch: str, i: int, p: np.ndarray,
+                     joint: int = 1) -> np.ndarray:
+        sign = 1.0 if branch == "positive" else -1.0
+        pick = next((c for c in candidates if sign * wrap(c[joint]) > 0), None)
+        if pick is None:  # possible when the tip is offset from link 2's line
+            values = ", ".join(f"{np.degrees(wrap(c[joint])):+.2f}" for c in candidates)
+            raise ElbowError(
+                f"robot.elbow = {branch!r}: at {self._where(i, p)} no solution has joint "
+                f"{self.joint_names[joint]!r} {branch} (the solutions: {values} deg); "
+                "choose the other elbow", branch, index=i + 1)
+        return np.array([float(wrap(v)) if self.joint_kinds[k] != "prismatic" else float(v)
+                         for k, v in enumerate(pick)])
+
+    def _nearest(self, candidates: list[np.ndarray], prev: np.ndarray) -> np.ndarray:
+        unwrapped = [prev + wrap(c - prev) for c in candidates]
+        return min(unwrapped, key=lambda c: float(np.sum((c - prev) ** 2)))
+
+    def _two_link_candidates(self, tl: TwoLink, p: np.ndarray, i: int) -> list[np.ndarray]:
+        c2, cands = tl.solutions(p)
+        inner, outer = tl.annulus
+        if abs(c2) > 1 + 1e-12:
+            r = float(np.hypot(*(p - tl.origin)))
+            g = self.geometry
+            hint = ""
+            if g is not None:
+                hint = (f"; plane axes ({g.labels[0]}, {g.labels[1]}), joint 1 at "
+                        f"({tl.origin[0]:.4f}, {tl.origin[1]:.4f}) m (robot.plane, robopath info)")
+            raise UnreachableKnotError(
+                f"{self._where(i, p)} is out of reach: its distance {r:.4f} m from joint 1 is "
+                f"outside the arm's annulus [{inner:.4f}, {outer:.4f}] m{hint}", tuple(p),
+                index=i + 1)
+        s2abs = np.sqrt(max(0.0, 1.0 - min(1.0, c2 * c2)))
+        if s2abs < self.singularity_tolerance:
+            raise SingularKnotError(
+                f"{self._where(i, p)} is singular: sin(theta2) = {s2abs:.3g}, det J = l1 l2 "
+                f"sin(theta2) = {tl.l1 * tl.l2 * s2abs:.3g} m^2 (the arm is fully stretched or "
+                "folded)", tuple(p), index=i + 1)
+        return cands
+
+    def _ik_2r(self, pts: np.ndarray, branch: str, previous: np.ndarray | None) -> np.ndarray:
+        tl = self.geometry.two_link  # type: ignore[union-attr]
         out = np.empty((len(pts), 2))
         prev = None if previous is None else np.asarray(previous, dtype=float)
-        inner, outer = abs(g.l1 - g.l2), g.l1 + g.l2
         for i, p in enumerate(pts):
-            dx, dy = p - g.origin
-            r2 = dx * dx + dy * dy
-            c2 = (r2 - g.l1 ** 2 - g.l2 ** 2) / (2 * g.l1 * g.l2)       # eq. 2.29
-            where = f"knot {i + 1} at ({p[0]:.4f}, {p[1]:.4f}) m"
-            if abs(c2) > 1 + 1e-12:
-                raise UnreachableKnotError(
-                    f"{where} is out of reach: its distance {np.sqrt(r2):.4f} m from joint 1 is "
-                    f"outside the arm's annulus [{inner:.4f}, {outer:.4f}] m", tuple(p), index=i + 1)
-            c2 = min(1.0, max(-1.0, c2))
-            s2abs = np.sqrt(1.0 - c2 * c2)                              # eq. 2.30
-            if s2abs < self.singularity_tolerance:
-                raise SingularKnotError(
-                    f"{where} is singular: sin(theta2) = {s2abs:.3g}, det J = l1 l2 sin(theta2) = "
-                    f"{g.l1 * g.l2 * s2abs:.3g} m^2 (the arm is fully stretched or folded)",
-                    tuple(p), index=i + 1)
-            candidates = []
-            for s2 in (s2abs, -s2abs):
-                th2 = np.arctan2(s2, c2)                                # eq. 2.31
-                k1, k2 = g.l1 + g.l2 * c2, g.l2 * s2                     # eq. 2.33a
-                th1 = np.arctan2(k1 * dy - k2 * dx, k1 * dx + k2 * dy)   # eq. 2.34-2.36
-                candidates.append(np.array([th1 - g.offset1, g.sign2 * (th2 - g.offset2)]))
-            if prev is None:
-                # "positive" means the second planned joint is positive at the first knot.
-                sign = 1.0 if elbow == "positive" else -1.0
-                pick = next((c for c in candidates if sign * _wrap(c[1]) > 0), None)
-                if pick is None:  # possible when the tip is offset from link 2's line
-                    values = ", ".join(f"{np.degrees(_wrap(c[1])):+.2f}" for c in candidates)
-                    raise ElbowError(
-                        f"robot.elbow = {elbow!r}: at {where} no solution has joint "
-                        f"{self.joint_names[1]!r} {elbow} (the two solutions: {values} deg); "
-                        "choose the other elbow", elbow, index=i + 1)
-                pick = np.array([_wrap(pick[0]), _wrap(pick[1])])
-            else:
-                unwrapped = [prev + _wrap(c - prev) for c in candidates]
-                pick = min(unwrapped, key=lambda c: float(np.sum((c - prev) ** 2)))
+            cands = self._two_link_candidates(tl, p, i)
+            pick = self._pick_branch(cands, branch, i, p) if prev is None else \
+                self._nearest(cands, prev)
             out[i] = pick
             prev = pick
         return out
 
+    def _three_link(self) -> tuple[TwoLink, np.ndarray, float, float]:
+        """The 3R wrist geometry: 2R to joint 3's axis, joint 3 -> tip vector and tool angle."""
+        g = self.geometry
+        assert g is not None
+        pin.framesForwardKinematics(self.model, self.data, self._q(np.zeros(3)))
+        c = [g.to_plane(self.data.oMi[j].translation) for j in self._jids]
+        tip = g.to_plane(self.data.oMf[self._fid].translation)
+        x = self.data.oMf[self._fid].rotation[:, 0]
+        if np.hypot(x @ g.e1, x @ g.e2) < 1e-9:
+            raise KinematicsError("path.orientation: the tip frame's x axis is normal to the "
+                                  "plane, so it has no angle in the plane", self.tip_name)
+        psi0 = float(np.arctan2(x @ g.e2, x @ g.e1))
+        tl = TwoLink.from_points(c[0], c[1], c[2], g.signs[0], g.signs[1])
+        return tl, tip - c[2], psi0, g.signs[2]
+
+    def _ik_3r(self, pts: np.ndarray, orient: np.ndarray, branch: str,
+               previous: np.ndarray | None) -> np.ndarray:
+        tl, r3, psi0, s3 = self._three_link()
+        g = self.geometry
+        assert g is not None
+        out = np.empty((len(pts), 3))
+        prev = None if previous is None else np.asarray(previous, dtype=float)
+        for i, (p, phi) in enumerate(zip(pts, orient)):
+            rot = phi - psi0
+            c, s = np.cos(rot), np.sin(rot)
+            wrist = p - np.array([c * r3[0] - s * r3[1], s * r3[0] + c * r3[1]])
+            cands = []
+            for q12 in self._two_link_candidates(tl, wrist, i):
+                # phi - psi0 = s1 th1 + s2 th2 + s3 th3 (the in-plane angles add up).
+                th3 = s3 * (rot - g.signs[0] * q12[0] - g.signs[1] * q12[1])
+                cands.append(np.array([q12[0], q12[1], float(wrap(th3))]))
+            pick = self._pick_branch(cands, branch, i, p) if prev is None else \
+                self._nearest(cands, prev)
+            out[i] = pick
+            prev = pick
+        return out
+
+    def _task(self, p: np.ndarray, phi: float | None):
+        g = self.geometry
+        assert g is not None
+        E = np.stack([g.e1, g.e2])
+
+        def residual(q: np.ndarray) -> np.ndarray:
+            pin.framesForwardKinematics(self.model, self.data, self._q(q))
+            M = self.data.oMf[self._fid]
+            r = p - E @ M.translation
+            if phi is None:
+                return r
+            x = M.rotation[:, 0]
+            return np.append(r, float(wrap(phi - np.arctan2(x @ g.e2, x @ g.e1))))
+
+        def jacobian(q: np.ndarray) -> np.ndarray:
+            jac = self._world_jacobian(self._q(q))
+            rows = E @ jac[:3, :]
+            if phi is None:
+                return rows
+            return np.vstack([rows, g.normal @ jac[3:, :]])
+
+        return residual, jacobian
+
+    def _ik_numeric(self, pts: np.ndarray, orient: np.ndarray | None, branch: str,
+                    previous: np.ndarray | None, lo: np.ndarray, up: np.ndarray) -> np.ndarray:
+        n = self.n_joints
+        finite = np.isfinite(lo) & np.isfinite(up)
+        mid = np.where(finite, 0.5 * (lo + up), 0.0)
+        half = np.where(finite, 0.5 * (up - lo), np.inf)
+        task_dim = 2 + (orient is not None)
+        redundant = n > task_dim
+        out = np.empty((len(pts), n))
+        prev = None if previous is None else np.asarray(previous, dtype=float)
+        elbow_joint = 1 if self.joint_kinds[1] != "prismatic" else None
+        for i, p in enumerate(pts):
+            phi = None if orient is None else float(orient[i])
+            residual, jacobian = self._task(p, phi)
+            if prev is None:
+                rng = np.random.default_rng(0)
+                span = np.where(finite, half, np.where(np.array(self.joint_kinds) == "prismatic",
+                                                       0.5, np.pi))
+                seeds = [mid] + [mid + span * rng.uniform(-1, 1, n) for _ in range(24)]
+                sols = []
+                for s in seeds:
+                    q, err = _ik.solve(residual, jacobian, s, q_ref=mid if redundant else None,
+                                       mid=mid, half_range=half)
+                    if err < IK_TOLERANCE:
+                        q = np.array([float(wrap(v)) if self.joint_kinds[k] != "prismatic"
+                                      else float(v) for k, v in enumerate(q)])
+                        sols.append(q)
+                if not sols:
+                    raise UnreachableKnotError(
+                        f"{self._where(i, p)}: no joint values put the tip there (numerical IK "
+                        f"from {len(seeds)} starts did not converge); it is probably out of reach",
+                        tuple(p), index=i + 1)
+                if elbow_joint is not None:
+                    sign = 1.0 if branch == "positive" else -1.0
+                    on_branch = [q for q in sols if sign * q[elbow_joint] > 0]
+                    if not on_branch:
+                        values = ", ".join(f"{np.degrees(q[elbow_joint]):+.2f}" for q in sols[:4])
+                        raise ElbowError(
+                            f"robot.elbow = {branch!r}: at {self._where(i, p)} no solution has "
+                            f"joint {self.joint_names[elbow_joint]!r} {branch} (found: {values} "
+                            "deg); choose the other elbow", branch, index=i + 1)
+                    sols = on_branch
+                cost = lambda q: float(np.sum((q - mid) ** 2))  # noqa: E731
+                q = min(sols, key=cost)
+            else:
+                q, err = _ik.solve(residual, jacobian, prev, q_ref=prev if redundant else None,
+                                   mid=mid, half_range=half)
+                if err >= IK_TOLERANCE:
+                    raise UnreachableKnotError(
+                        f"{self._where(i, p)}: the numerical IK from knot {i}'s solution did not "
+                        f"converge (residual {err:.3g}); the knot is probably out of reach or "
+                        "on a singularity", tuple(p), index=i + 1)
+                rev = np.array([k != "prismatic" for k in self.joint_kinds])
+                q = np.where(rev, prev + wrap(q - prev), q)
+            out[i] = q
+            prev = q
+        return out
+
+    def _shift_to_limits(self, q: np.ndarray, lo: np.ndarray, up: np.ndarray) -> np.ndarray:
+        """Shift each revolute joint's path by the multiple of 2 pi that fits its limits."""
+        q = q.copy()
+        for k in range(self.n_joints):
+            if self.joint_kinds[k] == "prismatic" or not (np.isfinite(lo[k]) or np.isfinite(up[k])):
+                continue
+            mn, mx = float(q[:, k].min()), float(q[:, k].max())
+            if mn >= lo[k] - 1e-12 and mx <= up[k] + 1e-12:
+                continue
+            for m in sorted(range(-3, 4), key=abs):
+                s = 2 * np.pi * m
+                if mn + s >= lo[k] - 1e-12 and mx + s <= up[k] + 1e-12:
+                    q[:, k] += s
+                    break
+        return q
+
+    def _verify(self, pts: np.ndarray, orient: np.ndarray | None, q: np.ndarray) -> None:
+        """FK(IK) must meet every knot to :data:`IK_TOLERANCE` (names the first that fails)."""
+        got = self.forward_kinematics(q)
+        err = np.linalg.norm(got - pts, axis=1)
+        bad = np.flatnonzero(err > IK_TOLERANCE)
+        if bad.size:
+            i = int(bad[0])
+            raise KinematicsError(f"{self._where(i, pts[i])}: the joint values found put the tip "
+                                  f"{err[i]:.3g} m away from it", tuple(pts[i]), index=i + 1)
+        if orient is not None:
+            phi = self.orientation(q)
+            d = np.abs(wrap(phi - orient))
+            bad = np.flatnonzero(d > IK_TOLERANCE)
+            if bad.size:
+                i = int(bad[0])
+                raise KinematicsError(f"{self._where(i, pts[i])}: the tip's orientation is "
+                                      f"{np.degrees(d[i]):.3g} deg off the requested one",
+                                      tuple(pts[i]), index=i + 1)
+
+    def _warn_flips(self, q: np.ndarray) -> None:
+        """Warn where the elbow (joint 2's in-plane angle) changes side between knots."""
+        g = self.geometry
+        if g is None or self.n_joints < 2 or self.joint_kinds[1] == "prismatic":
+            return
+        tl = g.two_link
+        side = np.sign(np.sin(q[:, 1] if tl is None else tl.offset2 + tl.sign2 * q[:, 1]))
+        flips = [i for i in range(len(side) - 1) if side[i] * side[i + 1] < 0]
+        if flips:
+            pairs = ", ".join(f"{i + 1}-{i + 2}" for i in flips)
+            warnings.warn(f"the IK branch flips between knots {pairs}: joint "
+                          f"{self.joint_names[1]!r} passes through 0 (the arm passes a "
+                          "stretched or folded pose)", RobopathWarning, stacklevel=3)
+
     # ------------------------------------------------------------------ dynamics
     def torques(self, theta: np.ndarray, dtheta: np.ndarray, ddtheta: np.ndarray) -> np.ndarray:
-        """Joint torques by Pinocchio's RNEA, gravity included.
+        """Joint torques (forces for prismatic joints) by Pinocchio's RNEA, gravity included.
 
         Args:
-            theta: joint angles, (2,) or (k, 2) [rad].
-            dtheta: joint velocities, same shape [rad/s].
-            ddtheta: joint accelerations, same shape [rad/s^2].
+            theta: joint values, (n,) or (k, n) [rad, m].
+            dtheta: joint velocities, same shape [rad/s, m/s].
+            ddtheta: joint accelerations, same shape [rad/s^2, m/s^2].
 
         Returns:
-            Torques of the planned joints, same shape [N m].
+            Torques of the planned joints, same shape [N m, N].
         """
         th, single = self._batch(theta)
-        v = np.asfortranarray(np.atleast_2d(np.asarray(dtheta, dtype=float)).T)
-        a = np.asfortranarray(np.atleast_2d(np.asarray(ddtheta, dtype=float)).T)
-        tau = np.zeros((2, len(th)), order="F")
+        v = np.asfortranarray(np.asarray(dtheta, dtype=float).reshape(-1, self.n_joints).T)
+        a = np.asfortranarray(np.asarray(ddtheta, dtype=float).reshape(-1, self.n_joints).T)
+        tau = np.zeros((self.n_joints, len(th)), order="F")
         pin.rneaInParallel(1, self._pool, self._qs(th), v, a, tau)
         return tau[:, 0] if single else tau.T
 
+    def locked_torques(self, theta: np.ndarray, dtheta: np.ndarray,
+                       ddtheta: np.ndarray) -> np.ndarray:
+        """The torques the locked joints must hold, by RNEA on the full model.
+
+        Args:
+            theta, dtheta, ddtheta: the planned joints' motion, (k, n) [rad, rad/s, rad/s^2].
+
+        Returns:
+            (k, L) [N m, N], one column per :attr:`locked` joint, in its order.
+        """
+        names = list(self.locked)
+        th = np.atleast_2d(np.asarray(theta, dtype=float))
+        if not names:
+            return np.zeros((len(th), 0))
+        full = self._full_dyn
+        q = self.full_configurations(th)
+        v = np.zeros((len(th), full.nv))
+        a = np.zeros((len(th), full.nv))
+        for k, name in enumerate(self.joint_names):
+            idx = full.joints[full.getJointId(name)].idx_v
+            v[:, idx] = np.atleast_2d(dtheta)[:, k]
+            a[:, idx] = np.atleast_2d(ddtheta)[:, k]
+        tau = np.zeros((full.nv, len(th)), order="F")
+        pin.rneaInParallel(1, self._full_pool, np.asfortranarray(q.T), np.asfortranarray(v.T),
+                           np.asfortranarray(a.T), tau)
+        cols = [full.joints[full.getJointId(n)].idx_v for n in names]
+        return tau.T[:, cols]
+
     def tip_acceleration(self, theta: np.ndarray, dtheta: np.ndarray, ddtheta: np.ndarray,
                          method: str = "pinocchio") -> np.ndarray:
-        """The tip's linear (classical) acceleration in the plane.
+        """The tip's linear (classical) acceleration: in the plane, or in the world for a
+        non-planar arm.
 
         Gravity is not included (it is the acceleration of the point, eq. 2.46 without its
         gravity row).
 
         Args:
-            theta: joint angles, (2,) or (k, 2) [rad].
-            dtheta: joint velocities, same shape [rad/s].
-            ddtheta: joint accelerations, same shape [rad/s^2].
+            theta: joint values, (n,) or (k, n) [rad, m].
+            dtheta: joint velocities, same shape.
+            ddtheta: joint accelerations, same shape.
             method: ``"pinocchio"``: Pinocchio's frame classical acceleration, one call per
                 sample (the reference); ``"closed-form"``: the 2R formula (eq. 2.46) on the
-                geometry read from the model, vectorised (15-40 times faster; the
-                optimisers use it, and the tests check it equals Pinocchio's to 1e-9).
+                geometry read from the model, vectorised (15-40 times faster; the optimisers
+                use it, and the tests check it equals Pinocchio's to 1e-9). Arms other than
+                two revolute joints always use Pinocchio.
 
         Returns:
-            In-plane acceleration vectors, (2,) or (k, 2) [m/s^2].
+            Acceleration vectors, (d,) or (k, d) [m/s^2], d = :attr:`tip_dim`.
         """
+        if method not in ("pinocchio", "closed-form"):
+            raise ValueError(f"method must be 'pinocchio' or 'closed-form', got {method!r}")
         th, single = self._batch(theta)
-        v = np.atleast_2d(np.asarray(dtheta, dtype=float))
-        a = np.atleast_2d(np.asarray(ddtheta, dtype=float))
-        if method == "closed-form":
-            g = self.geometry
-            pa = th[:, 0] + g.offset1
-            pb = pa + g.sign2 * th[:, 1] + g.offset2
-            w1, w12 = v[:, 0], v[:, 0] + g.sign2 * v[:, 1]
-            al1, al12 = a[:, 0], a[:, 0] + g.sign2 * a[:, 1]
+        v = np.asarray(dtheta, dtype=float).reshape(-1, self.n_joints)
+        a = np.asarray(ddtheta, dtype=float).reshape(-1, self.n_joints)
+        g = self.geometry
+        if method == "closed-form" and g is not None and g.two_link is not None:
+            tl = g.two_link
+            pa = tl.offset1 + tl.sign1 * th[:, 0]
+            pb = pa + tl.sign2 * th[:, 1] + tl.offset2
+            w1 = tl.sign1 * v[:, 0]
+            w12 = w1 + tl.sign2 * v[:, 1]
+            al1 = tl.sign1 * a[:, 0]
+            al12 = al1 + tl.sign2 * a[:, 1]
             ca, sa, cb, sb = np.cos(pa), np.sin(pa), np.cos(pb), np.sin(pb)
             res = np.stack([
-                -g.l1 * (sa * al1 + ca * w1 ** 2) - g.l2 * (sb * al12 + cb * w12 ** 2),
-                g.l1 * (ca * al1 - sa * w1 ** 2) + g.l2 * (cb * al12 - sb * w12 ** 2)], axis=1)
+                -tl.l1 * (sa * al1 + ca * w1 ** 2) - tl.l2 * (sb * al12 + cb * w12 ** 2),
+                tl.l1 * (ca * al1 - sa * w1 ** 2) + tl.l2 * (cb * al12 - sb * w12 ** 2)], axis=1)
             return res[0] if single else res
-        if method != "pinocchio":
-            raise ValueError(f"method must be 'pinocchio' or 'closed-form', got {method!r}")
         out = np.empty((len(th), 3))
         model, data, fid = self.model, self.data, self._fid
-        frame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
         fk, acc = pin.forwardKinematics, pin.getFrameClassicalAcceleration
         for i in range(len(th)):
             fk(model, data, self._q(th[i]), v[i], a[i])
-            out[i] = acc(model, data, fid, frame).linear
-        res = self.geometry.vectors_to_plane(out)
+            out[i] = acc(model, data, fid, _LWA).linear
+        res = out if g is None else g.vectors_to_plane(out)
         return res[0] if single else res
 
     # ------------------------------------------------------------------ limits
@@ -545,24 +915,24 @@ class RobotModel:
         A joint whose limits are all zero (lower = upper = 0, velocity = 0, effort = 0, as in
         example-robot-data's double pendulum) has no usable limits: they are reported as absent,
         with a :class:`RobopathWarning`, never as hard limits. Likewise a zero velocity or effort
-        limit alone is treated as absent.
+        limit alone is treated as absent. Continuous joints have no position limits.
 
         Returns:
             ``{"position": [...], "velocity": [...], "torque": [...]}``, one ``(lower, upper)``
-            pair or ``None`` per planned joint [rad, rad/s, N m].
+            pair or ``None`` per planned joint [rad or m, rad/s or m/s, N m or N].
         """
         out: dict[str, list[tuple[float, float] | None]] = {"position": [], "velocity": [],
                                                               "torque": []}
-        for name in self.joint_names:
+        for name, kind in zip(self.joint_names, self.joint_kinds):
             raw = self._raw_limits.get(name, {})
             lower, upper = raw.get("lower"), raw.get("upper")
             vel, eff = raw.get("velocity"), raw.get("effort")
             ignored = []
-            if lower is not None and upper is not None and upper > lower:
+            if kind != "continuous" and lower is not None and upper is not None and upper > lower:
                 out["position"].append((lower, upper))
             else:
                 out["position"].append(None)
-                if lower is not None or upper is not None:
+                if kind != "continuous" and (lower is not None or upper is not None):
                     ignored.append(f"position [{lower}, {upper}]")
             for key, value in (("velocity", vel), ("torque", eff)):
                 if value is not None and value > 0:
@@ -577,24 +947,74 @@ class RobotModel:
                               stacklevel=2)
         return out
 
+    def raw_limits(self, name: str) -> dict[str, float]:
+        """The URDF ``<limit>`` attributes of joint ``name`` as written (SI)."""
+        return dict(self._raw_limits.get(name, {}))
+
     @property
     def locked_user(self) -> dict[str, float]:
         """The locked joints' positions in user units (deg for revolute joints, m prismatic)."""
         return {n: (v if n in self._prismatic else float(np.degrees(v)))
                 for n, v in self.locked.items()}
 
+    def to_user(self, values: np.ndarray) -> np.ndarray:
+        """Joint values (..., n) in SI to user units: degrees for revolute joints, m for prismatic."""
+        values = np.asarray(values, dtype=float)
+        scale = np.array([1.0 if u == "m" else 180.0 / np.pi for u in self.joint_units])
+        return values * scale
+
+    def from_user(self, values: np.ndarray) -> np.ndarray:
+        """Joint values (..., n) in user units to SI (degrees to radians for revolute joints)."""
+        values = np.asarray(values, dtype=float)
+        scale = np.array([1.0 if u == "m" else np.pi / 180.0 for u in self.joint_units])
+        return values * scale
+
+    def describe(self) -> dict[str, Any]:
+        """The arm as plain data: joints, kinds, locked joints, mimics, plane, reach, limits."""
+        g = self.geometry
+        out: dict[str, Any] = {
+            "name": self.name, "urdf": str(self.urdf_path), "movable": list(self.movable),
+            "joints": list(self.joint_names), "joint_kinds": list(self.joint_kinds),
+            "joint_units": list(self.joint_units), "tip": self.tip_name,
+            "tip_offset": self.tip_offset, "payload": self.payload,
+            "locked": self.locked_user, "locked_mimics": list(self.locked_mimics),
+            "mimics": {m.joint: {"follows": m.directing, "multiplier": m.multiplier,
+                                 "offset": m.offset} for m in self.mimics.values()},
+            "gravity": self.gravity.tolist(), "planar": g is not None,
+        }
+        if g is None:
+            out["not_planar"] = self.planar_error
+        else:
+            out["plane"] = "".join(g.labels) if all(len(x) == 1 for x in g.labels) else \
+                "".join(g.labels)
+            out["plane_axes"] = [g.e1.tolist(), g.e2.tolist()]
+            out["plane_labels"] = list(g.labels)
+            out["base"] = g.to_plane(np.zeros(3)).tolist()
+            out["joint1"] = g.origin.tolist()
+            out["reach"] = g.reach
+            if g.two_link is not None:
+                out["link_lengths"] = [g.two_link.l1, g.two_link.l2]
+        limits = {}
+        for name in self.joint_names:
+            raw = self._raw_limits.get(name, {})
+            if raw:
+                limits[name] = raw
+        out["urdf_limits"] = limits
+        return out
+
     # ------------------------------------------------------------------ visualisation support
     def full_configurations(self, theta: np.ndarray) -> np.ndarray:
         """Configurations of the FULL model: locked joints at their values, planned at ``theta``.
 
         Args:
-            theta: planned joint angles, (k, 2) [rad].
+            theta: planned joint values, (k, n) [rad, m].
 
         Returns:
-            (k, full_model.nq); the reduced -> full map goes by joint name.
+            (k, full_model.nq); the reduced -> full map goes by joint name (mimic joints have
+            no coordinates of their own).
         """
         full = self.full_model
-        q0 = np.asarray(pin.neutral(full), dtype=float)
+        q0 = self._q_locked.copy()
 
         def put(q: np.ndarray, name: str, value: np.ndarray | float) -> None:
             jm = full.joints[full.getJointId(name)]
@@ -604,8 +1024,6 @@ class RobotModel:
             else:  # RobotModel only plans and locks 1-DOF joints
                 q[..., jm.idx_q] = value
 
-        for name, value in self.locked.items():
-            put(q0, name, float(value))
         theta = np.atleast_2d(np.asarray(theta, dtype=float))
         q = np.repeat(q0[None, :], len(theta), axis=0)
         for j, name in enumerate(self.joint_names):
@@ -614,8 +1032,8 @@ class RobotModel:
 
     def tip_height(self, theta: np.ndarray) -> float:
         """The tip's coordinate along the plane's normal (constant in a planar motion) [m]."""
-        pin.framesForwardKinematics(self.model, self.data, self._q(np.asarray(theta, dtype=float)))
-        return float(self.data.oMf[self._fid].translation @ self.geometry.normal)
+        g = self.require_planar()
+        return float(self.tip_world(np.asarray(theta, dtype=float)) @ g.normal)
 
     def visual_model(self, package_dirs: Sequence[str]):
         """The URDF's visual geometry (a Pinocchio GeometryModel) on the FULL model.
@@ -661,15 +1079,13 @@ class RobotModel:
 
     def __repr__(self) -> str:
         g = self.geometry
+        links = ""
+        if g is not None and g.two_link is not None:
+            links = f"l1={g.two_link.l1:.4g} m, l2={g.two_link.l2:.4g} m, "
         return (f"RobotModel({self.name!r}, joints={self.joint_names}, tip={self.tip_name!r}, "
-                f"l1={g.l1:.4g} m, l2={g.l2:.4g} m, payload={self.payload:g} kg)")
-
-
-def _wrap(angle: np.ndarray | float) -> np.ndarray | float:
-    """Wrap angles to (-pi, pi] [rad]."""
-    return -((-np.asarray(angle) + np.pi) % (2 * np.pi) - np.pi)
+                f"{links}payload={self.payload:g} kg)")
 
 
 def load_robot(urdf: str | Path, **kwargs) -> RobotModel:
-    """Load a planar arm from a URDF; keyword arguments as :class:`RobotModel`."""
+    """Load an arm from a URDF; keyword arguments as :class:`RobotModel`."""
     return RobotModel(urdf, **kwargs)

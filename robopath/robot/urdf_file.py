@@ -1,0 +1,140 @@
+"""Reading a URDF file: the XML check, the raw joint limits (yourdfpy) and the mimic relations."""
+
+from __future__ import annotations
+
+import io
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..exceptions import URDFError
+
+__all__ = ["check_urdf_file", "check_urdf_text", "urdf_joint_limits", "Mimic", "mimics"]
+
+
+def check_urdf_file(path: Path) -> ET.Element:
+    """Check that ``path`` exists and is URDF XML; return the XML root.
+
+    Raises:
+        URDFError: missing file, malformed XML, or a root element other than ``<robot>``.
+    """
+    if not path.is_file():
+        raise URDFError(f"URDF file not found: {path}", str(path), file=str(path))
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError as err:
+        raise URDFError(f"{path}: malformed URDF XML ({err})", str(path), file=str(path)) from None
+    if root.tag != "robot":
+        raise URDFError(f"{path}: not a URDF file (root element <{root.tag}>, expected <robot>)",
+                        root.tag, file=str(path))
+    return root
+
+
+def check_urdf_text(text: str, path: Path) -> ET.Element:
+    """Check URDF text (``path`` only names it in messages); return the XML root."""
+    try:
+        root = ET.fromstring(text)
+    except ET.ParseError as err:
+        raise URDFError(f"{path}: malformed URDF XML ({err})", str(path), file=str(path)) from None
+    if root.tag != "robot":
+        raise URDFError(f"{path}: not a URDF file (root element <{root.tag}>, expected <robot>)",
+                        root.tag, file=str(path))
+    return root
+
+
+def urdf_joint_limits(source: Path | str) -> dict[str, dict[str, float]]:
+    """The ``<limit>`` of every joint as written in the URDF (SI units), read with yourdfpy.
+
+    Pinocchio turns URDF limits into its own defaults (e.g. infinite for a missing one), so the
+    raw values are read from the file: robopath must tell "0" from "absent".
+
+    Args:
+        source: the URDF file, or its text (already checked to be URDF XML).
+
+    Returns:
+        ``{joint name: {"lower", "upper", "velocity", "effort"}}`` with the attributes present.
+    """
+    import yourdfpy
+
+    handle = io.StringIO(source) if isinstance(source, str) else str(source)
+    urdf = yourdfpy.URDF.load(handle, build_scene_graph=False, load_meshes=False,
+                              load_collision_meshes=False)
+    out: dict[str, dict[str, float]] = {}
+    for name, joint in urdf.joint_map.items():
+        if joint.limit is None:
+            continue
+        out[name] = {key: float(getattr(joint.limit, key)) for key in
+                     ("lower", "upper", "velocity", "effort")
+                     if getattr(joint.limit, key, None) is not None}
+    return out
+
+
+@dataclass(frozen=True)
+class Mimic:
+    """A ``<mimic>`` joint: ``q_joint = multiplier * q_directing + offset``.
+
+    Attributes:
+        joint: the mimic joint's name.
+        directing: the joint it follows.
+        multiplier: [-].
+        offset: [rad or m].
+    """
+
+    joint: str
+    directing: str
+    multiplier: float
+    offset: float
+
+
+def mimics(root: ET.Element, path: Path) -> dict[str, Mimic]:
+    """The mimic joints declared in a URDF, by name.
+
+    Raises:
+        URDFError: a mimic names a joint that does not exist, or one whose directing joint is
+            itself a mimic or comes later in the file's kinematic tree (Pinocchio needs the
+            directing joint first).
+    """
+    joints = root.findall("joint")
+    order = {j.get("name"): i for i, j in enumerate(joints)}
+    parent_of = {j.get("name"): (j.find("parent").get("link") if j.find("parent") is not None
+                                 else None) for j in joints}
+    child_of = {j.get("name"): (j.find("child").get("link") if j.find("child") is not None
+                                else None) for j in joints}
+    joint_by_child = {c: n for n, c in child_of.items()}
+
+    def depth(name: str) -> int:
+        d, seen = 0, set()
+        while name in parent_of and name not in seen:
+            seen.add(name)
+            up = joint_by_child.get(parent_of[name])
+            if up is None:
+                break
+            name, d = up, d + 1
+        return d
+
+    out: dict[str, Mimic] = {}
+    for j in joints:
+        el = j.find("mimic")
+        if el is None:
+            continue
+        name, directing = j.get("name"), el.get("joint")
+        if directing not in order:
+            raise URDFError(f"{path}: joint {name!r} mimics {directing!r}, which is not a joint "
+                            "of this URDF", name, file=str(path))
+        try:
+            mult = float(el.get("multiplier", "1"))
+            off = float(el.get("offset", "0"))
+        except ValueError:
+            raise URDFError(f"{path}: joint {name!r}: <mimic> multiplier/offset are not numbers",
+                            name, file=str(path)) from None
+        out[name] = Mimic(name, directing, mult, off)
+    for m in out.values():
+        if m.directing in out:
+            raise URDFError(f"{path}: joint {m.joint!r} mimics {m.directing!r}, itself a mimic "
+                            "joint; chains of mimics are not supported", m.joint, file=str(path))
+        if depth(m.directing) > depth(m.joint) or (depth(m.directing) == depth(m.joint) and
+                                                   order[m.directing] > order[m.joint]):
+            raise URDFError(f"{path}: joint {m.joint!r} mimics {m.directing!r}, which comes "
+                            "later in the kinematic tree; a directing joint must come before "
+                            "its mimics", m.joint, file=str(path))
+    return out
