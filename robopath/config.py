@@ -22,7 +22,10 @@ from .exceptions import ConfigError
 __all__ = ["Config", "RobotConfig", "PathConfig", "LimitsConfig", "OptimizerConfig",
            "EvaluationConfig", "load_config", "config_from_dict", "CURVES", "METHODS"]
 
-CURVES = ("bezier", "bspline", "parabolic", "knots")
+CURVES = ("bezier", "bspline", "parabolic", "knots", "joints")
+#: Curves through Cartesian points in the arm's plane (all but "joints").
+CARTESIAN_CURVES = ("bezier", "bspline", "parabolic", "knots")
+ELBOWS = ("auto", "positive", "negative")
 METHODS = ("hooke-jeeves", "slsqp", "hooke-jeeves+slsqp")
 JOINT_LIMITS = ("position", "velocity", "acceleration", "jerk", "torque")
 # Limits that must allow standing still (a trajectory starts and ends at rest).
@@ -30,8 +33,9 @@ _SYMMETRIC_SIGN = ("velocity", "acceleration", "jerk")
 
 _KEYS: dict[str, set[str]] = {
     "": {"title", "robot", "path", "limits", "optimizer", "evaluation"},
-    "robot": {"urdf", "scara_dat", "joints", "tip", "tip_offset", "locked", "payload", "elbow"},
-    "path": {"curve", "points", "samples", "order"},
+    "robot": {"urdf", "scara_dat", "joints", "tip", "tip_offset", "locked", "payload", "elbow",
+              "plane", "gravity"},
+    "path": {"curve", "points", "samples", "order", "orientation"},
     "limits": set(JOINT_LIMITS) | {"tip_acceleration", "from_urdf"},
     "optimizer": {"method", "initial", "step", "tolerance", "acceleration", "escape",
                   "max_evaluations", "goal"},
@@ -46,12 +50,16 @@ class RobotConfig:
     Attributes:
         urdf: URDF file (absolute, resolved against the config's folder).
         scara_dat: the thesis's data file instead of a URDF (absolute).
-        joints: the two planned joints; None: the first two movable joints.
+        joints: the planned joints, root to tip; None: every movable joint for
+            ``curve = "joints"``, else the first two movable joints.
         tip: tip frame; None: the chain's last frame.
         tip_offset: offset of the tip point in the tip frame [m].
         locked: positions of the other movable joints [m or deg].
         payload: point mass at the tip [kg].
-        elbow: sign of the second planned joint at the first knot.
+        elbow: sign of the second planned joint at the first knot: positive | negative |
+            auto (the branch that fits the position limits, positive where both fit).
+        plane: the arm's plane by two world axes ("xy", "xz", "x-z"...); None: automatic.
+        gravity: gravity in the world frame [m/s^2]; None: (0, 0, -9.81).
     """
 
     urdf: Path | None = None
@@ -61,7 +69,9 @@ class RobotConfig:
     tip_offset: list[float] | None = None
     locked: dict[str, float] = field(default_factory=dict)
     payload: float = 0.0
-    elbow: str = "positive"
+    elbow: str = "auto"
+    plane: str | None = None
+    gravity: list[float] | None = None
 
 
 @dataclass
@@ -69,16 +79,20 @@ class PathConfig:
     """``[path]``: the Cartesian curve.
 
     Attributes:
-        curve: bezier | bspline | parabolic | knots.
-        points: control points (or the knots themselves) [m].
+        curve: bezier | bspline | parabolic | knots | joints.
+        points: control points (or the knots themselves) [m]; for "joints" the joint knots,
+            one column per planned joint [deg or m].
         samples: Cartesian knots generated on the curve.
         order: B-spline order k.
+        orientation: the tip's orientation for 3+ planned joints: "free" | "tangent" | a
+            constant angle [deg] | one angle per control point [deg]; None: not given ("free").
     """
 
     curve: str = "bezier"
     points: list[list[float]] = field(default_factory=list)
     samples: int = 9
     order: int = 4
+    orientation: str | float | list[float] | None = None
 
 
 @dataclass
@@ -242,20 +256,30 @@ class _Reader:
             path = self.file.parent / path
         return path.resolve()
 
-    def points(self, name: str, value: Any) -> list[list[float]]:
+    def points(self, name: str, value: Any, joints: bool = False) -> list[list[float]]:
+        what = "joint knots, one row per knot [deg or m]" if joints else "[x, y] points [m]"
         if not isinstance(value, list) or not value:
-            raise self.fail(name, f"expected a list of [x, y] points [m], got {value!r}", value)
+            raise self.fail(name, f"expected a list of {what}, got {value!r}", value)
         out = []
+        width = None
         for i, p in enumerate(value):
-            if not isinstance(p, list) or len(p) != 2:
+            if joints:
+                if not isinstance(p, list) or not p:
+                    raise self.fail(f"{name}[{i}]", f"expected a row of joint values [deg or m], "
+                                    f"got {p!r}", p)
+                if width is not None and len(p) != width:
+                    raise self.fail(f"{name}[{i}]", f"{len(p)} joint values, but knot 1 has "
+                                    f"{width}", p)
+                width = len(p)
+            elif not isinstance(p, list) or len(p) != 2:
                 raise self.fail(f"{name}[{i}]", f"expected an [x, y] pair [m], got {p!r}", p)
-            out.append([self.number(f"{name}[{i}]", c) for c in p])
+            out.append([self.number(f"{name}[{i}][{j}]" if joints else f"{name}[{i}]", c)
+                        for j, c in enumerate(p)])
         return out
 
-    def joint_limits(self, name: str, value: Any, n_joints: int = 2
-                     ) -> list[tuple[float, float] | None]:
-        shape = f"[[lower, upper], [lower, upper]] (one pair per planned joint, {n_joints} joints)"
-        if not isinstance(value, list) or len(value) != n_joints:
+    def joint_limits(self, name: str, value: Any) -> list[tuple[float, float] | None]:
+        shape = "[[lower, upper], [lower, upper], ...] (one pair per planned joint)"
+        if not isinstance(value, list) or not value:
             raise self.fail(name, f"expected {shape}, got {value!r}", value)
         out: list[tuple[float, float] | None] = []
         for j, pair in enumerate(value):
@@ -315,9 +339,10 @@ def config_from_dict(data: dict[str, Any], source: str | Path | None = None) -> 
         raise rd.fail("robot.urdf", "missing: give robot.urdf (or robot.scara_dat)")
     if "joints" in rt:
         joints = rt["joints"]
-        if not isinstance(joints, list) or len(joints) != 2 or \
+        if not isinstance(joints, list) or not joints or \
                 not all(isinstance(j, str) for j in joints):
-            raise rd.fail("robot.joints", f"expected two joint names, got {joints!r}", joints)
+            raise rd.fail("robot.joints", f"expected a list of joint names (root to tip), got "
+                          f"{joints!r}", joints)
         robot.joints = list(joints)
     if "tip" in rt:
         robot.tip = rd.string("robot.tip", rt["tip"])
@@ -335,7 +360,20 @@ def config_from_dict(data: dict[str, Any], source: str | Path | None = None) -> 
     if "payload" in rt:
         robot.payload = rd.number("robot.payload", rt["payload"], nonnegative=True)
     if "elbow" in rt:
-        robot.elbow = rd.string("robot.elbow", rt["elbow"], ("positive", "negative"))
+        robot.elbow = rd.string("robot.elbow", rt["elbow"], ELBOWS)
+    if "plane" in rt:
+        from .robot.plane import parse_plane
+
+        robot.plane = rd.string("robot.plane", rt["plane"])
+        try:
+            parse_plane(robot.plane)
+        except ValueError as err:
+            raise rd.fail("robot.plane", str(err), robot.plane) from None
+    if "gravity" in rt:
+        grav = rt["gravity"]
+        if not isinstance(grav, list) or len(grav) != 3:
+            raise rd.fail("robot.gravity", f"expected [gx, gy, gz] [m/s^2], got {grav!r}", grav)
+        robot.gravity = [rd.number(f"robot.gravity[{i}]", v) for i, v in enumerate(grav)]
 
     pt = _table(rd, data, "path")
     path = PathConfig()
@@ -343,11 +381,25 @@ def config_from_dict(data: dict[str, Any], source: str | Path | None = None) -> 
         path.curve = rd.string("path.curve", pt["curve"], CURVES)
     if "points" not in pt:
         raise rd.fail("path.points", "missing: give the control points [[x, y], ...] [m]")
-    path.points = rd.points("path.points", pt["points"])
+    path.points = rd.points("path.points", pt["points"], joints=path.curve == "joints")
     if "samples" in pt:
         path.samples = rd.integer("path.samples", pt["samples"], 2)
     if "order" in pt:
         path.order = rd.integer("path.order", pt["order"], 2)
+    if "orientation" in pt:
+        o = pt["orientation"]
+        if path.curve == "joints":
+            raise rd.fail("path.orientation", "a joint-space path (curve = \"joints\") has no tip "
+                          "orientation to plan", o)
+        if isinstance(o, str):
+            path.orientation = rd.string("path.orientation", o, ("free", "tangent"))
+        elif isinstance(o, list):
+            if len(o) != len(path.points):
+                raise rd.fail("path.orientation", f"{len(o)} angles for {len(path.points)} "
+                              "control points (give one per point, or one angle for all)", o)
+            path.orientation = [rd.number(f"path.orientation[{i}]", v) for i, v in enumerate(o)]
+        else:
+            path.orientation = rd.number("path.orientation", o)
 
     lt = _table(rd, data, "limits")
     limits = LimitsConfig()

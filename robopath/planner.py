@@ -15,13 +15,13 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Sequence
 
 import numpy as np
 
-from .config import Config, METHODS
+from .config import CARTESIAN_CURVES, Config, METHODS
 from .constraints import ConstraintEvaluator, Evaluation, Limits, interval_lower_bounds
 from .curves import Path as CurvePath
 from .curves import make_curve
@@ -29,6 +29,7 @@ from .exceptions import ConfigError, OptimizerError
 from .optimize import hooke_jeeves, scale_to_feasible, slsqp
 from .results import OptimizerInfo, PlanResult
 from .robot import RobotModel
+from .units import JOINT_QUANTITIES, to_si
 
 __all__ = ["Problem", "build_problem", "plan", "check", "limits_from_config"]
 
@@ -40,19 +41,22 @@ class Problem:
     Attributes:
         title: a name for reports.
         robot: the robot model.
-        curve: the Cartesian curve.
-        cartesian_knots: knots on the curve, (n, 2) [m].
-        joint_knots: their joint angles, (n, 2) [rad].
+        curve: the Cartesian curve (None for a joint-space path).
+        cartesian_knots: the tip at each knot, (n, 2) plane coordinates [m] (world (n, 3) for a
+            joint path on a non-planar arm).
+        joint_knots: the joint knots, (n, J) [rad, m].
         limits: the limits (SI).
         lower_bounds: eq. 4.17 lower bound of each interval [s].
         samples_per_span: torque/tip sampling of the optimisers' evaluation.
         recheck_samples_per_span: sampling of the independent re-check.
         config: the config it came from (None when built by hand).
+        orientation_knots: the tip's planned orientation at each knot [rad], or None.
+        notes: console notes on implicit choices (locked joints, mimics, elbow).
     """
 
     title: str
     robot: RobotModel
-    curve: CurvePath
+    curve: CurvePath | None
     cartesian_knots: np.ndarray
     joint_knots: np.ndarray
     limits: Limits
@@ -60,6 +64,8 @@ class Problem:
     samples_per_span: int = 16
     recheck_samples_per_span: int = 64
     config: Config | None = None
+    orientation_knots: np.ndarray | None = None
+    notes: list[str] = field(default_factory=list)
 
     @property
     def n_intervals(self) -> int:
@@ -98,10 +104,11 @@ class Problem:
         return arr
 
 
-def _deg_pairs(pairs) -> tuple:
-    if pairs is None:
-        return (None, None)
-    return tuple(None if p is None else (math.radians(p[0]), math.radians(p[1])) for p in pairs)
+def _si_pairs(pairs, quantity: str, joint_units: Sequence[str]) -> tuple:
+    """User-unit ``[lower, upper]`` pairs (one per joint) to SI."""
+    return tuple(None if p is None else tuple(float(v) for v in to_si(np.asarray(p, dtype=float),
+                                                                       quantity, u))
+                 for p, u in zip(pairs, joint_units))
 
 
 def limits_from_config(config: Config, robot: RobotModel, scara_limits: dict | None = None
@@ -109,23 +116,108 @@ def limits_from_config(config: Config, robot: RobotModel, scara_limits: dict | N
     """SI limits from the config's ``[limits]`` (user units), SCARA.DAT and, if asked, the URDF.
 
     Precedence: a ``[limits]`` entry, then SCARA.DAT's value, then (``from_urdf = true``) the
-    URDF's position/velocity/effort limits.
+    URDF's position/velocity/effort limits. Every joint entry has one pair per planned joint.
+
+    Raises:
+        ConfigError: an entry's pair count differs from the number of planned joints.
     """
     lc = config.limits
     values: dict[str, object] = {}
     urdf = robot.urdf_limits() if lc.from_urdf else None
-    for name in ("position", "velocity", "acceleration", "jerk", "torque"):
+    n = robot.n_joints
+    for name in JOINT_QUANTITIES:
         given = getattr(lc, name)
         if given is None and scara_limits is not None:
             given = [tuple(p) for p in scara_limits[name]]
         if given is not None:
-            values[name] = tuple(given) if name == "torque" else _deg_pairs(given)
+            if len(given) != n:
+                raise ConfigError(
+                    f"{config.source or 'config'}: limits.{name}: {len(given)} pair(s) given, but "
+                    f"{n} joints are planned ({', '.join(robot.joint_names)}); give one "
+                    "[lower, upper] per planned joint ([] for none)", given,
+                    field=f"limits.{name}", file=None if config.source is None else
+                    str(config.source))
+            values[name] = _si_pairs(given, name, robot.joint_units)
         elif urdf is not None and name in urdf:
             values[name] = tuple(urdf[name])
+        else:
+            values[name] = (None,) * n
     tip = lc.tip_acceleration
     if tip is None and scara_limits is not None:
         tip = scara_limits["tip_acceleration"]
     return Limits(tip_acceleration=tip, **values)
+
+
+def _orientation_knots(config: Config, curve: CurvePath, knots_param: np.ndarray | None,
+                       n_knots: int) -> np.ndarray | None:
+    """The tip's orientation at each knot [rad], unwrapped, or None (free)."""
+    pc = config.path
+    o = pc.orientation
+    if o is None or o == "free":
+        return None
+    if o == "tangent":
+        s = knots_param if knots_param is not None else np.arange(n_knots, dtype=float)
+        if pc.curve == "knots":
+            pts = np.asarray(curve.points, dtype=float)
+            d = np.gradient(pts, axis=0)
+        else:
+            d = np.asarray(curve(s, 1), dtype=float)
+        bad = np.flatnonzero(np.hypot(d[:, 0], d[:, 1]) < 1e-12)
+        if bad.size:
+            raise ConfigError(f"path.orientation = \"tangent\": the path has no tangent at knot "
+                              f"{int(bad[0]) + 1} (zero derivative)", "tangent",
+                              field="path.orientation")
+        return np.unwrap(np.arctan2(d[:, 1], d[:, 0]))
+    if isinstance(o, list):
+        angles = np.unwrap(np.radians(np.asarray(o, dtype=float)))
+        if pc.curve == "knots":
+            return angles
+        # Blended by the curve's own basis: the angle rides along as a third coordinate.
+        pts = np.column_stack([np.asarray(curve.points, dtype=float)[:, :2], angles])
+        blended = make_curve(pc.curve, pts, order=pc.order)
+        return np.asarray(blended(knots_param), dtype=float)[:, 2]
+    return np.full(n_knots, math.radians(float(o)))
+
+
+def _robot(config: Config):
+    """The robot model of a config, and its SCARA.DAT limits (or None)."""
+    rc = config.robot
+    joint_path = config.path.curve == "joints"
+    if rc.scara_dat is not None:
+        from .robot.scara_dat import read_scara_dat
+
+        dat = read_scara_dat(rc.scara_dat)
+        payload = rc.payload if rc.payload else dat.payload
+        robot = RobotModel(rc.scara_dat, payload=payload, urdf_xml=dat.urdf(),
+                           tip_offset=rc.tip_offset, plane=rc.plane, gravity=rc.gravity)
+        return robot, dat.limits_dict()
+    robot = RobotModel(rc.urdf, joints=rc.joints, tip=rc.tip, locked=rc.locked,
+                       locked_units="user", payload=rc.payload, tip_offset=rc.tip_offset,
+                       plane=rc.plane, gravity=rc.gravity, all_joints=joint_path,
+                       require_planar=not joint_path)
+    return robot, None
+
+
+def _notes(config: Config, robot: RobotModel) -> list[str]:
+    """Console notes on what the config left implicit: locked joints and mimics."""
+    notes = []
+    if robot.locked:
+        parts = []
+        for name, value in robot.locked_user.items():
+            unit = "m" if name in robot._prismatic else "deg"
+            parts.append(f"{name} at {value:g} {unit}")
+        origin = "robot.locked" if config.robot.locked else "default 0"
+        default = "" if config.robot.joints else " (the default: " + (
+            "every movable joint" if config.path.curve == "joints" else
+            "the first two movable joints") + "; set robot.joints to plan others)"
+        notes.append(f"planned joints: {', '.join(robot.joint_names)}{default}; locked "
+                     f"({origin}): {', '.join(parts)}; their holding torques are reported in "
+                     "locked_joints")
+    for m in robot.mimics.values():
+        state = "locked with it" if m.joint in robot.locked_mimics else "moves with it"
+        notes.append(f"mimic joint {m.joint} follows {m.directing} (x{m.multiplier:g} "
+                     f"{m.offset:+g}); {state}")
+    return notes
 
 
 def build_problem(config: Config) -> Problem:
@@ -133,32 +225,51 @@ def build_problem(config: Config) -> Problem:
 
     Raises:
         RobopathError: an :class:`~robopath.exceptions.InputError` naming the culprit (URDF,
-            joint, curve field, unreachable or singular knot...).
+            joint, curve field, unreachable or singular knot, a limit entry whose pair count
+            does not match the planned joints...).
     """
     rc = config.robot
-    scara_limits = None
-    if rc.scara_dat is not None:
-        from .robot.scara_dat import read_scara_dat
-
-        dat = read_scara_dat(rc.scara_dat)
-        payload = rc.payload if rc.payload else dat.payload
-        robot = RobotModel(rc.scara_dat, payload=payload, urdf_xml=dat.urdf(),
-                           tip_offset=rc.tip_offset)
-        scara_limits = dat.limits_dict()
-    else:
-        robot = RobotModel(rc.urdf, joints=rc.joints, tip=rc.tip, locked=rc.locked,
-                           locked_units="user",
-                           payload=rc.payload, tip_offset=rc.tip_offset)
+    robot, scara_limits = _robot(config)
     pc = config.path
-    curve = make_curve(pc.curve, pc.points, order=pc.order)
-    # Explicit knots are the points themselves; a curve is sampled into `samples` knots.
-    knots = curve.knots() if pc.curve == "knots" else curve.knots(pc.samples)
-    joint_knots = robot.inverse_kinematics(knots, elbow=rc.elbow)
     limits = limits_from_config(config, robot, scara_limits)
+    notes = _notes(config, robot)
+    orientation = None
+    if pc.curve == "joints":
+        pts = np.asarray(pc.points, dtype=float)
+        if pts.shape[1] != robot.n_joints:
+            raise ConfigError(
+                f"{config.source or 'config'}: path.points: {pts.shape[1]} column(s) per knot, but "
+                f"{robot.n_joints} joints are planned ({', '.join(robot.joint_names)}); give one "
+                "value per planned joint [deg or m]", pts.shape[1], field="path.points")
+        if len(pts) < 2:
+            raise ConfigError(f"{config.source or 'config'}: path.points: a joint path needs at "
+                              f"least 2 knots, got {len(pts)}", len(pts), field="path.points")
+        joint_knots = robot.from_user(pts)
+        knots = robot.forward_kinematics(joint_knots)
+        curve = None
+    else:
+        curve = make_curve(pc.curve, pc.points, order=pc.order)
+        # Explicit knots are the points themselves; a curve is sampled into `samples` knots.
+        if pc.curve == "knots":
+            knots, params = curve.knots(), None
+        else:
+            params = curve.knot_parameters(pc.samples)
+            knots = curve(params)
+        if robot.n_joints < 3 and pc.orientation not in (None, "free"):
+            raise ConfigError(f"{config.source or 'config'}: path.orientation: a tip orientation "
+                              f"needs 3 or more planned joints; {', '.join(robot.joint_names)} "
+                              "can only place the tip", pc.orientation, field="path.orientation")
+        orientation = _orientation_knots(config, curve, params, len(knots))
+        joint_knots = robot.inverse_kinematics(knots, elbow=rc.elbow, orientation=orientation,
+                                               position_limits=limits.position)
+        if rc.elbow == "auto" and getattr(robot, "elbow_used", "positive") != "positive":
+            notes.append(f"robot.elbow = \"auto\": the positive branch does not fit the position "
+                         f"limits; planning on the {robot.elbow_used} branch")
     return Problem(config.title, robot, curve, np.asarray(knots, dtype=float), joint_knots, limits,
                    interval_lower_bounds(joint_knots, limits),
                    config.evaluation.samples_per_span,
-                   config.evaluation.recheck_samples_per_span, config)
+                   config.evaluation.recheck_samples_per_span, config,
+                   orientation_knots=orientation, notes=notes)
 
 
 def _recheck(problem: Problem, h: np.ndarray) -> tuple[np.ndarray, Evaluation]:

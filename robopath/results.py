@@ -1,9 +1,8 @@
 """Results: the :class:`PlanResult` dataclass, the contract's result JSON, the sampled CSV.
 
-Values inside a result are SI; :meth:`PlanResult.to_dict` converts to the user's units (degrees,
-deg/s, deg/s^2, deg/s^3, N m, m/s^2) for the JSON of ``../shared/contract.md``. Every file is
-written atomically: to a temporary file in the same folder, then renamed over the target, so an
-interrupted run never leaves a half-written file.
+Values inside a result are SI; :meth:`PlanResult.to_dict` converts to the user's units (degrees
+for revolute joints, metres for prismatic ones, N m, m/s^2: :mod:`robopath.units`) for the JSON
+of the user contract. Writing files is :mod:`robopath.output.files`' job.
 """
 
 from __future__ import annotations
@@ -12,27 +11,24 @@ import csv
 import io
 import json
 import math
-import os
-import tempfile
-import warnings
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .constraints import CONSTRAINTS, Evaluation
-from .exceptions import ConfigError, OutputError, RobopathError, RobopathWarning
 from .spline import JointSpline
+from .units import JOINT_QUANTITIES, csv_unit, to_user, unit
 
 if TYPE_CHECKING:  # pragma: no cover
     from .planner import Problem
 
-__all__ = ["OptimizerInfo", "PlanResult", "write_atomic", "load_result", "CSV_SAMPLES_PER_SPAN"]
+__all__ = ["OptimizerInfo", "PlanResult", "CSV_SAMPLES_PER_SPAN", "SCHEMA_VERSION"]
 
 #: Rows of the trajectory CSV per knot interval (both ends included; knots are never repeated).
 CSV_SAMPLES_PER_SPAN = 50
-_ANGULAR = ("position", "velocity", "acceleration", "jerk")
+#: Version of the result file's layout (``schema``); files without it are wave-1 (version 1).
+SCHEMA_VERSION = 2
 
 
 @dataclass
@@ -89,14 +85,21 @@ class PlanResult:
         title: the problem's name.
         intervals: knot intervals [s].
         feasible: every limit holds, by the independent re-check.
-        cartesian_knots: (n, 2) [m].
-        joint_knots: (n, 2) [rad].
+        cartesian_knots: the tip at each knot, (n, 2) plane or (n, 3) world coordinates [m].
+        joint_knots: (n, J) [rad, m].
         evaluation: the re-check's constraint evaluation.
         optimizer: how it was optimised (None for ``check``).
-        robot: a description of the robot (name, URDF, joints, tip, link lengths, payload).
-        control_points: the curve's control points [m].
+        robot: a description of the robot (name, URDF, joints, tip, plane, payload...).
+        control_points: the curve's control points [m] (the joint knots in user units for a
+            joint path).
         curve: the curve kind.
         violations: one line per violated limit (user units).
+        path: the path's settings (curve, samples, order, orientation).
+        joint_names: the planned joints' URDF names.
+        joint_units: ``"deg"`` or ``"m"`` per planned joint.
+        orientation_knots: the tip's planned orientation per knot [rad], or None.
+        locked_joints: ``{name: {"position": user units, "torque": {"min", "max"}}}``.
+        notes: the console notes of the problem (implicit choices).
     """
 
     title: str
@@ -111,6 +114,11 @@ class PlanResult:
     curve: str = ""
     violations: list[str] = field(default_factory=list)
     path: dict[str, Any] = field(default_factory=dict)
+    joint_names: list[str] = field(default_factory=lambda: ["joint1", "joint2"])
+    joint_units: list[str] = field(default_factory=lambda: ["deg", "deg"])
+    orientation_knots: np.ndarray | None = None
+    locked_joints: dict[str, Any] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
 
     @property
     def total_time(self) -> float:
@@ -119,7 +127,7 @@ class PlanResult:
 
     @property
     def spline(self) -> JointSpline:
-        """The joint spline [rad]."""
+        """The joint spline [rad, m]."""
         return self.evaluation.spline
 
     @classmethod
@@ -129,18 +137,45 @@ class PlanResult:
         r = problem.robot
         g = r.geometry
         robot = {"name": r.name, "urdf": str(r.urdf_path), "joints": r.joint_names,
-                 "tip": r.tip_name, "tip_offset": r.tip_offset, "payload": r.payload,
-                 "locked": r.locked_user, "link_lengths": [g.l1, g.l2],
+                 "joint_kinds": r.joint_kinds, "tip": r.tip_name, "tip_offset": r.tip_offset,
+                 "payload": r.payload, "locked": r.locked_user,
                  "scara_dat": r.urdf_path.suffix.upper() == ".DAT" or (
                      problem.config is not None and problem.config.robot.scara_dat is not None),
-                 "plane_axes": [g.e1.tolist(), g.e2.tolist()]}
-        path = {"curve": problem.curve.kind, "samples": len(problem.cartesian_knots)}
-        if getattr(problem.curve, "order", None) is not None and problem.curve.kind == "bspline":
+                 "gravity": r.gravity.tolist(), "planar": g is not None}
+        if g is not None:
+            robot["plane_axes"] = [g.e1.tolist(), g.e2.tolist()]
+            robot["plane_labels"] = list(g.labels)
+            robot["reach"] = g.reach
+            if problem.config is not None and problem.config.robot.plane is not None:
+                robot["plane"] = problem.config.robot.plane
+            if g.two_link is not None:
+                robot["link_lengths"] = [g.two_link.l1, g.two_link.l2]
+        if problem.config is not None and problem.config.path.curve == "joints":
+            robot["all_joints"] = True
+        kind = problem.curve.kind if problem.curve is not None else "joints"
+        path: dict[str, Any] = {"curve": kind, "samples": len(problem.cartesian_knots)}
+        if problem.curve is not None and kind == "bspline":
             path["order"] = int(problem.curve.order)
+        if problem.config is not None and problem.config.path.orientation is not None:
+            path["orientation"] = problem.config.path.orientation
+        if problem.curve is not None:
+            ctrl = np.asarray(problem.curve.points).tolist()
+        else:
+            ctrl = np.asarray(r.to_user(problem.joint_knots)).tolist()
+        locked = {}
+        if r.locked:
+            t = ev.spline.sample_times(64)
+            q, v, a = ev.spline.state(t)
+            tau = r.locked_torques(q, v, a)
+            for k, (name, value) in enumerate(r.locked_user.items()):
+                locked[name] = {"position": value,
+                                "torque": {"min": float(tau[:, k].min()),
+                                           "max": float(tau[:, k].max())}}
         return cls(problem.title, np.asarray(ev.h, dtype=float), bool(ev.feasible),
                    problem.cartesian_knots, problem.joint_knots, ev, optimizer, robot,
-                   np.asarray(problem.curve.points).tolist(), problem.curve.kind,
-                   _user_violations(ev), path)
+                   ctrl, kind, _user_violations(ev, r.joint_names, r.joint_units), path,
+                   list(r.joint_names), list(r.joint_units), problem.orientation_knots, locked,
+                   list(problem.notes))
 
     def constraint_table(self) -> dict[str, dict[str, Any]]:
         """The contract's ``constraints`` object: extremes and limits per joint, user units."""
@@ -149,33 +184,43 @@ class PlanResult:
             v = self.evaluation.values.get(name)
             if v is None:
                 continue
-            conv = math.degrees if name in _ANGULAR else float
-
-            def f(x: float, conv=conv) -> float:
-                # 12 significant digits: the limits come back from radians without binary noise
-                # (239.99999999999997 -> 240.0); far below any physical precision.
-                return float(f"{conv(x):.12g}")
-
             if name == "tip_acceleration":
                 out[name] = {"max": float(v.max[0]), "upper": _num(v.upper[0])}
                 continue
-            out[name] = {"min": [f(x) for x in v.min], "max": [f(x) for x in v.max],
-                         "lower": [None if not math.isfinite(x) else f(x) for x in v.lower],
-                         "upper": [None if not math.isfinite(x) else f(x) for x in v.upper]}
+
+            def f(x: float, j: int) -> float | None:
+                # 12 significant digits: the limits come back from radians without binary noise
+                # (239.99999999999997 -> 240.0); far below any physical precision.
+                if not math.isfinite(x):
+                    return None
+                return float(f"{float(to_user(x, name, self.joint_units[j])):.12g}")
+
+            out[name] = {key: [f(x, j) for j, x in enumerate(getattr(v, key))]
+                         for key in ("min", "max", "lower", "upper")}
         return out
+
+    def joint_knots_user(self) -> np.ndarray:
+        """The joint knots in user units (deg for revolute joints, m for prismatic)."""
+        return to_user(self.joint_knots, "position", self.joint_units)
 
     def to_dict(self) -> dict[str, Any]:
         """The contract's result JSON (plus extra keys: title, curve, robot, knot times...)."""
         out: dict[str, Any] = {
+            "schema": SCHEMA_VERSION,
             "total_time": self.total_time,
             "intervals": self.intervals.tolist(),
             "feasible": self.feasible,
             "cartesian_knots": np.asarray(self.cartesian_knots).tolist(),
-            "joint_knots_deg": np.degrees(self.joint_knots).tolist(),
+            "joint_knots_deg": self.joint_knots_user().tolist(),
+            "joint_names": list(self.joint_names),
+            "joint_units": list(self.joint_units),
             "constraints": self.constraint_table(),
         }
+        if self.orientation_knots is not None:
+            out["orientation_knots_deg"] = np.degrees(self.orientation_knots).tolist()
         if self.optimizer is not None:
             out["optimizer"] = self.optimizer.to_dict()
+        out["locked_joints"] = self.locked_joints
         out["violations"] = self.violations
         out["knot_times"] = self.spline.times.tolist()
         out["title"] = self.title
@@ -183,9 +228,10 @@ class PlanResult:
         out["control_points"] = self.control_points
         out["path"] = self.path
         out["robot"] = self.robot
+        out["notes"] = self.notes
         out["units"] = {"time": "s", "length": "m", "angle": "deg", "velocity": "deg/s",
                         "acceleration": "deg/s^2", "jerk": "deg/s^3", "torque": "N m",
-                        "tip_acceleration": "m/s^2"}
+                        "tip_acceleration": "m/s^2", "prismatic": "m, m/s, m/s^2, m/s^3, N"}
         return out
 
     def to_json(self) -> str:
@@ -201,24 +247,31 @@ class PlanResult:
 
         Returns:
             Columns: ``time`` [s], ``position``/``velocity``/``acceleration``/``jerk`` (k, J)
-            [deg...], and with a robot ``torque`` (k, J) [N m], ``tip`` (k, 2) [m] and
-            ``tip_acceleration`` (k,) [m/s^2].
+            [deg or m...], and with a robot ``torque`` (k, J) [N m or N], ``tip`` (k, 2 or 3)
+            [m] and ``tip_acceleration`` (k,) [m/s^2].
         """
-        return _sample_spline(self.spline, per_span, robot)
+        return sample_spline(self.spline, per_span, robot, self.joint_units)
 
     def to_csv(self, robot=None, per_span: int = CSV_SAMPLES_PER_SPAN) -> str:
-        """The sampled trajectory as CSV text (see :meth:`sample`)."""
+        """The sampled trajectory as CSV text (see :meth:`sample`).
+
+        Columns: ``time_s``, ``<URDF joint name>_<quantity>_<unit>`` per joint and quantity,
+        then the tip's coordinates named by the plane's axes (``tip_x_m``, ``tip_z_m``; world
+        x, y, z for a non-planar arm) and ``tip_acceleration_m_s2``.
+        """
         cols = self.sample(per_span, robot)
         header = ["time_s"]
         parts = [cols["time"][:, None]]
-        units = {"position": "deg", "velocity": "deg_s", "acceleration": "deg_s2",
-                 "jerk": "deg_s3", "torque": "Nm"}
-        for key in ("position", "velocity", "acceleration", "jerk", "torque"):
+        for key in JOINT_QUANTITIES:
             if key in cols:
-                header += [f"joint{j + 1}_{key}_{units[key]}" for j in range(cols[key].shape[1])]
+                header += [f"{n}_{key}_{csv_unit(key, u)}"
+                           for n, u in zip(self.joint_names, self.joint_units)]
                 parts.append(cols[key])
         if "tip" in cols:
-            header += ["tip_x_m", "tip_y_m", "tip_acceleration_m_s2"]
+            labels = self.robot.get("plane_labels") if cols["tip"].shape[1] == 2 else None
+            labels = labels or (["x", "y"] if cols["tip"].shape[1] == 2 else ["x", "y", "z"])
+            header += [f"tip_{lab.replace('-', 'neg')}_m" for lab in labels]
+            header += ["tip_acceleration_m_s2"]
             parts += [cols["tip"], cols["tip_acceleration"][:, None]]
         table = np.hstack(parts)
         buf = io.StringIO()
@@ -229,12 +282,17 @@ class PlanResult:
         return buf.getvalue()
 
 
-def _sample_spline(sp: JointSpline, per_span: int, robot=None) -> dict[str, np.ndarray]:
+def sample_spline(sp: JointSpline, per_span: int, robot=None,
+                  joint_units: list[str] | None = None) -> dict[str, np.ndarray]:
     """Columns of a sampled trajectory in user units (see :meth:`PlanResult.sample`)."""
+    units = joint_units or (list(robot.joint_units) if robot is not None else
+                            ["deg"] * sp.n_joints)
     t = sp.sample_times(per_span)
     q, v, a = sp.state(t)
-    cols = {"time": t, "position": np.degrees(q), "velocity": np.degrees(v),
-            "acceleration": np.degrees(a), "jerk": np.degrees(sp(t, 3))}
+    cols = {"time": t, "position": to_user(q, "position", units),
+            "velocity": to_user(v, "velocity", units),
+            "acceleration": to_user(a, "acceleration", units),
+            "jerk": to_user(sp(t, 3), "jerk", units)}
     if robot is not None:
         cols["torque"] = robot.torques(q, v, a)
         cols["tip"] = robot.forward_kinematics(q)
@@ -243,15 +301,22 @@ def _sample_spline(sp: JointSpline, per_span: int, robot=None) -> dict[str, np.n
     return cols
 
 
-def _user_violations(ev: Evaluation) -> list[str]:
+
+
+def _user_violations(ev: Evaluation, names: list[str] | None = None,
+                     joint_units: list[str] | None = None) -> list[str]:
     out = []
-    units = {"position": "deg", "velocity": "deg/s", "acceleration": "deg/s^2",
-             "jerk": "deg/s^3", "torque": "N m", "tip_acceleration": "m/s^2"}
     for v in ev.values.values():
-        f = math.degrees if v.name in _ANGULAR else float
-        for j in range(len(v.max)):
-            label = v.name.replace("_", " ") + ("" if v.min is None else f" of joint {j + 1}")
-            u = units[v.name]
+        n = len(v.max)
+        jn = names or [f"joint {j + 1}" for j in range(n)]
+        ju = joint_units or ["deg"] * n
+        for j in range(n):
+            if v.min is None:
+                label, u, f = v.name.replace("_", " "), unit(v.name), float
+            else:
+                label = f"{v.name} of {jn[j]}"
+                u = unit(v.name, ju[j])
+                f = (lambda x, name=v.name, uu=ju[j]: float(to_user(x, name, uu)))
             if v.max[j] > v.upper[j]:
                 t = "" if v.t_max is None else f" at t = {v.t_max[j]:.4g} s"
                 out.append(f"{label}: max {f(v.max[j]):.6g} {u} > upper limit "

@@ -110,7 +110,7 @@ def test_check_thesis_optimum_and_violations(capsys, tmp_path):
     faster = ",".join(str(h * 0.97) for h in T6["bezier"])
     code, out, err = run(capsys, "check", BEZIER, "--intervals", faster)
     assert code == 3
-    assert "acceleration of joint 2" in err and "upper limit 70" in err
+    assert "acceleration of joint2" in err and "upper limit 70" in err
 
 
 def test_scara_dat_gives_the_same_result_as_the_toml(capsys, tmp_path):
@@ -260,7 +260,7 @@ def test_infeasible_plan_exits_3_and_lists_violations(capsys, tmp_path):
     code, _, err = run(capsys, "plan", write_toml(tmp_path, toml_from_dict(data)),
                        "--optimizer", "slsqp", "--json", tmp_path / "r.json")
     assert code == 3
-    assert "position of joint 1" in err and "upper limit 100" in err
+    assert "position of joint1" in err and "upper limit 100" in err
     assert json.loads((tmp_path / "r.json").read_text())["feasible"] is False
 
 

@@ -61,7 +61,7 @@ def test_relative_paths_resolve_against_the_config(tmp_path):
     (lambda d: d["path"].update(points=[[0, 0], [1]]), "path.points[1]", "[x, y] pair"),
     (lambda d: d["robot"].update(payload=-1), "robot.payload", ">= 0"),
     (lambda d: d["robot"].update(elbow="up"), "robot.elbow", "'up' is not one of"),
-    (lambda d: d["robot"].update(joints="joint1"), "robot.joints", "two joint names"),
+    (lambda d: d["robot"].update(joints="joint1"), "robot.joints", "a list of joint names"),
     (lambda d: d.update(optimizer={"method": "newton"}), "optimizer.method", "newton"),
     (lambda d: d.update(optimizer={"acceleration": 0.5}), "optimizer.acceleration", ">= 1"),
     (lambda d: d.update(optimizer={"initial": [1, 0]}), "optimizer.initial[1]", "> 0"),

@@ -137,7 +137,7 @@ def test_check_reports_violations_and_feasibility():
     assert slow.feasible and slow.violations == []
     fast = check(problem, [0.5] * 8)
     assert not fast.feasible
-    assert any("acceleration of joint 2" in v for v in fast.violations)
+    assert any("acceleration of joint2" in v for v in fast.violations)
 
 
 def test_infeasible_start_is_repaired_by_the_starting_point_algorithm():

@@ -10,10 +10,12 @@ from typing import Any
 import numpy as np
 
 from ..exceptions import ConfigError, RobopathError, RobopathWarning
-from ..results import CSV_SAMPLES_PER_SPAN, _sample_spline
+from ..results import CSV_SAMPLES_PER_SPAN, sample_spline
+from ..units import to_si, to_user
 from ..spline import JointSpline
 
-__all__ = ["load_result", "robot_from_result", "trajectory_from_result", "curve_from_result"]
+__all__ = ["load_result", "robot_from_result", "trajectory_from_result", "curve_from_result",
+           "result_joints"]
 
 
 def load_result(path: str | Path) -> dict[str, Any]:
@@ -46,8 +48,8 @@ def load_result(path: str | Path) -> dict[str, Any]:
             arr = np.asarray(data[key], dtype=float)
         except (TypeError, ValueError):
             raise bad(key, f"expected {shape_text}") from None
-        if (width is None and arr.ndim != 1) or (width is not None and
-                                                 (arr.ndim != 2 or arr.shape[1] != width)):
+        if (width is None and arr.ndim != 1) or (width is not None and (
+                arr.ndim != 2 or arr.shape[1] < 1 or (width > 0 and arr.shape[1] != width))):
             raise bad(key, f"expected {shape_text}")
         if not np.all(np.isfinite(arr)):
             raise bad(key, "values must be finite")
@@ -56,12 +58,33 @@ def load_result(path: str | Path) -> dict[str, Any]:
     h = numbers("intervals", "a list of knot intervals [s]", None)
     if h.size < 1 or np.any(h <= 0):
         raise bad("intervals", "expected at least one interval, every one > 0 s")
-    joints = numbers("joint_knots_deg", "a list of [theta1, theta2] per knot [deg]", 2)
-    cart = numbers("cartesian_knots", "a list of [x, y] per knot [m]", 2)
+    joints = numbers("joint_knots_deg", "a list of joint values per knot [deg or m]", -1)
+    cart = numbers("cartesian_knots", "a list of [x, y] (or [x, y, z]) per knot [m]", -1)
+    if cart.shape[1] not in (2, 3):
+        raise bad("cartesian_knots", "expected a list of [x, y] (or [x, y, z]) per knot [m]")
     for key, arr in (("joint_knots_deg", joints), ("cartesian_knots", cart)):
         if len(arr) != len(h) + 1:
             raise bad(key, f"{len(arr)} knots for {len(h)} intervals (expected {len(h) + 1})")
+    n = joints.shape[1]
+    names = data.get("joint_names")
+    if names is not None and (not isinstance(names, list) or len(names) != n or
+                              not all(isinstance(x, str) for x in names)):
+        raise bad("joint_names", f"expected {n} joint names (one per column of joint_knots_deg)")
+    units = data.get("joint_units")
+    if units is not None and (not isinstance(units, list) or len(units) != n or
+                              not all(u in ("deg", "m") for u in units)):
+        raise bad("joint_units", f"expected {n} of \"deg\" or \"m\" (one per planned joint)")
+    if names is None and n != 2:
+        raise bad("joint_names", "missing: a result with other than two joints names them")
     return data
+
+
+def result_joints(data: dict[str, Any]) -> tuple[list[str], list[str]]:
+    """The planned joints' names and units of a (loaded) result; wave-1 files: the SCARA's."""
+    n = len(data["joint_knots_deg"][0])
+    names = data.get("joint_names") or [f"joint{j + 1}" for j in range(n)]
+    units = data.get("joint_units") or ["deg"] * n
+    return list(names), list(units)
 
 
 def robot_from_result(data: dict[str, Any]):
@@ -81,12 +104,15 @@ def robot_from_result(data: dict[str, Any]):
     urdf = Path(desc["urdf"])
     kwargs = dict(joints=desc.get("joints"), tip=desc.get("tip"),
                   tip_offset=desc.get("tip_offset"), payload=desc.get("payload", 0.0),
-                  locked=desc.get("locked") or None, locked_units="user")
+                  locked=desc.get("locked") or None, locked_units="user",
+                  plane=desc.get("plane"), gravity=desc.get("gravity"),
+                  require_planar=bool(desc.get("planar", True)))
     if desc.get("scara_dat") or urdf.suffix.upper() == ".DAT":
         from ..robot.scara_dat import read_scara_dat
 
         return RobotModel(urdf, urdf_xml=read_scara_dat(urdf).urdf(),
-                          payload=kwargs["payload"], tip_offset=kwargs["tip_offset"])
+                          payload=kwargs["payload"], tip_offset=kwargs["tip_offset"],
+                          plane=kwargs["plane"], gravity=kwargs["gravity"])
     return RobotModel(urdf, **kwargs)
 
 
@@ -107,7 +133,8 @@ def trajectory_from_result(data: dict[str, Any], per_span: int = CSV_SAMPLES_PER
         [deg], ``cartesian_knots`` (n, 2) [m], ``limits`` (the result's ``constraints``) and
         ``robot`` (the model, or None).
     """
-    knots = np.radians(np.asarray(data["joint_knots_deg"], dtype=float))
+    names, units = result_joints(data)
+    knots = to_si(np.asarray(data["joint_knots_deg"], dtype=float), "position", units)
     h = np.asarray(data["intervals"], dtype=float)
     sp = JointSpline.fit(knots, h)
     if robot is None:
@@ -117,9 +144,10 @@ def trajectory_from_result(data: dict[str, Any], per_span: int = CSV_SAMPLES_PER
             warnings.warn(f"torques and tip acceleration left out: the result's robot cannot be "
                           f"rebuilt ({err.message})", RobopathWarning, stacklevel=2)
             robot = None
-    cols = _sample_spline(sp, per_span, robot)
+    cols = sample_spline(sp, per_span, robot, units)
     cols["knot_times"] = sp.times
-    cols["joint_knots"] = np.degrees(knots)
+    cols["joint_knots"] = to_user(knots, "position", units)
+    cols["joint_names"], cols["joint_units"] = names, units
     cols["cartesian_knots"] = np.asarray(data["cartesian_knots"], dtype=float)
     cols["limits"] = data.get("constraints", {})
     cols["robot"] = robot
