@@ -111,7 +111,7 @@ class TwoLink:
 
         Returns:
             ``(cos of the in-plane elbow angle, [solution with sin > 0, solution with sin < 0])``,
-            each ``(theta1, theta2)`` [rad], unwrapped to (-pi, pi]. The caller checks reach.
+            each ``(theta1, theta2)`` [rad] (not wrapped). The caller checks reach.
         """
         dx, dy = np.asarray(p, dtype=float) - self.origin
         c2 = (dx * dx + dy * dy - self.l1 ** 2 - self.l2 ** 2) / (2 * self.l1 * self.l2)  # 2.29
@@ -122,8 +122,8 @@ class TwoLink:
             th2 = np.arctan2(s2, cc)                                                    # 2.31
             k1, k2 = self.l1 + self.l2 * cc, self.l2 * s2                               # 2.33a
             th1 = np.arctan2(k1 * dy - k2 * dx, k1 * dx + k2 * dy)                      # 2.34-36
-            out.append(np.array([wrap(self.sign1 * (th1 - self.offset1)),
-                                 wrap(self.sign2 * (th2 - self.offset2))]))
+            out.append(np.array([self.sign1 * (th1 - self.offset1),
+                                 self.sign2 * (th2 - self.offset2)]))
         return float(c2), out
 
     @property
