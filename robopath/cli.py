@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Sequence
 
 from . import __version__
+from .config import CURVES, METHODS
 from .exceptions import ConfigError, InputError, OutputError, RobopathError
 
 __all__ = ["build_parser", "main"]
@@ -51,8 +52,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
 
     def common(p: argparse.ArgumentParser) -> None:
-        p.add_argument("--curve", choices=["bezier", "bspline", "parabolic", "knots"],
-                       help="override [path] curve")
+        p.add_argument("--curve", choices=list(CURVES), help="override [path] curve")
         p.add_argument("--scara-dat", metavar="FILE",
                        help="the thesis's SCARA.DAT (arm parameters and limits) in place of the "
                             "config's robot and limits")
@@ -64,7 +64,7 @@ def build_parser() -> argparse.ArgumentParser:
                                    "constraint. Exit 0: feasible; 2: bad input; 3: infeasible.")
     p.add_argument("config", metavar="CONFIG", help="TOML config file")
     common(p)
-    p.add_argument("--optimizer", choices=["hooke-jeeves", "slsqp", "hooke-jeeves+slsqp"],
+    p.add_argument("--optimizer", choices=list(METHODS),
                    help="override [optimizer] method")
     p.add_argument("--initial", metavar="H[,H2,...]",
                    help="initial interval(s) [s]: one for all, or one per interval")
@@ -105,6 +105,18 @@ def build_parser() -> argparse.ArgumentParser:
                     help="write a self-contained HTML file instead of serving live")
     an.add_argument("--fps", type=float, default=30.0, help="animation frames per second")
     an.add_argument("--debug", action="store_true", help="show tracebacks of errors")
+
+    inf = sub.add_parser("info", help="a URDF's joints, plane, reach and limits",
+                         description="Print a URDF's movable joints, which would be planned and "
+                                     "which locked, the arm's plane and its axes, the base's and "
+                                     "joint 1's positions in the plane, the reach and the URDF's "
+                                     "limits (user units).")
+    inf.add_argument("urdf", metavar="URDF")
+    inf.add_argument("--joints", metavar="J1,J2,...", help="the joints to plan (default: the "
+                     "first two movable joints)")
+    inf.add_argument("--plane", metavar="AXES", help="the arm's plane, e.g. xz (default: automatic)")
+    inf.add_argument("--json", action="store_true", help="print JSON instead of text")
+    inf.add_argument("--debug", action="store_true", help="show tracebacks of errors")
     return parser
 
 
@@ -155,6 +167,14 @@ def _check_writable(folder: Path | None, file: Path | None) -> None:
             raise OutputError(f"cannot write {file}: it is a folder", str(file))
 
 
+def _print_notes(problem, quiet: bool) -> None:
+    """The problem's notes on implicit choices (locked joints, mimics, elbow), on stderr."""
+    if quiet:
+        return
+    for note in problem.notes:
+        print(f"robopath: note: {note}", file=sys.stderr)
+
+
 def _summary(result) -> None:
     """A short human summary of a plan/check result."""
     from .output.tables import result_table
@@ -174,6 +194,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         problem.intervals(_floats(args.initial, "--initial"), field="--initial")
     result = plan(problem)
     write_result_files(result, out, problem.robot, json_file)
+    _print_notes(problem, args.quiet)
     if not args.quiet:
         _summary(result)
     if not result.feasible:
@@ -194,6 +215,7 @@ def _cmd_check(args: argparse.Namespace) -> int:
     problem = _problem(args)
     result = check(problem, intervals)
     write_result_files(result, None, problem.robot, json_file, plots=False)
+    _print_notes(problem, args.quiet)
     if not args.quiet:
         _summary(result)
     if not result.feasible:
@@ -250,8 +272,38 @@ def _cmd_animate(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_info(args: argparse.Namespace) -> int:
+    import json
+
+    from .robot import RobotModel
+    from .robot.info import describe_text
+
+    joints = [j.strip() for j in args.joints.split(",") if j.strip()] if args.joints else None
+    if args.plane:
+        from .robot.plane import parse_plane
+
+        try:
+            parse_plane(args.plane)
+        except ValueError as err:
+            raise ConfigError(f"--plane: {err}", args.plane, field="--plane") from None
+    path = Path(args.urdf)
+    if path.suffix.upper() == ".DAT":
+        from .robot.scara_dat import read_scara_dat
+
+        robot = RobotModel(path, urdf_xml=read_scara_dat(path).urdf(), require_planar=False,
+                           plane=args.plane)
+    else:
+        robot = RobotModel(path, joints=joints, require_planar=False, plane=args.plane)
+    desc = robot.describe()
+    if args.json:
+        print(json.dumps(desc, indent=2))
+    else:
+        print(describe_text(desc))
+    return EXIT_OK
+
+
 _COMMANDS = {"plan": _cmd_plan, "check": _cmd_check, "reproduce": _cmd_reproduce,
-             "plot": _cmd_plot, "animate": _cmd_animate}
+             "plot": _cmd_plot, "animate": _cmd_animate, "info": _cmd_info}
 
 
 def _single_threaded_blas() -> None:

@@ -211,8 +211,8 @@ def _notes(config: Config, robot: RobotModel) -> list[str]:
             "every movable joint" if config.path.curve == "joints" else
             "the first two movable joints") + "; set robot.joints to plan others)"
         notes.append(f"planned joints: {', '.join(robot.joint_names)}{default}; locked "
-                     f"({origin}): {', '.join(parts)}; their holding torques are reported in "
-                     "locked_joints")
+                     f"({origin}): {', '.join(parts)}; their holding torques are reported "
+                     "(locked_joints)")
     for m in robot.mimics.values():
         state = "locked with it" if m.joint in robot.locked_mimics else "moves with it"
         notes.append(f"mimic joint {m.joint} follows {m.directing} (x{m.multiplier:g} "

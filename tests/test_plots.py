@@ -156,7 +156,7 @@ def test_single_axes_draws_every_joint(traj):
     ax = Figure().subplots()
     plot_joint_quantity(ax, traj, "velocity")
     labels = {line.get_label() for line in ax.get_lines()}
-    assert {"joint 1", "joint 2"} <= labels
+    assert {"joint1", "joint2"} <= labels
 
 
 def test_plot_joint_quantity_errors(traj):

@@ -74,6 +74,9 @@ QUANTITIES: dict[str, tuple[str, str, str]] = {
     "torque": ("joint torque [N m]", "N m", "torques"),
 }
 
+_LINEAR_UNITS = {"position": "m", "velocity": "m/s", "acceleration": "m/s²", "jerk": "m/s³",
+                 "torque": "N"}
+
 #: File name of each figure written by :func:`plot_result`, in writing order.
 PLOT_FILES: dict[str, str] = {
     "position": "joint_positions.png",
@@ -218,6 +221,30 @@ def _annotate_extremes(ax: "Axes", t: np.ndarray, y: np.ndarray, unit: str, colo
                     bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.85))
 
 
+def _joint_name(traj: dict[str, Any], j: int) -> str:
+    names = traj.get("joint_names")
+    return str(names[j]) if names and j < len(names) else f"joint {j + 1}"
+
+
+def _joint_unit(traj: dict[str, Any], j: int) -> str:
+    units = traj.get("joint_units")
+    return str(units[j]) if units and j < len(units) else "deg"
+
+
+def _quantity_label(name: str, units: Sequence[str]) -> tuple[str, str]:
+    """Axis label and unit of a joint quantity for joints of the given units."""
+    ylabel, unit, _ = QUANTITIES[name]
+    kinds = set(units)
+    if kinds == {"m"}:
+        unit = _LINEAR_UNITS[name]
+        ylabel = ylabel.split("[")[0].replace("angle", "position").replace("torque", "force") + \
+            f"[{unit}]"
+    elif kinds == {"deg", "m"}:
+        unit = f"{unit} | {_LINEAR_UNITS[name]}"
+        ylabel = ylabel.split("[")[0].replace("angle", "position") + f"[{unit}]"
+    return ylabel, unit
+
+
 def _joint_series(traj: dict[str, Any], name: str, j: int) -> tuple[np.ndarray, np.ndarray]:
     """Sampled (t, y) of one joint's quantity."""
     return np.asarray(traj["time"], dtype=float), np.asarray(traj[name], dtype=float)[:, j]
@@ -229,7 +256,8 @@ def _draw_joint_curve(ax: "Axes", traj: dict[str, Any], name: str, j: int, color
     spline = traj.get("spline")
     if name == "jerk" and spline is not None and getattr(spline, "jerk", None) is not None:
         edges = np.asarray(traj["knot_times"], dtype=float)
-        ax.stairs(np.degrees(np.asarray(spline.jerk, dtype=float)[:, j]), edges, baseline=None,
+        scale = 1.0 if _joint_unit(traj, j) == "m" else 180.0 / math.pi
+        ax.stairs(scale * np.asarray(spline.jerk, dtype=float)[:, j], edges, baseline=None,
                   color=color, lw=1.8, label=label)
         return
     t, y = _joint_series(traj, name, j)
@@ -288,7 +316,8 @@ def plot_joint_quantity(axes: "Axes | Sequence[Axes]", traj: dict[str, Any], nam
         ax = ax_list[j]
         color = _joint_color(j)
         y = values[:, j]
-        _draw_joint_curve(ax, traj, name, j, color, f"joint {j + 1}")
+        ylabel, unit = _quantity_label(name, [_joint_unit(traj, j)])
+        _draw_joint_curve(ax, traj, name, j, color, _joint_name(traj, j))
         if knots and knot_times.size:
             _knot_lines(ax, knot_times, label=True)
             if name == "position" and "joint_knots" in traj:
@@ -316,7 +345,7 @@ def plot_joint_quantity(axes: "Axes | Sequence[Axes]", traj: dict[str, Any], nam
                 _annotate_extremes(ax, t, y, unit, color)
         ax.set_xlim(float(t[0]), float(t[-1]))
         ax.set_ylabel(ylabel)
-        ax.set_title(f"joint {j + 1}", fontsize=10, loc="left")
+        ax.set_title(_joint_name(traj, j), fontsize=10, loc="left")
         ax.grid(True, axis="y", alpha=0.35)
         _legend_outside(ax)
     if knots and knot_times.size:
@@ -328,14 +357,14 @@ def plot_joint_quantity(axes: "Axes | Sequence[Axes]", traj: dict[str, Any], nam
 def _plot_joints_combined(ax: "Axes", traj: dict[str, Any], name: str, limits: bool,
                           knots: bool) -> "Axes":
     """Every joint of one quantity on a single Axes (the overview's panels)."""
-    ylabel, unit, _ = QUANTITIES[name]
     values = np.asarray(traj[name], dtype=float)
+    ylabel, unit = _quantity_label(name, [_joint_unit(traj, j) for j in range(values.shape[1])])
     knot_times = np.asarray(traj.get("knot_times", []), dtype=float)
     t = np.asarray(traj["time"], dtype=float)
     lims = traj.get("limits") or {}
     bounds: list[tuple[float, int, str]] = []
     for j in range(values.shape[1]):
-        _draw_joint_curve(ax, traj, name, j, _joint_color(j), f"joint {j + 1}")
+        _draw_joint_curve(ax, traj, name, j, _joint_color(j), _joint_name(traj, j))
         if limits:
             for key in ("lower", "upper"):
                 value = _limit(lims, name, key, j)
@@ -360,7 +389,7 @@ def _plot_joints_combined(ax: "Axes", traj: dict[str, Any], name: str, limits: b
         label = None
         if i in shown and tag not in labelled:
             labelled.add(tag)
-            label = "limits (all joints)" if shared else f"joint {j + 1} limits"
+            label = "limits (all joints)" if shared else f"{_joint_name(traj, j)} limits"
         ax.axhline(value, color=LIMIT_COLOR if shared else _joint_color(j), ls="--", lw=1.1,
                    alpha=0.9, label=label)
     ax.set_ylim(bottom, top)
@@ -455,7 +484,7 @@ def _knot_label_offsets(knots: np.ndarray, points: float = 14.0) -> list[tuple[f
 
 def plot_path(ax: "Axes", control_points: Any, knots: Any,
               curve: "CurvePath | str | None" = None, *, samples: int = 400,
-              number_knots: bool = True) -> "Axes":
+              number_knots: bool = True, axis_labels: Sequence[str] = ("x", "y")) -> "Axes":
     """Plot a Cartesian path with its control polygon and numbered knots (Fig. 6.1).
 
     Args:
@@ -467,6 +496,7 @@ def plot_path(ax: "Axes", control_points: Any, knots: Any,
             uses order 4), or None / ``"knots"`` for the polyline through the knots.
         samples: points of the dense curve.
         number_knots: write the knot numbers next to the knots.
+        axis_labels: the names of the plane's axes (``("x", "z")`` for an arm in the xz plane).
 
     Returns:
         ``ax``.
@@ -494,10 +524,39 @@ def plot_path(ax: "Axes", control_points: Any, knots: Any,
                         bbox=dict(boxstyle="circle,pad=0.2", fc="white", ec="tab:orange",
                                   lw=1.0, alpha=0.9))
     ax.set_aspect("equal", adjustable="datalim")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
+    ax.set_xlabel(f"{axis_labels[0]} [m]")
+    ax.set_ylabel(f"{axis_labels[1]} [m]")
     ax.grid(True, alpha=0.35)
     ax.legend(loc="best", fontsize=8, framealpha=0.9)
+    return ax
+
+
+def plot_path_3d(ax: Any, knots: Any, tip_path: Any) -> Any:
+    """The tip's path of a non-planar arm in 3-D (world frame), with its numbered knots.
+
+    Args:
+        ax: a 3-D Axes (``projection="3d"``).
+        knots: the tip at the knots, (n, 3) [m].
+        tip_path: the tip densely sampled along the trajectory, (k, 3) [m].
+
+    Returns:
+        ``ax``.
+    """
+    kn = np.asarray(knots, dtype=float)
+    pp = np.asarray(tip_path, dtype=float)
+    ax.plot(pp[:, 0], pp[:, 1], pp[:, 2], color="tab:blue", lw=2.0, label="tip path")
+    ax.scatter(kn[:, 0], kn[:, 1], kn[:, 2], color="tab:orange", edgecolor="black", s=30,
+               label="knots", depthshade=False)
+    for i, (x, y, z) in enumerate(kn):
+        ax.text(x, y, z, f" {i + 1}", fontsize=9, fontweight="bold")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m]")
+    span = np.ptp(np.vstack([pp, kn]), axis=0).max() or 1.0
+    centre = 0.5 * (np.vstack([pp, kn]).max(axis=0) + np.vstack([pp, kn]).min(axis=0))
+    for setter, c in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre):
+        setter(c - 0.6 * span, c + 0.6 * span)
+    ax.legend(loc="upper left", fontsize=8)
     return ax
 
 
@@ -511,25 +570,30 @@ class _Geometry2R:
         self.offset1, self.offset2 = float(offset1), float(offset2)
 
 
-def _arm_points(robot: Any, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Base (2,), elbows (n, 2) and tips (n, 2) [m] for joint angles (n, 2) [rad]."""
+def _arm_points(robot: Any, theta: np.ndarray) -> np.ndarray:
+    """The arm's polyline at each pose, (n, J + 1, 2) [m]: the planned joints, then the tip.
+
+    A :class:`robopath.robot.RobotModel` gives them by forward kinematics (any number of
+    joints); a bare 2R geometry (origin, link lengths, offsets) by its closed form.
+    """
+    if hasattr(robot, "joint_points"):
+        return np.asarray(robot.joint_points(theta), dtype=float)
     geom = getattr(robot, "geometry", robot)
     origin = np.asarray(geom.origin, dtype=float)[:2]
     a1 = theta[:, 0] + geom.offset1
     elbow = origin + geom.l1 * np.stack([np.cos(a1), np.sin(a1)], axis=1)
-    if hasattr(robot, "forward_kinematics"):
-        tip = np.asarray(robot.forward_kinematics(theta), dtype=float)
-    else:
-        a2 = a1 + theta[:, 1] + geom.offset2
-        tip = elbow + geom.l2 * np.stack([np.cos(a2), np.sin(a2)], axis=1)
-    return origin, elbow, tip
+    a2 = a1 + theta[:, 1] + geom.offset2
+    tip = elbow + geom.l2 * np.stack([np.cos(a2), np.sin(a2)], axis=1)
+    return np.stack([np.repeat(origin[None], len(theta), axis=0), elbow, tip], axis=1)
 
 
 def plot_arm(ax: "Axes", robot: Any, joint_knots_deg: Any, cartesian_knots: Any = None, *,
-             path_points: Any = None, number_knots: bool = True) -> "Axes":
+             path_points: Any = None, number_knots: bool = True,
+             axis_labels: Sequence[str] = ("x", "y"),
+             joint_units: Sequence[str] | None = None) -> "Axes":
     """Top view of the arm at every knot, over its path (Figs 6.2 and 6.23).
 
-    Each pose is drawn as two segments (base to joint 2, joint 2 to the tip), coloured from the
+    Each pose is drawn as the polyline through the planned joints to the tip, coloured from the
     first knot (dark) to the last (yellow) and numbered at the tip.
 
     Args:
@@ -537,18 +601,26 @@ def plot_arm(ax: "Axes", robot: Any, joint_knots_deg: Any, cartesian_knots: Any 
         robot: a :class:`robopath.robot.RobotModel` (the tip from its forward kinematics), or
             any object with the planar geometry's ``origin``, ``l1``, ``l2``, ``offset1``,
             ``offset2`` (such as :class:`robopath.robot.PlanarGeometry`).
-        joint_knots_deg: joint angles at the knots, (n, 2) [deg].
+        joint_knots_deg: joint values at the knots, (n, J) [deg; m for prismatic joints].
         cartesian_knots: the Cartesian knots, (n, 2) [m], drawn as dots (optional).
         path_points: the path densely sampled, (k, 2) [m], drawn underneath (optional).
         number_knots: write the knot number next to each tip.
+        axis_labels: the names of the plane's axes.
+        joint_units: "deg" or "m" per joint (default: all degrees).
 
     Returns:
         ``ax``.
     """
     from matplotlib import colormaps
 
-    theta = np.radians(np.asarray(joint_knots_deg, dtype=float))[:, :2]
-    base, elbow, tip = _arm_points(robot, theta)
+    vals = np.asarray(joint_knots_deg, dtype=float)
+    units = list(joint_units) if joint_units else ["deg"] * vals.shape[1]
+    theta = np.where(np.array(units) == "m", vals, np.radians(vals))
+    if not hasattr(robot, "joint_points"):
+        theta = theta[:, :2]
+    chain = _arm_points(robot, theta)
+    base, tip = chain[0, 0], chain[:, -1]
+    inner = chain[:, 1:-1]
     n = len(theta)
     cmap = colormaps["viridis"]
     colors = [cmap(0.9 * i / max(n - 1, 1)) for i in range(n)]
@@ -560,12 +632,10 @@ def plot_arm(ax: "Axes", robot: Any, joint_knots_deg: Any, cartesian_knots: Any 
         ax.plot(ck[:, 0], ck[:, 1], "o", color="tab:orange", mec="black", mew=0.5, ms=5,
                 zorder=4, label="knots")
     for i in range(n):
-        xs = [base[0], elbow[i, 0], tip[i, 0]]
-        ys = [base[1], elbow[i, 1], tip[i, 1]]
-        ax.plot(xs, ys, "-", color=colors[i], lw=1.8, alpha=0.9, zorder=2,
-                label="arm at the knots (dark = first)" if i == 0 else None)
-        ax.plot([elbow[i, 0]], [elbow[i, 1]], "o", ms=4.5, mfc="white", mec=colors[i],
-                mew=1.2, zorder=3, label="joint 2" if i == 0 else None)
+        ax.plot(chain[i, :, 0], chain[i, :, 1], "-", color=colors[i], lw=1.8, alpha=0.9,
+                zorder=2, label="arm at the knots (dark = first)" if i == 0 else None)
+        ax.plot(inner[i, :, 0], inner[i, :, 1], "o", ms=4.5, mfc="white", mec=colors[i],
+                mew=1.2, zorder=3, label="joints 2.." if i == 0 else None)
     if number_knots:
         reach = max(float(np.max(np.hypot(*(tip - base).T))), 1e-9)
         for i in range(n):
@@ -580,8 +650,8 @@ def plot_arm(ax: "Axes", robot: Any, joint_knots_deg: Any, cartesian_knots: Any 
     ax.plot([base[0]], [base[1]], marker="^", ms=12, color="black", zorder=6, ls="none",
             label="base (joint 1)")
     ax.set_aspect("equal", adjustable="datalim")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
+    ax.set_xlabel(f"{axis_labels[0]} [m]")
+    ax.set_ylabel(f"{axis_labels[1]} [m]")
     ax.grid(True, alpha=0.35)
     _legend_outside(ax)
     return ax
@@ -617,7 +687,7 @@ def _arm_model(data: dict[str, Any], traj: dict[str, Any], knots: np.ndarray) ->
         return None
     geom = _Geometry2R(lengths[0], lengths[1])
     theta = np.radians(np.asarray(traj["joint_knots"], dtype=float))[:, :2]
-    _, _, tip = _arm_points(geom, theta)
+    tip = _arm_points(geom, theta)[:, -1]
     scale = geom.l1 + geom.l2
     if tip.shape == knots.shape and np.max(np.abs(tip - knots)) <= 1e-6 * scale:
         return geom
@@ -672,24 +742,42 @@ def plot_result(data: dict[str, Any], out: str | Path, robot: Any = None,
         fig.suptitle(f"Optimum end-effector acceleration - {heading}", fontsize=12)
         written.append(_save(fig, out / PLOT_FILES["tip_acceleration"], dpi))
 
-    curve = curve_from_result(data)
-    ctrl = data.get("control_points") or []
-    if (data.get("curve") or "").strip().lower() == "knots":
-        ctrl = []  # the "control points" are the knots themselves
+    kind = (data.get("curve") or "path").strip().lower()
+    labels = tuple((data.get("robot") or {}).get("plane_labels") or ("x", "y"))
+    knots3 = np.asarray(traj["cartesian_knots"], dtype=float)
     fig = _new_figure(_PER_JOINT_SIZE)
-    ax = fig.subplots()
-    plot_path(ax, ctrl, knots, curve)
-    kind = data.get("curve") or "path"
-    ax.set_title(f"Cartesian end-effector path ({kind}) - {heading}", fontsize=12)
-    written.append(_save(fig, out / PLOT_FILES["path"], dpi))
+    if knots3.shape[1] == 3:
+        # A joint path on a non-planar arm: the tip's path in 3-D.
+        ax = fig.add_subplot(projection="3d")
+        tip_path = traj["tip"] if "tip" in traj and np.shape(traj["tip"])[1] == 3 else knots3
+        plot_path_3d(ax, knots3, tip_path)
+        ax.set_title(f"End-effector path (joint knots, world frame) - {heading}", fontsize=12)
+        written.append(_save(fig, out / PLOT_FILES["path"], dpi))
+        curve = None
+    else:
+        curve = curve_from_result(data)
+        ctrl = data.get("control_points") or []
+        if kind in ("knots", "joints"):
+            ctrl = []  # the "control points" are the knots themselves
+        ax = fig.subplots()
+        if kind == "joints" and "tip" in traj:
+            curve_pts = np.asarray(traj["tip"], dtype=float)
+            ax.plot(curve_pts[:, 0], curve_pts[:, 1], color="0.6", lw=1.0, zorder=1,
+                    label="tip along the trajectory")
+        plot_path(ax, ctrl, knots, curve, axis_labels=labels)
+        ax.set_title(f"End-effector path ({kind}) in the ({labels[0]}, {labels[1]}) plane - "
+                     f"{heading}", fontsize=12)
+        written.append(_save(fig, out / PLOT_FILES["path"], dpi))
 
-    arm = _arm_model(data, traj, knots)
+    arm = _arm_model(data, traj, knots) if knots3.shape[1] == 2 else None
     if arm is not None:
         fig = _new_figure(_PER_JOINT_SIZE)
         ax = fig.subplots()
         dense = _curve_points(curve, np.zeros((0, 2)), knots, 400)
-        plot_arm(ax, arm, traj["joint_knots"], knots, path_points=dense)
-        ax.set_title(f"Top view of the arm at the knots - {heading}", fontsize=12)
+        plot_arm(ax, arm, traj["joint_knots"], knots, path_points=dense, axis_labels=labels,
+                 joint_units=traj.get("joint_units"))
+        ax.set_title(f"The arm at the knots, ({labels[0]}, {labels[1]}) plane - {heading}",
+                     fontsize=12)
         written.append(_save(fig, out / PLOT_FILES["arm"], dpi))
 
     fig = _new_figure((16.0, 9.0))

@@ -10,8 +10,7 @@ if TYPE_CHECKING:  # pragma: no cover
 
 __all__ = ["result_table", "format_table"]
 
-_UNITS = {"position": "deg", "velocity": "deg/s", "acceleration": "deg/s^2",
-          "jerk": "deg/s^3", "torque": "N m", "tip_acceleration": "m/s^2"}
+from ..units import unit
 
 
 def format_table(header: list[str], rows: list[list[str]]) -> str:
@@ -44,12 +43,16 @@ def result_table(result: "PlanResult") -> str:
     lines.append("intervals [s]: " + ", ".join(f"{h:.3f}" for h in result.intervals))
     rows = []
     for name, c in result.constraint_table().items():
-        unit = _UNITS[name]
         if name == "tip_acceleration":
-            rows.append([f"tip acceleration [{unit}]", "-", _fmt(c["max"]), "-", _fmt(c["upper"])])
+            rows.append([f"tip acceleration [{unit(name)}]", "-", _fmt(c["max"]), "-",
+                         _fmt(c["upper"])])
             continue
         for j in range(len(c["max"])):
-            rows.append([f"{name} joint {j + 1} [{unit}]", _fmt(c["min"][j]), _fmt(c["max"][j]),
-                         _fmt(c["lower"][j]), _fmt(c["upper"][j])])
+            rows.append([f"{name} {result.joint_names[j]} [{unit(name, result.joint_units[j])}]",
+                         _fmt(c["min"][j]), _fmt(c["max"][j]), _fmt(c["lower"][j]),
+                         _fmt(c["upper"][j])])
+    for name, lj in result.locked_joints.items():
+        rows.append([f"holding torque {name} (locked)", _fmt(lj["torque"]["min"]),
+                     _fmt(lj["torque"]["max"]), "-", "-"])
     lines.append(format_table(["constraint", "min", "max", "lower", "upper"], rows))
     return "\n".join(lines)

@@ -978,6 +978,8 @@ class RobotModel:
             "joint_units": list(self.joint_units), "tip": self.tip_name,
             "tip_offset": self.tip_offset, "payload": self.payload,
             "locked": self.locked_user, "locked_mimics": list(self.locked_mimics),
+            "locked_kinds": {n: ("prismatic" if n in self._prismatic else "revolute")
+                             for n in self.locked},
             "mimics": {m.joint: {"follows": m.directing, "multiplier": m.multiplier,
                                  "offset": m.offset} for m in self.mimics.values()},
             "gravity": self.gravity.tolist(), "planar": g is not None,

@@ -1,0 +1,63 @@
+"""``robopath info``: an arm described as text, from :meth:`RobotModel.describe`."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+__all__ = ["describe_text"]
+
+
+def _limit_text(raw: dict[str, float], unit: str) -> str:
+    scale = 180.0 / math.pi if unit == "deg" else 1.0
+    rate = "deg/s" if unit == "deg" else "m/s"
+    force = "N m" if unit == "deg" else "N"
+    parts = []
+    if "lower" in raw or "upper" in raw:
+        lo, up = raw.get("lower"), raw.get("upper")
+        parts.append("position [" + ", ".join("-" if v is None else f"{v * scale:.6g}"
+                                              for v in (lo, up)) + f"] {unit}")
+    if "velocity" in raw:
+        parts.append(f"velocity {raw['velocity'] * scale:.6g} {rate}")
+    if "effort" in raw:
+        parts.append(f"effort {raw['effort']:.6g} {force}")
+    return ", ".join(parts) or "none"
+
+
+def describe_text(desc: dict[str, Any]) -> str:
+    """Readable lines for a :meth:`RobotModel.describe` dict."""
+    lines = [f"robot {desc['name']!r} ({desc['urdf']})"]
+    planned = desc["joints"]
+    kinds = dict(zip(planned, desc["joint_kinds"]))
+    units = dict(zip(planned, desc["joint_units"]))
+    lines.append("movable joints (root to tip):")
+    for name in desc["movable"]:
+        if name in planned:
+            state = f"planned ({kinds[name]}, {units[name]})"
+        else:
+            unit = "m" if desc.get("locked_kinds", {}).get(name) == "prismatic" else "deg"
+            state = f"locked at {desc['locked'].get(name, 0.0):g} {unit}"
+        lines.append(f"  {name}: {state}")
+    for name, m in desc.get("mimics", {}).items():
+        state = "locked with it" if name in desc.get("locked_mimics", []) else "moves with it"
+        lines.append(f"  {name}: mimic of {m['follows']} (x{m['multiplier']:g} "
+                     f"{m['offset']:+g}), {state}")
+    lines.append(f"tip frame: {desc['tip']}; payload {desc['payload']:g} kg; gravity "
+                 f"{desc['gravity']} m/s^2")
+    if desc.get("planar"):
+        a, b = desc["plane_labels"]
+        lines.append(f"plane: ({a}, {b}) — give path points as ({a}, {b}) [m]; "
+                     f"e1 = {desc['plane_axes'][0]}, e2 = {desc['plane_axes'][1]}")
+        lines.append(f"world origin in the plane: ({desc['base'][0]:.4f}, {desc['base'][1]:.4f}) m; "
+                     f"joint 1 at ({desc['joint1'][0]:.4f}, {desc['joint1'][1]:.4f}) m; reach "
+                     f"{desc['reach']:.4f} m")
+        if "link_lengths" in desc:
+            l1, l2 = desc["link_lengths"]
+            lines.append(f"2R link lengths: l1 = {l1:.4f} m, l2 = {l2:.4f} m (reachable annulus "
+                         f"[{abs(l1 - l2):.4f}, {l1 + l2:.4f}] m from joint 1)")
+    else:
+        lines.append(f"not planar: {desc.get('not_planar')}")
+    lines.append("URDF limits of the planned joints:")
+    for name in planned:
+        lines.append(f"  {name}: {_limit_text(desc['urdf_limits'].get(name, {}), units[name])}")
+    return "\n".join(lines)
