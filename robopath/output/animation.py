@@ -151,7 +151,7 @@ def _design_curve(data: dict[str, Any], knots: np.ndarray, samples: int = 400) -
     None when it cannot be rebuilt (:func:`robopath.output.rebuild.curve_from_result`)."""
     from .rebuild import curve_from_result
 
-    if str(data.get("curve", "")).strip().lower() == "knots":
+    if str(data.get("curve", "")).strip().lower() in ("knots", "joints"):
         return np.asarray(knots, dtype=float)
     curve = curve_from_result(data)
     if curve is None:
@@ -437,11 +437,16 @@ def _camera(vis: "meshcat.Visualizer", robot: "RobotModel",
         The target (workspace centre) and the camera position, world coordinates [m].
     """
     g = robot.geometry
-    n = np.asarray(g.normal, dtype=float)
     centre = 0.5 * (points.min(axis=0) + points.max(axis=0))
-    radius = max(float(np.max(np.linalg.norm(points - centre, axis=1))), 0.2 * (g.l1 + g.l2), 1e-3)
+    reach = g.reach if g is not None else float(np.max(np.linalg.norm(points, axis=1)))
+    radius = max(float(np.max(np.linalg.norm(points - centre, axis=1))), 0.2 * reach, 1e-3)
     up = np.array([0.0, 0.0, 1.0])
-    if abs(n @ up) > 0.7:  # horizontal plane (a SCARA): look down from behind the base
+    n = np.asarray(g.normal, dtype=float) if g is not None else None
+    if n is None:  # a non-planar arm: from the front right, 35 degrees above
+        view = np.array([math.cos(math.radians(35)) * math.cos(math.radians(-45)),
+                         math.cos(math.radians(35)) * math.sin(math.radians(-45)),
+                         math.sin(math.radians(35))])
+    elif abs(n @ up) > 0.7:  # horizontal plane (a SCARA): look down from behind the base
         base = _to_world(robot, g.origin[None, :], float(centre @ n))[0]
         back = base - centre
         back -= (back @ n) * n
@@ -501,8 +506,12 @@ def build_scene(data: dict[str, Any], visualizer: "meshcat.Visualizer | None" = 
         if robot is None:
             raise InputError("the result has no robot entry: cannot draw the arm (animate a "
                              "result JSON written by robopath plan or check)", None)
-    knots_deg = np.asarray(data["joint_knots_deg"], dtype=float)
-    spline = JointSpline.fit(np.radians(knots_deg), np.asarray(data["intervals"], dtype=float))
+    from ..units import to_si
+    from .rebuild import result_joints
+
+    _, units = result_joints(data)
+    knots_si = to_si(np.asarray(data["joint_knots_deg"], dtype=float), "position", units)
+    spline = JointSpline.fit(knots_si, np.asarray(data["intervals"], dtype=float))
     duration = spline.duration
     times = frame_times(duration, fps)
     theta = np.asarray(spline(times), dtype=float)
@@ -514,23 +523,31 @@ def build_scene(data: dict[str, Any], visualizer: "meshcat.Visualizer | None" = 
 
     anim = meshcat.animation.Animation(default_framerate=fps)
     scene = AnimationScene(visualizer, anim, times, theta, qs, float(fps), duration)
-    height = robot.tip_height(theta[0])
-    cart = np.asarray(data["cartesian_knots"], dtype=float)[:, :2]
-    trace = robot.forward_kinematics(theta)
-    scale = robot.geometry.l1 + robot.geometry.l2
+    planar = robot.geometry is not None
+    if planar:
+        height = robot.tip_height(theta[0])
+        cart = np.asarray(data["cartesian_knots"], dtype=float)[:, :2]
+        trace = robot.forward_kinematics(theta)
+        scale = robot.geometry.reach
+        world_of = lambda pts: _to_world(robot, pts, height)  # noqa: E731
+    else:  # world coordinates throughout
+        cart = robot.tip_world(robot.from_user(np.asarray(data["joint_knots_deg"], dtype=float)))
+        trace = robot.tip_world(theta)
+        scale = max(float(np.max(np.linalg.norm(trace, axis=1))), 0.1)
+        world_of = lambda pts: np.asarray(pts, dtype=float)  # noqa: E731
 
     if draw_path:
-        pts = _design_curve(data, cart)
+        pts = _design_curve(data, cart) if planar else None
         scene.path_kind = "curve"
         if pts is None:
             pts, scene.path_kind = trace, "trace"
-        world = _to_world(robot, pts, height)
+        world = world_of(pts)
         color = _PATH_COLOR if scene.path_kind == "curve" else _TRACE_COLOR
         visualizer["robopath/path"].set_object(
             mg.Line(mg.PointsGeometry(world.T.astype(np.float32)),
                     mg.LineBasicMaterial(color=color, linewidth=3)))
         scene.path_points = world
-        knots_world = _to_world(robot, cart, height)
+        knots_world = world_of(cart)
         radius = 0.012 * scale
         for i, p in enumerate(knots_world):
             node = visualizer[f"robopath/knots/{i + 1:02d}"]
@@ -552,10 +569,9 @@ def build_scene(data: dict[str, Any], visualizer: "meshcat.Visualizer | None" = 
             viz.viewer = visualizer
         scene.pinocchio_visualizer = viz
 
-    base = _to_world(robot, robot.geometry.origin[None, :], height)
+    base = world_of(robot.geometry.origin[None, :]) if planar else np.zeros((1, 3))
     scene.camera_target, scene.camera_position = _camera(
-        visualizer, robot, np.vstack([_to_world(robot, trace, height),
-                                      _to_world(robot, cart, height), base]))
+        visualizer, robot, np.vstack([world_of(trace), world_of(cart), base]))
     window = getattr(visualizer, "window", None)
     if isinstance(window, _SceneRecorder):
         window.camera = (scene.camera_target, scene.camera_position)
