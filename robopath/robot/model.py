@@ -709,8 +709,10 @@ class RobotModel:
                     previous: np.ndarray | None, lo: np.ndarray, up: np.ndarray) -> np.ndarray:
         n = self.n_joints
         finite = np.isfinite(lo) & np.isfinite(up)
-        mid = np.where(finite, 0.5 * (lo + up), 0.0)
-        half = np.where(finite, 0.5 * (up - lo), np.inf)
+        mid = np.zeros(n)
+        mid[finite] = 0.5 * (lo[finite] + up[finite])
+        half = np.full(n, np.inf)
+        half[finite] = 0.5 * (up[finite] - lo[finite])
         task_dim = 2 + (orient is not None)
         redundant = n > task_dim
         out = np.empty((len(pts), n))
@@ -954,7 +956,8 @@ class RobotModel:
     @property
     def locked_user(self) -> dict[str, float]:
         """The locked joints' positions in user units (deg for revolute joints, m prismatic)."""
-        return {n: (v if n in self._prismatic else float(np.degrees(v)))
+        # 12 significant digits: the user's 30 deg comes back as 30, not 29.999999999999996.
+        return {n: (v if n in self._prismatic else float(f"{np.degrees(v):.12g}"))
                 for n, v in self.locked.items()}
 
     def to_user(self, values: np.ndarray) -> np.ndarray:
