@@ -17,7 +17,44 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.linalg.lapack import dgtsv
 
-__all__ = ["JointSpline", "knot_accelerations"]
+__all__ = ["JointSpline", "knot_accelerations", "knot_accelerations_batch"]
+
+
+def knot_accelerations_batch(knots: np.ndarray, H: np.ndarray) -> np.ndarray:
+    """Knot accelerations of the clamped cubic spline (eq. 3.26) for many interval vectors.
+
+    The B tridiagonal systems are solved as one block-diagonal system by LAPACK ``gtsv``
+    (zero couplings between consecutive systems): the one assembly of eq. 3.26 in robopath,
+    used by :func:`knot_accelerations` (B = 1) and by the optimisers' batched checks.
+
+    Args:
+        knots: joint positions at the knots, (n, J) [rad, m].
+        H: knot intervals, (B, n-1) [s], all positive.
+
+    Returns:
+        Accelerations at the knots, (B, n, J) [rad/s^2, m/s^2].
+    """
+    K = np.asarray(knots, dtype=float)
+    H = np.atleast_2d(np.asarray(H, dtype=float))
+    n, J = K.shape
+    B = H.shape[0]
+    slope = np.diff(K, axis=0)[None] / H[:, :, None]       # (B, n-1, J)
+    diag = np.empty((B, n))
+    diag[:, 0], diag[:, -1] = 2 * H[:, 0], 2 * H[:, -1]
+    diag[:, 1:-1] = 2 * (H[:, :-1] + H[:, 1:])
+    rhs = np.empty((B, n, J))
+    rhs[:, 0] = slope[:, 0]
+    rhs[:, 1:-1] = slope[:, 1:] - slope[:, :-1]
+    rhs[:, -1] = -slope[:, -1]
+    rhs *= 6.0
+    off = np.zeros((B, n))
+    off[:, :-1] = H                       # zero between consecutive systems
+    off = off.reshape(-1)[:-1]
+    _, _, _, acc, info = dgtsv(off, diag.reshape(-1), off.copy(), rhs.reshape(B * n, J),
+                               overwrite_b=True)
+    if info != 0:  # pragma: no cover - strictly diagonally dominant for positive h
+        raise ValueError(f"the spline system is singular for intervals {H.tolist()}")
+    return acc.reshape(B, n, J)
 
 
 def knot_accelerations(knots: np.ndarray, h: np.ndarray) -> np.ndarray:
@@ -30,22 +67,7 @@ def knot_accelerations(knots: np.ndarray, h: np.ndarray) -> np.ndarray:
     Returns:
         Accelerations at the knots, (n, J) [rad/s^2].
     """
-    knots = np.asarray(knots, dtype=float)
-    h = np.asarray(h, dtype=float)
-    n = len(knots)
-    slope = np.diff(knots, axis=0) / h[:, None]          # (n-1, J)
-    diag = np.empty(n)
-    diag[0], diag[-1] = 2 * h[0], 2 * h[-1]
-    diag[1:-1] = 2 * (h[:-1] + h[1:])
-    rhs = np.empty_like(knots)
-    rhs[0] = 6 * slope[0]
-    rhs[1:-1] = 6 * (slope[1:] - slope[:-1])
-    rhs[-1] = -6 * slope[-1]
-    # LAPACK's tridiagonal solver: the banded solve of scipy.linalg.solve_banded, less overhead.
-    _, _, _, acc, info = dgtsv(h, diag, h, rhs, overwrite_b=True)
-    if info != 0:  # pragma: no cover - strictly diagonally dominant for positive h
-        raise ValueError(f"the spline system is singular for intervals {h.tolist()}")
-    return acc
+    return knot_accelerations_batch(knots, np.asarray(h, dtype=float)[None])[0]
 
 
 @dataclass(frozen=True)

@@ -1,211 +1,41 @@
-"""Constraints on a joint trajectory (thesis §4.3, eq. 4.3-4.17).
+"""The constraint evaluation of a trajectory (thesis §4.3, eq. 4.3-4.17).
 
 Given the joint knots and the knot intervals, :class:`ConstraintEvaluator` fits the joint spline
-and returns, per constraint and joint, the extreme values reached over the whole trajectory and the
-signed margin to each limit. Exact extrema are used where the maths gives them:
+and returns, per registered constraint family (:mod:`robopath.constraints.family`) and joint,
+the extreme values reached over the whole trajectory and the signed margin to each limit. Exact
+extrema are used where the maths gives them (position, velocity, acceleration, jerk: see their
+modules). Torque (Pinocchio RNEA, eq. 4.15) and the tip's acceleration magnitude (eq. 4.16)
+have no closed form: they are sampled at ``samples_per_span`` evenly spaced times per span (both
+ends included), and each worst sample is then refined on a grid 16 times finer around it,
+finished by a parabola through the three best points. The reported extreme is within 0.1 % of
+the true one (tested against sampling at 4000 points per span). Every sampled local extreme
+within 2 % of the worst is refined, since an optimum puts several peaks on a limit at once.
 
-- acceleration is linear per span, so its extremes are at the knots (eq. 4.13);
-- jerk is constant per span (eq. 4.14);
-- velocity is quadratic per span: extremes at the knots or where the acceleration crosses zero
-  (eq. 4.11);
-- position is cubic per span: extremes at the knots or at the roots of the velocity.
-
-Torque (Pinocchio RNEA, eq. 4.15) and the tip's acceleration magnitude (eq. 4.16) have no closed
-form: they are sampled at ``samples_per_span`` evenly spaced times per span (both ends included),
-and each worst sample is then refined on a grid 16 times finer around it, finished by a parabola
-through the three best points. The reported extreme is within 0.1 % of the true one (tested against
-sampling at 4000 points per span). Every sampled local extreme within 2 % of the worst is
-refined, since an optimum puts several peaks on a limit at once.
+The optimisers' hot path, :meth:`ConstraintEvaluator.violation_batch`, fuses the four exact
+kinematic families into one batched pass (:meth:`ConstraintEvaluator._kinematic_excess`);
+property tests assert it agrees with the families' own candidates.
 
 Everything here is SI (rad, rad/s, ..., N m, m/s^2).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from scipy.linalg.lapack import dgtsv as _dgtsv
-
-from ..spline import JointSpline
+from ..spline import JointSpline, knot_accelerations_batch
+from .family import families, family
+from .limits import Limits, ScaledLimits, limit_scale
+from .values import ConstraintValues, Evaluation
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..robot import RobotModel
 
-__all__ = [
-    "JOINT_CONSTRAINTS",
-    "CONSTRAINTS",
-    "Limits",
-    "ConstraintValues",
-    "Evaluation",
-    "ConstraintEvaluator",
-    "interval_lower_bounds",
-]
+__all__ = ["ConstraintEvaluator"]
 
-JOINT_CONSTRAINTS = ("position", "velocity", "acceleration", "jerk", "torque")
-CONSTRAINTS = JOINT_CONSTRAINTS + ("tip_acceleration",)
-
-Bound = tuple[float, float] | None
-
-
-@dataclass(frozen=True)
-class Limits:
-    """Limits on the planned joints, SI units; ``None`` means not constrained.
-
-    Attributes:
-        position: ``(lower, upper)`` or None per joint [rad].
-        velocity: per joint [rad/s].
-        acceleration: per joint [rad/s^2].
-        jerk: per joint [rad/s^3].
-        torque: per joint [N m].
-        tip_acceleration: bound on the magnitude of the tip's linear acceleration [m/s^2].
-    """
-
-    position: tuple[Bound, ...] = (None, None)
-    velocity: tuple[Bound, ...] = (None, None)
-    acceleration: tuple[Bound, ...] = (None, None)
-    jerk: tuple[Bound, ...] = (None, None)
-    torque: tuple[Bound, ...] = (None, None)
-    tip_acceleration: float | None = None
-
-    def __post_init__(self) -> None:
-        for name in JOINT_CONSTRAINTS:
-            value = getattr(self, name)
-            if value is None:
-                value = (None, None)
-            value = tuple(None if b is None else (float(b[0]), float(b[1])) for b in value)
-            for b in value:
-                if b is not None and not (np.isfinite(b[0]) and np.isfinite(b[1]) and b[0] < b[1]):
-                    raise ValueError(f"limits.{name}: {b} is not a finite [lower, upper] pair "
-                                     "with lower < upper")
-            object.__setattr__(self, name, value)
-
-    def joint(self, name: str) -> tuple[Bound, ...]:
-        """The per-joint bounds of constraint ``name``."""
-        return getattr(self, name)
-
-    def bounds_arrays(self, name: str, n_joints: int) -> tuple[np.ndarray, np.ndarray]:
-        """Lower and upper bounds of ``name`` as arrays, -inf/+inf where unconstrained."""
-        b = self.joint(name)
-        lower = np.array([-np.inf if (j >= len(b) or b[j] is None) else b[j][0]
-                          for j in range(n_joints)])
-        upper = np.array([np.inf if (j >= len(b) or b[j] is None) else b[j][1]
-                          for j in range(n_joints)])
-        return lower, upper
-
-    def active(self) -> list[str]:
-        """Names of the constraints with at least one limit."""
-        names = [n for n in JOINT_CONSTRAINTS if any(b is not None for b in self.joint(n))]
-        if self.tip_acceleration is not None:
-            names.append("tip_acceleration")
-        return names
-
-
-@dataclass
-class ConstraintValues:
-    """Extremes of one constrained quantity over a trajectory.
-
-    Attributes:
-        name: the constraint (``velocity``, ``tip_acceleration``...).
-        min: smallest value reached per joint (for tip_acceleration: None).
-        max: largest value reached per joint (tip_acceleration: one magnitude).
-        lower: lower limit per joint, -inf where none.
-        upper: upper limit per joint, +inf where none.
-        t_min: time of each minimum [s].
-        t_max: time of each maximum [s].
-    """
-
-    name: str
-    min: np.ndarray | None
-    max: np.ndarray
-    lower: np.ndarray
-    upper: np.ndarray
-    t_min: np.ndarray | None = None
-    t_max: np.ndarray | None = None
-
-    @property
-    def margin(self) -> np.ndarray:
-        """Signed margin to the nearer limit per joint (negative = violated), the quantity's units."""
-        up = self.upper - self.max
-        if self.min is None:
-            return up
-        return np.minimum(up, self.min - self.lower)
-
-    @property
-    def relative_excess(self) -> np.ndarray:
-        """Excess over each limit divided by the limits' scale (:func:`limit_scale`; 0 if held)."""
-        scale = limit_scale(self.lower, self.upper)
-        up = np.where(np.isfinite(self.upper), np.maximum(0.0, self.max - self.upper), 0.0)
-        if self.min is not None:
-            up = up + np.where(np.isfinite(self.lower), np.maximum(0.0, self.lower - self.min), 0.0)
-        return up / scale
-
-
-@dataclass
-class Evaluation:
-    """The constraint evaluation of one set of knot intervals.
-
-    Attributes:
-        h: the knot intervals [s].
-        spline: the joint spline.
-        values: one :class:`ConstraintValues` per constraint (all six, constrained or not).
-    """
-
-    h: np.ndarray
-    spline: JointSpline
-    values: dict[str, ConstraintValues] = field(default_factory=dict)
-
-    @property
-    def total_time(self) -> float:
-        """T = sum of the intervals [s]."""
-        return float(np.sum(self.h))
-
-    @property
-    def violation(self) -> float:
-        """Sum over constraints and joints of the relative excess over the limits (0 = feasible)."""
-        return float(sum(np.sum(v.relative_excess) for v in self.values.values()))
-
-    @property
-    def feasible(self) -> bool:
-        """Every limit holds."""
-        return all(np.all(v.margin >= 0) for v in self.values.values())
-
-    def violations(self) -> list[str]:
-        """One line per violated limit, e.g. ``acceleration joint 2: max 71.2 > upper 70`` (SI)."""
-        out = []
-        for v in self.values.values():
-            for j in range(len(v.max)):
-                label = v.name if v.min is None else f"{v.name} joint {j + 1}"
-                if v.max[j] > v.upper[j]:
-                    out.append(f"{label}: max {v.max[j]:.6g} > upper {v.upper[j]:.6g}")
-                if v.min is not None and v.min[j] < v.lower[j]:
-                    out.append(f"{label}: min {v.min[j]:.6g} < lower {v.lower[j]:.6g}")
-        return out
-
-
-def interval_lower_bounds(knots: np.ndarray, limits: Limits, floor: float = 1e-3) -> np.ndarray:
-    """Lower bound of each knot interval from the velocity limits (eq. 4.17, Lin et al. 1983).
-
-    ``h'_i = max_j |theta_j,i+1 - theta_j,i| / VC_j`` with ``VC_j`` the velocity limit in the
-    direction of the motion; ``floor`` where no joint has a velocity limit.
-
-    Args:
-        knots: joint knots, (n, J) [rad].
-        limits: the limits.
-        floor: smallest interval returned [s].
-
-    Returns:
-        (n-1,) [s].
-    """
-    knots = np.asarray(knots, dtype=float)
-    dq = np.diff(knots, axis=0)
-    lower, upper = limits.bounds_arrays("velocity", knots.shape[1])
-    vmax = np.where(dq >= 0, upper[None, :], -lower[None, :])
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = np.where(np.isfinite(vmax) & (vmax > 0), np.abs(dq) / vmax, 0.0)
-    return np.maximum(ratio.max(axis=1), floor)
+#: The exact families the fused kinematic check covers, in its row order.
+_FUSED = ("position", "velocity", "acceleration", "jerk")
 
 
 class ConstraintEvaluator:
@@ -234,28 +64,31 @@ class ConstraintEvaluator:
         self.refine = bool(refine)
         self.tip_method = tip_method
         self.n_joints = self.knots.shape[1]
-        self._bounds = {name: limits.bounds_arrays(name, self.n_joints) for name in JOINT_CONSTRAINTS}
-        tip = limits.tip_acceleration
-        self._tip_bounds = (np.array([-np.inf]), np.array([np.inf if tip is None else float(tip)]))
+        self._exact = [f for f in families() if not f.sampled]
+        self._sampled = [f for f in families() if f.sampled] if robot is not None else []
+        self._bounds = {f.name: f.bounds(limits, self.n_joints) for f in families()}
         self.evaluations = 0
         # For the fast violation(): limits stacked as (4, J) for position, velocity,
-        # acceleration, jerk, then torque and tip; the inverse magnitudes scale the excesses.
-        kin = ("position", "velocity", "acceleration", "jerk")
-        self._kin_limits = _Scaled(np.array([self._bounds[n][0] for n in kin]),
-                                   np.array([self._bounds[n][1] for n in kin]))
-        self._dyn_limits = _Scaled(np.concatenate([self._bounds["torque"][0], [-np.inf]]),
-                                   np.concatenate([self._bounds["torque"][1], self._tip_bounds[1]]))
+        # acceleration, jerk (the fused kinematic check), then the sampled families' columns
+        # side by side; the inverse magnitudes scale the excesses.
+        self._kin_limits = ScaledLimits(np.array([self._bounds[n][0] for n in _FUSED]),
+                                        np.array([self._bounds[n][1] for n in _FUSED]))
+        widths = [f.width(self.n_joints) for f in self._sampled]
+        self._columns = np.cumsum([0] + widths)
+        self._dyn_limits = ScaledLimits(
+            np.concatenate([self._bounds[f.name][0] for f in self._sampled] or [np.zeros(0)]),
+            np.concatenate([self._bounds[f.name][1] for f in self._sampled] or [np.zeros(0)]))
         self._dq = np.diff(self.knots, axis=0)
         self._kmax = np.maximum(self.knots[:-1], self.knots[1:])
         self._kmin = np.minimum(self.knots[:-1], self.knots[1:])
 
     # ----------------------------------------------------------------- dynamics helpers
     def _dynamics(self, spline: JointSpline, t: np.ndarray) -> np.ndarray:
-        """Columns: torque of each joint [N m], then the tip acceleration magnitude [m/s^2]."""
+        """The sampled families' columns side by side (torque of each joint [N m], then the
+        tip acceleration magnitude [m/s^2]), at the times ``t``."""
         q, v, a = spline.state(t)
-        tau = self.robot.torques(q, v, a)
-        acc = self.robot.tip_acceleration(q, v, a, method=self.tip_method)
-        return np.column_stack([tau, np.linalg.norm(acc, axis=1)])
+        return np.column_stack([f.columns(self.robot, q, v, a, self.tip_method)
+                                for f in self._sampled])
 
     def _dynamics_extremes(self, spline: JointSpline) -> tuple:
         """Sampled (and refined) extremes of the torques and the tip acceleration.
@@ -277,8 +110,10 @@ class ConstraintEvaluator:
         # spanning one sampling step either side, finished by a parabola through the best three.
         jobs = []
         span = np.maximum(maxs - mins, 1e-12)
+        two_sided = np.concatenate([np.full(f.width(self.n_joints), f.two_sided)
+                                    for f in self._sampled])
         for c in range(ncol):
-            signs = (1.0, -1.0) if c < ncol - 1 else (1.0,)   # the tip's magnitude: max only
+            signs = (1.0, -1.0) if two_sided[c] else (1.0,)   # a magnitude: max only
             for s in signs:
                 f = s * vals[:, c]
                 best = f.max()
@@ -313,36 +148,6 @@ class ConstraintEvaluator:
         return mins, maxs, tmin, tmax
 
     # ----------------------------------------------------------------- evaluation
-    def _kinematic_candidates(self, sp: JointSpline) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-        """Every candidate extreme of the kinematic quantities, with its time.
-
-        Returns:
-            ``{name: (values (k, J), times (k, J))}`` for position, velocity, acceleration, jerk.
-        """
-        J = self.n_joints
-        tk = np.repeat(sp.times[:, None], J, axis=1)
-        span_start = np.repeat(sp.times[:-1, None], J, axis=1)
-        a0, a1, jerk, v0, q0 = sp.acc[:-1], sp.acc[1:], sp.jerk, sp.vel[:-1], sp.knots[:-1]
-        hh = sp.h[:, None]
-        # Velocity: knots and zero crossings of the acceleration (eq. 4.11).
-        crossing = a0 * a1 < 0
-        with np.errstate(divide="ignore", invalid="ignore"):
-            tau = np.where(crossing, a0 / (a0 - a1) * hh, 0.0)
-        vbar = np.where(crossing, v0 + a0 * tau + 0.5 * jerk * tau ** 2, v0)
-        # Position: knots and roots of the velocity inside each span.
-        pos, pos_t = [sp.knots], [tk]
-        for root in _quadratic_roots(0.5 * jerk, a0, v0):
-            inside = (root > 0) & (root < hh)
-            r = np.where(inside, root, 0.0)
-            pos.append(np.where(inside, q0 + r * (v0 + r * (a0 / 2 + r * jerk / 6)), q0))
-            pos_t.append(span_start + r)
-        return {
-            "acceleration": (sp.acc, tk),                                   # eq. 4.13
-            "jerk": (jerk, span_start),                                     # eq. 4.14
-            "velocity": (np.concatenate([sp.vel, vbar]), np.concatenate([tk, span_start + tau])),
-            "position": (np.concatenate(pos), np.concatenate(pos_t)),
-        }
-
     def evaluate(self, h: np.ndarray) -> Evaluation:
         """Every constraint's extremes for the intervals ``h``.
 
@@ -350,7 +155,7 @@ class ConstraintEvaluator:
             h: knot intervals, (n-1,) [s].
 
         Returns:
-            The evaluation (all six constraints, constrained or not; torque and tip acceleration
+            The evaluation (every registered family, constrained or not; the sampled ones
             only when a robot is given).
         """
         self.evaluations += 1
@@ -358,29 +163,28 @@ class ConstraintEvaluator:
         sp = JointSpline.fit(self.knots, h)
         ev = Evaluation(h.copy(), sp)
         cols = np.arange(self.n_joints)
-        kin = self._kinematic_candidates(sp)
-        for name in ("position", "velocity", "acceleration", "jerk"):
-            cand, cand_t = kin[name]
+        for fam in self._exact:
+            cand, cand_t = fam.candidates(sp)
             imin, imax = cand.argmin(axis=0), cand.argmax(axis=0)
-            lower, upper = self._bounds[name]
-            ev.values[name] = ConstraintValues(name, cand[imin, cols], cand[imax, cols], lower,
-                                               upper, cand_t[imin, cols], cand_t[imax, cols])
-        if self.robot is not None:
-            lower, upper = self._bounds["torque"]
+            lower, upper = self._bounds[fam.name]
+            ev.values[fam.name] = ConstraintValues(fam.name, cand[imin, cols], cand[imax, cols],
+                                                   lower, upper, cand_t[imin, cols],
+                                                   cand_t[imax, cols])
+        if self._sampled:
             mn, mx, tmn, tmx = self._dynamics_extremes(sp)
-            J = self.n_joints
-            ev.values["torque"] = ConstraintValues("torque", mn[:J], mx[:J], lower, upper,
-                                                   tmn[:J], tmx[:J])
-            ev.values["tip_acceleration"] = ConstraintValues(
-                "tip_acceleration", None, mx[J:], self._tip_bounds[0], self._tip_bounds[1], None,
-                tmx[J:])
+            for k, fam in enumerate(self._sampled):
+                c = slice(self._columns[k], self._columns[k + 1])
+                lower, upper = self._bounds[fam.name]
+                ev.values[fam.name] = ConstraintValues(
+                    fam.name, mn[c] if fam.two_sided else None, mx[c], lower, upper,
+                    tmn[c] if fam.two_sided else None, tmx[c])
         return ev
 
     def _kinematic_excess(self, H: np.ndarray) -> np.ndarray:
         """Relative excess of the kinematic limits for many sets of intervals at once.
 
         The optimisers' hot path, fused and batched: the same extremes as
-        :meth:`_kinematic_candidates` (acceleration at the knots, jerk per span, velocity at the
+        the exact families' candidates (acceleration at the knots, jerk per span, velocity at the
         knots and at the acceleration's zeros), for B interval vectors in one pass; their B
         tridiagonal systems (eq. 3.26) are solved as one block-diagonal system by LAPACK.
         Position is tested against a rigorous bound (each span stays within its knots widened
@@ -393,24 +197,9 @@ class ConstraintEvaluator:
         Returns:
             (B, 4, J) relative excesses of position (the bound), velocity, acceleration, jerk.
         """
-        K = self.knots
-        n, J = K.shape
-        B = H.shape[0]
         hh = H[:, :, None]
         slope = self._dq[None] / hh
-        diag = np.empty((B, n))
-        diag[:, 0], diag[:, -1] = 2 * H[:, 0], 2 * H[:, -1]
-        diag[:, 1:-1] = 2 * (H[:, :-1] + H[:, 1:])
-        rhs = np.empty((B, n, J))
-        rhs[:, 0] = slope[:, 0]
-        rhs[:, 1:-1] = slope[:, 1:] - slope[:, :-1]
-        rhs[:, -1] = -slope[:, -1]
-        rhs *= 6.0
-        off = np.zeros((B, n))
-        off[:, :-1] = H                       # zero between consecutive systems
-        off = off.reshape(-1)[:-1]
-        acc = _dgtsv(off, diag.reshape(-1), off.copy(), rhs.reshape(B * n, J),
-                     overwrite_b=True)[3].reshape(B, n, J)      # eq. 3.26
+        acc = knot_accelerations_batch(self.knots, H)            # eq. 3.26
         a0, a1 = acc[:, :-1], acc[:, 1:]
         da = a1 - a0
         jerk = da / hh                                          # eq. 3.30
@@ -461,7 +250,7 @@ class ConstraintEvaluator:
                 # extremes. (When another limit is exceeded the bound's excess stands in for the
                 # position term: the point is infeasible either way.)
                 sp = JointSpline.fit(self.knots, H[b])
-                cand = self._kinematic_candidates(sp)["position"][0]
+                cand = family("position").candidates(sp)[0]
                 out[b] = float(self._kin_limits.excess(cand.min(0)[None], cand.max(0)[None],
                                                        rows=1).sum())
             if out[b] == 0 and self.robot is not None:
@@ -519,74 +308,12 @@ class ConstraintEvaluator:
                 if np.isfinite(lower[j]):
                     terms.append((values[:, j] - lower[j]) / scale[j])
 
-        a0, a1, jerk, v0 = sp.acc[:-1], sp.acc[1:], sp.jerk, sp.vel[:-1]
-        hh = h[:, None]
-        add(sp.acc, *self._bounds["acceleration"])
-        add(sp.jerk, *self._bounds["jerk"])
-        with np.errstate(divide="ignore", invalid="ignore"):
-            tau = np.where(np.abs(a0 - a1) > 1e-300, a0 / (a0 - a1), 0.0)
-        tau = np.clip(tau, 0.0, 1.0) * hh
-        vbar = v0 + a0 * tau + 0.5 * jerk * tau ** 2
-        add(np.concatenate([sp.vel, vbar]), *self._bounds["velocity"])
-        lo, up = self._bounds["position"]
-        if np.any(np.isfinite(lo)) or np.any(np.isfinite(up)):
-            pos = [sp.knots]
-            for root in _quadratic_roots(0.5 * jerk, a0, v0):
-                r = np.clip(np.nan_to_num(root, nan=0.0), 0.0, hh)
-                pos.append(sp.knots[:-1] + r * (v0 + r * (a0 / 2 + r * jerk / 6)))
-            add(np.concatenate(pos), lo, up)
-        if self.robot is not None:
+        for fam in self._exact:
+            lower, upper = self._bounds[fam.name]
+            if np.any(np.isfinite(lower)) or np.any(np.isfinite(upper)):
+                add(fam.smooth(sp), lower, upper)
+        if self._sampled:
             dyn = self._dynamics(sp, sp.sample_times(self.samples_per_span))
-            J = self.n_joints
-            add(dyn[:, :J], *self._bounds["torque"])
-            add(dyn[:, J:], *self._tip_bounds)
+            for k, fam in enumerate(self._sampled):
+                add(dyn[:, self._columns[k]:self._columns[k + 1]], *self._bounds[fam.name])
         return np.concatenate(terms) if terms else np.zeros(1)
-
-def limit_scale(lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
-    """The magnitude relative excesses and margins are measured in, per joint.
-
-    The larger finite magnitude of a joint's two bounds (so a one-sided limit such as
-    ``[-10, 0]`` N m is measured in 10 N m, never divided by its zero bound); 1 where neither
-    bound is finite and non-zero.
-    """
-    lower, upper = np.asarray(lower, dtype=float), np.asarray(upper, dtype=float)
-    mags = np.maximum(np.where(np.isfinite(lower), np.abs(lower), 0.0),
-                      np.where(np.isfinite(upper), np.abs(upper), 0.0))
-    return np.where(mags > 0, mags, 1.0)
-
-
-class _Scaled:
-    """Limits prepared for fast relative-excess sums (infinite limits contribute nothing)."""
-
-    def __init__(self, lower: np.ndarray, upper: np.ndarray) -> None:
-        scale = limit_scale(lower, upper)
-        self.lower = np.where(np.isfinite(lower), lower, -1e300)
-        self.upper = np.where(np.isfinite(upper), upper, 1e300)
-        self.inv_lower = np.where(np.isfinite(lower), 1 / scale, 0.0)
-        self.inv_upper = np.where(np.isfinite(upper), 1 / scale, 0.0)
-
-    def excess(self, mins: np.ndarray, maxs: np.ndarray, rows: int | None = None) -> np.ndarray:
-        """Relative excesses ``(max(0, max - upper) + max(0, lower - min)) / scale``."""
-        sl = slice(None) if rows is None else slice(0, rows)
-        out = np.maximum(maxs - self.upper[sl], 0.0) * self.inv_upper[sl] + \
-            np.maximum(self.lower[sl] - mins, 0.0) * self.inv_lower[sl]
-        return np.where(np.isnan(out), np.inf, out)
-
-    def near(self, mins: np.ndarray, maxs: np.ndarray, fraction: float) -> bool:
-        """Whether an extreme comes within ``fraction`` of a finite limit."""
-        up = self.upper - fraction * np.abs(self.upper)
-        low = self.lower + fraction * np.abs(self.lower)
-        return bool(np.any((maxs > up) & (self.inv_upper > 0)) or
-                    np.any((mins < low) & (self.inv_lower > 0)))
-
-
-def _quadratic_roots(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Real roots of a x^2 + b x + c elementwise (NaN where none); linear when a is ~0."""
-    with np.errstate(divide="ignore", invalid="ignore"):
-        disc = b * b - 4 * a * c
-        sq = np.sqrt(np.where(disc >= 0, disc, np.nan))
-        small = np.abs(a) <= 1e-12 * (np.abs(b) + np.abs(c) + 1e-300)
-        qq = -0.5 * (b + np.copysign(sq, b))
-        r1 = np.where(small, -c / b, qq / a)
-        r2 = np.where(small, np.nan, c / qq)
-    return r1, r2

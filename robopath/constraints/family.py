@@ -1,0 +1,97 @@
+"""The constraint families (thesis §4.3) and their registry: a new constraint is one module.
+
+A family is one constrained quantity. *Exact* families (position, velocity, acceleration, jerk)
+are polynomials in time per span, so their extremes are found exactly among a few candidates;
+*sampled* families (torque, tip acceleration) have no closed form and are sampled along the
+trajectory, their worst samples refined (:class:`~robopath.constraints.ConstraintEvaluator`).
+Each family module defines one subclass and registers it with :func:`register`; the evaluator,
+the result tables and the gradient optimiser iterate over :func:`families` in registration
+order.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, ClassVar
+
+import numpy as np
+
+from .limits import Limits
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ..spline import JointSpline
+
+__all__ = ["Family", "ExactFamily", "SampledFamily", "register", "families", "family",
+           "constraint_names"]
+
+_REGISTRY: dict[str, "Family"] = {}
+
+
+class Family:
+    """A constrained quantity.
+
+    Attributes:
+        name: the name in configs, tables and result JSON (``"velocity"``).
+        per_joint: one value per planned joint (else one scalar for the tip).
+        sampled: found by sampling (torque, tip acceleration) rather than exactly.
+    """
+
+    name: ClassVar[str]
+    per_joint: ClassVar[bool] = True
+    sampled: ClassVar[bool] = False
+
+    def bounds(self, limits: Limits, n_joints: int) -> tuple[np.ndarray, np.ndarray]:
+        """Lower and upper limits per column [SI], -inf / +inf where unconstrained."""
+        return limits.bounds_arrays(self.name, n_joints)
+
+
+class ExactFamily(Family):
+    """A joint quantity that is a polynomial in time on each span of the spline."""
+
+    def candidates(self, sp: "JointSpline") -> tuple[np.ndarray, np.ndarray]:
+        """Every candidate extreme with its time: ``(values (k, J), times (k, J))`` [SI, s]."""
+        raise NotImplementedError
+
+    def smooth(self, sp: "JointSpline") -> np.ndarray:
+        """Candidate values (k, J) that move smoothly with the intervals (for gradients)."""
+        raise NotImplementedError
+
+
+class SampledFamily(Family):
+    """A quantity sampled along the trajectory from the robot model.
+
+    Attributes:
+        two_sided: both the minimum and the maximum matter (a magnitude: the maximum only).
+    """
+
+    sampled: ClassVar[bool] = True
+    two_sided: ClassVar[bool] = True
+
+    def columns(self, robot, q: np.ndarray, v: np.ndarray, a: np.ndarray,
+                tip_method: str) -> np.ndarray:
+        """The quantity at samples of the joint state, (k, c) [SI]."""
+        raise NotImplementedError
+
+    def width(self, n_joints: int) -> int:
+        """Number of columns: one per joint, or 1 for a tip quantity."""
+        return n_joints if self.per_joint else 1
+
+
+def register(cls: type[Family]) -> type[Family]:
+    """Class decorator: add a family to the registry (in import order)."""
+    _REGISTRY[cls.name] = cls()
+    return cls
+
+
+def families() -> list[Family]:
+    """Every registered family, in table order."""
+    return list(_REGISTRY.values())
+
+
+def family(name: str) -> Family:
+    """The registered family ``name``."""
+    return _REGISTRY[name]
+
+
+def constraint_names() -> tuple[str, ...]:
+    """The registered families' names, in table order."""
+    return tuple(_REGISTRY)

@@ -1,0 +1,51 @@
+"""Joint position (eq. 4.3): cubic per span, extremes at the knots or where the velocity is zero."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .family import ExactFamily, register
+
+__all__ = ["Position", "quadratic_roots"]
+
+
+def quadratic_roots(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Real roots of a x^2 + b x + c elementwise (NaN where none); linear when a is ~0."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        disc = b * b - 4 * a * c
+        sq = np.sqrt(np.where(disc >= 0, disc, np.nan))
+        small = np.abs(a) <= 1e-12 * (np.abs(b) + np.abs(c) + 1e-300)
+        qq = -0.5 * (b + np.copysign(sq, b))
+        r1 = np.where(small, -c / b, qq / a)
+        r2 = np.where(small, np.nan, c / qq)
+    return r1, r2
+
+
+@register
+class Position(ExactFamily):
+    """Joint position [rad, m]."""
+
+    name = "position"
+
+    def candidates(self, sp):
+        J = sp.n_joints
+        tk = np.repeat(sp.times[:, None], J, axis=1)
+        span_start = np.repeat(sp.times[:-1, None], J, axis=1)
+        a0, jerk, v0, q0 = sp.acc[:-1], sp.jerk, sp.vel[:-1], sp.knots[:-1]
+        hh = sp.h[:, None]
+        pos, pos_t = [sp.knots], [tk]
+        for root in quadratic_roots(0.5 * jerk, a0, v0):
+            inside = (root > 0) & (root < hh)
+            r = np.where(inside, root, 0.0)
+            pos.append(np.where(inside, q0 + r * (v0 + r * (a0 / 2 + r * jerk / 6)), q0))
+            pos_t.append(span_start + r)
+        return np.concatenate(pos), np.concatenate(pos_t)
+
+    def smooth(self, sp):
+        a0, jerk, v0 = sp.acc[:-1], sp.jerk, sp.vel[:-1]
+        hh = sp.h[:, None]
+        pos = [sp.knots]
+        for root in quadratic_roots(0.5 * jerk, a0, v0):
+            r = np.clip(np.nan_to_num(root, nan=0.0), 0.0, hh)
+            pos.append(sp.knots[:-1] + r * (v0 + r * (a0 / 2 + r * jerk / 6)))
+        return np.concatenate(pos)
