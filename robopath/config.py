@@ -17,16 +17,18 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+from .curves import CURVE_KINDS
 from .exceptions import ConfigError
+from .optimize.registry import METHODS
 
 __all__ = ["Config", "RobotConfig", "PathConfig", "LimitsConfig", "OptimizerConfig",
            "EvaluationConfig", "load_config", "config_from_dict", "CURVES", "METHODS"]
 
-CURVES = ("bezier", "bspline", "parabolic", "knots", "joints")
-#: Curves through Cartesian points in the arm's plane (all but "joints").
-CARTESIAN_CURVES = ("bezier", "bspline", "parabolic", "knots")
+#: Curves through Cartesian points in the arm's plane (from robopath.curves).
+CARTESIAN_CURVES = CURVE_KINDS
+#: Every ``path.curve``: the Cartesian ones and joint-space knots.
+CURVES = CARTESIAN_CURVES + ("joints",)
 ELBOWS = ("auto", "positive", "negative")
-METHODS = ("hooke-jeeves", "slsqp", "hooke-jeeves+slsqp")
 JOINT_LIMITS = ("position", "velocity", "acceleration", "jerk", "torque")
 # Limits that must allow standing still (a trajectory starts and ends at rest).
 _SYMMETRIC_SIGN = ("velocity", "acceleration", "jerk")

@@ -21,12 +21,12 @@ from typing import Sequence
 
 import numpy as np
 
-from .config import CARTESIAN_CURVES, Config, METHODS
+from .config import Config
 from .constraints import ConstraintEvaluator, Evaluation, Limits, interval_lower_bounds
 from .curves import Path as CurvePath
 from .curves import make_curve
 from .exceptions import ConfigError, OptimizerError
-from .optimize import hooke_jeeves, scale_to_feasible, slsqp
+from .optimize import METHODS, Settings, get as get_method, scale_to_feasible
 from .results import OptimizerInfo, PlanResult
 from .robot import RobotModel
 from .units import JOINT_QUANTITIES, to_si
@@ -340,65 +340,20 @@ def plan(problem: Problem, method: str | None = None,
     goal = goal if goal is not None else (oc.goal if oc else None)
     # None: the Hooke-Jeeves default, a tenth of each initial interval.
     step = step if step is not None else (oc.step if oc else None)
+    settings = Settings(step=step, tolerance=tolerance, acceleration=acceleration,
+                        escape=escape, max_evaluations=max_evaluations, goal=goal)
     ev = problem.evaluator()
-    lower = problem.lower_bounds
     t0 = time.perf_counter()
-    info = OptimizerInfo(method=method, initial=h0.tolist())
-    h = h0
-    if method.startswith("hooke-jeeves"):
-        def search(start: np.ndarray):
-            return hooke_jeeves(lambda x: float(np.sum(x)), start, violation=ev.violation,
-                                violation_batch=ev.screen_batch, step=step,
-                                tolerance=tolerance, acceleration=acceleration, lower=lower,
-                                goal=goal, escape=escape, max_evaluations=max_evaluations)
-
-        res = search(h0)
-        if not res.feasible:
-            # The starting-point algorithm ended outside the constraints (the thesis's case 1):
-            # "try another starting point": the initial intervals stretched uniformly to the
-            # feasible boundary (velocities scale as 1/s, accelerations 1/s^2, jerks 1/s^3).
-            stretched = scale_to_feasible(np.maximum(h0, lower), ev.violation)
-            if stretched is not None:
-                first = res
-                res = search(stretched[0])
-                res.evaluations += first.evaluations
-                res.cycles += first.cycles
-                res.start_feasible = False
-                res.message = (f"the starting-point search from the initial intervals ended "
-                               f"infeasible; restarted from them stretched x{stretched[1]:.4g}: "
-                               + res.message)
-        h = res.x
-        info.cycles, info.evaluations, info.escapes = res.cycles, res.evaluations, res.escapes
-        info.start_feasible = res.start_feasible
-        info.message = res.message
-        info.hooke_jeeves_total = float(np.sum(res.x)) if res.feasible else None
-        if not res.feasible:
-            info.seconds = time.perf_counter() - t0
-            final = problem.recheck_evaluator().evaluate(h)
-            return PlanResult.from_evaluation(problem, final, optimizer=info)
-    if method in ("slsqp", "hooke-jeeves+slsqp"):
-        start = h
-        if method == "slsqp":
-            scaled = scale_to_feasible(np.maximum(h0, lower), ev.violation)
-            if scaled is None:
-                info.seconds = time.perf_counter() - t0
-                info.message = "no uniform time scale up to 1000x makes the start feasible"
-                final = problem.recheck_evaluator().evaluate(h0)
-                return PlanResult.from_evaluation(problem, final, optimizer=info)
-            start = scaled[0]
-        g = slsqp(ev.margin_vector, start, lower)
-        info.iterations = g.iterations
-        info.evaluations = (info.evaluations or 0) + g.evaluations
-        info.message = (info.message + "; " if info.message else "") + f"SLSQP: {g.message}"
-        cand = g.x
-        # SLSQP ends on the boundary of its sampled constraints: make it feasible for the
-        # optimisers' own evaluation (a uniform stretch of at most 1 %), else keep the start.
-        if not ev.evaluate(cand).feasible:
-            fixed = scale_to_feasible(cand, ev.violation, max_scale=1.01, rel_tol=1e-10)
-            cand = fixed[0] if fixed is not None and fixed[1] >= 1 else None
-        h = cand if cand is not None and np.sum(cand) <= np.sum(start) else start
+    out = get_method(method)(ev, h0, problem.lower_bounds, settings)
+    info = OptimizerInfo(method=method, initial=h0.tolist(), cycles=out.cycles,
+                         evaluations=out.evaluations, escapes=out.escapes,
+                         iterations=out.iterations, start_feasible=out.start_feasible,
+                         hooke_jeeves_total=out.hooke_jeeves_total, message=out.message)
     info.seconds = time.perf_counter() - t0
-    h, final = _recheck(problem, np.asarray(h, dtype=float))
+    if not out.feasible:
+        final = problem.recheck_evaluator().evaluate(out.h)
+        return PlanResult.from_evaluation(problem, final, optimizer=info)
+    h, final = _recheck(problem, np.asarray(out.h, dtype=float))
     return PlanResult.from_evaluation(problem, final, optimizer=info)
 
 

@@ -1,6 +1,15 @@
-"""Optimisers of the knot intervals: the thesis's Hooke-Jeeves, SLSQP."""
+"""Optimisers of the knot intervals, by name: the thesis's Hooke-Jeeves, SLSQP, and the hybrid.
 
+Each registers itself in :mod:`robopath.optimize.registry` on import; :data:`METHODS` lists them.
+"""
+
+from . import hooke_jeeves as _hooke_jeeves  # noqa: F401  (registers "hooke-jeeves")
+from . import slsqp as _slsqp  # noqa: F401  (registers "slsqp", "hooke-jeeves+slsqp")
 from .hooke_jeeves import HookeJeevesResult, hooke_jeeves
+from .registry import METHODS, Outcome, Settings, get, method_names
 from .slsqp import GradientResult, scale_to_feasible, slsqp
 
-__all__ = ["hooke_jeeves", "HookeJeevesResult", "slsqp", "GradientResult", "scale_to_feasible"]
+assert set(method_names()) == set(METHODS), method_names()
+
+__all__ = ["hooke_jeeves", "HookeJeevesResult", "slsqp", "GradientResult", "scale_to_feasible",
+           "METHODS", "Settings", "Outcome", "get", "method_names"]

@@ -649,3 +649,41 @@ def hooke_jeeves(objective: Callable[[np.ndarray], float], x0, *,
         violation=float(value.violation), cycles=state.cycles, evaluations=state.evaluations,
         escapes=escapes, start_feasible=start_feasible, history=list(state.history),
         message=message, objective_evaluations=state.objective_evaluations)
+
+
+# ------------------------------------------------------------------------------ the method
+from .registry import Outcome, Settings, register  # noqa: E402
+from .slsqp import scale_to_feasible  # noqa: E402
+
+
+@register("hooke-jeeves")
+def run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
+    """The thesis's method on a constraint evaluator: minimise ``sum(h)`` from ``h0``.
+
+    When the starting-point algorithm ends outside the constraints (the thesis's case 1), the
+    search "tries another starting point": the initial intervals stretched uniformly to the
+    feasible boundary (velocities scale as 1/s, accelerations 1/s^2, jerks 1/s^3).
+    """
+    def search(start: np.ndarray) -> HookeJeevesResult:
+        return hooke_jeeves(lambda x: float(np.sum(x)), start, violation=ev.violation,
+                            violation_batch=ev.screen_batch, step=settings.step,
+                            tolerance=settings.tolerance, acceleration=settings.acceleration,
+                            lower=lower, goal=settings.goal, escape=settings.escape,
+                            max_evaluations=settings.max_evaluations)
+
+    res = search(h0)
+    if not res.feasible:
+        stretched = scale_to_feasible(np.maximum(h0, lower), ev.violation)
+        if stretched is not None:
+            first = res
+            res = search(stretched[0])
+            res.evaluations += first.evaluations
+            res.cycles += first.cycles
+            res.start_feasible = False
+            res.message = (f"the starting-point search from the initial intervals ended "
+                           f"infeasible; restarted from them stretched x{stretched[1]:.4g}: "
+                           + res.message)
+    return Outcome(res.x, bool(res.feasible), cycles=res.cycles, evaluations=res.evaluations,
+                   escapes=res.escapes, start_feasible=res.start_feasible,
+                   hooke_jeeves_total=float(np.sum(res.x)) if res.feasible else None,
+                   message=res.message)

@@ -186,3 +186,47 @@ def slsqp(margins: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, lower: np
         x = cand
     return GradientResult(x, float(np.sum(x)), success, iterations, count[0], message,
                           time.perf_counter() - t0)
+
+
+# ------------------------------------------------------------------------------ the methods
+from .registry import Outcome, Settings, register  # noqa: E402
+
+
+def refine(ev, start: np.ndarray, lower: np.ndarray, outcome: Outcome) -> Outcome:
+    """SLSQP from a feasible ``start``; the result is made feasible for ``ev`` or dropped.
+
+    SLSQP ends on the boundary of its sampled constraints: its result is made feasible for the
+    optimisers' own evaluation by a uniform stretch of at most 1 %, else the start is kept.
+    """
+    g = slsqp(ev.margin_vector, start, lower)
+    outcome.iterations = g.iterations
+    outcome.evaluations = (outcome.evaluations or 0) + g.evaluations
+    outcome.message = (outcome.message + "; " if outcome.message else "") + f"SLSQP: {g.message}"
+    cand = g.x
+    if not ev.evaluate(cand).feasible:
+        fixed = scale_to_feasible(cand, ev.violation, max_scale=1.01, rel_tol=1e-10)
+        cand = fixed[0] if fixed is not None and fixed[1] >= 1 else None
+    outcome.h = cand if cand is not None and np.sum(cand) <= np.sum(start) else start
+    outcome.feasible = True
+    return outcome
+
+
+@register("slsqp")
+def run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
+    """SLSQP from the initial intervals scaled to the feasible boundary."""
+    scaled = scale_to_feasible(np.maximum(h0, lower), ev.violation)
+    if scaled is None:
+        return Outcome(h0, False, message="no uniform time scale up to 1000x makes the start "
+                                          "feasible")
+    return refine(ev, scaled[0], lower, Outcome(scaled[0]))
+
+
+@register("hooke-jeeves+slsqp")
+def run_hybrid(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
+    """The pattern search, then SLSQP from its result."""
+    from .hooke_jeeves import run as run_hooke_jeeves
+
+    out = run_hooke_jeeves(ev, h0, lower, settings)
+    if not out.feasible:
+        return out
+    return refine(ev, out.h, lower, out)
