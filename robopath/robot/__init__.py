@@ -1,5 +1,12 @@
-"""Robot models (thesis ch. 2): the only package that imports Pinocchio, coal and yourdfpy."""
+"""Robot models (thesis ch. 2): the only package that imports Pinocchio, coal and yourdfpy.
 
-from .model import PlanarGeometry, RobotModel, load_robot
+:class:`Arm` is the protocol the rest of robopath relies on; :class:`RobotModel` implements it
+for any serial URDF arm (N planned joints, mimic joints, locked joints), with the closed-form
+2R (thesis eq. 2.27-2.36) and 3R-with-orientation inverse kinematics as fast paths.
+"""
 
-__all__ = ["RobotModel", "PlanarGeometry", "load_robot"]
+from .arm import Arm
+from .model import RobotModel, load_robot
+from .plane import PlanarGeometry, TwoLink
+
+__all__ = ["Arm", "RobotModel", "PlanarGeometry", "TwoLink", "load_robot"]

@@ -547,7 +547,7 @@ class RobotModel:
         """
         if elbow not in ("positive", "negative", "auto"):
             raise ValueError(f"elbow must be 'positive', 'negative' or 'auto', got {elbow!r}")
-        g = self.require_planar()
+        self.require_planar()
         pts = np.atleast_2d(np.asarray(points, dtype=float))
         orient = None if orientation is None else np.asarray(orientation, dtype=float).reshape(-1)
         lo, up = self._position_bounds(position_limits)
@@ -591,7 +591,6 @@ class RobotModel:
         return self._ik_numeric(pts, orient, branch, previous, lo, up)
 
     def _where(self, i: int, p: np.ndarray) -> str:
-        g = self.geometry
         return f"knot {i + 1} at ({p[0]:.4f}, {p[1]:.4f}) m"
 
     def _pick_branch(self, candidates: list[np.ndarray], branch: str, i: int, p: np.ndarray,

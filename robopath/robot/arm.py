@@ -1,0 +1,73 @@
+"""The :class:`Arm` protocol: what the planner, the constraints and the outputs need of a robot.
+
+:class:`~robopath.robot.model.RobotModel` (any serial URDF arm on Pinocchio, with the
+closed-form 2R and 3R fast paths where they apply) implements it; another arm model (a
+closed-form one, a different dynamics library) only has to provide these members. Everything is
+SI: joint values in rad (revolute) or m (prismatic), torques in N m (forces in N).
+"""
+
+from __future__ import annotations
+
+from typing import Any, Protocol, Sequence, runtime_checkable
+
+import numpy as np
+
+from .plane import PlanarGeometry
+
+__all__ = ["Arm"]
+
+
+@runtime_checkable
+class Arm(Protocol):
+    """A serial arm with N planned joints.
+
+    Attributes:
+        n_joints: number of planned joints N.
+        joint_names: their names, root to tip.
+        joint_kinds: ``"revolute"``, ``"continuous"`` or ``"prismatic"`` per joint.
+        joint_units: ``"deg"`` or ``"m"`` per joint (the user units).
+        geometry: the plane of a planar arm (None for a non-planar arm).
+        locked: the locked joints' positions [rad, m].
+    """
+
+    n_joints: int
+    joint_names: list[str]
+    joint_kinds: list[str]
+    joint_units: list[str]
+    geometry: PlanarGeometry | None
+    locked: dict[str, float]
+
+    def forward_kinematics(self, theta: np.ndarray) -> np.ndarray:
+        """Tip position, (k, 2) plane or (k, 3) world coordinates [m]."""
+
+    def jacobian(self, theta: np.ndarray) -> np.ndarray:
+        """d(tip)/d(joints), (k, d, N)."""
+
+    def inverse_kinematics(self, points: np.ndarray, elbow: str = "positive",
+                           previous: np.ndarray | None = None,
+                           orientation: np.ndarray | None = None,
+                           position_limits: Sequence | None = None) -> np.ndarray:
+        """Joint knots (k, N) for Cartesian knots (k, 2) in the plane."""
+
+    def torques(self, theta: np.ndarray, dtheta: np.ndarray, ddtheta: np.ndarray) -> np.ndarray:
+        """Joint torques (k, N) [N m, N], gravity included."""
+
+    def tip_acceleration(self, theta: np.ndarray, dtheta: np.ndarray, ddtheta: np.ndarray,
+                         method: str = "pinocchio") -> np.ndarray:
+        """The tip's linear acceleration (k, d) [m/s^2]."""
+
+    def locked_torques(self, theta: np.ndarray, dtheta: np.ndarray,
+                       ddtheta: np.ndarray) -> np.ndarray:
+        """The locked joints' holding torques (k, L) [N m, N]."""
+
+    def urdf_limits(self) -> dict[str, list[tuple[float, float] | None]]:
+        """Position, velocity and torque limits per planned joint from the robot description."""
+
+    def to_user(self, values: np.ndarray) -> np.ndarray:
+        """Joint values (..., N) to user units."""
+
+    def from_user(self, values: np.ndarray) -> np.ndarray:
+        """Joint values (..., N) from user units."""
+
+    def describe(self) -> dict[str, Any]:
+        """The arm as plain data (``robopath info``)."""
