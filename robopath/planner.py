@@ -28,7 +28,7 @@ from .curves import make_curve
 from .exceptions import ConfigError, OptimizerError
 from .optimize import METHODS, Settings, get as get_method, scale_to_feasible
 from .results import OptimizerInfo, PlanResult
-from .robot import RobotModel
+from .robot import Arm, RobotModel
 from .units import JOINT_QUANTITIES, to_si
 
 __all__ = ["Problem", "build_problem", "plan", "check", "limits_from_config"]
@@ -55,7 +55,7 @@ class Problem:
     """
 
     title: str
-    robot: RobotModel
+    robot: Arm
     curve: CurvePath | None
     cartesian_knots: np.ndarray
     joint_knots: np.ndarray
@@ -204,8 +204,7 @@ def _notes(config: Config, robot: RobotModel) -> list[str]:
     if robot.locked:
         parts = []
         for name, value in robot.locked_user.items():
-            unit = "m" if name in robot._prismatic else "deg"
-            parts.append(f"{name} at {value:g} {unit}")
+            parts.append(f"{name} at {value:g} {robot.locked_units[name]}")
         origin = "robot.locked" if config.robot.locked else "default 0"
         default = "" if config.robot.joints else " (the default: " + (
             "every movable joint" if config.path.curve == "joints" else

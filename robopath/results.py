@@ -169,6 +169,7 @@ class PlanResult:
             tau = r.locked_torques(q, v, a)
             for k, (name, value) in enumerate(r.locked_user.items()):
                 locked[name] = {"position": value,
+                                "unit": r.locked_units[name],
                                 "torque": {"min": float(tau[:, k].min()),
                                            "max": float(tau[:, k].max())}}
         return cls(problem.title, np.asarray(ev.h, dtype=float), bool(ev.feasible),

@@ -52,7 +52,8 @@ def result_table(result: "PlanResult") -> str:
                          _fmt(c["min"][j]), _fmt(c["max"][j]), _fmt(c["lower"][j]),
                          _fmt(c["upper"][j])])
     for name, lj in result.locked_joints.items():
-        rows.append([f"holding torque {name} (locked)", _fmt(lj["torque"]["min"]),
+        what, u = ("force", "N") if lj.get("unit") == "m" else ("torque", "N m")
+        rows.append([f"holding {what} {name} [{u}] (locked)", _fmt(lj["torque"]["min"]),
                      _fmt(lj["torque"]["max"]), "-", "-"])
     lines.append(format_table(["constraint", "min", "max", "lower", "upper"], rows))
     return "\n".join(lines)

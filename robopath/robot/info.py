@@ -35,7 +35,7 @@ def describe_text(desc: dict[str, Any]) -> str:
         if name in planned:
             state = f"planned ({kinds[name]}, {units[name]})"
         else:
-            unit = "m" if desc.get("locked_kinds", {}).get(name) == "prismatic" else "deg"
+            unit = desc.get("locked_units", {}).get(name, "deg")
             state = f"locked at {desc['locked'].get(name, 0.0):g} {unit}"
         lines.append(f"  {name}: {state}")
     for name, m in desc.get("mimics", {}).items():

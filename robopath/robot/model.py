@@ -959,6 +959,11 @@ class RobotModel:
         return {n: (v if n in self._prismatic else float(f"{np.degrees(v):.12g}"))
                 for n, v in self.locked.items()}
 
+    @property
+    def locked_units(self) -> dict[str, str]:
+        """The locked joints' user units: ``"m"`` for prismatic joints, ``"deg"`` otherwise."""
+        return {n: ("m" if n in self._prismatic else "deg") for n in self.locked}
+
     def to_user(self, values: np.ndarray) -> np.ndarray:
         """Joint values (..., n) in SI to user units: degrees for revolute joints, m for prismatic."""
         values = np.asarray(values, dtype=float)
@@ -980,8 +985,7 @@ class RobotModel:
             "joint_units": list(self.joint_units), "tip": self.tip_name,
             "tip_offset": self.tip_offset, "payload": self.payload,
             "locked": self.locked_user, "locked_mimics": list(self.locked_mimics),
-            "locked_kinds": {n: ("prismatic" if n in self._prismatic else "revolute")
-                             for n in self.locked},
+            "locked_units": self.locked_units,
             "mimics": {m.joint: {"follows": m.directing, "multiplier": m.multiplier,
                                  "offset": m.offset} for m in self.mimics.values()},
             "gravity": self.gravity.tolist(), "planar": g is not None,
