@@ -34,11 +34,12 @@ JOINT_LIMITS = ("position", "velocity", "acceleration", "jerk", "torque")
 _SYMMETRIC_SIGN = ("velocity", "acceleration", "jerk")
 
 _KEYS: dict[str, set[str]] = {
-    "": {"title", "robot", "path", "limits", "optimizer", "evaluation"},
+    "": {"title", "robot", "path", "limits", "optimizer", "evaluation", "obstacles"},
+    "obstacles": {"shape", "size", "position", "rpy", "name"},
     "robot": {"urdf", "scara_dat", "joints", "tip", "tip_offset", "locked", "payload", "elbow",
               "plane", "gravity"},
     "path": {"curve", "points", "samples", "order", "orientation"},
-    "limits": set(JOINT_LIMITS) | {"tip_acceleration", "from_urdf"},
+    "limits": set(JOINT_LIMITS) | {"tip_acceleration", "from_urdf", "clearance"},
     "optimizer": {"method", "initial", "step", "tolerance", "acceleration", "escape",
                   "max_evaluations", "goal"},
     "evaluation": {"samples_per_span", "recheck_samples_per_span"},
@@ -109,6 +110,8 @@ class LimitsConfig:
         torque: [N m].
         tip_acceleration: bound on the tip's acceleration magnitude [m/s^2].
         from_urdf: fill position, velocity and torque limits not given here from the URDF.
+        clearance: the least distance between the arm and every obstacle [m] (None: 0, no
+            contact, when there are obstacles).
     """
 
     position: list[tuple[float, float] | None] | None = None
@@ -118,6 +121,7 @@ class LimitsConfig:
     torque: list[tuple[float, float] | None] | None = None
     tip_acceleration: float | None = None
     from_urdf: bool = False
+    clearance: float | None = None
 
 
 @dataclass
@@ -180,6 +184,7 @@ class Config:
     limits: LimitsConfig
     optimizer: OptimizerConfig
     evaluation: EvaluationConfig
+    obstacles: list[dict[str, Any]] = field(default_factory=list)
 
     def with_overrides(self, **changes: Any) -> "Config":
         """A copy with some fields of the sections replaced: ``with_overrides(curve="bspline")``."""
@@ -411,6 +416,8 @@ def config_from_dict(data: dict[str, Any], source: str | Path | None = None) -> 
     if "tip_acceleration" in lt:
         limits.tip_acceleration = rd.number("limits.tip_acceleration", lt["tip_acceleration"],
                                             positive=True)
+    if "clearance" in lt:
+        limits.clearance = rd.number("limits.clearance", lt["clearance"], nonnegative=True)
     if "from_urdf" in lt:
         limits.from_urdf = rd.boolean("limits.from_urdf", lt["from_urdf"])
 
@@ -443,7 +450,58 @@ def config_from_dict(data: dict[str, Any], source: str | Path | None = None) -> 
     if "recheck_samples_per_span" in et:
         ev.recheck_samples_per_span = rd.integer("evaluation.recheck_samples_per_span",
                                                  et["recheck_samples_per_span"], 3)
-    return Config(file, title, robot, path, limits, opt, ev)
+    obstacles = _obstacles(rd, data.get("obstacles", []))
+    return Config(file, title, robot, path, limits, opt, ev, obstacles)
+
+
+#: Obstacle shapes and how many numbers their ``size`` has.
+OBSTACLE_SHAPES = {"box": 3, "sphere": 1, "cylinder": 2, "capsule": 2}
+
+
+def _obstacles(rd: _Reader, value: Any) -> list[dict[str, Any]]:
+    """Validate ``[[obstacles]]``: shape, size [m], position [m], rpy [deg], name."""
+    if not isinstance(value, list):
+        raise rd.fail("obstacles", f"expected [[obstacles]] tables, got {value!r}", value)
+    out = []
+    names = set()
+    for i, ob in enumerate(value):
+        key = f"obstacles[{i}]"
+        if not isinstance(ob, dict):
+            raise rd.fail(key, f"expected a table with shape, size and position, got {ob!r}", ob)
+        for k in ob:
+            if k not in _KEYS["obstacles"]:
+                close = difflib.get_close_matches(k, sorted(_KEYS["obstacles"]), n=1, cutoff=0.5)
+                hint = f"; did you mean {close[0]!r}?" if close else \
+                    f"; valid keys: {', '.join(sorted(_KEYS['obstacles']))}"
+                raise rd.fail(f"{key}.{k}", f"unknown key{hint}", k)
+        for k in ("shape", "size", "position"):
+            if k not in ob:
+                raise rd.fail(f"{key}.{k}", "missing", None)
+        shape = rd.string(f"{key}.shape", ob["shape"], tuple(OBSTACLE_SHAPES))
+        size = ob["size"]
+        count = OBSTACLE_SHAPES[shape]
+        what = {"box": "[x, y, z] edge lengths", "sphere": "[radius]",
+                "cylinder": "[radius, length]", "capsule": "[radius, length]"}[shape]
+        if not isinstance(size, list) or len(size) != count:
+            raise rd.fail(f"{key}.size", f"a {shape} takes {what} [m], got {size!r}", size)
+        size = [rd.number(f"{key}.size[{j}]", v, positive=True) for j, v in enumerate(size)]
+        pos = ob["position"]
+        if not isinstance(pos, list) or len(pos) != 3:
+            raise rd.fail(f"{key}.position", f"expected [x, y, z] [m], got {pos!r}", pos)
+        pos = [rd.number(f"{key}.position[{j}]", v) for j, v in enumerate(pos)]
+        rpy = ob.get("rpy", [0.0, 0.0, 0.0])
+        if not isinstance(rpy, list) or len(rpy) != 3:
+            raise rd.fail(f"{key}.rpy", f"expected [roll, pitch, yaw] [deg], got {rpy!r}", rpy)
+        rpy = [rd.number(f"{key}.rpy[{j}]", v) for j, v in enumerate(rpy)]
+        name = rd.string(f"{key}.name", ob["name"]) if "name" in ob else None
+        if name is not None:
+            if not name.strip():
+                raise rd.fail(f"{key}.name", "must not be empty", name)
+            if name in names:
+                raise rd.fail(f"{key}.name", f"{name!r} names another obstacle too", name)
+            names.add(name)
+        out.append({"shape": shape, "size": size, "position": pos, "rpy": rpy, "name": name})
+    return out
 
 
 def parse_initial(value: Any, reader: _Reader | None = None,

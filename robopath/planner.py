@@ -81,7 +81,7 @@ class Problem:
         """The independent re-check: finer sampling, Pinocchio frame accelerations."""
         return ConstraintEvaluator(self.joint_knots, self.limits, self.robot,
                                    samples_per_span=self.recheck_samples_per_span,
-                                   tip_method="pinocchio")
+                                   tip_method="pinocchio", certify=True)
 
     def intervals(self, value: float | Sequence[float], field: str = "optimizer.initial"
                   ) -> np.ndarray:
@@ -145,7 +145,7 @@ def limits_from_config(config: Config, robot: RobotModel, scara_limits: dict | N
     tip = lc.tip_acceleration
     if tip is None and scara_limits is not None:
         tip = scara_limits["tip_acceleration"]
-    return Limits(tip_acceleration=tip, **values)
+    return Limits(tip_acceleration=tip, clearance=lc.clearance, **values)
 
 
 def _orientation_knots(config: Config, curve: CurvePath, knots_param: np.ndarray | None,
@@ -219,6 +219,35 @@ def _notes(config: Config, robot: RobotModel) -> list[str]:
     return notes
 
 
+def obstacles_from_config(config: Config) -> list:
+    """The config's ``[[obstacles]]`` as :class:`~robopath.robot.collision.Obstacle` (SI)."""
+    from .robot.collision import Obstacle
+
+    return [Obstacle(o["shape"], tuple(o["size"]), tuple(o["position"]),
+                     tuple(math.radians(v) for v in o["rpy"]), o.get("name"), i)
+            for i, o in enumerate(config.obstacles)]
+
+
+def _attach_obstacles(config: Config, robot: RobotModel, joint_knots: np.ndarray,
+                      knots: np.ndarray, limits: Limits) -> None:
+    """Give the robot its clearance model; a knot closer than the limit is exit 2."""
+    from .robot.collision import ClearanceModel
+    from .robot.model import package_dirs
+
+    model = ClearanceModel(robot, obstacles_from_config(config), package_dirs(robot.urdf_path))
+    robot.clearance_model = model
+    limit = 0.0 if limits.clearance is None else float(limits.clearance)
+    for i, q in enumerate(joint_knots):
+        c = model.closest(q)
+        if c.min < limit:
+            where = ", ".join(f"{v:.4f}" for v in np.atleast_1d(knots[i]))
+            what = (f"inside {c.obstacle_label} (penetration {-c.min:.4g} m)" if c.min < 0 else
+                    f"{c.min:.4g} m from {c.obstacle_label}, closer than limits.clearance = "
+                    f"{limit:g} m" if limit > 0 else f"touching {c.obstacle_label}")
+            raise ConfigError(f"{config.source or 'config'}: knot {i + 1} at ({where}) m: link "
+                              f"{c.link!r} is {what}", i + 1, field="obstacles")
+
+
 def build_problem(config: Config) -> Problem:
     """Build the robot, the curve, the knots and the limits of a config.
 
@@ -264,6 +293,10 @@ def build_problem(config: Config) -> Problem:
         if rc.elbow == "auto" and getattr(robot, "elbow_used", "positive") != "positive":
             notes.append(f"robot.elbow = \"auto\": the positive branch does not fit the position "
                          f"limits; planning on the {robot.elbow_used} branch")
+    if config.obstacles:
+        _attach_obstacles(config, robot, joint_knots, knots, limits)
+    elif config.limits.clearance is not None:
+        notes.append("limits.clearance is set but there are no [[obstacles]]: nothing to clear")
     return Problem(config.title, robot, curve, np.asarray(knots, dtype=float), joint_knots, limits,
                    interval_lower_bounds(joint_knots, limits),
                    config.evaluation.samples_per_span,

@@ -100,6 +100,7 @@ class PlanResult:
         orientation_knots: the tip's planned orientation per knot [rad], or None.
         locked_joints: ``{name: {"position": user units, "torque": {"min", "max"}}}``.
         notes: the console notes of the problem (implicit choices).
+        obstacles: the obstacles (user units: m, deg), as in the config.
     """
 
     title: str
@@ -119,6 +120,7 @@ class PlanResult:
     orientation_knots: np.ndarray | None = None
     locked_joints: dict[str, Any] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
+    obstacles: list[dict[str, Any]] = field(default_factory=list)
 
     @property
     def total_time(self) -> float:
@@ -176,7 +178,8 @@ class PlanResult:
                    problem.cartesian_knots, problem.joint_knots, ev, optimizer, robot,
                    ctrl, kind, _user_violations(ev, r.joint_names, r.joint_units), path,
                    list(r.joint_names), list(r.joint_units), problem.orientation_knots, locked,
-                   list(problem.notes))
+                   list(problem.notes),
+                   list(problem.config.obstacles) if problem.config is not None else [])
 
     def constraint_table(self) -> dict[str, dict[str, Any]]:
         """The contract's ``constraints`` object: extremes and limits per joint, user units."""
@@ -187,6 +190,10 @@ class PlanResult:
                 continue
             if name == "tip_acceleration":
                 out[name] = {"max": float(v.max[0]), "upper": _num(v.upper[0])}
+                continue
+            if name == "clearance":
+                out[name] = {"min": float(v.info.get("min", v.min[0])), "max": _num(v.max[0]),
+                             "lower": _num(v.lower[0]), "bound": _num(v.min[0])}
                 continue
 
             def f(x: float, j: int) -> float | None:
@@ -219,6 +226,13 @@ class PlanResult:
         }
         if self.orientation_knots is not None:
             out["orientation_knots_deg"] = np.degrees(self.orientation_knots).tolist()
+        cl = self.evaluation.values.get("clearance")
+        if cl is not None and cl.info:
+            out["clearance"] = {"min": cl.info["min"], "link": cl.info["link"],
+                                "obstacle": cl.info["obstacle"], "time": cl.info["time"],
+                                "bound": cl.info["bound"], "lower": _num(cl.lower[0])}
+        if self.obstacles:
+            out["obstacles"] = self.obstacles
         if self.optimizer is not None:
             out["optimizer"] = self.optimizer.to_dict()
         out["locked_joints"] = self.locked_joints
@@ -312,7 +326,7 @@ def _user_violations(ev: Evaluation, names: list[str] | None = None,
         jn = names or [f"joint {j + 1}" for j in range(n)]
         ju = joint_units or ["deg"] * n
         for j in range(n):
-            if v.min is None:
+            if v.min is None or v.name == "clearance":
                 label, u, f = v.name.replace("_", " "), unit(v.name), float
             else:
                 label = f"{v.name} of {jn[j]}"
@@ -324,6 +338,11 @@ def _user_violations(ev: Evaluation, names: list[str] | None = None,
                            f"{f(v.upper[j]):.6g} {u}{t}")
             if v.min is not None and v.min[j] < v.lower[j]:
                 t = "" if v.t_min is None else f" at t = {v.t_min[j]:.4g} s"
+                what = ""
+                if v.info.get("link"):
+                    what = (f" (link {v.info['link']!r} and {v.info['obstacle_label']}; the "
+                            "arm collides)" if v.min[j] < 0 else
+                            f" (link {v.info['link']!r} and {v.info['obstacle_label']})")
                 out.append(f"{label}: min {f(v.min[j]):.6g} {u} < lower limit "
-                           f"{f(v.lower[j]):.6g} {u}{t}")
+                           f"{f(v.lower[j]):.6g} {u}{t}{what}")
     return out

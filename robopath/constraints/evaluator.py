@@ -50,11 +50,14 @@ class ConstraintEvaluator:
         refine: refine each worst torque/tip sample (see the module docstring).
         tip_method: ``"closed-form"`` (2R formula on the model's geometry, fast) or
             ``"pinocchio"`` (Pinocchio frame accelerations, used by the independent re-check).
+        certify: replace sampled extremes by certified ones where a family has them
+            (clearance; the independent re-check). Otherwise such families are held
+            ``optimiser_margin`` inside their limits.
     """
 
     def __init__(self, knots: np.ndarray, limits: Limits, robot: "RobotModel | None" = None,
                  samples_per_span: int = 16, refine: bool = True,
-                 tip_method: str = "closed-form") -> None:
+                 tip_method: str = "closed-form", certify: bool = False) -> None:
         self.knots = np.asarray(knots, dtype=float)
         self.limits = limits
         self.robot = robot
@@ -63,10 +66,18 @@ class ConstraintEvaluator:
         self.samples_per_span = int(samples_per_span)
         self.refine = bool(refine)
         self.tip_method = tip_method
+        self.certify = bool(certify)
         self.n_joints = self.knots.shape[1]
         self._exact = [f for f in families() if not f.sampled]
-        self._sampled = [f for f in families() if f.sampled] if robot is not None else []
+        self._sampled = [f for f in families() if f.sampled and f.active(robot)] \
+            if robot is not None else []
         self._bounds = {f.name: f.bounds(limits, self.n_joints) for f in families()}
+        if not self.certify:
+            for f in self._sampled:
+                margin = getattr(f, "optimiser_margin", 0.0)
+                if margin:
+                    lo, up = self._bounds[f.name]
+                    self._bounds[f.name] = (np.where(np.isfinite(lo), lo + margin, lo), up)
         self.evaluations = 0
         # For the fast violation(): limits stacked as (4, J) for position, velocity,
         # acceleration, jerk (the fused kinematic check), then the sampled families' columns
@@ -178,6 +189,13 @@ class ConstraintEvaluator:
                 ev.values[fam.name] = ConstraintValues(
                     fam.name, mn[c] if fam.two_sided else None, mx[c], lower, upper,
                     tmn[c] if fam.two_sided else None, tmx[c])
+                cert = fam.certified(self, sp) if self.certify else None
+                if cert is not None:  # the certified minimum (clearance)
+                    v = ev.values[fam.name]
+                    v.min, v.t_min = np.array([cert.bound]), np.array([cert.time])
+                    v.info = {"min": cert.min, "bound": cert.bound, "link": cert.link,
+                              "obstacle": cert.obstacle, "obstacle_label": cert.obstacle_label,
+                              "time": cert.time, "evaluations": cert.evaluations}
         return ev
 
     def _kinematic_excess(self, H: np.ndarray) -> np.ndarray:
@@ -300,8 +318,9 @@ class ConstraintEvaluator:
         sp = JointSpline.fit(self.knots, h)
         terms: list[np.ndarray] = []
 
-        def add(values: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> None:
-            scale = limit_scale(lower, upper)
+        def add(values: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+                floor: float = 0.0) -> None:
+            scale = np.maximum(limit_scale(lower, upper), floor)
             for j in range(values.shape[1]):
                 if np.isfinite(upper[j]):
                     terms.append((upper[j] - values[:, j]) / scale[j])
@@ -315,5 +334,10 @@ class ConstraintEvaluator:
         if self._sampled:
             dyn = self._dynamics(sp, sp.sample_times(self.samples_per_span))
             for k, fam in enumerate(self._sampled):
-                add(dyn[:, self._columns[k]:self._columns[k + 1]], *self._bounds[fam.name])
+                lower, upper = self._bounds[fam.name]
+                # A family held inside its limit (clearance) is held once more on this fixed
+                # grid, which can miss the refined minimum between its samples.
+                lower = lower + getattr(fam, "optimiser_margin", 0.0)
+                add(dyn[:, self._columns[k]:self._columns[k + 1]], lower, upper,
+                    getattr(fam, "margin_scale", 0.0))
         return np.concatenate(terms) if terms else np.zeros(1)

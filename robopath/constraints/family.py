@@ -71,6 +71,15 @@ class SampledFamily(Family):
         """The quantity at samples of the joint state, (k, c) [SI]."""
         raise NotImplementedError
 
+    def active(self, robot) -> bool:
+        """Whether this family applies to ``robot`` (torque and tip: always)."""
+        return True
+
+    def certified(self, evaluator, sp: "JointSpline"):
+        """A certified replacement of the sampled extremes for the re-check, or None (keep the
+        refined samples)."""
+        return None
+
     def width(self, n_joints: int) -> int:
         """Number of columns: one per joint, or 1 for a tip quantity."""
         return n_joints if self.per_joint else 1

@@ -26,6 +26,8 @@ class Limits:
         jerk: per joint [rad/s^3].
         torque: per joint [N m].
         tip_acceleration: bound on the magnitude of the tip's linear acceleration [m/s^2].
+        clearance: the least distance between the arm and the obstacles [m] (used only when
+            the robot has obstacles; None there means 0, no contact).
     """
 
     position: tuple[Bound, ...] = (None, None)
@@ -34,6 +36,7 @@ class Limits:
     jerk: tuple[Bound, ...] = (None, None)
     torque: tuple[Bound, ...] = (None, None)
     tip_acceleration: float | None = None
+    clearance: float | None = None
 
     def __post_init__(self) -> None:
         for name in JOINT_CONSTRAINTS:

@@ -24,6 +24,7 @@ class ConstraintValues:
         upper: upper limit per joint, +inf where none.
         t_min: time of each minimum [s].
         t_max: time of each maximum [s].
+        info: family-specific details (clearance: the link, the obstacle, the certified bound).
     """
 
     name: str
@@ -33,6 +34,7 @@ class ConstraintValues:
     upper: np.ndarray
     t_min: np.ndarray | None = None
     t_max: np.ndarray | None = None
+    info: dict = field(default_factory=dict)
 
     @property
     def margin(self) -> np.ndarray:

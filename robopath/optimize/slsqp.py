@@ -205,10 +205,29 @@ def refine(ev, start: np.ndarray, lower: np.ndarray, outcome: Outcome) -> Outcom
     cand = g.x
     if not ev.evaluate(cand).feasible:
         fixed = scale_to_feasible(cand, ev.violation, max_scale=1.01, rel_tol=1e-10)
-        cand = fixed[0] if fixed is not None and fixed[1] >= 1 else None
+        cand = fixed[0] if fixed is not None and fixed[1] >= 1 else \
+            _back_towards(start, cand, ev.violation)
     outcome.h = cand if cand is not None and np.sum(cand) <= np.sum(start) else start
     outcome.feasible = True
     return outcome
+
+
+def _back_towards(start: np.ndarray, cand: np.ndarray, violation, steps: int = 30
+                  ) -> np.ndarray | None:
+    """The feasible point nearest ``cand`` on the segment from the feasible ``start`` to it.
+
+    A uniform stretch cannot mend a geometric constraint (the clearance: scaling time leaves the
+    path in joint space unchanged), so the step from the start is shortened instead (bisection
+    on its length; feasibility is assumed to hold near the start).
+    """
+    lo, hi = 0.0, 1.0        # lo: feasible fraction of the step, hi: infeasible
+    for _ in range(steps):
+        mid = 0.5 * (lo + hi)
+        if violation(start + mid * (cand - start)) == 0:
+            lo = mid
+        else:
+            hi = mid
+    return start + lo * (cand - start) if lo > 0 else None
 
 
 @register("slsqp")

@@ -116,19 +116,9 @@ def package_dirs(robot: "RobotModel | None" = None) -> list[str]:
     Returns:
         Existing folders, most specific first, without duplicates.
     """
-    import importlib.metadata
+    from ..robot.model import package_dirs as _package_dirs
 
-    dirs: list[str] = []
-    if robot is not None:
-        here = Path(robot.urdf_path).resolve().parent
-        dirs += [str(here), str(here.parent), str(here.parent.parent)]
-    try:
-        dist = importlib.metadata.distribution("example-robot-data")
-        share = Path(str(dist.locate_file("cmeel.prefix/share")))
-        dirs += [str(share), str(share / "example-robot-data" / "robots")]
-    except importlib.metadata.PackageNotFoundError:
-        pass
-    return [d for d in dict.fromkeys(dirs) if os.path.isdir(d)]
+    return _package_dirs(None if robot is None else robot.urdf_path)
 
 
 def _to_world(robot: "RobotModel", plane: np.ndarray, height: float) -> np.ndarray:

@@ -47,6 +47,11 @@ def result_table(result: "PlanResult") -> str:
             rows.append([f"tip acceleration [{unit(name)}]", "-", _fmt(c["max"]), "-",
                          _fmt(c["upper"])])
             continue
+        if name == "clearance":
+            info = result.evaluation.values["clearance"].info
+            where = f" ({info['link']} / {info['obstacle_label']})" if info else ""
+            rows.append([f"clearance [m]{where}", _fmt(c["min"], 4), "-", _fmt(c["lower"], 4), "-"])
+            continue
         for j in range(len(c["max"])):
             rows.append([f"{name} {result.joint_names[j]} [{unit(name, result.joint_units[j])}]",
                          _fmt(c["min"][j]), _fmt(c["max"][j]), _fmt(c["lower"][j]),

@@ -46,7 +46,7 @@ from . import ik as _ik
 from .plane import PlanarGeometry, TwoLink, axis_label, default_plane, parse_plane, wrap
 from .urdf_file import check_urdf_file, check_urdf_text, mimics, urdf_joint_limits
 
-__all__ = ["RobotModel", "load_robot", "joint_kind"]
+__all__ = ["RobotModel", "load_robot", "joint_kind", "package_dirs"]
 
 _REVOLUTE = {"JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned"}
 _CONTINUOUS = {"JointModelRUBX", "JointModelRUBY", "JointModelRUBZ",
@@ -276,6 +276,8 @@ class RobotModel:
         self.joint_units = ["m" if k == "prismatic" else "deg" for k in kinds]
         self._raw_limits = urdf_joint_limits(path if urdf_xml is None else urdf_xml)
         self.planar_error: str | None = None
+        #: The obstacles' clearance model (set by the planner when a config has obstacles).
+        self.clearance_model = None
         self.geometry: PlanarGeometry | None = self._planar_geometry(plane)
         if self.geometry is None and require_planar:
             raise NotPlanarError(f"{path}: {self.planar_error}", joints, file=where)
@@ -1092,6 +1094,31 @@ class RobotModel:
             links = f"l1={g.two_link.l1:.4g} m, l2={g.two_link.l2:.4g} m, "
         return (f"RobotModel({self.name!r}, joints={self.joint_names}, tip={self.tip_name!r}, "
                 f"{links}payload={self.payload:g} kg)")
+
+
+def package_dirs(urdf: str | Path | None = None) -> list[str]:
+    """Folders searched for a URDF's meshes (``package://`` and relative paths).
+
+    The URDF's folder, its parent and grandparent, then example-robot-data's share folders.
+
+    Args:
+        urdf: the URDF file (optional).
+
+    Returns:
+        Existing folders, most specific first, without duplicates.
+    """
+    from importlib.metadata import PackageNotFoundError, distribution
+
+    dirs: list[str] = []
+    if urdf is not None:
+        here = Path(urdf).resolve().parent
+        dirs += [str(here), str(here.parent), str(here.parent.parent)]
+    try:
+        share = Path(str(distribution("example-robot-data").locate_file("cmeel.prefix/share")))
+        dirs += [str(share), str(share / "example-robot-data" / "robots")]
+    except PackageNotFoundError:  # pragma: no cover - a dependency
+        pass
+    return [d for d in dict.fromkeys(dirs) if Path(d).is_dir()]
 
 
 def load_robot(urdf: str | Path, **kwargs) -> RobotModel:

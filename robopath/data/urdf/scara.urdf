@@ -11,7 +11,8 @@
 
   Limits (Table 4): position +-240 deg / +-270 deg, velocity 200 / 150 deg/s, effort 20 / 10 N m.
   URDF units are SI: 240 deg = 4.18879020 rad, 270 deg = 4.71238898 rad, 200 deg/s = 3.49065850 rad/s,
-  150 deg/s = 2.61799388 rad/s. Visual geometry uses primitives only.
+  150 deg/s = 2.61799388 rad/s. Visual geometry uses primitives only; the collision geometry (for
+  obstacle clearance) is the same primitives.
 -->
 <robot name="scara">
   <material name="base_grey"><color rgba="0.35 0.35 0.38 1"/></material>
@@ -25,6 +26,10 @@
       <geometry><cylinder radius="0.08" length="0.4"/></geometry>
       <material name="base_grey"/>
     </visual>
+    <collision>
+      <origin xyz="0 0 -0.2" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.08" length="0.4"/></geometry>
+    </collision>
   </link>
 
   <joint name="joint1" type="revolute">
@@ -46,6 +51,10 @@
       <geometry><box size="0.5 0.08 0.05"/></geometry>
       <material name="link_orange"/>
     </visual>
+    <collision>
+      <origin xyz="0.25 0 0.03" rpy="0 0 0"/>
+      <geometry><box size="0.5 0.08 0.05"/></geometry>
+    </collision>
     <visual>
       <origin xyz="0 0 0.03" rpy="0 0 0"/>
       <geometry><cylinder radius="0.05" length="0.06"/></geometry>
@@ -72,6 +81,10 @@
       <geometry><box size="0.5 0.07 0.05"/></geometry>
       <material name="link_blue"/>
     </visual>
+    <collision>
+      <origin xyz="0.25 0 0.09" rpy="0 0 0"/>
+      <geometry><box size="0.5 0.07 0.05"/></geometry>
+    </collision>
     <visual>
       <origin xyz="0 0 0.09" rpy="0 0 0"/>
       <geometry><cylinder radius="0.045" length="0.06"/></geometry>
@@ -93,6 +106,10 @@
       <geometry><cylinder radius="0.015" length="0.3"/></geometry>
       <material name="tool_dark"/>
     </visual>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.015" length="0.3"/></geometry>
+    </collision>
   </link>
 
   <joint name="joint4" type="revolute">
@@ -109,6 +126,10 @@
       <geometry><box size="0.06 0.02 0.02"/></geometry>
       <material name="tool_dark"/>
     </visual>
+    <collision>
+      <origin xyz="0 0 -0.01" rpy="0 0 0"/>
+      <geometry><box size="0.06 0.02 0.02"/></geometry>
+    </collision>
   </link>
 
   <joint name="tool_joint" type="fixed">
