@@ -26,6 +26,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_robot.py
 	$(BIN)/python benchmarks/bench_optimizers.py
 	$(BIN)/python benchmarks/bench_arms.py
+	$(BIN)/python benchmarks/bench_clearance.py
 
 clean:
 	rm -rf $(VENV) out build *.egg-info

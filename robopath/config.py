@@ -19,6 +19,7 @@ from typing import Any
 
 from .curves import CURVE_KINDS
 from .exceptions import ConfigError
+from .obstacles import SHAPES as OBSTACLE_SHAPES, SIZE_TEXT
 from .optimize.registry import METHODS
 
 __all__ = ["Config", "RobotConfig", "PathConfig", "LimitsConfig", "OptimizerConfig",
@@ -454,10 +455,6 @@ def config_from_dict(data: dict[str, Any], source: str | Path | None = None) -> 
     return Config(file, title, robot, path, limits, opt, ev, obstacles)
 
 
-#: Obstacle shapes and how many numbers their ``size`` has.
-OBSTACLE_SHAPES = {"box": 3, "sphere": 1, "cylinder": 2, "capsule": 2}
-
-
 def _obstacles(rd: _Reader, value: Any) -> list[dict[str, Any]]:
     """Validate ``[[obstacles]]``: shape, size [m], position [m], rpy [deg], name."""
     if not isinstance(value, list):
@@ -479,9 +476,7 @@ def _obstacles(rd: _Reader, value: Any) -> list[dict[str, Any]]:
                 raise rd.fail(f"{key}.{k}", "missing", None)
         shape = rd.string(f"{key}.shape", ob["shape"], tuple(OBSTACLE_SHAPES))
         size = ob["size"]
-        count = OBSTACLE_SHAPES[shape]
-        what = {"box": "[x, y, z] edge lengths", "sphere": "[radius]",
-                "cylinder": "[radius, length]", "capsule": "[radius, length]"}[shape]
+        count, what = OBSTACLE_SHAPES[shape], SIZE_TEXT[shape]
         if not isinstance(size, list) or len(size) != count:
             raise rd.fail(f"{key}.size", f"a {shape} takes {what} [m], got {size!r}", size)
         size = [rd.number(f"{key}.size[{j}]", v, positive=True) for j, v in enumerate(size)]

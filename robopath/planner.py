@@ -219,23 +219,12 @@ def _notes(config: Config, robot: RobotModel) -> list[str]:
     return notes
 
 
-def obstacles_from_config(config: Config) -> list:
-    """The config's ``[[obstacles]]`` as :class:`~robopath.robot.collision.Obstacle` (SI)."""
-    from .robot.collision import Obstacle
-
-    return [Obstacle(o["shape"], tuple(o["size"]), tuple(o["position"]),
-                     tuple(math.radians(v) for v in o["rpy"]), o.get("name"), i)
-            for i, o in enumerate(config.obstacles)]
-
-
 def _attach_obstacles(config: Config, robot: RobotModel, joint_knots: np.ndarray,
                       knots: np.ndarray, limits: Limits) -> None:
     """Give the robot its clearance model; a knot closer than the limit is exit 2."""
-    from .robot.collision import ClearanceModel
-    from .robot.model import package_dirs
+    from .robot.collision import attach_obstacles
 
-    model = ClearanceModel(robot, obstacles_from_config(config), package_dirs(robot.urdf_path))
-    robot.clearance_model = model
+    model = attach_obstacles(robot, config.obstacles)
     limit = 0.0 if limits.clearance is None else float(limits.clearance)
     for i, q in enumerate(joint_knots):
         c = model.closest(q)

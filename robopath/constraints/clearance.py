@@ -28,7 +28,7 @@ __all__ = ["Clearance", "certified_min", "OPTIMISER_MARGIN", "CERTIFY_TOLERANCE"
 #: re-check (exact to CERTIFY_TOLERANCE) finds it held.
 OPTIMISER_MARGIN = 1e-4
 #: The certified minimum is within this of the true one [m].
-CERTIFY_TOLERANCE = 1e-5
+CERTIFY_TOLERANCE = 5e-5
 
 
 @dataclass

@@ -63,6 +63,7 @@ DEFAULT_FPS = 30.0
 _PATH_COLOR = 0x1F77B4      # the path line (matplotlib's tab:blue, as in robopath.output.plots)
 _KNOT_COLOR = 0xFF7F0E      # the knots (tab:orange)
 _TRACE_COLOR = 0x2CA02C     # the tip's trace, when the designed curve cannot be rebuilt
+_OBSTACLE_COLOR = 0x888888  # obstacles, half transparent
 _CAMERA_FOV = 40.0          # vertical field of view [deg] (meshcat's default is 75)
 # XML namespace names are identifiers, not resources: the browser never loads them.
 _NAMESPACE_URLS = ("http://www.w3.org/1999/xhtml", "http://www.w3.org/2000/svg",
@@ -456,6 +457,37 @@ def _camera(vis: "meshcat.Visualizer", robot: "RobotModel",
     return centre, position
 
 
+def _draw_obstacle(visualizer: Any, index: int, ob: dict[str, Any], mg: Any) -> None:
+    """One obstacle in the scene (meshcat's cylinders stand on their y axis: turned to z)."""
+    from ..obstacles import rpy_matrix
+
+    pose = np.eye(4)
+    pose[:3, :3] = rpy_matrix([math.radians(float(v)) for v in ob.get("rpy") or (0, 0, 0)])
+    pose[:3, 3] = np.asarray(ob["position"], dtype=float)
+    y_to_z = np.eye(4)
+    y_to_z[:3, :3] = [[1, 0, 0], [0, 0, -1], [0, 1, 0]]
+    material = mg.MeshLambertMaterial(color=_OBSTACLE_COLOR, opacity=0.6, transparent=True)
+    size = [float(v) for v in ob["size"]]
+    node = visualizer[f"robopath/obstacles/{index:02d}"]
+    if ob["shape"] == "box":
+        node.set_object(mg.Box(size), material)
+        node.set_transform(pose)
+    elif ob["shape"] == "sphere":
+        node.set_object(mg.Sphere(size[0]), material)
+        node.set_transform(pose)
+    else:
+        radius, length = size
+        node["body"].set_object(mg.Cylinder(length, radius), material)
+        node["body"].set_transform(y_to_z)
+        if ob["shape"] == "capsule":
+            for k, z in enumerate((-length / 2, length / 2)):
+                cap = np.eye(4)
+                cap[2, 3] = z
+                node[f"cap{k}"].set_object(mg.Sphere(radius), material)
+                node[f"cap{k}"].set_transform(cap)
+        node.set_transform(pose)
+
+
 def build_scene(data: dict[str, Any], visualizer: "meshcat.Visualizer | None" = None,
                 fps: float = DEFAULT_FPS, robot: "RobotModel | None" = None, *,
                 draw_robot: bool = True, draw_path: bool = True) -> AnimationScene:
@@ -539,6 +571,9 @@ def build_scene(data: dict[str, Any], visualizer: "meshcat.Visualizer | None" = 
             tf[:3, 3] = p
             node.set_transform(tf)
         scene.knot_points = knots_world
+
+    for i, ob in enumerate(data.get("obstacles") or []):
+        _draw_obstacle(visualizer, i, ob, mg)
 
     if draw_robot:
         viz = robot.meshcat_visualizer(visualizer, package_dirs(robot), root="robopath/robot")

@@ -63,6 +63,8 @@ __all__ = [
     "plot_tip_acceleration",
     "plot_path",
     "plot_arm",
+    "plot_clearance",
+    "draw_obstacles",
 ]
 
 #: Joint quantities: column name -> (axis label with unit, unit, plural title word).
@@ -85,6 +87,7 @@ PLOT_FILES: dict[str, str] = {
     "jerk": "joint_jerks.png",
     "torque": "joint_torques.png",
     "tip_acceleration": "tip_acceleration.png",
+    "clearance": "clearance.png",
     "path": "path.png",
     "arm": "arm_top_view.png",
     "overview": "overview.png",
@@ -449,6 +452,69 @@ def plot_tip_acceleration(ax: "Axes", traj: dict[str, Any], *, limits: bool = Tr
     return ax
 
 
+def plot_clearance(ax: "Axes", traj: dict[str, Any], data: dict[str, Any] | None = None, *,
+                   knots: bool = True) -> "Axes":
+    """The least distance between the arm and the obstacles against time, with its limit.
+
+    Args:
+        ax: the Axes.
+        traj: a trajectory with a ``clearance`` column (needs the robot and the obstacles).
+        data: the result JSON, for the certified minimum and its link and obstacle (optional).
+        knots: mark the knot times.
+
+    Returns:
+        ``ax``.
+
+    Raises:
+        KeyError: ``traj`` has no ``clearance`` column.
+    """
+    if "clearance" not in traj:
+        raise KeyError("the trajectory has no 'clearance' column (it needs obstacles)")
+    t = np.asarray(traj["time"], dtype=float)
+    y = np.asarray(traj["clearance"], dtype=float)
+    ax.plot(t, y, color="tab:blue", lw=1.8, label="least distance, arm to obstacles")
+    knot_times = np.asarray(traj.get("knot_times", []), dtype=float)
+    if knots and knot_times.size:
+        _knot_lines(ax, knot_times, label=True)
+    lower = _limit(traj.get("limits") or {}, "clearance", "lower", None)
+    if lower is not None:
+        ax.axhline(lower, color=LIMIT_COLOR, ls="--", lw=1.3,
+                   label=f"clearance limit {_fmt(lower)} m")
+    ax.axhline(0.0, color="black", lw=0.8)
+    cl = (data or {}).get("clearance")
+    if cl:
+        ax.plot([cl["time"]], [cl["min"]], "v", color=LIMIT_COLOR, ms=8, zorder=5,
+                label=f"min {_fmt(cl['min'])} m at {_fmt(cl['time'])} s ({cl['link']}, "
+                      f"obstacle {cl['obstacle']}; certified)")
+    ax.set_xlim(float(t[0]), float(t[-1]))
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("clearance [m]")
+    ax.grid(True, axis="y", alpha=0.35)
+    _legend_outside(ax)
+    return ax
+
+
+def draw_obstacles(ax: "Axes", obstacles: Sequence[dict[str, Any]], e1: Sequence[float],
+                   e2: Sequence[float]) -> None:
+    """Draw obstacles projected onto the plane (e1, e2): their outlines, hatched, named."""
+    from matplotlib.patches import Polygon
+    from scipy.spatial import ConvexHull
+
+    from ..obstacles import label, surface_points
+
+    basis = np.stack([np.asarray(e1, dtype=float), np.asarray(e2, dtype=float)])
+    for i, ob in enumerate(obstacles):
+        pts = surface_points(ob) @ basis.T
+        try:
+            hull = pts[ConvexHull(pts).vertices]
+        except Exception:  # noqa: BLE001 - a degenerate projection: draw the points' span
+            hull = pts
+        ax.add_patch(Polygon(hull, closed=True, fc="0.8", ec="0.3", hatch="//", lw=1.0,
+                             alpha=0.8, zorder=1.5, label="obstacles" if i == 0 else None))
+        centre = hull.mean(axis=0)
+        ax.annotate(label(ob, i), centre, ha="center", va="center", fontsize=8, color="0.15")
+
+
 def _curve_points(curve: "CurvePath | str | None", control_points: np.ndarray,
                   knots: np.ndarray, samples: int) -> np.ndarray:
     """Dense points of the path: the curve sampled, or the polyline through the knots."""
@@ -734,6 +800,14 @@ def plot_result(data: dict[str, Any], out: str | Path, robot: Any = None,
         fig.suptitle(f"Optimum joint {QUANTITIES[name][2]} - {heading}", fontsize=12)
         written.append(_save(fig, out / PLOT_FILES[name], dpi))
 
+    if "clearance" in traj:
+        fig = _new_figure(_PER_JOINT_SIZE)
+        ax = fig.subplots()
+        plot_clearance(ax, traj, data)
+        _knot_numbers_on_top(ax, np.asarray(traj["knot_times"], dtype=float))
+        fig.suptitle(f"Clearance to the obstacles - {heading}", fontsize=12)
+        written.append(_save(fig, out / PLOT_FILES["clearance"], dpi))
+
     if "tip_acceleration" in traj:
         fig = _new_figure(_PER_JOINT_SIZE)
         ax = fig.subplots()
@@ -744,6 +818,8 @@ def plot_result(data: dict[str, Any], out: str | Path, robot: Any = None,
 
     kind = (data.get("curve") or "path").strip().lower()
     labels = tuple((data.get("robot") or {}).get("plane_labels") or ("x", "y"))
+    obstacles = data.get("obstacles") or []
+    axes_world = (data.get("robot") or {}).get("plane_axes")
     knots3 = np.asarray(traj["cartesian_knots"], dtype=float)
     fig = _new_figure(_PER_JOINT_SIZE)
     if knots3.shape[1] == 3:
@@ -765,6 +841,9 @@ def plot_result(data: dict[str, Any], out: str | Path, robot: Any = None,
             ax.plot(curve_pts[:, 0], curve_pts[:, 1], color="0.6", lw=1.0, zorder=1,
                     label="tip along the trajectory")
         plot_path(ax, ctrl, knots, curve, axis_labels=labels)
+        if obstacles and axes_world is not None:
+            draw_obstacles(ax, obstacles, *axes_world)
+            ax.legend(loc="best", fontsize=8, framealpha=0.9)
         ax.set_title(f"End-effector path ({kind}) in the ({labels[0]}, {labels[1]}) plane - "
                      f"{heading}", fontsize=12)
         written.append(_save(fig, out / PLOT_FILES["path"], dpi))
@@ -776,6 +855,9 @@ def plot_result(data: dict[str, Any], out: str | Path, robot: Any = None,
         dense = _curve_points(curve, np.zeros((0, 2)), knots, 400)
         plot_arm(ax, arm, traj["joint_knots"], knots, path_points=dense, axis_labels=labels,
                  joint_units=traj.get("joint_units"))
+        if obstacles and axes_world is not None:
+            draw_obstacles(ax, obstacles, *axes_world)
+            _legend_outside(ax)
         ax.set_title(f"The arm at the knots, ({labels[0]}, {labels[1]}) plane - {heading}",
                      fontsize=12)
         written.append(_save(fig, out / PLOT_FILES["arm"], dpi))

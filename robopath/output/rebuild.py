@@ -110,10 +110,16 @@ def robot_from_result(data: dict[str, Any]):
     if desc.get("scara_dat") or urdf.suffix.upper() == ".DAT":
         from ..robot.scara_dat import read_scara_dat
 
-        return RobotModel(urdf, urdf_xml=read_scara_dat(urdf).urdf(),
-                          payload=kwargs["payload"], tip_offset=kwargs["tip_offset"],
-                          plane=kwargs["plane"], gravity=kwargs["gravity"])
-    return RobotModel(urdf, **kwargs)
+        robot = RobotModel(urdf, urdf_xml=read_scara_dat(urdf).urdf(),
+                           payload=kwargs["payload"], tip_offset=kwargs["tip_offset"],
+                           plane=kwargs["plane"], gravity=kwargs["gravity"])
+    else:
+        robot = RobotModel(urdf, **kwargs)
+    if data.get("obstacles"):
+        from ..robot.collision import attach_obstacles
+
+        attach_obstacles(robot, data["obstacles"])
+    return robot
 
 
 def trajectory_from_result(data: dict[str, Any], per_span: int = CSV_SAMPLES_PER_SPAN,
@@ -145,6 +151,8 @@ def trajectory_from_result(data: dict[str, Any], per_span: int = CSV_SAMPLES_PER
                           f"rebuilt ({err.message})", RobopathWarning, stacklevel=2)
             robot = None
     cols = sample_spline(sp, per_span, robot, units)
+    if robot is not None and getattr(robot, "clearance_model", None) is not None:
+        cols["clearance"] = robot.clearance_model.distances(sp(cols["time"]))
     cols["knot_times"] = sp.times
     cols["joint_knots"] = to_user(knots, "position", units)
     cols["joint_names"], cols["joint_units"] = names, units

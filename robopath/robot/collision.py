@@ -24,27 +24,17 @@ import numpy as np
 import pinocchio as pin
 
 from ..exceptions import URDFError
+from ..obstacles import rpy_matrix
 
 if TYPE_CHECKING:  # pragma: no cover
     from .model import RobotModel
 
-__all__ = ["Obstacle", "ClearanceModel", "SHAPES", "AUTO_RADIUS", "Clearance"]
-
-#: Obstacle shapes and the meaning of ``size`` [m].
-SHAPES = {"box": "edge lengths [x, y, z]", "sphere": "[radius]",
-          "cylinder": "[radius, length] (axis: local z)",
-          "capsule": "[radius, length] (axis: local z; length without the caps)"}
-_SIZE_COUNT = {"box": 3, "sphere": 1, "cylinder": 2, "capsule": 2}
-
+__all__ = ["Obstacle", "ClearanceModel", "AUTO_RADIUS", "Clearance",
+           "obstacles_from_dicts", "attach_obstacles"]
 
 def AUTO_RADIUS(length: float) -> float:  # noqa: N802 - a documented rule, named as a constant
     """Radius of the capsule given to a link without collision geometry [m]."""
     return max(0.01, min(0.05, 0.1 * length))
-
-
-def rpy_matrix(rpy: Sequence[float]) -> np.ndarray:
-    """Rotation of roll, pitch, yaw [rad] (URDF convention: R = Rz(yaw) Ry(pitch) Rx(roll))."""
-    return np.asarray(pin.rpy.rpyToMatrix(*[float(v) for v in rpy]), dtype=float)
 
 
 @dataclass(frozen=True)
@@ -98,6 +88,14 @@ class Obstacle:
         """User units: metres and degrees."""
         return {"shape": self.shape, "size": list(self.size), "position": list(self.position),
                 "rpy": [math.degrees(v) for v in self.rpy], "name": self.name}
+
+
+def obstacles_from_dicts(items: Sequence[dict]) -> list[Obstacle]:
+    """Obstacles from their user-unit dicts (a config's ``[[obstacles]]``: m, deg)."""
+    return [Obstacle(o["shape"], tuple(float(v) for v in o["size"]),
+                     tuple(float(v) for v in o["position"]),
+                     tuple(math.radians(float(v)) for v in o.get("rpy") or (0.0, 0.0, 0.0)),
+                     o.get("name"), i) for i, o in enumerate(items)]
 
 
 @dataclass
@@ -292,3 +290,12 @@ class ClearanceModel:
         a, k = self.pairs[p]
         ob = self.obstacles[k]
         return Clearance(float(d[p]), float(d[p]), self.links[a], ob.key, ob.label, None, 1)
+
+
+def attach_obstacles(robot: "RobotModel", items: Sequence[dict]) -> "ClearanceModel":
+    """Build the clearance model of ``robot`` for obstacles in user units and attach it."""
+    from .model import package_dirs
+
+    model = ClearanceModel(robot, obstacles_from_dicts(items), package_dirs(robot.urdf_path))
+    robot.clearance_model = model
+    return model
