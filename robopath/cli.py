@@ -18,7 +18,7 @@ from typing import Sequence
 
 from . import __version__
 from .config import CURVES, METHODS
-from .exceptions import ConfigError, InputError, OutputError, RobopathError
+from .exceptions import ConfigError, InputError, JointNameError, OutputError, RobopathError
 
 __all__ = ["build_parser", "main"]
 
@@ -287,13 +287,24 @@ def _cmd_info(args: argparse.Namespace) -> int:
         except ValueError as err:
             raise ConfigError(f"--plane: {err}", args.plane, field="--plane") from None
     path = Path(args.urdf)
-    if path.suffix.upper() == ".DAT":
-        from .robot.scara_dat import read_scara_dat
+    try:
+        if path.suffix.upper() == ".DAT":
+            from .robot.scara_dat import read_scara_dat
 
-        robot = RobotModel(path, urdf_xml=read_scara_dat(path).urdf(), require_planar=False,
-                           plane=args.plane)
-    else:
-        robot = RobotModel(path, joints=joints, require_planar=False, plane=args.plane)
+            robot = RobotModel(path, urdf_xml=read_scara_dat(path).urdf(), require_planar=False,
+                               plane=args.plane)
+        else:
+            try:
+                robot = RobotModel(path, joints=joints, require_planar=False, plane=args.plane)
+            except JointNameError:
+                if joints is not None:
+                    raise
+                # Fewer than two movable joints: show them all.
+                robot = RobotModel(path, all_joints=True, require_planar=False,
+                                   plane=args.plane)
+    except RobopathError as err:  # name the options, not the config fields
+        raise type(err)(err.message.replace("robot.joints", "--joints")
+                        .replace("robot.plane", "--plane"), err.value) from None
     desc = robot.describe()
     if args.json:
         print(json.dumps(desc, indent=2))

@@ -20,7 +20,8 @@ from typing import Any
 from .curves import CURVE_KINDS
 from .exceptions import ConfigError
 from .obstacles import SHAPES as OBSTACLE_SHAPES, SIZE_TEXT
-from .optimize.registry import METHODS
+from .units import JOINT_QUANTITIES
+from .optimize import METHODS
 
 __all__ = ["Config", "RobotConfig", "PathConfig", "LimitsConfig", "OptimizerConfig",
            "EvaluationConfig", "load_config", "config_from_dict", "CURVES", "METHODS"]
@@ -30,7 +31,7 @@ CARTESIAN_CURVES = CURVE_KINDS
 #: Every ``path.curve``: the Cartesian ones and joint-space knots.
 CURVES = CARTESIAN_CURVES + ("joints",)
 ELBOWS = ("auto", "positive", "negative")
-JOINT_LIMITS = ("position", "velocity", "acceleration", "jerk", "torque")
+JOINT_LIMITS = JOINT_QUANTITIES
 # Limits that must allow standing still (a trajectory starts and ends at rest).
 _SYMMETRIC_SIGN = ("velocity", "acceleration", "jerk")
 
@@ -59,7 +60,8 @@ class RobotConfig:
         tip: tip frame; None: the chain's last frame.
         tip_offset: offset of the tip point in the tip frame [m].
         locked: positions of the other movable joints [m or deg].
-        payload: point mass at the tip [kg].
+        payload: point mass at the tip [kg]; None: not given (0, or SCARA.DAT's m3). An
+            explicit 0 always wins.
         elbow: sign of the second planned joint at the first knot: positive | negative |
             auto (the branch that fits the position limits, positive where both fit).
         plane: the arm's plane by two world axes ("xy", "xz", "x-z"...); None: automatic.
@@ -72,7 +74,7 @@ class RobotConfig:
     tip: str | None = None
     tip_offset: list[float] | None = None
     locked: dict[str, float] = field(default_factory=dict)
-    payload: float = 0.0
+    payload: float | None = None
     elbow: str = "auto"
     plane: str | None = None
     gravity: list[float] | None = None

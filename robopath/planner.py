@@ -72,10 +72,10 @@ class Problem:
         """Number of knot intervals n - 1."""
         return len(self.joint_knots) - 1
 
-    def evaluator(self) -> ConstraintEvaluator:
-        """The optimisers' constraint evaluation."""
+    def evaluator(self, samples_per_span: int | None = None) -> ConstraintEvaluator:
+        """The optimisers' constraint evaluation (``samples_per_span``: default the problem's)."""
         return ConstraintEvaluator(self.joint_knots, self.limits, self.robot,
-                                   samples_per_span=self.samples_per_span)
+                                   samples_per_span=samples_per_span or self.samples_per_span)
 
     def recheck_evaluator(self) -> ConstraintEvaluator:
         """The independent re-check: finer sampling, Pinocchio frame accelerations."""
@@ -148,6 +148,10 @@ def limits_from_config(config: Config, robot: RobotModel, scara_limits: dict | N
     return Limits(tip_acceleration=tip, clearance=lc.clearance, **values)
 
 
+#: [m/rad]: how the angles of a per-point orientation ride along with the control points.
+_ANGLE_SCALE = 1e-7
+
+
 def _orientation_knots(config: Config, curve: CurvePath, knots_param: np.ndarray | None,
                        n_knots: int) -> np.ndarray | None:
     """The tip's orientation at each knot [rad], unwrapped, or None (free)."""
@@ -172,10 +176,16 @@ def _orientation_knots(config: Config, curve: CurvePath, knots_param: np.ndarray
         angles = np.unwrap(np.radians(np.asarray(o, dtype=float)))
         if pc.curve == "knots":
             return angles
-        # Blended by the curve's own basis: the angle rides along as a third coordinate.
-        pts = np.column_stack([np.asarray(curve.points, dtype=float)[:, :2], angles])
+        # Blended by the curve's own basis: the angle rides along as a third coordinate,
+        # scaled so small that it cannot move a parabolic blend's chords (which depend on the
+        # points' distances); Bezier and B-spline bases do not depend on the points at all.
+        eps = _ANGLE_SCALE
+        pts = np.column_stack([np.asarray(curve.points, dtype=float)[:, :2], eps * angles])
         blended = make_curve(pc.curve, pts, order=pc.order)
-        return np.asarray(blended(knots_param), dtype=float)[:, 2]
+        values = np.asarray(blended(knots_param), dtype=float)
+        drift = float(np.max(np.abs(values[:, :2] - np.asarray(curve(knots_param))[:, :2])))
+        assert drift < 1e-9, drift  # the angle did not move the path
+        return values[:, 2] / eps
     return np.full(n_knots, math.radians(float(o)))
 
 
@@ -187,12 +197,12 @@ def _robot(config: Config):
         from .robot.scara_dat import read_scara_dat
 
         dat = read_scara_dat(rc.scara_dat)
-        payload = rc.payload if rc.payload else dat.payload
+        payload = rc.payload if rc.payload is not None else dat.payload  # explicit 0 wins
         robot = RobotModel(rc.scara_dat, payload=payload, urdf_xml=dat.urdf(),
                            tip_offset=rc.tip_offset, plane=rc.plane, gravity=rc.gravity)
         return robot, dat.limits_dict()
     robot = RobotModel(rc.urdf, joints=rc.joints, tip=rc.tip, locked=rc.locked,
-                       locked_units="user", payload=rc.payload, tip_offset=rc.tip_offset,
+                       locked_units="user", payload=rc.payload or 0.0, tip_offset=rc.tip_offset,
                        plane=rc.plane, gravity=rc.gravity, all_joints=joint_path,
                        require_planar=not joint_path)
     return robot, None
@@ -204,14 +214,13 @@ def _notes(config: Config, robot: RobotModel) -> list[str]:
     if robot.locked:
         parts = []
         for name, value in robot.locked_user.items():
-            parts.append(f"{name} at {value:g} {robot.locked_units[name]}")
-        origin = "robot.locked" if config.robot.locked else "default 0"
+            origin = "robot.locked" if name in config.robot.locked else "default"
+            parts.append(f"{name} at {value:g} {robot.locked_units[name]} ({origin})")
         default = "" if config.robot.joints else " (the default: " + (
             "every movable joint" if config.path.curve == "joints" else
             "the first two movable joints") + "; set robot.joints to plan others)"
-        notes.append(f"planned joints: {', '.join(robot.joint_names)}{default}; locked "
-                     f"({origin}): {', '.join(parts)}; their holding torques are reported "
-                     "(locked_joints)")
+        notes.append(f"planned joints: {', '.join(robot.joint_names)}{default}; locked: "
+                     f"{', '.join(parts)}; their holding torques are reported (locked_joints)")
     for m in robot.mimics.values():
         state = "locked with it" if m.joint in robot.locked_mimics else "moves with it"
         notes.append(f"mimic joint {m.joint} follows {m.directing} (x{m.multiplier:g} "
@@ -375,7 +384,26 @@ def plan(problem: Problem, method: str | None = None,
         final = problem.recheck_evaluator().evaluate(out.h)
         return PlanResult.from_evaluation(problem, final, optimizer=info)
     h, final = _recheck(problem, np.asarray(out.h, dtype=float))
+    if not final.feasible and _only_certified_failed(final):
+        # The certified clearance found a dip the optimiser's sampling missed: optimise again
+        # from the same start with a four times finer sampling (once), and keep the better.
+        finer = problem.evaluator(samples_per_span=4 * problem.samples_per_span)
+        again = get_method(method)(finer, h0, problem.lower_bounds, settings)
+        info.evaluations = (info.evaluations or 0) + (again.evaluations or 0)
+        info.message += "; re-optimised on a 4x finer sampling (the certified clearance " \
+                        "found a dip between the samples)"
+        info.seconds = time.perf_counter() - t0
+        if again.feasible:
+            h2, final2 = _recheck(problem, np.asarray(again.h, dtype=float))
+            if final2.feasible:
+                h, final = h2, final2
     return PlanResult.from_evaluation(problem, final, optimizer=info)
+
+
+def _only_certified_failed(ev: Evaluation) -> bool:
+    """Whether the only violated constraint of a re-check is the certified clearance."""
+    bad = [v.name for v in ev.values.values() if np.any(v.margin < 0)]
+    return bad == ["clearance"]
 
 
 def problem_from_file(path: str | Path) -> Problem:

@@ -137,21 +137,15 @@ class PlanResult:
                         optimizer: OptimizerInfo | None) -> "PlanResult":
         """Assemble a result from a problem and its re-check."""
         r = problem.robot
-        g = r.geometry
-        robot = {"name": r.name, "urdf": str(r.urdf_path), "joints": r.joint_names,
-                 "joint_kinds": r.joint_kinds, "tip": r.tip_name, "tip_offset": r.tip_offset,
-                 "payload": r.payload, "locked": r.locked_user,
-                 "scara_dat": r.urdf_path.suffix.upper() == ".DAT" or (
-                     problem.config is not None and problem.config.robot.scara_dat is not None),
-                 "gravity": r.gravity.tolist(), "planar": g is not None}
-        if g is not None:
-            robot["plane_axes"] = [g.e1.tolist(), g.e2.tolist()]
-            robot["plane_labels"] = list(g.labels)
-            robot["reach"] = g.reach
-            if problem.config is not None and problem.config.robot.plane is not None:
-                robot["plane"] = problem.config.robot.plane
-            if g.two_link is not None:
-                robot["link_lengths"] = [g.two_link.l1, g.two_link.l2]
+        desc = r.describe()
+        robot = {k: desc[k] for k in ("name", "urdf", "joints", "joint_kinds", "tip",
+                                      "tip_offset", "payload", "locked", "gravity", "planar",
+                                      "plane_axes", "plane_labels", "reach", "link_lengths")
+                 if k in desc}
+        robot["scara_dat"] = r.urdf_path.suffix.upper() == ".DAT" or (
+            problem.config is not None and problem.config.robot.scara_dat is not None)
+        if problem.config is not None and problem.config.robot.plane is not None:
+            robot["plane"] = problem.config.robot.plane
         if problem.config is not None and problem.config.path.curve == "joints":
             robot["all_joints"] = True
         kind = problem.curve.kind if problem.curve is not None else "joints"

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import shutil
 import subprocess
 import sys
 import zipfile
@@ -15,18 +16,28 @@ from conftest import ROOT
 @pytest.fixture(scope="module")
 def wheel(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("wheel")
+    # Built from a copy without build/ and egg-info folders: a stale build/lib would otherwise
+    # leak files that no longer exist into the wheel.
+    src = tmp_path_factory.mktemp("src") / "robopath"
+    shutil.copytree(ROOT, src, symlinks=True, ignore=shutil.ignore_patterns(
+        ".venv", ".git", "build", "out", "*.egg-info", "__pycache__", ".pytest_cache"))
     subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation",
-                    "--quiet", "-w", str(out), str(ROOT)], check=True, capture_output=True,
+                    "--quiet", "-w", str(out), str(src)], check=True, capture_output=True,
                    text=True, timeout=300)
     return next(out.glob("robopath-*.whl"))
 
 
 def test_wheel_carries_the_data(wheel):
     names = set(zipfile.ZipFile(wheel).namelist())
-    assert "robopath/urdf/scara.urdf" in names
+    assert "robopath/data/urdf/scara.urdf" in names
     for name in ("example1_bezier.toml", "example2_parabolic_knots.toml", "SCARA.DAT"):
-        assert f"robopath/configs/{name}" in names
+        assert f"robopath/data/configs/{name}" in names
     assert "robopath/data/thesis_tables.toml" in names
+    for sub in ("robot", "constraints", "optimize", "output"):
+        assert f"robopath/{sub}/__init__.py" in names
+    # Nothing of the flat layout before the subpackages.
+    assert not {"robopath/robot.py", "robopath/constraints.py", "robopath/plots.py",
+                "robopath/urdf/scara.urdf"} & names
 
 
 def test_installed_package_runs_from_any_folder(wheel, tmp_path):

@@ -121,6 +121,8 @@ class Clearance(SampledFamily):
     #: The gradient optimiser measures clearance margins in at least this [m] (a limit of 0 or
     #: 0.1 mm would make its feasibility test sub-nanometre).
     margin_scale = 0.01
+    #: The optimisers refine the sampled clearance when it comes within this of its limit [m].
+    refine_within = 0.02
 
     def active(self, robot) -> bool:
         return getattr(robot, "clearance_model", None) is not None

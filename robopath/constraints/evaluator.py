@@ -86,6 +86,10 @@ class ConstraintEvaluator:
                                         np.array([self._bounds[n][1] for n in _FUSED]))
         widths = [f.width(self.n_joints) for f in self._sampled]
         self._columns = np.cumsum([0] + widths)
+        # Sampled extremes are refined when within 5 % of a limit, or within a family's
+        # `refine_within` (clearance: a dip between samples can be deep) [its units].
+        self._near = np.concatenate([np.full(w, getattr(f, "refine_within", 0.0))
+                                     for f, w in zip(self._sampled, widths)] or [np.zeros(0)])
         self._dyn_limits = ScaledLimits(
             np.concatenate([self._bounds[f.name][0] for f in self._sampled] or [np.zeros(0)]),
             np.concatenate([self._bounds[f.name][1] for f in self._sampled] or [np.zeros(0)]))
@@ -279,18 +283,20 @@ class ConstraintEvaluator:
         """Relative excess of the torque and tip limits (sampled; refined within 5 %)."""
         vals = self._dynamics(sp, sp.sample_times(self.samples_per_span))
         mn, mx = vals.min(axis=0), vals.max(axis=0)
-        if self.refine and self._dyn_limits.near(mn, mx, 0.05):
+        if self.refine and self._dyn_limits.near(mn, mx, 0.05, self._near):
             mn, mx, _, _ = self._dynamics_extremes(sp)
         return float(self._dyn_limits.excess(mn, mx).sum())
 
     def violation(self, h: np.ndarray) -> float:
         """Total relative constraint violation of ``h`` (0 = feasible): the optimisers' test.
 
-        Zero exactly when :meth:`evaluate` finds ``h`` feasible, computed faster: the kinematic
+        Zero when :meth:`evaluate` finds ``h`` feasible, computed faster: the kinematic
         limits first (:meth:`_kinematic_excess`); when one is exceeded, the torque and tip terms
-        are not computed and the kinematic excess alone is returned. The sampled torque/tip
-        extremes are refined only when one comes within 5 % of its limit (refinement moves an
-        extreme by far less than that).
+        are not computed and the kinematic excess alone is returned. The sampled extremes are
+        refined only when one comes within 5 % of its limit (refinement moves a torque or the
+        tip's acceleration by far less than that), or within a family's ``refine_within``
+        (clearance: 2 cm). A clearance dip deeper than that between two samples can escape
+        this test; :meth:`evaluate` and the certified re-check see it.
 
         Args:
             h: knot intervals (n-1,) [s].

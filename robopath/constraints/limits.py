@@ -6,11 +6,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..units import JOINT_QUANTITIES
+
 __all__ = ["Bound", "Limits", "JOINT_CONSTRAINTS", "limit_scale", "ScaledLimits",
            "interval_lower_bounds"]
 
-#: The per-joint limit entries, in table order.
-JOINT_CONSTRAINTS = ("position", "velocity", "acceleration", "jerk", "torque")
+#: The per-joint limit entries, in table order (the one list: :data:`robopath.units.JOINT_QUANTITIES`).
+JOINT_CONSTRAINTS = JOINT_QUANTITIES
 
 Bound = tuple[float, float] | None
 
@@ -55,20 +57,20 @@ class Limits:
         return getattr(self, name)
 
     def bounds_arrays(self, name: str, n_joints: int) -> tuple[np.ndarray, np.ndarray]:
-        """Lower and upper bounds of ``name`` as arrays, -inf/+inf where unconstrained."""
+        """Lower and upper bounds of ``name`` as arrays, -inf/+inf where unconstrained.
+
+        Raises:
+            ValueError: the entry gives limits, but not one entry per joint.
+        """
         b = self.joint(name)
+        if len(b) != n_joints and any(x is not None for x in b):
+            raise ValueError(f"limits.{name}: {len(b)} entries for {n_joints} joints (give one "
+                             "(lower, upper) or None per planned joint)")
         lower = np.array([-np.inf if (j >= len(b) or b[j] is None) else b[j][0]
                           for j in range(n_joints)])
         upper = np.array([np.inf if (j >= len(b) or b[j] is None) else b[j][1]
                           for j in range(n_joints)])
         return lower, upper
-
-    def active(self) -> list[str]:
-        """Names of the constraints with at least one limit."""
-        names = [n for n in JOINT_CONSTRAINTS if any(b is not None for b in self.joint(n))]
-        if self.tip_acceleration is not None:
-            names.append("tip_acceleration")
-        return names
 
 
 def interval_lower_bounds(knots: np.ndarray, limits: Limits, floor: float = 1e-3) -> np.ndarray:
@@ -124,9 +126,11 @@ class ScaledLimits:
             np.maximum(self.lower[sl] - mins, 0.0) * self.inv_lower[sl]
         return np.where(np.isnan(out), np.inf, out)
 
-    def near(self, mins: np.ndarray, maxs: np.ndarray, fraction: float) -> bool:
-        """Whether an extreme comes within ``fraction`` of a finite limit."""
-        up = self.upper - fraction * np.abs(self.upper)
-        low = self.lower + fraction * np.abs(self.lower)
+    def near(self, mins: np.ndarray, maxs: np.ndarray, fraction: float,
+             absolute: np.ndarray | float = 0.0) -> bool:
+        """Whether an extreme comes within ``fraction`` of a finite limit (or within
+        ``absolute``, per column, where that is wider)."""
+        up = self.upper - np.maximum(fraction * np.abs(self.upper), absolute)
+        low = self.lower + np.maximum(fraction * np.abs(self.lower), absolute)
         return bool(np.any((maxs > up) & (self.inv_upper > 0)) or
                     np.any((mins < low) & (self.inv_lower > 0)))

@@ -6,10 +6,11 @@ Each registers itself in :mod:`robopath.optimize.registry` on import; :data:`MET
 from . import hooke_jeeves as _hooke_jeeves  # noqa: F401  (registers "hooke-jeeves")
 from . import slsqp as _slsqp  # noqa: F401  (registers "slsqp", "hooke-jeeves+slsqp")
 from .hooke_jeeves import HookeJeevesResult, hooke_jeeves
-from .registry import METHODS, Outcome, Settings, get, method_names
+from .registry import Outcome, Settings, get, method_names
 from .slsqp import GradientResult, scale_to_feasible, slsqp
 
-assert set(method_names()) == set(METHODS), method_names()
+#: Every optimiser's name, from the registry (``hooke-jeeves``, ``slsqp``, ``hooke-jeeves+slsqp``).
+METHODS = method_names()
 
 __all__ = ["hooke_jeeves", "HookeJeevesResult", "slsqp", "GradientResult", "scale_to_feasible",
            "METHODS", "Settings", "Outcome", "get", "method_names"]

@@ -656,7 +656,7 @@ from .registry import Outcome, Settings, register  # noqa: E402
 from .slsqp import scale_to_feasible  # noqa: E402
 
 
-@register("hooke-jeeves")
+@register("hooke-jeeves", rank=0)
 def run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
     """The thesis's method on a constraint evaluator: minimise ``sum(h)`` from ``h0``.
 

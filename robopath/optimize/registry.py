@@ -13,7 +13,7 @@ from typing import Callable
 
 import numpy as np
 
-__all__ = ["Settings", "Outcome", "register", "get", "METHODS", "method_names"]
+__all__ = ["Settings", "Outcome", "register", "get", "method_names"]
 
 
 @dataclass(frozen=True)
@@ -63,26 +63,22 @@ class Outcome:
 
 
 Method = Callable[..., Outcome]
-_REGISTRY: dict[str, Method] = {}
+_REGISTRY: dict[str, tuple[int, Method]] = {}
 
 
-def register(name: str) -> Callable[[Method], Method]:
-    """Decorator: register an optimiser under ``name``."""
+def register(name: str, rank: int = 100) -> Callable[[Method], Method]:
+    """Decorator: register an optimiser under ``name`` (``rank`` orders :func:`method_names`)."""
     def deco(fn: Method) -> Method:
-        _REGISTRY[name] = fn
+        _REGISTRY[name] = (rank, fn)
         return fn
     return deco
 
 
 def get(name: str) -> Method:
     """The optimiser registered as ``name`` (KeyError if none)."""
-    return _REGISTRY[name]
+    return _REGISTRY[name][1]
 
 
 def method_names() -> tuple[str, ...]:
-    """The registered names, in registration order."""
-    return tuple(_REGISTRY)
-
-
-# The methods register on import of their modules (robopath.optimize imports them all).
-METHODS: tuple[str, ...] = ("hooke-jeeves", "slsqp", "hooke-jeeves+slsqp")
+    """The registered names, by rank (the thesis's method first)."""
+    return tuple(sorted(_REGISTRY, key=lambda n: (_REGISTRY[n][0], n)))

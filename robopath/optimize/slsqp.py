@@ -205,8 +205,10 @@ def refine(ev, start: np.ndarray, lower: np.ndarray, outcome: Outcome) -> Outcom
     cand = g.x
     if not ev.evaluate(cand).feasible:
         fixed = scale_to_feasible(cand, ev.violation, max_scale=1.01, rel_tol=1e-10)
-        cand = fixed[0] if fixed is not None and fixed[1] >= 1 else \
-            _back_towards(start, cand, ev.violation)
+        if fixed is not None and fixed[1] >= 1 and ev.evaluate(fixed[0]).feasible:
+            cand = fixed[0]
+        else:
+            cand = _back_towards(start, cand, lambda h: 0.0 if ev.evaluate(h).feasible else 1.0)
     outcome.h = cand if cand is not None and np.sum(cand) <= np.sum(start) else start
     outcome.feasible = True
     return outcome
@@ -230,17 +232,26 @@ def _back_towards(start: np.ndarray, cand: np.ndarray, violation, steps: int = 3
     return start + lo * (cand - start) if lo > 0 else None
 
 
-@register("slsqp")
+@register("slsqp", rank=1)
 def run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
     """SLSQP from the initial intervals scaled to the feasible boundary."""
     scaled = scale_to_feasible(np.maximum(h0, lower), ev.violation)
     if scaled is None:
-        return Outcome(h0, False, message="no uniform time scale up to 1000x makes the start "
-                                          "feasible")
+        # No uniform time scale helps (a geometric constraint: the clearance; scaling time
+        # leaves the path in joint space as it is): the pattern search's starting-point
+        # algorithm moves the intervals one by one instead, and SLSQP refines its result.
+        from .hooke_jeeves import run as run_hooke_jeeves
+
+        out = run_hooke_jeeves(ev, h0, lower, settings)
+        out.message = ("no uniform time scale up to 1000x makes the start feasible; started "
+                       "from the pattern search's result: " + out.message)
+        if not out.feasible:
+            return out
+        return refine(ev, out.h, lower, out)
     return refine(ev, scaled[0], lower, Outcome(scaled[0]))
 
 
-@register("hooke-jeeves+slsqp")
+@register("hooke-jeeves+slsqp", rank=2)
 def run_hybrid(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
     """The pattern search, then SLSQP from its result."""
     from .hooke_jeeves import run as run_hooke_jeeves

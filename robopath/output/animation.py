@@ -124,10 +124,7 @@ def package_dirs(robot: "RobotModel | None" = None) -> list[str]:
 
 def _to_world(robot: "RobotModel", plane: np.ndarray, height: float) -> np.ndarray:
     """Plane coordinates (k, 2) [m] to world points (k, 3) [m] at ``height`` along the normal."""
-    g = robot.geometry
-    plane = np.atleast_2d(np.asarray(plane, dtype=float))[:, :2]
-    return (plane[:, :1] * g.e1[None, :] + plane[:, 1:2] * g.e2[None, :]
-            + height * np.asarray(g.normal, dtype=float)[None, :])
+    return robot.geometry.to_world(np.atleast_2d(np.asarray(plane, dtype=float))[:, :2], height)
 
 
 def _design_curve(data: dict[str, Any], knots: np.ndarray, samples: int = 400) -> np.ndarray | None:

@@ -46,6 +46,7 @@ from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
 
+from ..units import to_user
 from .files import write_atomic
 from .rebuild import curve_from_result, trajectory_from_result
 
@@ -248,6 +249,11 @@ def _quantity_label(name: str, units: Sequence[str]) -> tuple[str, str]:
     return ylabel, unit
 
 
+def _jerk_steps(traj: dict[str, Any], spline: Any, j: int) -> np.ndarray:
+    """Joint j's constant jerk per span in user units (deg/s³ or m/s³)."""
+    return to_user(np.asarray(spline.jerk, dtype=float)[:, j], "jerk", _joint_unit(traj, j))
+
+
 def _joint_series(traj: dict[str, Any], name: str, j: int) -> tuple[np.ndarray, np.ndarray]:
     """Sampled (t, y) of one joint's quantity."""
     return np.asarray(traj["time"], dtype=float), np.asarray(traj[name], dtype=float)[:, j]
@@ -259,8 +265,7 @@ def _draw_joint_curve(ax: "Axes", traj: dict[str, Any], name: str, j: int, color
     spline = traj.get("spline")
     if name == "jerk" and spline is not None and getattr(spline, "jerk", None) is not None:
         edges = np.asarray(traj["knot_times"], dtype=float)
-        scale = 1.0 if _joint_unit(traj, j) == "m" else 180.0 / math.pi
-        ax.stairs(scale * np.asarray(spline.jerk, dtype=float)[:, j], edges, baseline=None,
+        ax.stairs(_jerk_steps(traj, spline, j), edges, baseline=None,
                   color=color, lw=1.8, label=label)
         return
     t, y = _joint_series(traj, name, j)
@@ -341,7 +346,7 @@ def plot_joint_quantity(axes: "Axes | Sequence[Axes]", traj: dict[str, Any], nam
         if annotate:
             spline = traj.get("spline")
             if name == "jerk" and spline is not None and knot_times.size >= 2:
-                steps = np.degrees(np.asarray(spline.jerk, dtype=float)[:, j])
+                steps = _jerk_steps(traj, spline, j)
                 mids = 0.5 * (knot_times[:-1] + knot_times[1:])
                 _annotate_extremes(ax, mids, steps, unit, color, edges=knot_times)
             else:

@@ -76,7 +76,81 @@ def load_result(path: str | Path) -> dict[str, Any]:
         raise bad("joint_units", f"expected {n} of \"deg\" or \"m\" (one per planned joint)")
     if names is None and n != 2:
         raise bad("joint_names", "missing: a result with other than two joints names them")
+    _check_robot(data, n, bad)
+    _check_constraints(data, n, bad)
+    cl = data.get("clearance")
+    if cl is not None and (not isinstance(cl, dict) or not all(
+            _is_number(cl.get(k)) for k in ("min", "time")) or not isinstance(cl.get("link"), str)
+            or not isinstance(cl.get("obstacle"), (str, int))):
+        raise bad("clearance", "expected {min, link, obstacle, time} (m, link name, obstacle "
+                  "name or index, s)")
+    if data.get("obstacles") is not None:
+        from ..config import _obstacles, _Reader
+
+        try:
+            _obstacles(_Reader(path), data["obstacles"])
+        except ConfigError as err:
+            raise ConfigError(err.message, err.value, field=err.field, file=str(path)) from None
     return data
+
+
+def _is_number(x: Any) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool) and np.isfinite(x)
+
+
+def _check_robot(data: dict[str, Any], n: int, bad) -> None:
+    """The ``robot`` entry's types and shapes (what :func:`robot_from_result` reads)."""
+    desc = data.get("robot")
+    if desc is None or desc == {}:
+        return
+    if not isinstance(desc, dict):
+        raise bad("robot", "expected an object describing the robot")
+    if not isinstance(desc.get("urdf"), str) or not desc["urdf"]:
+        raise bad("robot", "robot.urdf: expected the URDF's path (a string)")
+    joints = desc.get("joints")
+    if joints is not None and (not isinstance(joints, list) or len(joints) != n or
+                               not all(isinstance(j, str) for j in joints)):
+        raise bad("robot", f"robot.joints: expected {n} joint names (one per column of "
+                  "joint_knots_deg)")
+    for key in ("tip", "plane"):
+        if desc.get(key) is not None and not isinstance(desc[key], str):
+            raise bad("robot", f"robot.{key}: expected a string")
+    for key, size in (("tip_offset", 3), ("gravity", 3)):
+        v = desc.get(key)
+        if v is not None and (not isinstance(v, list) or len(v) != size or
+                              not all(_is_number(x) for x in v)):
+            raise bad("robot", f"robot.{key}: expected {size} numbers")
+    if desc.get("payload") is not None and (not _is_number(desc["payload"]) or
+                                            desc["payload"] < 0):
+        raise bad("robot", "robot.payload: expected a number >= 0 [kg]")
+    locked = desc.get("locked")
+    if locked is not None and (not isinstance(locked, dict) or
+                               not all(isinstance(k, str) and _is_number(v)
+                                       for k, v in locked.items())):
+        raise bad("robot", "robot.locked: expected {joint name: position}")
+    if "planar" in desc and not isinstance(desc["planar"], bool):
+        raise bad("robot", "robot.planar: expected true or false")
+
+
+def _check_constraints(data: dict[str, Any], n: int, bad) -> None:
+    """The ``constraints`` table: per joint lists of numbers (or null), tip scalars."""
+    table = data.get("constraints")
+    if table is None:
+        return
+    if not isinstance(table, dict):
+        raise bad("constraints", "expected an object of constraints")
+    for name, entry in table.items():
+        if not isinstance(entry, dict):
+            raise bad("constraints", f"constraints.{name}: expected an object")
+        for key, value in entry.items():
+            if key in ("link", "obstacle"):
+                continue
+            per_joint = isinstance(value, list)
+            values = value if per_joint else [value]
+            if per_joint and len(values) != n:
+                raise bad("constraints", f"constraints.{name}.{key}: expected {n} values")
+            if not all(v is None or _is_number(v) for v in values):
+                raise bad("constraints", f"constraints.{name}.{key}: expected numbers or null")
 
 
 def result_joints(data: dict[str, Any]) -> tuple[list[str], list[str]]:
@@ -115,6 +189,14 @@ def robot_from_result(data: dict[str, Any]):
                            plane=kwargs["plane"], gravity=kwargs["gravity"])
     else:
         robot = RobotModel(urdf, **kwargs)
+    names = data.get("joint_names")
+    units = data.get("joint_units")
+    if names is not None and list(names) != list(robot.joint_names):
+        raise ConfigError(f"the result's joint_names {names} are not the planned joints "
+                          f"{robot.joint_names} of its robot", names, field="joint_names")
+    if units is not None and list(units) != list(robot.joint_units):
+        raise ConfigError(f"the result's joint_units {units} do not match its robot's joints "
+                          f"({robot.joint_units})", units, field="joint_units")
     if data.get("obstacles"):
         from ..robot.collision import attach_obstacles
 
@@ -146,6 +228,12 @@ def trajectory_from_result(data: dict[str, Any], per_span: int = CSV_SAMPLES_PER
     if robot is None:
         try:
             robot = robot_from_result(data)
+        except ConfigError as err:
+            if err.field in ("joint_names", "joint_units"):  # the file contradicts itself
+                raise
+            warnings.warn(f"torques and tip acceleration left out: the result's robot cannot be "
+                          f"rebuilt ({err.message})", RobopathWarning, stacklevel=2)
+            robot = None
         except RobopathError as err:  # plots still work without torques: say why they are missing
             warnings.warn(f"torques and tip acceleration left out: the result's robot cannot be "
                           f"rebuilt ({err.message})", RobopathWarning, stacklevel=2)

@@ -2,12 +2,15 @@
 
 :class:`~robopath.robot.model.RobotModel` (any serial URDF arm on Pinocchio, with the
 closed-form 2R and 3R fast paths where they apply) implements it; another arm model (a
-closed-form one, a different dynamics library) only has to provide these members. Everything is
+closed-form one, a different dynamics library) only has to provide these members (the planner,
+the constraints, the results and the outputs use nothing else; the IK choice of an ``elbow =
+"auto"`` is read from ``elbow_used`` where the arm sets it). Everything is
 SI: joint values in rad (revolute) or m (prismatic), torques in N m (forces in N).
 """
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any, Protocol, Sequence, runtime_checkable
 
 import numpy as np
@@ -30,12 +33,43 @@ class Arm(Protocol):
         locked: the locked joints' positions [rad, m].
     """
 
+    name: str
+    urdf_path: Path
     n_joints: int
     joint_names: list[str]
     joint_kinds: list[str]
     joint_units: list[str]
     geometry: PlanarGeometry | None
+    tip_name: str
+    tip_offset: list[float] | None
+    payload: float
+    gravity: np.ndarray
     locked: dict[str, float]
+    locked_user: dict[str, float]
+    locked_units: dict[str, str]
+    mimics: dict[str, Any]
+    locked_mimics: list[str]
+    followers: dict[str, Any]
+    clearance_model: Any
+
+    def tip_world(self, theta: np.ndarray) -> np.ndarray:
+        """The tip's world position, (k, 3) [m]."""
+
+    def tip_height(self, theta: np.ndarray) -> float:
+        """The tip's coordinate along the plane's normal [m] (planar arms)."""
+
+    def orientation(self, theta: np.ndarray) -> np.ndarray:
+        """The tip frame's angle in the plane, (k,) [rad] (planar arms)."""
+
+    def joint_points(self, theta: np.ndarray) -> np.ndarray:
+        """The planned joints' and the tip's positions, (k, N + 1, d) [m]."""
+
+    def full_configurations(self, theta: np.ndarray) -> np.ndarray:
+        """Configurations of the whole model (locked joints at their values) for drawing."""
+
+    def meshcat_visualizer(self, viewer: Any, package_dirs: Sequence[str], root: str = "robot"
+                           ) -> Any:
+        """A visualizer showing the arm in a meshcat viewer."""
 
     def forward_kinematics(self, theta: np.ndarray) -> np.ndarray:
         """Tip position, (k, 2) plane or (k, 3) world coordinates [m]."""

@@ -2,25 +2,24 @@
 
 from __future__ import annotations
 
-import math
 from typing import Any
+
+from ..units import unit
 
 __all__ = ["describe_text"]
 
 
-def _limit_text(raw: dict[str, float], unit: str) -> str:
-    scale = 180.0 / math.pi if unit == "deg" else 1.0
-    rate = "deg/s" if unit == "deg" else "m/s"
-    force = "N m" if unit == "deg" else "N"
+def _limit_text(raw: dict[str, float], joint_unit: str) -> str:
+    """URDF limits already in user units (:meth:`RobotModel.describe`)."""
     parts = []
     if "lower" in raw or "upper" in raw:
         lo, up = raw.get("lower"), raw.get("upper")
-        parts.append("position [" + ", ".join("-" if v is None else f"{v * scale:.6g}"
-                                              for v in (lo, up)) + f"] {unit}")
+        parts.append("position [" + ", ".join("-" if v is None else f"{v:.6g}" for v in (lo, up))
+                     + f"] {unit('position', joint_unit)}")
     if "velocity" in raw:
-        parts.append(f"velocity {raw['velocity'] * scale:.6g} {rate}")
+        parts.append(f"velocity {raw['velocity']:.6g} {unit('velocity', joint_unit)}")
     if "effort" in raw:
-        parts.append(f"effort {raw['effort']:.6g} {force}")
+        parts.append(f"effort {raw['effort']:.6g} {unit('torque', joint_unit)}")
     return ", ".join(parts) or "none"
 
 

@@ -44,6 +44,7 @@ from ..exceptions import (
 )
 from . import ik as _ik
 from .plane import PlanarGeometry, TwoLink, axis_label, default_plane, parse_plane, wrap
+from ..units import to_si, to_user
 from .urdf_file import check_urdf_file, check_urdf_text, mimics, urdf_joint_limits
 
 __all__ = ["RobotModel", "load_robot", "joint_kind", "package_dirs"]
@@ -260,8 +261,13 @@ class RobotModel:
         if self.payload:
             point = pin.Inertia(self.payload, np.zeros(3), np.zeros((3, 3)))
             model.inertias[self._tip_joint] = model.inertias[self._tip_joint] + placement.act(point)
-            fj = full.getJointId(model.names[self._tip_joint])
-            full_with_payload.inertias[fj] = full_with_payload.inertias[fj] + placement.act(point)
+            # In the full model the tip frame may hang on a locked joint (the SCARA's tool on
+            # joint 4): the payload goes there, so the locked joints' holding torques carry it.
+            ffrm = full.frames[full.getFrameId(tip)]
+            fplace = ffrm.placement if tip_offset is None else ffrm.placement * pin.SE3(
+                np.eye(3), np.asarray(tip_offset, dtype=float).reshape(3))
+            fj = ffrm.parentJoint
+            full_with_payload.inertias[fj] = full_with_payload.inertias[fj] + fplace.act(point)
         self.model = model
         self.data = model.createData()
         self._pool = pin.ModelPool(model, 1)
@@ -570,9 +576,7 @@ class RobotModel:
             tried.append((branch, q, fits))
             if fits:
                 break
-        if not tried:
-            if elbow == "auto" and isinstance(first_error, ElbowError):
-                raise first_error
+        if not tried:  # every branch asked for had no first-knot solution
             raise first_error  # type: ignore[misc]
         pick = next((t for t in tried if t[2]), tried[0])
         self.elbow_used = pick[0]
@@ -612,9 +616,14 @@ class RobotModel:
         unwrapped = [prev + wrap(c - prev) for c in candidates]
         return min(unwrapped, key=lambda c: float(np.sum((c - prev) ** 2)))
 
-    def _two_link_candidates(self, tl: TwoLink, p: np.ndarray, i: int) -> list[np.ndarray]:
+    def _two_link_candidates(self, tl: TwoLink, p: np.ndarray, i: int,
+                             knot: np.ndarray | None = None) -> list[np.ndarray]:
+        """The 2R solutions reaching ``p``; ``knot``: the knot when ``p`` is its wrist point."""
         c2, cands = tl.solutions(p)
         inner, outer = tl.annulus
+        where = self._where(i, p if knot is None else knot)
+        what = "it" if knot is None else (f"its wrist point (joint 3) at ({p[0]:.4f}, "
+                                          f"{p[1]:.4f}) m, for the tip orientation asked for,")
         if abs(c2) > 1 + 1e-12:
             r = float(np.hypot(*(p - tl.origin)))
             g = self.geometry
@@ -622,16 +631,18 @@ class RobotModel:
             if g is not None:
                 hint = (f"; plane axes ({g.labels[0]}, {g.labels[1]}), joint 1 at "
                         f"({tl.origin[0]:.4f}, {tl.origin[1]:.4f}) m (robot.plane, robopath info)")
+            reach = "the arm's annulus" if knot is None else "the annulus joints 1-2 reach"
             raise UnreachableKnotError(
-                f"{self._where(i, p)} is out of reach: its distance {r:.4f} m from joint 1 is "
-                f"outside the arm's annulus [{inner:.4f}, {outer:.4f}] m{hint}", tuple(p),
+                f"{where} is out of reach: {what} is {r:.4f} m from joint 1, outside {reach} "
+                f"[{inner:.4f}, {outer:.4f}] m{hint}", tuple(p if knot is None else knot),
                 index=i + 1)
         s2abs = np.sqrt(max(0.0, 1.0 - min(1.0, c2 * c2)))
         if s2abs < self.singularity_tolerance:
             raise SingularKnotError(
-                f"{self._where(i, p)} is singular: sin(theta2) = {s2abs:.3g}, det J = l1 l2 "
-                f"sin(theta2) = {tl.l1 * tl.l2 * s2abs:.3g} m^2 (the arm is fully stretched or "
-                "folded)", tuple(p), index=i + 1)
+                f"{where} is singular{'' if knot is None else ' (at its wrist point)'}: "
+                f"sin(theta2) = {s2abs:.3g}, det J = l1 l2 sin(theta2) = "
+                f"{tl.l1 * tl.l2 * s2abs:.3g} m^2 (the arm is fully stretched or folded)",
+                tuple(p if knot is None else knot), index=i + 1)
         return cands
 
     def _ik_2r(self, pts: np.ndarray, branch: str, previous: np.ndarray | None) -> np.ndarray:
@@ -673,7 +684,7 @@ class RobotModel:
             c, s = np.cos(rot), np.sin(rot)
             wrist = p - np.array([c * r3[0] - s * r3[1], s * r3[0] + c * r3[1]])
             cands = []
-            for q12 in self._two_link_candidates(tl, wrist, i):
+            for q12 in self._two_link_candidates(tl, wrist, i, knot=p):
                 # phi - psi0 = s1 th1 + s2 th2 + s3 th3 (the in-plane angles add up).
                 th3 = s3 * (rot - g.signs[0] * q12[0] - g.signs[1] * q12[1])
                 cands.append(np.array([q12[0], q12[1], float(wrap(th3))]))
@@ -802,18 +813,19 @@ class RobotModel:
                                       tuple(pts[i]), index=i + 1)
 
     def _warn_flips(self, q: np.ndarray) -> None:
-        """Warn where the elbow (joint 2's in-plane angle) changes side between knots."""
-        g = self.geometry
-        if g is None or self.n_joints < 2 or self.joint_kinds[1] == "prismatic":
+        """Warn where the elbow changes side between knots: the in-plane turn from link 1
+        (joint 1 to joint 2) to link 2 (joint 2 to the next joint or the tip) changes sign."""
+        if self.geometry is None or self.n_joints < 2 or self.joint_kinds[1] == "prismatic":
             return
-        tl = g.two_link
-        side = np.sign(np.sin(q[:, 1] if tl is None else tl.offset2 + tl.sign2 * q[:, 1]))
+        pts = self.joint_points(q)
+        a, b = pts[:, 1] - pts[:, 0], pts[:, 2] - pts[:, 1]
+        side = np.sign(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0])
         flips = [i for i in range(len(side) - 1) if side[i] * side[i + 1] < 0]
         if flips:
             pairs = ", ".join(f"{i + 1}-{i + 2}" for i in flips)
-            warnings.warn(f"the IK branch flips between knots {pairs}: joint "
-                          f"{self.joint_names[1]!r} passes through 0 (the arm passes a "
-                          "stretched or folded pose)", RobopathWarning, stacklevel=3)
+            warnings.warn(f"the IK branch flips between knots {pairs}: the elbow (joint "
+                          f"{self.joint_names[1]!r}) passes a stretched or folded pose",
+                          RobopathWarning, stacklevel=3)
 
     # ------------------------------------------------------------------ dynamics
     def torques(self, theta: np.ndarray, dtheta: np.ndarray, ddtheta: np.ndarray) -> np.ndarray:
@@ -950,10 +962,6 @@ class RobotModel:
                               stacklevel=2)
         return out
 
-    def raw_limits(self, name: str) -> dict[str, float]:
-        """The URDF ``<limit>`` attributes of joint ``name`` as written (SI)."""
-        return dict(self._raw_limits.get(name, {}))
-
     @property
     def locked_user(self) -> dict[str, float]:
         """The locked joints' positions in user units (deg for revolute joints, m prismatic)."""
@@ -968,15 +976,11 @@ class RobotModel:
 
     def to_user(self, values: np.ndarray) -> np.ndarray:
         """Joint values (..., n) in SI to user units: degrees for revolute joints, m for prismatic."""
-        values = np.asarray(values, dtype=float)
-        scale = np.array([1.0 if u == "m" else 180.0 / np.pi for u in self.joint_units])
-        return values * scale
+        return to_user(values, "position", self.joint_units)
 
     def from_user(self, values: np.ndarray) -> np.ndarray:
         """Joint values (..., n) in user units to SI (degrees to radians for revolute joints)."""
-        values = np.asarray(values, dtype=float)
-        scale = np.array([1.0 if u == "m" else np.pi / 180.0 for u in self.joint_units])
-        return values * scale
+        return to_si(values, "position", self.joint_units)
 
     def describe(self) -> dict[str, Any]:
         """The arm as plain data: joints, kinds, locked joints, mimics, plane, reach, limits."""
@@ -995,8 +999,7 @@ class RobotModel:
         if g is None:
             out["not_planar"] = self.planar_error
         else:
-            out["plane"] = "".join(g.labels) if all(len(x) == 1 for x in g.labels) else \
-                "".join(g.labels)
+            out["plane"] = "".join(g.labels)
             out["plane_axes"] = [g.e1.tolist(), g.e2.tolist()]
             out["plane_labels"] = list(g.labels)
             out["base"] = g.to_plane(np.zeros(3)).tolist()
@@ -1005,10 +1008,12 @@ class RobotModel:
             if g.two_link is not None:
                 out["link_lengths"] = [g.two_link.l1, g.two_link.l2]
         limits = {}
-        for name in self.joint_names:
+        for name, u in zip(self.joint_names, self.joint_units):
             raw = self._raw_limits.get(name, {})
-            if raw:
-                limits[name] = raw
+            if raw:  # user units: deg, deg/s (m, m/s for prismatic joints), N m (N)
+                limits[name] = {k: (float(to_user(v, "position" if k in ("lower", "upper") else
+                                                  "velocity", u)) if k != "effort" else v)
+                                for k, v in raw.items()}
         out["urdf_limits"] = limits
         return out
 
