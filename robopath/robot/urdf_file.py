@@ -20,18 +20,15 @@ def check_urdf_file(path: Path) -> ET.Element:
     """
     if not path.is_file():
         raise URDFError(f"URDF file not found: {path}", str(path), file=str(path))
-    try:
-        root = ET.parse(path).getroot()
-    except ET.ParseError as err:
-        raise URDFError(f"{path}: malformed URDF XML ({err})", str(path), file=str(path)) from None
-    if root.tag != "robot":
-        raise URDFError(f"{path}: not a URDF file (root element <{root.tag}>, expected <robot>)",
-                        root.tag, file=str(path))
-    return root
+    return check_urdf_text(path.read_bytes(), path)
 
 
-def check_urdf_text(text: str, path: Path) -> ET.Element:
-    """Check URDF text (``path`` only names it in messages); return the XML root."""
+def check_urdf_text(text: str | bytes, path: Path) -> ET.Element:
+    """Check URDF text (``path`` only names it in messages); return the XML root.
+
+    Raises:
+        URDFError: malformed XML, or a root element other than ``<robot>``.
+    """
     try:
         root = ET.fromstring(text)
     except ET.ParseError as err:
