@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import signal
 import sys
 import traceback
 from pathlib import Path
@@ -105,6 +106,26 @@ def build_parser() -> argparse.ArgumentParser:
                     help="write a self-contained HTML file instead of serving live")
     an.add_argument("--fps", type=float, default=30.0, help="animation frames per second")
     an.add_argument("--debug", action="store_true", help="show tracebacks of errors")
+
+    sw = sub.add_parser("sweep", help="plan many variants of a config (a design study)",
+                        description="Plan every case of a sweep file (axes of config keys, as "
+                                    "a grid or zipped) on a local process pool or a Dask "
+                                    "cluster; one row per case in DIR/sweep.csv, with figures. "
+                                    "A re-run skips finished cases. Exit 0 when every case "
+                                    "ran (infeasible cases are rows); 2 on a bad sweep file.")
+    sw.add_argument("sweep", metavar="SWEEP.toml")
+    sw.add_argument("--out", metavar="DIR",
+                    help="output folder (default: <sweep file's folder>/<its name>_sweep)")
+    sw.add_argument("--engine", choices=["local", "dask"], default="local",
+                    help="local process pool (default) or a Dask cluster")
+    sw.add_argument("--address", metavar="tcp://HOST:PORT",
+                    help="a running Dask scheduler (default with dask: a local cluster)")
+    sw.add_argument("--jobs", type=int, default=None, metavar="N",
+                    help="worker processes (default: one per core)")
+    sw.add_argument("--retry-failed", action="store_true",
+                    help="run again the cases that failed before")
+    sw.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
+    sw.add_argument("--debug", action="store_true", help="show tracebacks of errors")
 
     inf = sub.add_parser("info", help="a URDF's joints, plane, reach and limits",
                          description="Print a URDF's movable joints, which would be planned and "
@@ -272,6 +293,31 @@ def _cmd_animate(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from .sweep import load_sweep, run_sweep
+
+    path = Path(args.sweep)
+    out = Path(args.out) if args.out else path.resolve().parent / f"{path.stem}_sweep"
+    _check_writable(out, None)
+    sweep = load_sweep(path)
+    report = run_sweep(sweep, out, engine=args.engine, address=args.address, jobs=args.jobs,
+                       retry_failed=args.retry_failed, quiet=args.quiet)
+    rows = [r for r in report.rows if r is not None]
+    if not args.quiet:
+        feasible = sum(1 for r in rows if r.get("feasible"))
+        failed = sum(1 for r in rows if r.get("error"))
+        print(f"{sweep.title}: {len(rows)}/{len(sweep.cases)} cases ({report.ran} ran now, "
+              f"{len(rows) - report.ran} finished before) in {report.seconds:.1f} s: "
+              f"{feasible} feasible, {len(rows) - feasible - failed} infeasible, {failed} failed")
+        for f in report.files:
+            print(f)
+    if report.interrupted:
+        print(f"robopath: interrupted: {len(rows)} of {len(sweep.cases)} cases finished; "
+              "run the same command again to finish the rest", file=sys.stderr)
+        return 130
+    return EXIT_OK
+
+
 def _cmd_info(args: argparse.Namespace) -> int:
     import json
 
@@ -314,7 +360,8 @@ def _cmd_info(args: argparse.Namespace) -> int:
 
 
 _COMMANDS = {"plan": _cmd_plan, "check": _cmd_check, "reproduce": _cmd_reproduce,
-             "plot": _cmd_plot, "animate": _cmd_animate, "info": _cmd_info}
+             "plot": _cmd_plot, "animate": _cmd_animate, "info": _cmd_info,
+             "sweep": _cmd_sweep}
 
 
 def _single_threaded_blas() -> None:
@@ -345,6 +392,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.print_help()
         return EXIT_OK
     debug = getattr(args, "debug", False)
+    previous = _terminate_as_interrupt()
     try:
         return _COMMANDS[args.command](args)
     except InputError as err:
@@ -357,9 +405,32 @@ def main(argv: Sequence[str] | None = None) -> int:
             traceback.print_exc()
         print(f"robopath: error: {err.message}", file=sys.stderr)
         return EXIT_INPUT
+    except Terminated:
+        print("robopath: terminated (SIGTERM)", file=sys.stderr)
+        return 143
     except KeyboardInterrupt:
         print("robopath: interrupted", file=sys.stderr)
         return 130
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised like Ctrl-C so the same clean-up runs (workers stopped, files intact)."""
+
+
+def _terminate_as_interrupt():
+    """Turn SIGTERM into :class:`Terminated` (main thread only); returns the previous handler."""
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        return None
+
+    def handler(signum, frame):  # noqa: ARG001
+        raise Terminated()
+
+    return signal.signal(signal.SIGTERM, handler)
 
 
 if __name__ == "__main__":  # pragma: no cover

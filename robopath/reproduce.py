@@ -17,7 +17,6 @@ import math
 import os
 import time
 import tomllib
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -89,7 +88,6 @@ def _cases() -> list[Case]:
 
 
 CASES = _cases()
-_THREAD_VARS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 _PROBLEMS: dict[str, Any] = {}
 
 
@@ -310,7 +308,7 @@ def reproduce(out: Path | None = None, quiet: bool = False, jobs: int | None = N
     """
     t0 = time.perf_counter()
     cases = list(CASES)
-    jobs = jobs or os.cpu_count() or 1
+    jobs = jobs or os.cpu_count() or 1  # the same machinery as robopath sweep
     results: dict[str, dict[str, Any]] = {}
 
     def wants_plots(c: Case) -> bool:
@@ -325,39 +323,18 @@ def reproduce(out: Path | None = None, quiet: bool = False, jobs: int | None = N
                             transient=True)
         progress.start()
         task = progress.add_task("optimising", total=len(cases))
+    from .executor import open_executor, run_all
+
+    # The slow pattern searches first, so the workers finish together.
+    ordered = sorted(cases, key=lambda c: c.method != "hooke-jeeves") if jobs > 1 else cases
+    payloads = [(c, str(out) if out else None, wants_plots(c)) for c in ordered]
     try:
-        if jobs == 1:
-            for c in cases:
-                results[c.key] = _run(c, str(out) if out else None, wants_plots(c))
+        with open_executor("local", jobs) as executor:
+            for i, res in run_all(_run, payloads, executor):
+                c = ordered[i]
+                results[c.key] = res
                 if progress:
                     progress.update(task, advance=1, description=c.key)
-        else:
-            # Each worker runs single-threaded BLAS: the problems are tiny, and BLAS threads in
-            # several processes on few cores only fight each other (measured: 13 s -> 7 s).
-            # Spawned workers inherit these variables (kept until every worker has started).
-            import multiprocessing
-            from concurrent.futures import as_completed
-
-            saved = {k: os.environ.get(k) for k in _THREAD_VARS}
-            os.environ.update({k: "1" for k in _THREAD_VARS})
-            try:
-                with ProcessPoolExecutor(max_workers=jobs,
-                                         mp_context=multiprocessing.get_context("spawn")) as pool:
-                    # The slow pattern searches first, so the workers finish together.
-                    ordered = sorted(cases, key=lambda c: c.method != "hooke-jeeves")
-                    futures = {pool.submit(_run, c, str(out) if out else None, wants_plots(c)): c
-                               for c in ordered}
-                    for fut in as_completed(futures):
-                        c = futures[fut]
-                        results[c.key] = fut.result()
-                        if progress:
-                            progress.update(task, advance=1, description=c.key)
-            finally:
-                for k, v in saved.items():
-                    if v is None:
-                        os.environ.pop(k, None)
-                    else:
-                        os.environ[k] = v
     finally:
         if progress:
             progress.stop()

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .constraints import CONSTRAINTS, Evaluation
+from .constraints import CONSTRAINTS, Evaluation, limit_scale
 from .spline import JointSpline
 from .units import JOINT_QUANTITIES, csv_unit, to_user, unit
 
@@ -201,6 +201,26 @@ class PlanResult:
                          for key in ("min", "max", "lower", "upper")}
         return out
 
+    def binding(self, tolerance: float = 1e-3) -> list[str]:
+        """The limits the result sits on: within ``tolerance`` (0.1 %) of the limit's scale.
+
+        Returns:
+            Entries such as ``"acceleration joint2 upper"``, ``"tip_acceleration upper"``,
+            ``"clearance lower"``, in table order.
+        """
+        out = []
+        for name, v in self.evaluation.values.items():
+            scale = limit_scale(v.lower, v.upper)
+            for j in range(len(v.max)):
+                who = f"{name} {self.joint_names[j]}" if len(v.max) == len(self.joint_names) \
+                    and name not in ("tip_acceleration", "clearance") else name
+                if np.isfinite(v.upper[j]) and v.upper[j] - v.max[j] <= tolerance * scale[j]:
+                    out.append(f"{who} upper")
+                if v.min is not None and np.isfinite(v.lower[j]) and \
+                        v.min[j] - v.lower[j] <= tolerance * scale[j]:
+                    out.append(f"{who} lower")
+        return out
+
     def joint_knots_user(self) -> np.ndarray:
         """The joint knots in user units (deg for revolute joints, m for prismatic)."""
         return to_user(self.joint_knots, "position", self.joint_units)
@@ -227,6 +247,7 @@ class PlanResult:
                                 "bound": cl.info["bound"], "lower": _num(cl.lower[0])}
         if self.obstacles:
             out["obstacles"] = self.obstacles
+        out["binding"] = self.binding()
         if self.optimizer is not None:
             out["optimizer"] = self.optimizer.to_dict()
         out["locked_joints"] = self.locked_joints

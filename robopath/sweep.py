@@ -1,0 +1,488 @@
+"""``robopath sweep``: design studies over many variants of one config, locally or on Dask.
+
+A sweep file (TOML)::
+
+    base = "example1_bezier.toml"     # a config, relative to the sweep file
+    mode = "grid"                     # grid: every combination of the axes; zip: side by side
+    title = "payload and motor"       # optional
+
+    [[axis]]
+    key = "robot.payload"             # any config key; an element by 0-based index:
+    values = [0.0, 1.0, 2.0]          #   "path.points[2][0]", "limits.torque[1]"
+    [[axis]]
+    key = "limits.torque[1][1]"
+    range = [6.0, 10.0, 2.0]          # start, stop (included when on the step), step
+    [[axis]]
+    key = "path.points[2][1]"
+    random = {low = 0.7, high = 0.9, count = 4, seed = 1}
+
+A whole value may be swept too (``key = "robot.urdf"`` with other URDFs, paths relative to the
+sweep file; ``key = "path.curve"`` with curve names). Every case is validated before any runs
+(a bad key, an empty axis or a value of the wrong type is exit 2 naming the axis).
+
+Each case is identified by its resolved config (a hash of it, with absolute paths): its result
+goes to ``DIR/cases/<id>/result.json`` and its row to ``DIR/cases/<id>/row.json`` (written last:
+a case is finished when its row exists). A re-run skips finished cases (failed ones only with
+``retry_failed``), so a sweep interrupted by Ctrl-C or a lost worker resumes where it stopped.
+``DIR/sweep.csv`` (and ``sweep.parquet`` when pyarrow is installed) holds one row per case: the
+axis values, total_time, feasible, binding, path_deviation, clearance, seconds, the result file
+and the error message of a failed case.
+"""
+
+from __future__ import annotations
+
+import copy
+import csv
+import hashlib
+import io
+import json
+import math
+import re
+import time
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+from .exceptions import ConfigError, RobopathError
+
+__all__ = ["Axis", "Sweep", "SweepCase", "SweepReport", "load_sweep", "run_sweep", "run_case",
+           "COLUMNS"]
+
+#: The columns of sweep.csv after the axes.
+COLUMNS = ("total_time", "feasible", "binding", "path_deviation", "clearance", "seconds",
+           "result", "error")
+_PATH_KEYS = {"robot.urdf", "robot.scara_dat"}
+_TOKEN = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)|\[(\d+)\]")
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One swept key.
+
+    Attributes:
+        key: the config key (``path.points[2][0]``).
+        values: its values, in order.
+        index: the axis's 0-based position in the sweep file.
+    """
+
+    key: str
+    values: tuple
+    index: int
+
+    @property
+    def label(self) -> str:
+        """How messages name it: ``axis 1 (robot.payload)``."""
+        return f"axis {self.index + 1} ({self.key})"
+
+
+@dataclass
+class SweepCase:
+    """One variant: the axis values and the resolved config data."""
+
+    values: tuple
+    data: dict[str, Any]
+    id: str
+
+
+@dataclass
+class Sweep:
+    """A validated sweep file.
+
+    Attributes:
+        path: the sweep file.
+        base: the base config file.
+        mode: ``grid`` or ``zip``.
+        axes: the axes.
+        cases: every case, validated.
+        title: a name for figures.
+    """
+
+    path: Path
+    base: Path
+    mode: str
+    axes: list[Axis]
+    cases: list[SweepCase]
+    title: str
+
+
+@dataclass
+class SweepReport:
+    """What a sweep did.
+
+    Attributes:
+        rows: one dict per case, in case order.
+        ran: how many cases ran now (the others were finished before).
+        seconds: wall time [s].
+        interrupted: stopped by Ctrl-C before every case ran.
+        files: the files written (csv, parquet, figures).
+    """
+
+    rows: list[dict[str, Any]]
+    ran: int
+    seconds: float
+    interrupted: bool = False
+    files: list[Path] = field(default_factory=list)
+
+
+# ------------------------------------------------------------------------------ the file
+def _tokens(key: str) -> list[str | int]:
+    out: list[str | int] = []
+    pos = 0
+    for part in key.split("."):
+        if not part:
+            raise ValueError("an empty part")
+        matched = 0
+        for m in _TOKEN.finditer(part):
+            if m.start() != matched:
+                raise ValueError(f"cannot read {part!r}")
+            out.append(m.group(1) if m.group(1) is not None else int(m.group(2)))
+            matched = m.end()
+        if matched != len(part) or isinstance(out[pos], int):
+            raise ValueError(f"cannot read {part!r}")
+        pos = len(out)
+    return out
+
+
+def _set(data: dict[str, Any], tokens: list[str | int], value: Any, axis: Axis) -> None:
+    """Set ``data[tokens...] = value``: dict keys may be new, list indices must exist."""
+    from .config import _KEYS
+
+    node: Any = data
+    section = ""
+    for k, tok in enumerate(tokens[:-1]):
+        nxt = tokens[k + 1]
+        if isinstance(tok, str):
+            if not isinstance(node, dict):
+                raise ConfigError(f"{axis.label}: {tok!r} is not a table here", axis.key)
+            if k == 0 and tok not in _KEYS[""]:
+                raise ConfigError(f"{axis.label}: unknown config section {tok!r} (valid: "
+                                  f"{', '.join(sorted(_KEYS['']))})", axis.key, field=axis.key)
+            section = tok if k == 0 else section
+            if tok not in node:
+                if isinstance(nxt, int):
+                    raise ConfigError(f"{axis.label}: the base config has no {tok!r} list to "
+                                      "index", axis.key, field=axis.key)
+                node[tok] = {}
+            node = node[tok]
+        else:
+            if not isinstance(node, list) or tok >= len(node):
+                size = len(node) if isinstance(node, list) else 0
+                raise ConfigError(f"{axis.label}: index {tok} is out of range (the base config "
+                                  f"has {size} there)", axis.key, field=axis.key)
+            node = node[tok]
+    last = tokens[-1]
+    if isinstance(last, str):
+        if not isinstance(node, dict):
+            raise ConfigError(f"{axis.label}: {last!r} is not a table here", axis.key)
+        valid = _KEYS.get(section if len(tokens) > 1 else "", set())
+        if len(tokens) == 2 and last not in valid:
+            raise ConfigError(f"{axis.label}: unknown key {last!r} in [{section}] (valid: "
+                              f"{', '.join(sorted(valid))})", axis.key, field=axis.key)
+        node[last] = value
+    else:
+        if not isinstance(node, list) or last >= len(node):
+            size = len(node) if isinstance(node, list) else 0
+            raise ConfigError(f"{axis.label}: index {last} is out of range (the base config has "
+                              f"{size} there)", axis.key, field=axis.key)
+        node[last] = value
+
+
+def _axis_values(rd_fail: Callable[..., ConfigError], i: int, entry: Any) -> tuple:
+    if not isinstance(entry, dict):
+        raise rd_fail(f"axis {i + 1}", f"expected a table with key and values, got {entry!r}")
+    key = entry.get("key")
+    if not isinstance(key, str) or not key:
+        raise rd_fail(f"axis {i + 1}", "key: missing (a config key such as robot.payload)")
+    label = f"axis {i + 1} ({key})"
+    given = [k for k in ("values", "range", "random") if k in entry]
+    unknown = set(entry) - {"key", "values", "range", "random"}
+    if unknown:
+        raise rd_fail(label, f"unknown field {sorted(unknown)[0]!r} (valid: key, values, range, "
+                      "random)")
+    if len(given) != 1:
+        raise rd_fail(label, "give exactly one of values, range, random")
+    kind = given[0]
+    spec = entry[kind]
+    if kind == "values":
+        if not isinstance(spec, list) or not spec:
+            raise rd_fail(label, "values: expected a non-empty list")
+        return tuple(spec)
+
+    def number(x: Any, what: str) -> float:
+        if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
+            raise rd_fail(label, f"{what}: expected a finite number, got {x!r}")
+        return float(x)
+
+    if kind == "range":
+        if not isinstance(spec, list) or len(spec) != 3:
+            raise rd_fail(label, "range: expected [start, stop, step]")
+        start, stop, step = (number(x, "range") for x in spec)
+        if step <= 0 or stop < start:
+            raise rd_fail(label, f"range: expected start <= stop and step > 0, got {spec}")
+        count = int(math.floor((stop - start) / step + 1e-9)) + 1
+        if count > 100000:
+            raise rd_fail(label, f"range: {count} values (at most 100000)")
+        return tuple(float(f"{start + k * step:.12g}") for k in range(count))
+    if not isinstance(spec, dict) or set(spec) - {"low", "high", "count", "seed"} or \
+            not {"low", "high", "count"} <= set(spec):
+        raise rd_fail(label, "random: expected {low, high, count, seed}")
+    low, high = number(spec["low"], "random.low"), number(spec["high"], "random.high")
+    count, seed = spec["count"], spec.get("seed", 0)
+    if isinstance(count, bool) or not isinstance(count, int) or not 1 <= count <= 100000:
+        raise rd_fail(label, f"random.count: expected a whole number 1..100000, got {count!r}")
+    if isinstance(seed, bool) or not isinstance(seed, int):
+        raise rd_fail(label, f"random.seed: expected a whole number, got {seed!r}")
+    if high < low:
+        raise rd_fail(label, f"random: low {low:g} must not exceed high {high:g}")
+    rng = np.random.default_rng(seed)
+    return tuple(float(v) for v in rng.uniform(low, high, count))
+
+
+def _absolute(data: dict[str, Any], folder: Path) -> None:
+    """Make the config's file paths absolute (relative to ``folder``)."""
+    robot = data.get("robot")
+    if isinstance(robot, dict):
+        for key in ("urdf", "scara_dat"):
+            if isinstance(robot.get(key), str) and not Path(robot[key]).is_absolute():
+                robot[key] = str((folder / robot[key]).resolve())
+
+
+def case_id(data: dict[str, Any]) -> str:
+    """The id of a resolved config: the first 16 hex digits of its canonical JSON's SHA-256."""
+    text = json.dumps(data, sort_keys=True, separators=(",", ":"), default=str)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]
+
+
+def load_sweep(path: str | Path, max_cases: int = 100000) -> Sweep:
+    """Read and validate a sweep file and every case's config.
+
+    Raises:
+        ConfigError: naming the file and the axis (or field) at fault.
+    """
+    from .config import config_from_dict, load_config
+
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+        doc = tomllib.loads(text)
+    except FileNotFoundError:
+        raise ConfigError(f"sweep file not found: {path}", str(path), file=str(path)) from None
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as err:
+        raise ConfigError(f"{path}: cannot read the sweep file ({err})", str(path),
+                          file=str(path)) from None
+
+    def fail(where: str, message: str) -> ConfigError:
+        return ConfigError(f"{path}: {where}: {message}", where, field=where, file=str(path))
+
+    unknown = set(doc) - {"base", "mode", "axis", "title"}
+    if unknown:
+        raise fail(sorted(unknown)[0], "unknown key (valid: base, mode, title, [[axis]])")
+    if not isinstance(doc.get("base"), str):
+        raise fail("base", "missing: the config to vary, relative to the sweep file")
+    base = (path.parent / doc["base"]).resolve()
+    base_config = load_config(base)  # the base must be valid itself
+    mode = doc.get("mode", "grid")
+    if mode not in ("grid", "zip"):
+        raise fail("mode", f"{mode!r} is not grid or zip")
+    entries = doc.get("axis")
+    if not isinstance(entries, list) or not entries:
+        raise fail("axis", "missing: give at least one [[axis]] with key and values")
+    axes = []
+    for i, entry in enumerate(entries):
+        values = _axis_values(fail, i, entry)
+        key = entry["key"]
+        try:
+            _tokens(key)
+        except ValueError as err:
+            raise fail(f"axis {i + 1} ({key})", f"not a config key ({err})") from None
+        if key in _PATH_KEYS:
+            values = tuple(str((path.parent / v).resolve()) if isinstance(v, str) else v
+                           for v in values)
+        axes.append(Axis(key, values, i))
+    if mode == "zip" and len({len(a.values) for a in axes}) > 1:
+        sizes = ", ".join(f"{a.label}: {len(a.values)}" for a in axes)
+        raise fail("mode", f"zip needs axes of equal length ({sizes})")
+    count = len(axes[0].values) if mode == "zip" else int(np.prod([len(a.values) for a in axes]))
+    if count > max_cases:
+        raise fail("axis", f"{count} cases (at most {max_cases})")
+    with open(base, "rb") as fh:
+        base_data = tomllib.load(fh)
+    _absolute(base_data, base.parent)
+    combos = list(zip(*(a.values for a in axes))) if mode == "zip" else \
+        list(__import__("itertools").product(*(a.values for a in axes)))
+    cases = []
+    for values in combos:
+        data = copy.deepcopy(base_data)
+        for axis, value in zip(axes, values):
+            try:
+                _set(data, _tokens(axis.key), copy.deepcopy(value), axis)
+            except ConfigError as err:
+                raise ConfigError(f"{path}: {err.message}", err.value, field=axis.key,
+                                  file=str(path)) from None
+        try:
+            config_from_dict(data, base)
+        except ConfigError as err:
+            axis = next((a for a in axes if err.field and (err.field == a.key or
+                                                           err.field.startswith(a.key) or
+                                                           a.key.startswith(err.field))),
+                        None)
+            where = axis.label if axis else "a case"
+            shown = ", ".join(f"{a.key} = {v!r}" for a, v in zip(axes, values))
+            raise ConfigError(f"{path}: {where}: the case {shown} is not a valid config: "
+                              f"{err.message}", values, field=axis.key if axis else None,
+                              file=str(path)) from None
+        cases.append(SweepCase(tuple(values), data, case_id(data)))
+    return Sweep(path, base, mode, axes, cases, str(doc.get("title") or base_config.title))
+
+
+# ------------------------------------------------------------------------------ one case
+def run_case(data: dict[str, Any], source: str) -> dict[str, Any]:
+    """Plan one case (in a worker): its row, and its result JSON text under ``"_result"``.
+
+    Errors become the row's ``error`` (never an exception): a failed case is a row.
+    """
+    t0 = time.perf_counter()
+    row: dict[str, Any] = {k: None for k in COLUMNS}
+    try:
+        from .config import config_from_dict
+        from .planner import build_problem, plan
+
+        problem = build_problem(config_from_dict(data, source))
+        result = plan(problem)
+        d = result.to_dict()
+        row.update(total_time=d["total_time"], feasible=d["feasible"],
+                   binding="; ".join(d.get("binding", [])),
+                   path_deviation=(d.get("path_deviation") or {}).get("max"),
+                   clearance=(d.get("clearance") or {}).get("min"))
+        row["_result"] = result.to_json()
+    except RobopathError as err:
+        row.update(feasible=False, error=err.message)
+    except Exception as err:  # noqa: BLE001 - one case's crash is its row, never the sweep's
+        row.update(feasible=False, error=f"{type(err).__name__}: {err}")
+    row["seconds"] = time.perf_counter() - t0
+    return row
+
+
+# ------------------------------------------------------------------------------ the sweep
+def _table_text(sweep: Sweep, rows: list[dict[str, Any]]) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow([a.key for a in sweep.axes] + list(COLUMNS))
+    for case, row in zip(sweep.cases, rows):
+        if row is None:
+            continue
+        cells = [json.dumps(v) if not isinstance(v, (int, float, str)) else v for v in case.values]
+        for key in COLUMNS:
+            v = row.get(key)
+            cells.append("" if v is None else (f"{v:.9g}" if isinstance(v, float) else v))
+        w.writerow(cells)
+    return buf.getvalue()
+
+
+def _write_tables(sweep: Sweep, rows: list, out: Path) -> list[Path]:
+    from .output.files import write_atomic
+
+    written = [write_atomic(out / "sweep.csv", _table_text(sweep, rows))]
+    try:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+    except ImportError:
+        return written
+    done = [(c, r) for c, r in zip(sweep.cases, rows) if r is not None]
+    cols = {a.key: [str(c.values[a.index]) if not isinstance(c.values[a.index], (int, float))
+                    else c.values[a.index] for c, _ in done] for a in sweep.axes}
+    for key in COLUMNS:
+        cols[key] = [r.get(key) for _, r in done]
+    buf = io.BytesIO()
+    pq.write_table(pa.table(cols), buf)
+    written.append(write_atomic(out / "sweep.parquet", buf.getvalue()))
+    return written
+
+
+def run_sweep(sweep: Sweep, out: Path, engine: str = "local", address: str | None = None,
+              jobs: int | None = None, retry_failed: bool = False, quiet: bool = False,
+              on_row: Callable[[int, dict], None] | None = None) -> SweepReport:
+    """Run every unfinished case of ``sweep``; write the rows, the table and the figures.
+
+    Args:
+        sweep: the sweep.
+        out: the output folder.
+        engine: ``local`` or ``dask`` (:mod:`robopath.executor`).
+        address: a Dask scheduler (dask only).
+        jobs: worker processes.
+        retry_failed: run again the cases whose row has an error.
+        quiet: no progress bar.
+        on_row: called with (case index, row) after each row is written (tests, notebooks).
+
+    Returns:
+        The report (``interrupted`` after Ctrl-C: the finished rows are kept and written).
+    """
+    from .executor import open_executor, run_all
+    from .output.files import write_atomic
+
+    t0 = time.perf_counter()
+    rows: list[dict[str, Any] | None] = [None] * len(sweep.cases)
+    todo = []
+    for i, case in enumerate(sweep.cases):
+        done = out / "cases" / case.id / "row.json"
+        if done.is_file():
+            try:
+                row = json.loads(done.read_text(encoding="utf-8"))
+            except (OSError, json.JSONDecodeError):
+                row = None
+            if isinstance(row, dict) and (not retry_failed or not row.get("error")):
+                rows[i] = row
+                continue
+        todo.append(i)
+    progress = task = None
+    if not quiet and todo:
+        from rich.progress import (BarColumn, Progress, TextColumn, TimeElapsedColumn,
+                                   TimeRemainingColumn)
+
+        progress = Progress(TextColumn("sweep"), BarColumn(), TextColumn("{task.completed}/"
+                            "{task.total}"), TimeElapsedColumn(), TextColumn("ETA"),
+                            TimeRemainingColumn(), transient=True)
+        progress.start()
+        task = progress.add_task("sweep", total=len(todo))
+    interrupted = False
+    last_table = time.perf_counter()
+    try:
+        with open_executor(engine, jobs, address) as executor:
+            payloads = [(sweep.cases[i].data, str(sweep.base)) for i in todo]
+            for k, row in run_all(run_case, payloads, executor):
+                i = todo[k]
+                case = sweep.cases[i]
+                folder = out / "cases" / case.id
+                text = row.pop("_result", None)
+                if text is not None:
+                    write_atomic(folder / "result.json", text)
+                    row["result"] = str(Path("cases") / case.id / "result.json")
+                row["values"] = list(case.values)
+                write_atomic(folder / "row.json", json.dumps(row) + "\n")
+                rows[i] = row
+                if on_row is not None:
+                    on_row(i, row)
+                if progress is not None:
+                    progress.update(task, advance=1)
+                if time.perf_counter() - last_table > 2.0:
+                    _write_tables(sweep, rows, out)
+                    last_table = time.perf_counter()
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        if progress is not None:
+            progress.stop()
+    files = _write_tables(sweep, rows, out)
+    if not interrupted:
+        try:
+            from .output.sweep_plots import plot_sweep
+
+            files += plot_sweep(sweep, rows, out)
+        except RobopathError:
+            raise
+    report = SweepReport([r for r in rows], sum(1 for i in todo if rows[i] is not None),
+                         time.perf_counter() - t0, interrupted, files)
+    return report
