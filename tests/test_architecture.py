@@ -1,7 +1,7 @@
 """The architecture: data flows one way and each heavy library has one home.
 
 Scans every module's import statements (lazy imports inside functions included) with ``ast``:
-- core modules (everything but ``output/``, ``cli`` and ``reproduce``) never import
+- core modules (everything but ``output/`` and the shells ``cli``, ``reproduce``, ``sweep``) never import
   ``robopath.output``, matplotlib or meshcat;
 - only ``robot/`` imports Pinocchio, coal and yourdfpy;
 - only ``output/`` imports matplotlib and meshcat;
@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 
 PKG = Path(__file__).resolve().parents[1] / "robopath"
-APPS = {"robopath.cli", "robopath.reproduce", "robopath.__main__"}
+APPS = {"robopath.cli", "robopath.reproduce", "robopath.sweep", "robopath.__main__"}  # the shells
 
 
 def _module_name(path: Path) -> str:
