@@ -1,0 +1,518 @@
+"""``robopath sweep``: design studies over variants of one config, locally and on Dask.
+
+Every sweep row is checked against an independent ``plan`` of the same config, built here by
+setting the keys by hand on the parsed base TOML.
+"""
+
+from __future__ import annotations
+
+import copy
+import csv
+import itertools
+import json
+import math
+import shutil
+import time
+import tomllib
+from pathlib import Path
+
+import pytest
+
+from robopath.cli import main
+from robopath.config import config_from_dict
+from robopath.planner import build_problem, plan
+from robopath.sweep import load_sweep, run_sweep
+
+from conftest import CONFIGS, URDF
+
+PAYLOADS = [0.0, 10.0, 20.0]
+TORQUES = [3.0, 6.0, 10.0]          # limits.torque[1][1]: joint 2's upper torque [N m]
+GRID = [(p, t) for p in PAYLOADS for t in TORQUES]   # grid order: the first axis slowest
+AXIS_KEYS = ["robot.payload", "limits.torque[1][1]"]
+CSV_COLUMNS = AXIS_KEYS + ["total_time", "feasible", "binding", "path_deviation", "clearance",
+                           "seconds", "result", "error"]
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+GRID_SWEEP = """\
+base = "base.toml"
+mode = "grid"
+
+[[axis]]
+key = "robot.payload"
+values = [0.0, 10.0, 20.0]
+
+[[axis]]
+key = "limits.torque[1][1]"
+values = [3.0, 6.0, 10.0]
+"""
+
+
+# ------------------------------------------------------------------------------ helpers
+def write_base(folder: Path) -> Path:
+    """Example 1 (Bezier) with an absolute URDF and SLSQP, as ``folder/base.toml``."""
+    text = (CONFIGS / "example1_bezier.toml").read_text()
+    assert 'urdf = "../urdf/scara.urdf"' in text and 'method = "hooke-jeeves"' in text
+    text = text.replace('urdf = "../urdf/scara.urdf"', f'urdf = "{URDF.as_posix()}"')
+    text = text.replace('method = "hooke-jeeves"', 'method = "slsqp"')
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / "base.toml"
+    path.write_text(text)
+    return path
+
+
+def write_sweep(folder: Path, text: str, name: str = "sweep.toml") -> Path:
+    if not (folder / "base.toml").exists():
+        write_base(folder)
+    path = folder / name
+    path.write_text(text)
+    return path
+
+
+def plan_by_hand(base: Path, payload: float, torque: float):
+    """The independent reference: set the two keys on the parsed base and plan."""
+    with open(base, "rb") as fh:
+        data = tomllib.load(fh)
+    data = copy.deepcopy(data)
+    data["robot"]["payload"] = payload
+    data["limits"]["torque"][1][1] = torque
+    result = plan(build_problem(config_from_dict(data, base)))
+    return {"total_time": result.total_time, "feasible": bool(result.feasible),
+            "binding": "; ".join(result.binding())}
+
+
+def read_csv(path: Path) -> tuple[list[str], list[dict[str, str]]]:
+    with open(path, newline="") as fh:
+        reader = csv.reader(fh)
+        header = next(reader)
+        rows = [dict(zip(header, r)) for r in reader]
+    return header, rows
+
+
+def case_rows(out: Path) -> dict[str, dict]:
+    """Every case folder's row.json, by case id."""
+    return {p.parent.name: json.loads(p.read_text()) for p in (out / "cases").glob("*/row.json")}
+
+
+def error_line(err: str) -> str:
+    assert "Traceback" not in err
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    errors = [ln for ln in lines if ln.startswith("robopath: error:")]
+    assert len(errors) == 1, err
+    return errors[0]
+
+
+def assert_row_matches(row: dict, ref: dict, where: str) -> None:
+    assert row["total_time"] is not None, where
+    assert abs(row["total_time"] - ref["total_time"]) <= 1e-9, (where, row, ref)
+    assert row["feasible"] is ref["feasible"], (where, row, ref)
+    assert row["binding"] == ref["binding"], (where, row, ref)
+    assert not row.get("error"), (where, row)
+
+
+def new_children(before: set[int]) -> list[tuple[int, str]]:
+    """Our live descendant processes not in ``before`` (multiprocessing's resource tracker
+    aside, which lives as long as the interpreter by design)."""
+    psutil = pytest.importorskip("psutil")
+    out = []
+    for p in psutil.Process().children(recursive=True):
+        if p.pid in before:
+            continue
+        try:
+            if p.status() == psutil.STATUS_ZOMBIE:
+                continue
+            cmd = " ".join(p.cmdline())
+        except (psutil.NoSuchProcess, psutil.AccessDenied):
+            continue
+        if "resource_tracker" in cmd:
+            continue
+        out.append((p.pid, cmd))
+    return out
+
+
+def wait_no_new_children(before: set[int], timeout: float = 15.0) -> list[tuple[int, str]]:
+    deadline = time.monotonic() + timeout
+    left = new_children(before)
+    while left and time.monotonic() < deadline:
+        time.sleep(0.2)
+        left = new_children(before)
+    return left
+
+
+def child_pids() -> set[int]:
+    psutil = pytest.importorskip("psutil")
+    return {p.pid for p in psutil.Process().children(recursive=True)}
+
+
+# ------------------------------------------------------------------------------ fixtures
+@pytest.fixture(scope="module")
+def study(tmp_path_factory):
+    """The 3 x 3 grid sweep file and the by-hand reference of each of its cases."""
+    folder = tmp_path_factory.mktemp("study")
+    base = write_base(folder)
+    sweep_file = write_sweep(folder, GRID_SWEEP)
+    refs = {(p, t): plan_by_hand(base, p, t) for p, t in GRID}
+    return {"folder": folder, "base": base, "file": sweep_file, "refs": refs}
+
+
+@pytest.fixture(scope="module")
+def local_run(study):
+    """The grid sweep through the command line on a local pool of two processes."""
+    out = study["folder"] / "local"
+    before = child_pids()
+    code = main(["sweep", str(study["file"]), "--out", str(out), "--jobs", "2", "--quiet"])
+    leftover = wait_no_new_children(before)
+    return {"code": code, "out": out, "leftover": leftover}
+
+
+# ------------------------------------------------------------------------------ 1. grid, local
+def test_reference_cases_differ(study):
+    """The sweep is not trivial: some case binds torque or is infeasible, and T varies."""
+    refs = study["refs"]
+    assert any((not r["feasible"]) or "torque" in r["binding"] for r in refs.values()), refs
+    assert len({round(r["total_time"], 9) for r in refs.values()}) > 1, refs
+    # A case binding torque is slower than the same payload with a free motor.
+    torque_bound = [k for k, r in refs.items() if "torque" in r["binding"]]
+    for p, t in torque_bound:
+        assert refs[(p, t)]["total_time"] > refs[(p, 10.0)]["total_time"] - 1e-9
+
+
+def test_grid_rows_equal_individual_plans(study, local_run):
+    assert local_run["code"] == 0
+    out = local_run["out"]
+    sweep = load_sweep(study["file"])
+    assert [tuple(c.values) for c in sweep.cases] == GRID
+    rows = case_rows(out)
+    assert len(rows) == 9
+    for case in sweep.cases:
+        row = rows[case.id]
+        assert tuple(row["values"]) == tuple(case.values)
+        assert_row_matches(row, study["refs"][tuple(case.values)], f"case {case.values}")
+        result = out / "cases" / case.id / "result.json"
+        assert result.is_file()
+        saved = json.loads(result.read_text())
+        assert abs(saved["total_time"] - study["refs"][tuple(case.values)]["total_time"]) <= 1e-9
+
+
+def test_grid_csv_order_and_columns(study, local_run):
+    out = local_run["out"]
+    header, rows = read_csv(out / "sweep.csv")
+    assert header == CSV_COLUMNS
+    assert len(rows) == 9
+    for (p, t), r in zip(GRID, rows):
+        assert float(r["robot.payload"]) == p
+        assert float(r["limits.torque[1][1]"]) == t
+        ref = study["refs"][(p, t)]
+        assert math.isclose(float(r["total_time"]), ref["total_time"], rel_tol=1e-8)
+        assert r["feasible"] == str(ref["feasible"])
+        assert r["binding"] == ref["binding"]
+        assert r["error"] == ""
+        assert (out / r["result"]).is_file()
+        assert float(r["seconds"]) > 0
+
+
+def test_grid_figure_is_png(local_run):
+    png = local_run["out"] / "sweep.png"
+    assert png.is_file()
+    assert png.read_bytes()[:8] == PNG_MAGIC
+    # No control-point axis: no workspace map.
+    assert not (local_run["out"] / "sweep_workspace.png").exists()
+
+
+def test_local_pool_leaves_no_process(local_run):
+    assert local_run["leftover"] == []
+
+
+# ------------------------------------------------------------------------------ 2. Dask
+def test_dask_cluster_same_rows(study, local_run, tmp_path, capsys):
+    distributed = pytest.importorskip("distributed")
+    before = child_pids()
+    out = tmp_path / "dask"
+    with distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1,
+                                  host="127.0.0.1", dashboard_address=None) as cluster:
+        code = main(["sweep", str(study["file"]), "--engine", "dask", "--address",
+                     cluster.scheduler_address, "--out", str(out), "--quiet"])
+        assert code == 0, capsys.readouterr().err
+        # The check below can see the workers: two of them are alive now.
+        assert len(new_children(before)) >= 2
+    assert wait_no_new_children(before) == []
+    local, remote = case_rows(local_run["out"]), case_rows(out)
+    assert set(remote) == set(local) and len(remote) == 9
+    for cid, row in remote.items():
+        ref = local[cid]
+        assert row["values"] == ref["values"]
+        assert abs(row["total_time"] - ref["total_time"]) <= 1e-9, (row, ref)
+        assert row["feasible"] is ref["feasible"]
+        assert row["binding"] == ref["binding"]
+        assert_row_matches(row, study["refs"][tuple(row["values"])], f"dask {row['values']}")
+    header, rows = read_csv(out / "sweep.csv")
+    assert header == CSV_COLUMNS
+    assert [(float(r["robot.payload"]), float(r["limits.torque[1][1]"])) for r in rows] == GRID
+
+
+def test_dask_local_cluster_made_by_robopath(study, tmp_path, capsys):
+    pytest.importorskip("distributed")
+    sweep_file = write_sweep(tmp_path, """\
+base = "base.toml"
+mode = "zip"
+[[axis]]
+key = "robot.payload"
+values = [0.0, 20.0]
+[[axis]]
+key = "limits.torque[1][1]"
+values = [6.0, 3.0]
+""")
+    out = tmp_path / "out"
+    before = child_pids()
+    code = main(["sweep", str(sweep_file), "--engine", "dask", "--jobs", "2", "--out", str(out),
+                 "--quiet"])
+    assert code == 0, capsys.readouterr().err
+    assert wait_no_new_children(before) == []
+    _, rows = read_csv(out / "sweep.csv")
+    assert len(rows) == 2
+    rows_json = case_rows(out)
+    assert len(rows_json) == 2
+    for row in rows_json.values():
+        assert_row_matches(row, study["refs"][tuple(row["values"])], f"dask local {row}")
+    assert sorted(tuple(r["values"]) for r in rows_json.values()) == [(0.0, 6.0), (20.0, 3.0)]
+
+
+# ------------------------------------------------------------------------------ 3. resume
+def test_interrupted_sweep_resumes(study, tmp_path):
+    sweep = load_sweep(study["file"])
+    out = tmp_path / "resume"
+    first: list[int] = []
+
+    def stop_after_three(i, row):
+        first.append(i)
+        if len(first) == 3:
+            raise KeyboardInterrupt
+
+    report = run_sweep(sweep, out, jobs=1, quiet=True, on_row=stop_after_three)
+    assert report.interrupted is True
+    assert sum(r is not None for r in report.rows) == 3
+    done = sorted((out / "cases").glob("*/row.json"))
+    assert len(done) == 3
+    _, partial = read_csv(out / "sweep.csv")
+    assert len(partial) == 3
+    kept = {p: (p.stat().st_mtime_ns, p.read_bytes()) for p in done}
+
+    second: list[int] = []
+    report = run_sweep(sweep, out, jobs=1, quiet=True, on_row=lambda i, row: second.append(i))
+    assert report.interrupted is False
+    assert report.ran == 6
+    assert sorted(second) == sorted(set(range(9)) - set(first))
+    for p, (mtime, content) in kept.items():
+        assert p.stat().st_mtime_ns == mtime and p.read_bytes() == content, p
+    assert len(list((out / "cases").glob("*/row.json"))) == 9
+    _, rows = read_csv(out / "sweep.csv")
+    assert len(rows) == 9
+    assert [(float(r["robot.payload"]), float(r["limits.torque[1][1]"])) for r in rows] == GRID
+    for case, row in zip(sweep.cases, report.rows):
+        assert_row_matches(row, study["refs"][tuple(case.values)], f"resumed {case.values}")
+
+    # Everything finished: a third run plans nothing.
+    report = run_sweep(sweep, out, jobs=1, quiet=True)
+    assert report.ran == 0 and not report.interrupted
+
+
+def test_ctrl_c_exit_130(study, tmp_path, monkeypatch, capsys):
+    import robopath.sweep as sweep_module
+
+    real = sweep_module.run_case
+    calls = []
+
+    def run_then_interrupt(data, source):
+        calls.append(1)
+        if len(calls) > 1:
+            raise KeyboardInterrupt
+        return real(data, source)
+
+    monkeypatch.setattr(sweep_module, "run_case", run_then_interrupt)
+    sweep_file = write_sweep(tmp_path, GRID_SWEEP)
+    out = tmp_path / "out"
+    code = main(["sweep", str(sweep_file), "--out", str(out), "--jobs", "1", "--quiet"])
+    assert code == 130
+    assert len(list((out / "cases").glob("*/row.json"))) == 1
+    _, rows = read_csv(out / "sweep.csv")
+    assert len(rows) == 1
+    assert float(rows[0]["total_time"]) == pytest.approx(study["refs"][GRID[0]]["total_time"],
+                                                         rel=1e-8)
+    assert "interrupted" in capsys.readouterr().err
+
+
+def test_retry_failed_out_of_reach(study, tmp_path, capsys):
+    sweep_file = write_sweep(tmp_path, """\
+base = "base.toml"
+[[axis]]
+key = "path.points[2][1]"
+values = [0.8, 5.0]
+""")
+    out = tmp_path / "out"
+    argv = ["sweep", str(sweep_file), "--out", str(out), "--jobs", "1", "--quiet"]
+    assert main(argv) == 0, capsys.readouterr().err
+    sweep = load_sweep(sweep_file)
+    good, bad = (out / "cases" / c.id / "row.json" for c in sweep.cases)
+    good_row, bad_row = json.loads(good.read_text()), json.loads(bad.read_text())
+    # 0.8 is the base's own value: the base plan, i.e. the (payload 0, torque 10) reference.
+    assert_row_matches(good_row, study["refs"][(0.0, 10.0)], "P2 y = 0.8")
+    assert bad_row["feasible"] is False
+    assert bad_row["total_time"] is None
+    assert "knot" in bad_row["error"] and "out of reach" in bad_row["error"]
+    _, rows = read_csv(out / "sweep.csv")
+    assert [r["feasible"] for r in rows] == ["True", "False"]
+    assert "knot" in rows[1]["error"] and rows[1]["total_time"] == ""
+    ws = out / "sweep_workspace.png"
+    assert ws.is_file() and ws.read_bytes()[:8] == PNG_MAGIC
+    stamps = {p: p.stat().st_mtime_ns for p in (good, bad)}
+
+    time.sleep(0.02)
+    assert main(argv) == 0                      # no retry: nothing runs again
+    assert {p: p.stat().st_mtime_ns for p in (good, bad)} == stamps
+
+    time.sleep(0.02)
+    assert main(argv + ["--retry-failed"]) == 0   # the failed case runs again, only it
+    assert good.stat().st_mtime_ns == stamps[good]
+    assert bad.stat().st_mtime_ns != stamps[bad]
+    again = json.loads(bad.read_text())
+    assert again["feasible"] is False and "knot" in again["error"]
+
+
+def test_retry_failed_after_fixing_the_cause(study, tmp_path):
+    """A case fails on a broken URDF; once the file is fixed only --retry-failed plans it."""
+    write_base(tmp_path)
+    (tmp_path / "arm.urdf").write_text("this is not xml")
+    sweep_file = write_sweep(tmp_path, f"""\
+base = "base.toml"
+[[axis]]
+key = "robot.urdf"
+values = ["{URDF.as_posix()}", "arm.urdf"]
+""")
+    out = tmp_path / "out"
+    argv = ["sweep", str(sweep_file), "--out", str(out), "--jobs", "1", "--quiet"]
+    assert main(argv) == 0
+    _, rows = read_csv(out / "sweep.csv")
+    assert rows[0]["feasible"] == "True" and rows[1]["feasible"] == "False"
+    assert "arm.urdf" in rows[1]["error"]
+    # The URDF axis is relative to the sweep file.
+    assert rows[1]["robot.urdf"] == str((tmp_path / "arm.urdf").resolve())
+
+    shutil.copyfile(URDF, tmp_path / "arm.urdf")
+    assert main(argv) == 0
+    _, rows = read_csv(out / "sweep.csv")
+    assert rows[1]["feasible"] == "False" and rows[1]["error"]       # skipped: still failed
+
+    assert main(argv + ["--retry-failed"]) == 0
+    _, rows = read_csv(out / "sweep.csv")
+    ref = study["refs"][(0.0, 10.0)]
+    for r in rows:
+        assert r["error"] == "" and r["feasible"] == "True"
+        assert math.isclose(float(r["total_time"]), ref["total_time"], rel_tol=1e-8)
+        assert r["binding"] == ref["binding"]
+
+
+# ------------------------------------------------------------------------------ 4. bad files
+# The bad axis is the second one; messages name an axis as Axis.label does: "axis 2 (key)".
+GOOD_AXIS = '[[axis]]\nkey = "robot.payload"\nvalues = [0.0, 1.0]\n'
+BAD_SWEEPS = {
+    "unknown key": ('base = "base.toml"\n' + GOOD_AXIS +
+                    '[[axis]]\nkey = "robot.nosuch"\nvalues = [1.0]\n',
+                    ["axis 2 (robot.nosuch)"]),
+    "unknown section": ('base = "base.toml"\n' + GOOD_AXIS +
+                        '[[axis]]\nkey = "nosuch.payload"\nvalues = [1.0]\n',
+                        ["axis 2 (nosuch.payload)"]),
+    "empty axis": ('base = "base.toml"\n' + GOOD_AXIS +
+                   '[[axis]]\nkey = "limits.tip_acceleration"\nvalues = []\n',
+                   ["axis 2 (limits.tip_acceleration)"]),
+    "wrong type": ('base = "base.toml"\n[[axis]]\nkey = "path.samples"\nvalues = [9]\n'
+                   '[[axis]]\nkey = "robot.payload"\nvalues = [0.0, "heavy"]\n',
+                   ["axis 2 (robot.payload)", "heavy"]),
+    "index out of range": ('base = "base.toml"\n' + GOOD_AXIS +
+                           '[[axis]]\nkey = "path.points[9][0]"\nvalues = [0.1]\n',
+                           ["axis 2 (path.points[9][0])"]),
+    "zip unequal": ('base = "base.toml"\nmode = "zip"\n' + GOOD_AXIS +
+                    '[[axis]]\nkey = "limits.torque[1][1]"\nvalues = [3.0, 6.0, 10.0]\n',
+                    ["zip", "robot.payload", "limits.torque[1][1]"]),
+    "missing base": (GOOD_AXIS, ["base"]),
+    "base not found": ('base = "nosuch_base.toml"\n' + GOOD_AXIS, ["nosuch_base.toml"]),
+}
+
+
+@pytest.mark.parametrize("name", list(BAD_SWEEPS))
+def test_bad_sweep_file_exit_2(name, tmp_path, capsys):
+    text, named = BAD_SWEEPS[name]
+    sweep_file = write_sweep(tmp_path, text)
+    out = tmp_path / "out"
+    code = main(["sweep", str(sweep_file), "--out", str(out), "--quiet"])
+    _, err = capsys.readouterr()
+    assert code == 2, err
+    line = error_line(err)
+    for word in named:
+        assert word in line, (name, line)
+    assert not (out / "cases").exists()        # validated before anything ran
+
+
+def test_bad_sweep_error_names_the_right_axis(tmp_path):
+    """With two axes, the message about the bad one does not blame the good one by label."""
+    from robopath.exceptions import ConfigError
+
+    sweep_file = write_sweep(tmp_path, 'base = "base.toml"\n' + GOOD_AXIS +
+                             '[[axis]]\nkey = "path.points[9][0]"\nvalues = [0.1]\n')
+    with pytest.raises(ConfigError) as info:
+        load_sweep(sweep_file)
+    assert "path.points[9][0]" in info.value.message
+    assert "(robot.payload)" not in info.value.message
+
+
+# ------------------------------------------------------------------------------ 5. range, random
+def _payloads(tmp_path: Path, spec: str, name: str) -> list[float]:
+    sweep_file = write_sweep(tmp_path, f'base = "base.toml"\n[[axis]]\nkey = "robot.payload"\n'
+                             f"{spec}\n", name=name)
+    sweep = load_sweep(sweep_file)
+    values = list(sweep.axes[0].values)
+    # The cases carry the values into the configs.
+    assert [c.data["robot"]["payload"] for c in sweep.cases] == values
+    assert [tuple(c.values) for c in sweep.cases] == [(v,) for v in values]
+    return values
+
+
+def test_random_axis_is_deterministic(tmp_path):
+    spec = "random = {low = 2.0, high = 5.0, count = 6, seed = 7}"
+    a = _payloads(tmp_path, spec, "a.toml")
+    b = _payloads(tmp_path, spec, "b.toml")
+    assert a == b
+    assert len(a) == 6 and len(set(a)) == 6
+    assert all(2.0 <= v <= 5.0 for v in a)
+    c = _payloads(tmp_path, spec.replace("seed = 7", "seed = 8"), "c.toml")
+    assert len(c) == 6 and c != a
+    # The case ids follow the values: same seed, same ids.
+    ids = lambda f: [c.id for c in load_sweep(tmp_path / f).cases]  # noqa: E731
+    assert ids("a.toml") == ids("b.toml") != ids("c.toml")
+
+
+@pytest.mark.parametrize("spec, expected", [
+    ("[0.0, 20.0, 10.0]", [0.0, 10.0, 20.0]),          # stop on the step: included
+    ("[0.0, 0.3, 0.1]", [0.0, 0.1, 0.2, 0.3]),         # ... even in floating point
+    ("[1.0, 2.0, 0.25]", [1.0, 1.25, 1.5, 1.75, 2.0]),
+    ("[0.0, 25.0, 10.0]", [0.0, 10.0, 20.0]),          # stop off the step: not included
+    ("[5.0, 5.0, 1.0]", [5.0]),
+])
+def test_range_axis(spec, expected, tmp_path):
+    values = _payloads(tmp_path, f"range = {spec}", "r.toml")
+    assert len(values) == len(expected)
+    for v, e in zip(values, expected):
+        assert abs(v - e) <= 1e-12, (values, expected)
+
+
+def test_grid_and_zip_case_counts(tmp_path):
+    axes = ('[[axis]]\nkey = "robot.payload"\nrange = [0.0, 2.0, 1.0]\n'
+            '[[axis]]\nkey = "limits.torque[1][1]"\nvalues = [4.0, 5.0, 6.0]\n')
+    grid = load_sweep(write_sweep(tmp_path, 'base = "base.toml"\n' + axes, "g.toml"))
+    assert [tuple(c.values) for c in grid.cases] == list(itertools.product([0.0, 1.0, 2.0],
+                                                                           [4.0, 5.0, 6.0]))
+    for c in grid.cases:
+        assert c.data["limits"]["torque"][1][1] == c.values[1]
+        assert c.data["limits"]["torque"][1][0] == -10      # the rest of the pair untouched
+    assert len({c.id for c in grid.cases}) == 9
+    zipped = load_sweep(write_sweep(tmp_path, 'base = "base.toml"\nmode = "zip"\n' + axes,
+                                    "z.toml"))
+    assert [tuple(c.values) for c in zipped.cases] == [(0.0, 4.0), (1.0, 5.0), (2.0, 6.0)]
