@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import re
 import os
 import signal
 import sys
@@ -26,11 +27,23 @@ __all__ = ["build_parser", "main"]
 EXIT_OK, EXIT_INPUT, EXIT_INFEASIBLE = 0, 2, 3
 
 
+_NUMBER = re.compile(r"[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?")
+#: Animation frame rate and frame count limits (an HTML page of 20000 frames is ~40 MB).
+MAX_FPS, MAX_FRAMES = 240.0, 20000
+#: Most intervals a command line may give.
+MAX_INTERVALS = 100000
+
+
 def _floats(text: str, option: str) -> float | list[float]:
     parts = [p.strip() for p in text.split(",")]
+    if len(parts) > MAX_INTERVALS:
+        raise ConfigError(f"{option}: {len(parts)} values (at most {MAX_INTERVALS})", len(parts),
+                          field=option)
     values = []
     for p in parts:
         try:
+            if not _NUMBER.fullmatch(p):  # plain decimals only: no "1_0", "nan", "inf", "true"
+                raise ValueError(p)
             value = float(p)
         except ValueError:
             raise ConfigError(f"{option}: {p!r} is not a number (give H or H1,H2,... in seconds)",
@@ -145,7 +158,11 @@ def _problem(args: argparse.Namespace):
     from .config import load_config
     from .planner import build_problem
 
+    from .output.files import protect_inputs
+
+    protect_inputs(args.config, getattr(args, "scara_dat", None))
     config = load_config(args.config)
+    protect_inputs(config.robot.urdf, config.robot.scara_dat)
     overrides = {}
     if args.curve:
         overrides["curve"] = args.curve
@@ -174,6 +191,12 @@ def _check_writable(folder: Path | None, file: Path | None) -> None:
     The nearest existing ancestor of each target folder must be a writable folder (the
     folders themselves are made only when the outputs are written, after the work succeeded).
     """
+    from .output.files import writable_target
+
+    if file is not None and str(file) == "-":
+        file = None  # standard output
+    if file is not None:
+        writable_target(file)  # a folder, a special file or an input of this run: refused
     for target in ([folder] if folder else []) + ([file.parent] if file else []):
         target = Path(target).absolute()
         probe = target
@@ -193,14 +216,20 @@ def _print_notes(problem, quiet: bool) -> None:
     if quiet:
         return
     for note in problem.notes:
-        print(f"robopath: note: {note}", file=sys.stderr)
+        print(f"robopath: note: {safe_text(note)}", file=sys.stderr)
 
 
-def _summary(result) -> None:
-    """A short human summary of a plan/check result."""
+def _summary(result, to_stderr: bool = False) -> None:
+    """A short human summary of a plan/check result (on stderr when stdout carries JSON)."""
     from .output.tables import result_table
 
-    print(result_table(result))
+    print(safe_text(result_table(result)), file=sys.stderr if to_stderr else sys.stdout)
+
+
+def safe_text(text: str) -> str:
+    """Control characters (escape sequences, carriage returns...) shown escaped, not obeyed."""
+    return "".join(c if c in "\n\t" or (c.isprintable() and c not in "\x1b\x7f") else
+                   f"\\x{ord(c):02x}" if ord(c) < 256 else f"\\u{ord(c):04x}" for c in text)
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
@@ -211,17 +240,18 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     json_file = Path(args.json) if args.json else None
     _check_writable(out, json_file)
     problem = _problem(args)
+    _check_writable(out, json_file)  # again: the config named its URDF, an input too
     if args.initial:  # name the option, not the config field, in a length error
         problem.intervals(_floats(args.initial, "--initial"), field="--initial")
     result = plan(problem)
     write_result_files(result, out, problem.robot, json_file)
     _print_notes(problem, args.quiet)
     if not args.quiet:
-        _summary(result)
+        _summary(result, to_stderr=str(args.json) == "-")
     if not result.feasible:
         print("robopath: no feasible trajectory found; violated constraints:", file=sys.stderr)
         for line in result.violations or [result.optimizer.message if result.optimizer else ""]:
-            print(f"  - {line}", file=sys.stderr)
+            print(f"  - {safe_text(line)}", file=sys.stderr)
         return EXIT_INFEASIBLE
     return EXIT_OK
 
@@ -234,15 +264,16 @@ def _cmd_check(args: argparse.Namespace) -> int:
     _check_writable(None, json_file)
     intervals = _floats(args.intervals, "--intervals")
     problem = _problem(args)
+    _check_writable(None, json_file)
     result = check(problem, intervals)
     write_result_files(result, None, problem.robot, json_file, plots=False)
     _print_notes(problem, args.quiet)
     if not args.quiet:
-        _summary(result)
+        _summary(result, to_stderr=str(args.json) == "-")
     if not result.feasible:
         print("robopath: constraints violated:", file=sys.stderr)
         for line in result.violations:
-            print(f"  - {line}", file=sys.stderr)
+            print(f"  - {safe_text(line)}", file=sys.stderr)
         return EXIT_INFEASIBLE
     return EXIT_OK
 
@@ -270,6 +301,9 @@ def _cmd_plot(args: argparse.Namespace) -> int:
     from .output.plots import plot_result
     from .output.rebuild import load_result
 
+    from .output.files import protect_inputs
+
+    protect_inputs(args.result)
     data = load_result(args.result)
     out = Path(args.out) if args.out else Path(args.result).resolve().parent
     _check_writable(out, None)
@@ -282,11 +316,20 @@ def _cmd_animate(args: argparse.Namespace) -> int:
     from .output.animation import animate_result
     from .output.rebuild import load_result
 
+    from .output.files import protect_inputs
+
+    protect_inputs(args.result)
     data = load_result(args.result)
     if args.html:
         _check_writable(None, Path(args.html))
-    if not (args.fps > 0 and math.isfinite(args.fps)):
-        raise ConfigError(f"--fps: must be > 0, got {args.fps}", args.fps, field="--fps")
+    if not (0 < args.fps <= MAX_FPS):
+        raise ConfigError(f"--fps: must be > 0 and at most {MAX_FPS:g}, got {args.fps}",
+                          args.fps, field="--fps")
+    duration = float(sum(data["intervals"]))
+    if duration * args.fps > MAX_FRAMES:
+        raise ConfigError(f"--fps: {args.fps:g} frames per second over T = {duration:.4g} s make "
+                          f"{duration * args.fps:.0f} frames (at most {MAX_FRAMES}); lower --fps",
+                          args.fps, field="--fps")
     written = animate_result(data, html=Path(args.html) if args.html else None, fps=args.fps)
     if written is not None:
         print(written)
@@ -306,7 +349,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     if not args.quiet:
         feasible = sum(1 for r in rows if r.get("feasible"))
         failed = sum(1 for r in rows if r.get("error"))
-        print(f"{sweep.title}: {len(rows)}/{len(sweep.cases)} cases ({report.ran} ran now, "
+        print(f"{safe_text(sweep.title)}: {len(rows)}/{len(sweep.cases)} cases ({report.ran} ran now, "
               f"{len(rows) - report.ran} finished before) in {report.seconds:.1f} s: "
               f"{feasible} feasible, {len(rows) - feasible - failed} infeasible, {failed} failed")
         for f in report.files:
@@ -393,17 +436,25 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_OK
     debug = getattr(args, "debug", False)
     previous = _terminate_as_interrupt()
+    from .output.files import clear_inputs
+
+    clear_inputs()
+    for option in ("jobs",):
+        value = getattr(args, option, None)
+        if value is not None and value < 1 and not (args.command == "reproduce" and value == 0):
+            print(f"robopath: error: --{option}: must be >= 1, got {value}", file=sys.stderr)
+            return EXIT_INPUT
     try:
         return _COMMANDS[args.command](args)
     except InputError as err:
         if debug:
             traceback.print_exc()
-        print(f"robopath: error: {err.message}", file=sys.stderr)
+        print(f"robopath: error: {safe_text(err.message)}", file=sys.stderr)
         return EXIT_INPUT
     except RobopathError as err:
         if debug:
             traceback.print_exc()
-        print(f"robopath: error: {err.message}", file=sys.stderr)
+        print(f"robopath: error: {safe_text(err.message)}", file=sys.stderr)
         return EXIT_INPUT
     except Terminated:
         print("robopath: terminated (SIGTERM)", file=sys.stderr)

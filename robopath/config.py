@@ -26,6 +26,9 @@ from .optimize import METHODS
 __all__ = ["Config", "RobotConfig", "PathConfig", "LimitsConfig", "OptimizerConfig",
            "EvaluationConfig", "load_config", "config_from_dict", "CURVES", "METHODS"]
 
+#: Bounds on sizes a user gives (beyond them robopath would only exhaust memory or the screen).
+MAX_TITLE, MAX_SAMPLES, MAX_POINTS = 200, 5000, 10000
+
 #: Curves through Cartesian points in the arm's plane (from robopath.curves).
 CARTESIAN_CURVES = CURVE_KINDS
 #: Every ``path.curve``: the Cartesian ones and joint-space knots.
@@ -264,12 +267,17 @@ class _Reader:
         path = Path(value)
         if not path.is_absolute() and self.file is not None:
             path = self.file.parent / path
-        return path.resolve()
+        try:
+            return path.resolve()
+        except (OSError, RuntimeError) as err:  # a symlink loop
+            raise self.fail(name, f"cannot resolve {value!r} ({err})", value) from None
 
     def points(self, name: str, value: Any, joints: bool = False) -> list[list[float]]:
         what = "joint knots, one row per knot [deg or m]" if joints else "[x, y] points [m]"
         if not isinstance(value, list) or not value:
             raise self.fail(name, f"expected a list of {what}, got {value!r}", value)
+        if len(value) > MAX_POINTS:
+            raise self.fail(name, f"{len(value)} points (at most {MAX_POINTS})", len(value))
         out = []
         width = None
         for i, p in enumerate(value):
@@ -338,6 +346,8 @@ def config_from_dict(data: dict[str, Any], source: str | Path | None = None) -> 
     rd.check_keys("", data)
     title = data.get("title", file.stem if file else "robopath")
     title = rd.string("title", title)
+    if len(title) > MAX_TITLE:
+        raise rd.fail("title", f"{len(title)} characters (at most {MAX_TITLE})", title[:40])
 
     rt = _table(rd, data, "robot")
     robot = RobotConfig()
@@ -394,6 +404,9 @@ def config_from_dict(data: dict[str, Any], source: str | Path | None = None) -> 
     path.points = rd.points("path.points", pt["points"], joints=path.curve == "joints")
     if "samples" in pt:
         path.samples = rd.integer("path.samples", pt["samples"], 2)
+        if path.samples > MAX_SAMPLES:
+            raise rd.fail("path.samples", f"{path.samples} knots (at most {MAX_SAMPLES})",
+                          path.samples)
     if "order" in pt:
         path.order = rd.integer("path.order", pt["order"], 2)
     if "orientation" in pt:
@@ -443,6 +456,8 @@ def config_from_dict(data: dict[str, Any], source: str | Path | None = None) -> 
         opt.escape = rd.boolean("optimizer.escape", ot["escape"])
     if "max_evaluations" in ot:
         opt.max_evaluations = rd.integer("optimizer.max_evaluations", ot["max_evaluations"], 1)
+        if opt.max_evaluations > 10 ** 8:
+            raise rd.fail("optimizer.max_evaluations", "at most 100000000", opt.max_evaluations)
     if "goal" in ot:
         opt.goal = rd.number("optimizer.goal", ot["goal"], positive=True)
 
@@ -450,9 +465,14 @@ def config_from_dict(data: dict[str, Any], source: str | Path | None = None) -> 
     ev = EvaluationConfig()
     if "samples_per_span" in et:
         ev.samples_per_span = rd.integer("evaluation.samples_per_span", et["samples_per_span"], 3)
+        if ev.samples_per_span > 1000:
+            raise rd.fail("evaluation.samples_per_span", "at most 1000", ev.samples_per_span)
     if "recheck_samples_per_span" in et:
         ev.recheck_samples_per_span = rd.integer("evaluation.recheck_samples_per_span",
                                                  et["recheck_samples_per_span"], 3)
+        if ev.recheck_samples_per_span > 4000:
+            raise rd.fail("evaluation.recheck_samples_per_span", "at most 4000",
+                          ev.recheck_samples_per_span)
     obstacles = _obstacles(rd, data.get("obstacles", []))
     return Config(file, title, robot, path, limits, opt, ev, obstacles)
 
@@ -532,8 +552,22 @@ def load_config(path: str | Path) -> Config:
     except (OSError, UnicodeDecodeError) as err:
         raise ConfigError(f"{path}: cannot read the config ({err})", str(path),
                           file=str(path)) from None
+    return config_from_dict(read_toml_text(text, path), path)
+
+
+def read_toml_text(text: str, path: Path) -> dict[str, Any]:
+    """Parse TOML text from ``path``: a UTF-8 byte-order mark is accepted (and said nothing
+    about); syntax errors and absurd nesting are one :class:`ConfigError` naming the file.
+
+    Raises:
+        ConfigError: not TOML, or nested deeper than Python can parse.
+    """
+    if text.startswith("\ufeff"):
+        text = text[1:]
     try:
-        data = tomllib.loads(text)
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         raise ConfigError(f"{path}: TOML syntax error: {err}", str(err), file=str(path)) from None
-    return config_from_dict(data, path)
+    except RecursionError:
+        raise ConfigError(f"{path}: the TOML is nested too deeply to read", None,
+                          file=str(path)) from None

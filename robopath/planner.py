@@ -34,6 +34,11 @@ from .units import JOINT_QUANTITIES, to_si
 __all__ = ["Problem", "build_problem", "plan", "check", "limits_from_config"]
 
 
+#: Intervals given by a user (initial guesses, ``check``) must lie in this range [s]: outside
+#: it the spline's arithmetic overflows (1e-300 s) or the trajectory means nothing.
+MIN_INTERVAL, MAX_INTERVAL = 1e-6, 1e6
+
+
 @dataclass
 class Problem:
     """Everything the optimiser needs, in SI units.
@@ -101,6 +106,10 @@ class Problem:
         if not np.all(np.isfinite(arr)) or np.any(arr <= 0):
             raise ConfigError(f"{field}: every interval must be > 0 s, got {arr.tolist()}",
                               arr.tolist(), field=field)
+        if np.any(arr < MIN_INTERVAL) or np.any(arr > MAX_INTERVAL):
+            bad = float(arr[(arr < MIN_INTERVAL) | (arr > MAX_INTERVAL)][0])
+            raise ConfigError(f"{field}: every interval must be between {MIN_INTERVAL:g} s and "
+                              f"{MAX_INTERVAL:g} s, got {bad:g} s", bad, field=field)
         return arr
 
 
@@ -128,7 +137,13 @@ def limits_from_config(config: Config, robot: RobotModel, scara_limits: dict | N
     for name in JOINT_QUANTITIES:
         given = getattr(lc, name)
         if given is None and scara_limits is not None:
-            given = [tuple(p) for p in scara_limits[name]]
+            # The file's limits pass the same checks as a config's (lower < upper; velocity,
+            # acceleration and jerk limits must allow zero).
+            from .config import _Reader
+
+            rd = _Reader(config.robot.scara_dat)
+            given = rd.joint_limits(f"SCARA.DAT {name} limits",
+                                    [list(p) for p in scara_limits[name]])
         if given is not None:
             if len(given) != n:
                 raise ConfigError(
@@ -144,7 +159,11 @@ def limits_from_config(config: Config, robot: RobotModel, scara_limits: dict | N
             values[name] = (None,) * n
     tip = lc.tip_acceleration
     if tip is None and scara_limits is not None:
-        tip = scara_limits["tip_acceleration"]
+        from .config import _Reader
+
+        tip = _Reader(config.robot.scara_dat).number("SCARA.DAT tip acceleration limit",
+                                                      scara_limits["tip_acceleration"],
+                                                      positive=True)
     return Limits(tip_acceleration=tip, clearance=lc.clearance, **values)
 
 
@@ -226,6 +245,28 @@ def _notes(config: Config, robot: RobotModel) -> list[str]:
         notes.append(f"mimic joint {m.joint} follows {m.directing} (x{m.multiplier:g} "
                      f"{m.offset:+g}); {state}")
     return notes
+
+
+def _refuse_degenerate(problem: "Problem") -> None:
+    """A problem whose minimum time is 0 is not optimised (exit 2), never "solved" by a floor.
+
+    Raises:
+        ConfigError: the joints do not move (a zero-length path), or no limit bounds the time
+            (no velocity, acceleration, jerk, torque or tip limit: any T > 0 is feasible).
+    """
+    config, robot, limits = problem.config, problem.robot, problem.limits
+    where = f"{config.source or 'config'}" if config is not None else "the problem"
+    if np.max(np.abs(np.diff(problem.joint_knots, axis=0))) < 1e-12:
+        raise ConfigError(f"{where}: path.points: the path has zero length (the joints do not "
+                          "move between the knots): there is no motion to time", None,
+                          field="path.points")
+    n = robot.n_joints
+    timed = any(np.any(np.isfinite(np.concatenate(limits.bounds_arrays(k, n))))
+                for k in ("velocity", "acceleration", "jerk", "torque"))
+    if not timed and limits.tip_acceleration is None:
+        raise ConfigError(f"{where}: limits: no velocity, acceleration, jerk, torque or tip "
+                          "acceleration limit bounds the time, so any T > 0 would do; give at "
+                          "least one (or limits.from_urdf = true)", None, field="limits")
 
 
 def _attach_obstacles(config: Config, robot: RobotModel, joint_knots: np.ndarray,
@@ -370,6 +411,7 @@ def plan(problem: Problem, method: str | None = None,
     goal = goal if goal is not None else (oc.goal if oc else None)
     # None: the Hooke-Jeeves default, a tenth of each initial interval.
     step = step if step is not None else (oc.step if oc else None)
+    _refuse_degenerate(problem)
     settings = Settings(step=step, tolerance=tolerance, acceleration=acceleration,
                         escape=escape, max_evaluations=max_evaluations, goal=goal)
     ev = problem.evaluator()
@@ -383,7 +425,7 @@ def plan(problem: Problem, method: str | None = None,
     if not out.feasible:
         final = problem.recheck_evaluator().evaluate(out.h)
         return PlanResult.from_evaluation(problem, final, optimizer=info)
-    h, final = _recheck(problem, np.asarray(out.h, dtype=float))
+    _, final = _recheck(problem, np.asarray(out.h, dtype=float))
     if not final.feasible and _only_certified_failed(final):
         # The certified clearance found a dip the optimiser's sampling missed: optimise again
         # from the same start with a four times finer sampling (once), and keep the better.
@@ -394,9 +436,9 @@ def plan(problem: Problem, method: str | None = None,
                         "found a dip between the samples)"
         info.seconds = time.perf_counter() - t0
         if again.feasible:
-            h2, final2 = _recheck(problem, np.asarray(again.h, dtype=float))
+            _, final2 = _recheck(problem, np.asarray(again.h, dtype=float))
             if final2.feasible:
-                h, final = h2, final2
+                final = final2
     return PlanResult.from_evaluation(problem, final, optimizer=info)
 
 

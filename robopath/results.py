@@ -265,8 +265,8 @@ class PlanResult:
         return out
 
     def to_json(self) -> str:
-        """The result JSON text."""
-        return json.dumps(self.to_dict(), indent=2) + "\n"
+        """The result JSON text (standard JSON: a non-finite number is written as null)."""
+        return json.dumps(finite_json(self.to_dict()), indent=2, allow_nan=False) + "\n"
 
     def sample(self, per_span: int = CSV_SAMPLES_PER_SPAN, robot=None) -> dict[str, np.ndarray]:
         """The trajectory sampled at ``per_span`` points per interval (user units).
@@ -312,6 +312,21 @@ class PlanResult:
         return buf.getvalue()
 
 
+def finite_json(value: Any) -> Any:
+    """``value`` with every NaN or infinite float (and NumPy scalar) made JSON: null or a float."""
+    if isinstance(value, dict):
+        return {k: finite_json(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [finite_json(v) for v in value]
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (float, np.floating)):
+        return float(value) if math.isfinite(value) else None
+    if isinstance(value, np.integer):
+        return int(value)
+    return value
+
+
 def sample_spline(sp: JointSpline, per_span: int, robot=None,
                   joint_units: list[str] | None = None) -> dict[str, np.ndarray]:
     """Columns of a sampled trajectory in user units (see :meth:`PlanResult.sample`)."""
@@ -337,6 +352,12 @@ def _user_violations(ev: Evaluation, names: list[str] | None = None,
                      joint_units: list[str] | None = None) -> list[str]:
     out = []
     for v in ev.values.values():
+        bad = [j for j in range(len(v.max)) if not np.isfinite(v.max[j]) or
+               (v.min is not None and not np.isfinite(v.min[j]))]
+        for j in bad:  # an overflow (intervals far too short): never feasible, always listed
+            who = v.name if v.min is None else f"{v.name} of {(names or ['?'] * (j + 1))[j]}"
+            out.append(f"{who.replace('_', ' ')}: not a finite number (the intervals are too "
+                       "short or too long for the arithmetic)")
         n = len(v.max)
         jn = names or [f"joint {j + 1}" for j in range(n)]
         ju = joint_units or ["deg"] * n

@@ -39,7 +39,6 @@ import json
 import math
 import re
 import time
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
@@ -265,14 +264,16 @@ def load_sweep(path: str | Path, max_cases: int = 100000) -> Sweep:
     from .config import config_from_dict, load_config
 
     path = Path(path)
+    from .config import read_toml_text
+
     try:
         text = path.read_text(encoding="utf-8")
-        doc = tomllib.loads(text)
     except FileNotFoundError:
         raise ConfigError(f"sweep file not found: {path}", str(path), file=str(path)) from None
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as err:
+    except (OSError, UnicodeDecodeError) as err:
         raise ConfigError(f"{path}: cannot read the sweep file ({err})", str(path),
                           file=str(path)) from None
+    doc = read_toml_text(text, path)
 
     def fail(where: str, message: str) -> ConfigError:
         return ConfigError(f"{path}: {where}: {message}", where, field=where, file=str(path))
@@ -282,7 +283,10 @@ def load_sweep(path: str | Path, max_cases: int = 100000) -> Sweep:
         raise fail(sorted(unknown)[0], "unknown key (valid: base, mode, title, [[axis]])")
     if not isinstance(doc.get("base"), str):
         raise fail("base", "missing: the config to vary, relative to the sweep file")
-    base = (path.parent / doc["base"]).resolve()
+    try:
+        base = (path.parent / doc["base"]).resolve()
+    except (OSError, RuntimeError) as err:
+        raise fail("base", f"cannot resolve {doc['base']!r} ({err})") from None
     base_config = load_config(base)  # the base must be valid itself
     mode = doc.get("mode", "grid")
     if mode not in ("grid", "zip"):
@@ -308,8 +312,7 @@ def load_sweep(path: str | Path, max_cases: int = 100000) -> Sweep:
     count = len(axes[0].values) if mode == "zip" else int(np.prod([len(a.values) for a in axes]))
     if count > max_cases:
         raise fail("axis", f"{count} cases (at most {max_cases})")
-    with open(base, "rb") as fh:
-        base_data = tomllib.load(fh)
+    base_data = read_toml_text(base.read_text(encoding="utf-8"), base)
     _absolute(base_data, base.parent)
     combos = list(zip(*(a.values for a in axes))) if mode == "zip" else \
         list(__import__("itertools").product(*(a.values for a in axes)))

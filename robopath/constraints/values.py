@@ -81,7 +81,7 @@ class Evaluation:
     @property
     def feasible(self) -> bool:
         """Every limit holds."""
-        return all(np.all(v.margin >= 0) for v in self.values.values())
+        return all(np.all(v.margin >= 0) for v in self.values.values())  # NaN: infeasible
 
     def violations(self) -> list[str]:
         """One line per violated limit, e.g. ``acceleration joint 2: max 71.2 > upper 70`` (SI)."""

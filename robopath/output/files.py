@@ -13,11 +13,64 @@ from pathlib import Path
 from ..exceptions import OutputError
 from ..results import PlanResult
 
-__all__ = ["write_atomic", "write_result_files"]
+__all__ = ["write_atomic", "write_result_files", "protect_inputs", "clear_inputs",
+           "writable_target"]
+
+
+#: Files that are inputs of the current run: never written (config, URDF, SCARA.DAT, sweep
+#: file, result JSON read by plot/animate).
+_INPUTS: set[Path] = set()
+
+
+def protect_inputs(*paths: str | Path | None) -> None:
+    """Declare input files of this run: :func:`write_atomic` refuses to replace them."""
+    for p in paths:
+        if p is not None and str(p) != "-":
+            try:
+                _INPUTS.add(Path(p).resolve())
+            except (OSError, RuntimeError):  # a symlink loop: cannot be an input we read
+                pass
+
+
+def clear_inputs() -> None:
+    """Forget the inputs of a previous run (the command line calls it per command)."""
+    _INPUTS.clear()
+
+
+def writable_target(path: str | Path) -> Path:
+    """The file a write to ``path`` replaces: a symlink's target, never a special file.
+
+    Raises:
+        OutputError: ``path`` (or its target) is a folder, a device, a FIFO or a socket, an
+            input of this run, or a symlink loop.
+    """
+    path = Path(path)
+    try:
+        target = path.resolve() if path.is_symlink() else path
+    except (OSError, RuntimeError) as err:
+        raise OutputError(f"cannot write {path}: {err}", str(path)) from None
+    if target.exists():
+        if target.is_dir():
+            raise OutputError(f"cannot write {path}: it is a folder", str(path))
+        if not target.is_file():
+            raise OutputError(f"cannot write {path}: it is not a regular file (a device, FIFO "
+                              "or socket); give a file path, or - for standard output",
+                              str(path))
+    try:
+        resolved = target.resolve()
+    except (OSError, RuntimeError) as err:
+        raise OutputError(f"cannot write {path}: {err}", str(path)) from None
+    if resolved in _INPUTS:
+        raise OutputError(f"cannot write {path}: it is an input of this run ({resolved}); "
+                          "choose another output file", str(path))
+    return target
 
 
 def write_atomic(path: str | Path, data: str | bytes) -> Path:
     """Write a file atomically (temporary file in the same folder, then rename).
+
+    A symlink is written through (its target is replaced, the link stays); a special file
+    (device, FIFO, socket) or an input of this run is refused.
 
     Args:
         path: the target file; its folder is created if missing.
@@ -27,12 +80,13 @@ def write_atomic(path: str | Path, data: str | bytes) -> Path:
         The path written.
 
     Raises:
-        OutputError: the folder cannot be created or written.
+        OutputError: the folder cannot be created or written, or the target is refused.
     """
     path = Path(path)
+    target = writable_target(path)
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+        target.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
     except OSError as err:
         raise OutputError(f"cannot write {path}: {err.strerror or err}", str(path)) from None
     try:
@@ -44,7 +98,7 @@ def write_atomic(path: str | Path, data: str | bytes) -> Path:
         umask = os.umask(0)
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
+        os.replace(tmp, target)
     except BaseException as err:
         try:
             os.unlink(tmp)
@@ -82,5 +136,11 @@ def write_result_files(result: PlanResult, folder: Path | None = None, robot=Non
 
             written += plot_result(result.to_dict(), folder, robot=robot)
     if json_file is not None:
-        written.append(write_atomic(json_file, result.to_json()))
+        if str(json_file) == "-":
+            import sys
+
+            sys.stdout.write(result.to_json())
+            sys.stdout.flush()
+        else:
+            written.append(write_atomic(json_file, result.to_json()))
     return written

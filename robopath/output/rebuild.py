@@ -26,12 +26,20 @@ def load_result(path: str | Path) -> dict[str, Any]:
     """
     path = Path(path)
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
+        text = path.read_text(encoding="utf-8-sig")  # a byte-order mark is accepted
+        data = json.loads(text, parse_constant=_no_constant)
     except FileNotFoundError:
         raise ConfigError(f"result file not found: {path}", str(path), file=str(path)) from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError, ValueError) as err:
         raise ConfigError(f"{path}: not a readable result JSON ({err})", str(path),
                           file=str(path)) from None
+    except RecursionError:
+        raise ConfigError(f"{path}: the JSON is nested too deeply to read", str(path),
+                          file=str(path)) from None
+    schema = data.get("schema", 1) if isinstance(data, dict) else 1
+    if not (isinstance(schema, int) and not isinstance(schema, bool) and 1 <= schema <= 2):
+        raise ConfigError(f"{path}: schema: {schema!r} is not a result schema this robopath "
+                          "reads (1 or 2)", schema, field="schema", file=str(path))
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: not a robopath result (expected a JSON object)", None,
                           file=str(path))
@@ -44,6 +52,11 @@ def load_result(path: str | Path) -> dict[str, Any]:
         return ConfigError(f"{path}: {key}: {what}", data.get(key), field=key, file=str(path))
 
     def numbers(key: str, shape_text: str, width: int | None) -> np.ndarray:
+        flat = data[key]
+        while isinstance(flat, list) and flat and isinstance(flat[0], list):
+            flat = [x for row in flat for x in (row if isinstance(row, list) else [row])]
+        if not isinstance(flat, list) or not all(_is_number(x) for x in flat):
+            raise bad(key, f"expected {shape_text} (numbers only)")
         try:
             arr = np.asarray(data[key], dtype=float)
         except (TypeError, ValueError):
@@ -92,6 +105,11 @@ def load_result(path: str | Path) -> dict[str, Any]:
         except ConfigError as err:
             raise ConfigError(err.message, err.value, field=err.field, file=str(path)) from None
     return data
+
+
+def _no_constant(name: str) -> None:
+    """JSON has no NaN or Infinity: a file that holds them is not a robopath result."""
+    raise ValueError(f"{name} is not a JSON number")
 
 
 def _is_number(x: Any) -> bool:

@@ -141,13 +141,17 @@ class ClearanceModel:
         self.model = full
         self.data = full.createData()
         path = robot.urdf_path
+        from .urdf_file import quiet_stderr
+
         try:
-            if path.is_file() and path.suffix.lower() == ".urdf":
-                geom = pin.buildGeomFromUrdf(full, str(path), pin.GeometryType.COLLISION,
-                                             package_dirs=list(package_dirs))
-            else:
-                geom = pin.buildGeomFromUrdfString(full, robot.urdf_xml, pin.GeometryType.COLLISION,
-                                                   package_dirs=list(package_dirs))
+            with quiet_stderr():
+                if path.is_file() and path.suffix.lower() == ".urdf":
+                    geom = pin.buildGeomFromUrdf(full, str(path), pin.GeometryType.COLLISION,
+                                                 package_dirs=list(package_dirs))
+                else:
+                    geom = pin.buildGeomFromUrdfString(full, robot.urdf_xml,
+                                                       pin.GeometryType.COLLISION,
+                                                       package_dirs=list(package_dirs))
         except (ValueError, RuntimeError) as err:
             raise URDFError(f"{path}: cannot load the collision geometry ({err})", str(path),
                             file=str(path)) from None

@@ -45,7 +45,7 @@ from ..exceptions import (
 from . import ik as _ik
 from .plane import PlanarGeometry, TwoLink, axis_label, default_plane, parse_plane, wrap
 from ..units import to_si, to_user
-from .urdf_file import check_urdf_file, check_urdf_text, mimics, urdf_joint_limits
+from .urdf_file import check_urdf_file, check_urdf_text, mimics, quiet_stderr, urdf_joint_limits
 
 __all__ = ["RobotModel", "load_robot", "joint_kind", "package_dirs"]
 
@@ -129,10 +129,13 @@ class RobotModel:
         where = str(path)
         self.mimics = mimics(root, path)
         self.singularity_tolerance = float(singularity_tolerance)
+        captured = quiet_stderr()
         try:
-            full = pin.buildModelFromXML(self.urdf_xml, mimic=bool(self.mimics))
+            with captured:
+                full = pin.buildModelFromXML(self.urdf_xml, mimic=bool(self.mimics))
         except (ValueError, RuntimeError) as err:  # Pinocchio reports parse errors as bare ValueError
-            raise URDFError(f"{path}: Pinocchio cannot read this URDF ({err})", str(path),
+            said = f"; the URDF parser said: {captured.first_line}" if captured.first_line else ""
+            raise URDFError(f"{path}: Pinocchio cannot read this URDF ({err}){said}", str(path),
                             file=where) from None
         if gravity is not None:
             full.gravity.linear = np.asarray(gravity, dtype=float).reshape(3)
@@ -1061,12 +1064,14 @@ class RobotModel:
         """
         path = Path(self.urdf_path)
         try:
-            if path.is_file() and path.suffix.lower() == ".urdf":
-                return pin.buildGeomFromUrdf(self.full_model, str(path), pin.GeometryType.VISUAL,
-                                             package_dirs=list(package_dirs))
-            return pin.buildGeomFromUrdfString(self.full_model, self.urdf_xml,
-                                               pin.GeometryType.VISUAL,
-                                               package_dirs=list(package_dirs))
+            with quiet_stderr():
+                if path.is_file() and path.suffix.lower() == ".urdf":
+                    return pin.buildGeomFromUrdf(self.full_model, str(path),
+                                                 pin.GeometryType.VISUAL,
+                                                 package_dirs=list(package_dirs))
+                return pin.buildGeomFromUrdfString(self.full_model, self.urdf_xml,
+                                                   pin.GeometryType.VISUAL,
+                                                   package_dirs=list(package_dirs))
         except (ValueError, RuntimeError) as err:  # Pinocchio: "Mesh ... could not be found."
             raise URDFError(f"{path}: cannot load the visual geometry ({err}); package:// URIs "
                             f"and relative mesh paths are searched in: {', '.join(package_dirs)}",
@@ -1102,9 +1107,12 @@ class RobotModel:
 
 
 def package_dirs(urdf: str | Path | None = None) -> list[str]:
-    """Folders searched for a URDF's meshes (``package://`` and relative paths).
+    """Folders searched for a URDF's meshes, as ROS resolves ``package://NAME/...``.
 
-    The URDF's folder, its parent and grandparent, then example-robot-data's share folders.
+    The URDF's own folder (relative mesh paths), the parent of the nearest folder above the URDF
+    that holds a ``package.xml`` (where ``package://`` resolves, e.g. example-robot-data's
+    share folder), the folders of ``ROS_PACKAGE_PATH``, and the installed example-robot-data's
+    share folder. Nothing else: not an arbitrary parent such as a shared temporary folder.
 
     Args:
         urdf: the URDF file (optional).
@@ -1112,15 +1120,21 @@ def package_dirs(urdf: str | Path | None = None) -> list[str]:
     Returns:
         Existing folders, most specific first, without duplicates.
     """
+    import os
     from importlib.metadata import PackageNotFoundError, distribution
 
     dirs: list[str] = []
     if urdf is not None:
         here = Path(urdf).resolve().parent
-        dirs += [str(here), str(here.parent), str(here.parent.parent)]
+        dirs.append(str(here))
+        for parent in [here, *here.parents]:
+            if (parent / "package.xml").is_file():
+                dirs.append(str(parent.parent))
+                break
+    dirs += [d for d in os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep) if d]
     try:
         share = Path(str(distribution("example-robot-data").locate_file("cmeel.prefix/share")))
-        dirs += [str(share), str(share / "example-robot-data" / "robots")]
+        dirs.append(str(share))
     except PackageNotFoundError:  # pragma: no cover - a dependency
         pass
     return [d for d in dict.fromkeys(dirs) if Path(d).is_dir()]

@@ -9,7 +9,46 @@ from pathlib import Path
 
 from ..exceptions import URDFError
 
-__all__ = ["check_urdf_file", "check_urdf_text", "urdf_joint_limits", "Mimic", "mimics"]
+__all__ = ["check_urdf_file", "check_urdf_text", "urdf_joint_limits", "Mimic", "mimics",
+           "quiet_stderr"]
+
+
+class quiet_stderr:  # noqa: N801 - a context manager, used like a function
+    """Keep a C library's messages (urdfdom's "Error: ... /project/urdfdom/...") off the
+    terminal: file descriptor 2 goes to a temporary file while the block runs; ``text`` holds
+    what was written, for robopath's own message."""
+
+    def __enter__(self) -> "quiet_stderr":
+        import os
+        import sys
+        import tempfile
+
+        self.text = ""
+        try:
+            sys.stderr.flush()
+            self._saved = os.dup(2)
+        except (OSError, ValueError):  # no real fd 2 (embedded interpreters): nothing to hide
+            self._saved = None
+            return self
+        self._tmp = tempfile.TemporaryFile()
+        os.dup2(self._tmp.fileno(), 2)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        import os
+
+        if self._saved is None:
+            return
+        os.dup2(self._saved, 2)
+        os.close(self._saved)
+        self._tmp.seek(0)
+        self.text = self._tmp.read().decode("utf-8", "replace").strip()
+        self._tmp.close()
+
+    @property
+    def first_line(self) -> str:
+        """The first line the library wrote, or ''."""
+        return self.text.splitlines()[0].strip() if self.text else ""
 
 
 def check_urdf_file(path: Path) -> ET.Element:
