@@ -243,7 +243,9 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     _check_writable(out, json_file)  # again: the config named its URDF, an input too
     if args.initial:  # name the option, not the config field, in a length error
         problem.intervals(_floats(args.initial, "--initial"), field="--initial")
-    result = plan(problem)
+    from .interrupt import run_interruptible
+
+    result = run_interruptible(lambda: plan(problem))
     write_result_files(result, out, problem.robot, json_file)
     _print_notes(problem, args.quiet)
     if not args.quiet:

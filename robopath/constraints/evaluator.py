@@ -24,6 +24,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .. import interrupt as _interrupt
 from ..spline import JointSpline, knot_accelerations_batch
 from .family import families, family
 from .limits import Limits, ScaledLimits, limit_scale
@@ -173,6 +174,7 @@ class ConstraintEvaluator:
             The evaluation (every registered family, constrained or not; the sampled ones
             only when a robot is given).
         """
+        _interrupt.check()
         self.evaluations += 1
         h = np.asarray(h, dtype=float)
         sp = JointSpline.fit(self.knots, h)
@@ -250,6 +252,7 @@ class ConstraintEvaluator:
         Returns:
             (B,) violations or NaN.
         """
+        _interrupt.check()
         H = np.atleast_2d(np.asarray(H, dtype=float))
         self.evaluations += len(H)
         excess = self._kinematic_excess(H)
@@ -260,6 +263,7 @@ class ConstraintEvaluator:
 
     def violation_batch(self, H: np.ndarray) -> np.ndarray:
         """:meth:`violation` of many sets of intervals at once (B, n-1) -> (B,)."""
+        _interrupt.check()
         H = np.atleast_2d(np.asarray(H, dtype=float))
         self.evaluations += len(H)
         excess = self._kinematic_excess(H)
@@ -320,6 +324,7 @@ class ConstraintEvaluator:
         Returns:
             1-D array of scaled margins [-].
         """
+        _interrupt.check()
         h = np.asarray(h, dtype=float)
         sp = JointSpline.fit(self.knots, h)
         terms: list[np.ndarray] = []

@@ -9,12 +9,15 @@ satisfies every kinematic limit, and (without gravity) every torque and tip limi
 
 from __future__ import annotations
 
+import os
 import time
 from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
 from scipy.optimize import minimize
+
+from ..exceptions import OptimizerError
 
 __all__ = ["GradientResult", "slsqp", "scale_to_feasible"]
 
@@ -198,6 +201,7 @@ def refine(ev, start: np.ndarray, lower: np.ndarray, outcome: Outcome) -> Outcom
     SLSQP ends on the boundary of its sampled constraints: its result is made feasible for the
     optimisers' own evaluation by a uniform stretch of at most 1 %, else the start is kept.
     """
+    _check_memory(len(ev.margin_vector(start)), len(start))
     g = slsqp(ev.margin_vector, start, lower)
     outcome.iterations = g.iterations
     outcome.evaluations = (outcome.evaluations or 0) + g.evaluations
@@ -212,6 +216,32 @@ def refine(ev, start: np.ndarray, lower: np.ndarray, outcome: Outcome) -> Outcom
     outcome.h = cand if cand is not None and np.sum(cand) <= np.sum(start) else start
     outcome.feasible = True
     return outcome
+
+
+#: The most memory SLSQP's dense problem may take [bytes] (and at most half of the machine's).
+MEMORY_LIMIT = 4 * 2 ** 30
+
+
+def _check_memory(m: int, n: int) -> None:
+    """Refuse an SLSQP problem whose dense matrices would not fit, before allocating them.
+
+    SciPy's SLSQP holds the m x n constraint Jacobian and its least-squares workspace
+    (about 2 (m + n) (n + 1) doubles) and finite-difference copies of the constraints.
+
+    Raises:
+        OptimizerError: naming the estimate, the limit and what to change.
+    """
+    need = 8 * (2 * (m + n) * (n + 1) + 4 * m)
+    try:
+        avail = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):  # pragma: no cover - not on Linux
+        avail = 2 * MEMORY_LIMIT
+    limit = min(MEMORY_LIMIT, avail // 2)
+    if need > limit:
+        raise OptimizerError(
+            f"path.samples: SLSQP on {n} intervals with {m} constraint functions needs about "
+            f"{need / 2 ** 30:.1f} GiB (the limit is {limit / 2 ** 30:.1f} GiB); use fewer "
+            "samples, or optimizer.method = \"hooke-jeeves\"", n)
 
 
 def _back_towards(start: np.ndarray, cand: np.ndarray, violation, steps: int = 30
