@@ -343,8 +343,12 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
     path = Path(args.sweep)
     out = Path(args.out) if args.out else path.resolve().parent / f"{path.stem}_sweep"
+    from .output.files import protect_inputs
+
+    protect_inputs(path)
     _check_writable(out, None)
     sweep = load_sweep(path)
+    protect_inputs(sweep.base, *{c.data.get("robot", {}).get("urdf") for c in sweep.cases})
     report = run_sweep(sweep, out, engine=args.engine, address=args.address, jobs=args.jobs,
                        retry_failed=args.retry_failed, quiet=args.quiet)
     rows = [r for r in report.rows if r is not None]

@@ -335,6 +335,16 @@ def reproduce(out: Path | None = None, quiet: bool = False, jobs: int | None = N
                 results[c.key] = res
                 if progress:
                     progress.update(task, advance=1, description=c.key)
+    except KeyboardInterrupt:
+        if out is not None:  # what a reader (and a re-run) sees: the summary is missing
+            from .output.files import write_atomic
+
+            done = sorted(results)
+            write_atomic(Path(out) / "INTERRUPTED.txt",
+                         f"robopath reproduce was interrupted after {len(done)} of "
+                         f"{len(cases)} cases; no summary.json or tables.txt were written. "
+                         f"Finished case folders:\n" + "".join(f"{k}\n" for k in done))
+        raise
     finally:
         if progress:
             progress.stop()
@@ -342,6 +352,7 @@ def reproduce(out: Path | None = None, quiet: bool = False, jobs: int | None = N
     if out is not None:
         from .output.files import write_atomic
 
+        (Path(out) / "INTERRUPTED.txt").unlink(missing_ok=True)
         write_atomic(Path(out) / "summary.json", report.to_json())
         write_atomic(Path(out) / "tables.txt", report.text() + "\n")
     if not quiet:
