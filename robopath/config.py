@@ -141,7 +141,8 @@ class OptimizerConfig:
         tolerance: Hooke-Jeeves final step [s].
         acceleration: Hooke-Jeeves pattern acceleration factor a >= 1 (eq. 4.1).
         escape: use the escape algorithm (§4.2.2.1).
-        max_evaluations: evaluation budget.
+        max_evaluations: Hooke-Jeeves' evaluation budget (None: 20000 x max(1, intervals / 8),
+            so the thesis's 8-interval runs keep 20000 and longer paths get more).
         goal: the goal on T for goal programming [s]: the pattern search stops improving once
             T <= goal (None: as short as it can).
     """
@@ -152,7 +153,7 @@ class OptimizerConfig:
     tolerance: float = 1e-3
     acceleration: float = 1.0
     escape: bool = True
-    max_evaluations: int = 20000
+    max_evaluations: int | None = None
     goal: float | None = None
 
 

@@ -77,6 +77,16 @@ class Problem:
         """Number of knot intervals n - 1."""
         return len(self.joint_knots) - 1
 
+    def nearest(self):
+        """The designed curve's nearest-point finder (built once; None for a joint path)."""
+        if self.curve is None:
+            return None
+        if getattr(self, "_nearest", None) is None:
+            from .deviation import CurveNearest
+
+            self._nearest = CurveNearest(self.curve)
+        return self._nearest
+
     def evaluator(self, samples_per_span: int | None = None) -> ConstraintEvaluator:
         """The optimisers' constraint evaluation (``samples_per_span``: default the problem's)."""
         return ConstraintEvaluator(self.joint_knots, self.limits, self.robot,
@@ -407,7 +417,8 @@ def plan(problem: Problem, method: str | None = None,
     tolerance = tolerance if tolerance is not None else (oc.tolerance if oc else 1e-3)
     acceleration = acceleration if acceleration is not None else (oc.acceleration if oc else 1.0)
     escape = escape if escape is not None else (oc.escape if oc else True)
-    max_evaluations = max_evaluations or (oc.max_evaluations if oc else 20000)
+    max_evaluations = max_evaluations or (oc.max_evaluations if oc else None) or \
+        int(20000 * max(1.0, problem.n_intervals / 8))   # scaled with n; 20000 for the thesis
     goal = goal if goal is not None else (oc.goal if oc else None)
     # None: the Hooke-Jeeves default, a tenth of each initial interval.
     step = step if step is not None else (oc.step if oc else None)

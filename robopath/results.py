@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .constraints import CONSTRAINTS, Evaluation, limit_scale
+from .deviation import path_deviation
 from .spline import JointSpline
 from .units import JOINT_QUANTITIES, csv_unit, to_user, unit
 
@@ -101,6 +102,8 @@ class PlanResult:
         locked_joints: ``{name: {"position": user units, "torque": {"min", "max"}}}``.
         notes: the console notes of the problem (implicit choices).
         obstacles: the obstacles (user units: m, deg), as in the config.
+        path_deviation: the tip's deviation from the designed curve
+            (:class:`~robopath.deviation.PathDeviation`; None for a joint path).
     """
 
     title: str
@@ -121,6 +124,7 @@ class PlanResult:
     locked_joints: dict[str, Any] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
     obstacles: list[dict[str, Any]] = field(default_factory=list)
+    path_deviation: Any = None
 
     @property
     def total_time(self) -> float:
@@ -173,7 +177,8 @@ class PlanResult:
                    ctrl, kind, _user_violations(ev, r.joint_names, r.joint_units), path,
                    list(r.joint_names), list(r.joint_units), problem.orientation_knots, locked,
                    list(problem.notes),
-                   list(problem.config.obstacles) if problem.config is not None else [])
+                   list(problem.config.obstacles) if problem.config is not None else [],
+                   path_deviation(problem, ev.spline, problem.nearest()))
 
     def constraint_table(self) -> dict[str, dict[str, Any]]:
         """The contract's ``constraints`` object: extremes and limits per joint, user units."""
@@ -247,6 +252,8 @@ class PlanResult:
                                 "bound": cl.info["bound"], "lower": _num(cl.lower[0])}
         if self.obstacles:
             out["obstacles"] = self.obstacles
+        out["path_deviation"] = None if self.path_deviation is None else \
+            self.path_deviation.to_dict()
         out["binding"] = self.binding()
         if self.optimizer is not None:
             out["optimizer"] = self.optimizer.to_dict()

@@ -499,6 +499,22 @@ def plot_clearance(ax: "Axes", traj: dict[str, Any], data: dict[str, Any] | None
     return ax
 
 
+def _draw_deviation(ax: "Axes", data: dict[str, Any], traj: dict[str, Any]) -> None:
+    """The timed tip's path over the designed curve, and where it strays furthest from it."""
+    dev = data.get("path_deviation")
+    if not isinstance(dev, dict) or "tip" not in traj or np.shape(traj["tip"])[1] != 2:
+        return
+    tip = np.asarray(traj["tip"], dtype=float)
+    t = np.asarray(traj["time"], dtype=float)
+    ax.plot(tip[:, 0], tip[:, 1], color="tab:green", lw=1.0, ls="--", zorder=2.5,
+            label=f"tip on the timed trajectory (max deviation {1e3 * dev['max']:.3g} mm, "
+                  f"RMS {1e3 * dev['rms']:.3g} mm)")
+    k = int(np.argmin(np.abs(t - float(dev["time"]))))
+    ax.plot([tip[k, 0]], [tip[k, 1]], "D", color="tab:red", ms=6, zorder=6,
+            label=f"largest deviation, t = {float(dev['time']):.3f} s")
+    ax.legend(loc="best", fontsize=8, framealpha=0.9)
+
+
 def draw_obstacles(ax: "Axes", obstacles: Sequence[dict[str, Any]], e1: Sequence[float],
                    e2: Sequence[float]) -> None:
     """Draw obstacles projected onto the plane (e1, e2): their outlines, hatched, named."""
@@ -846,6 +862,7 @@ def plot_result(data: dict[str, Any], out: str | Path, robot: Any = None,
             ax.plot(curve_pts[:, 0], curve_pts[:, 1], color="0.6", lw=1.0, zorder=1,
                     label="tip along the trajectory")
         plot_path(ax, ctrl, knots, curve, axis_labels=labels)
+        _draw_deviation(ax, data, traj)
         if obstacles and axes_world is not None:
             draw_obstacles(ax, obstacles, *axes_world)
             ax.legend(loc="best", fontsize=8, framealpha=0.9)

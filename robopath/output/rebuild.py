@@ -91,6 +91,10 @@ def load_result(path: str | Path) -> dict[str, Any]:
         raise bad("joint_names", "missing: a result with other than two joints names them")
     _check_robot(data, n, bad)
     _check_constraints(data, n, bad)
+    dev = data.get("path_deviation")
+    if dev is not None and (not isinstance(dev, dict) or not all(
+            _is_number(dev.get(k)) for k in ("max", "rms", "time"))):
+        raise bad("path_deviation", "expected {max, rms, time} (m, m, s) or null")
     cl = data.get("clearance")
     if cl is not None and (not isinstance(cl, dict) or not all(
             _is_number(cl.get(k)) for k in ("min", "time")) or not isinstance(cl.get("link"), str)

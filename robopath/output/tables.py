@@ -56,6 +56,10 @@ def result_table(result: "PlanResult") -> str:
             rows.append([f"{name} {result.joint_names[j]} [{unit(name, result.joint_units[j])}]",
                          _fmt(c["min"][j]), _fmt(c["max"][j]), _fmt(c["lower"][j]),
                          _fmt(c["upper"][j])])
+    dev = result.path_deviation
+    if dev is not None:
+        rows.append([f"path deviation [mm] (max at t = {dev.time:.3f} s, span {dev.span + 1})",
+                     "-", _fmt(1e3 * dev.max, 4), "-", "-"])
     for name, lj in result.locked_joints.items():
         what, u = ("force", "N") if lj.get("unit") == "m" else ("torque", "N m")
         rows.append([f"holding {what} {name} [{u}] (locked)", _fmt(lj["torque"]["min"]),

@@ -1,0 +1,104 @@
+"""Path fidelity: how far the timed tip strays from the designed curve.
+
+The spline interpolates the knots, but between them its shape depends on the intervals, so the
+tip leaves the designed curve. :func:`path_deviation` samples the timed trajectory (64 points
+per span), finds for every sample the nearest point of the designed curve (a dense polyline of
+the curve, then Newton steps on the curve's parameter with its exact derivatives) and reports
+the maximum and the RMS over time of that distance, and where the maximum is (time, span).
+With a planned orientation, the largest orientation error is reported too.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["PathDeviation", "path_deviation", "CurveNearest"]
+
+#: Samples per span of the deviation check.
+SAMPLES_PER_SPAN = 64
+
+
+@dataclass
+class PathDeviation:
+    """The tip's distance from the designed curve over the timed trajectory.
+
+    Attributes:
+        max: the largest distance [m].
+        rms: the root mean square over time [m].
+        time: when the largest occurs [s].
+        span: in which knot interval (0-based).
+        orientation_max: the largest orientation error [rad] (None without an orientation).
+    """
+
+    max: float
+    rms: float
+    time: float
+    span: int
+    orientation_max: float | None = None
+
+    def to_dict(self) -> dict:
+        out = {"max": self.max, "rms": self.rms, "time": self.time, "span": self.span}
+        if self.orientation_max is not None:
+            out["orientation_max_deg"] = float(np.degrees(self.orientation_max))
+        return out
+
+
+class CurveNearest:
+    """Nearest points of a curve: a dense polyline, refined by Newton steps in the parameter."""
+
+    def __init__(self, curve, samples: int = 4001) -> None:
+        from scipy.spatial import cKDTree
+
+        self.curve = curve
+        s0, s1 = curve.path_interval
+        self.s = np.linspace(s0, s1, samples)
+        self.points = np.asarray(curve(self.s), dtype=float)[:, :2]
+        self.tree = cKDTree(self.points)
+
+    def distance(self, p: np.ndarray) -> np.ndarray:
+        """Distance of each point (k, 2) to the curve [m]."""
+        p = np.atleast_2d(np.asarray(p, dtype=float))
+        _, idx = self.tree.query(p)
+        s = self.s[idx]
+        s0, s1 = self.curve.path_interval
+        for _ in range(4):  # Newton on d/ds |c(s) - p|^2 / 2 = (c - p) . c' = 0
+            c = np.asarray(self.curve(s), dtype=float)[:, :2]
+            d1 = np.asarray(self.curve(s, 1), dtype=float)[:, :2]
+            d2 = np.asarray(self.curve(s, 2), dtype=float)[:, :2]
+            g = np.sum((c - p) * d1, axis=1)
+            h = np.sum(d1 * d1, axis=1) + np.sum((c - p) * d2, axis=1)
+            step = np.where(h > 1e-12, g / np.where(h > 1e-12, h, 1.0), 0.0)
+            s = np.clip(s - step, s0, s1)
+        c = np.asarray(self.curve(s), dtype=float)[:, :2]
+        refined = np.linalg.norm(c - p, axis=1)
+        coarse = np.linalg.norm(self.points[idx] - p, axis=1)
+        return np.minimum(refined, coarse)
+
+
+def path_deviation(problem, spline, nearest: CurveNearest | None = None) -> PathDeviation | None:
+    """The tip's deviation from the problem's designed curve along ``spline`` (None for a
+    joint-space path, which has no designed curve)."""
+    if problem.curve is None or problem.robot.geometry is None:
+        return None
+    nearest = nearest or CurveNearest(problem.curve)
+    t = spline.sample_times(SAMPLES_PER_SPAN)
+    q = spline(t)
+    tip = problem.robot.forward_kinematics(q)
+    d = nearest.distance(tip)
+    i = int(np.argmax(d))
+    # RMS over time: the samples are uniform within each span; weight by the span's length.
+    span = np.clip(np.searchsorted(spline.times, t, side="right") - 1, 0, len(spline.h) - 1)
+    w = spline.h[span] / (SAMPLES_PER_SPAN - 1)
+    w[0] *= 0.5
+    w[-1] *= 0.5
+    rms = float(np.sqrt(np.sum(w * d * d) / np.sum(w)))
+    orient = None
+    if problem.orientation_knots is not None:
+        # The designed orientation between knots: the knots' angles, linear in time per span.
+        want = np.interp(t, spline.times, problem.orientation_knots)
+        got = problem.robot.orientation(q)
+        err = np.abs((got - want + np.pi) % (2 * np.pi) - np.pi)
+        orient = float(np.max(err))
+    return PathDeviation(float(d[i]), rms, float(t[i]), int(span[i]), orient)

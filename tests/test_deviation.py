@@ -1,0 +1,76 @@
+"""Path fidelity: the tip's deviation from the designed curve, against a brute-force check."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from conftest import CONFIGS
+from robopath.cli import main
+from robopath.config import load_config
+from robopath.planner import build_problem, check, plan
+
+
+def brute_force(problem, spline, per_span=400, curve_points=200001):
+    """Distances of densely sampled tip positions to a very dense polyline of the curve."""
+    from scipy.spatial import cKDTree
+
+    s0, s1 = problem.curve.path_interval
+    dense = np.asarray(problem.curve(np.linspace(s0, s1, curve_points)))
+    t = spline.sample_times(per_span)
+    tip = problem.robot.forward_kinematics(spline(t))
+    d, _ = cKDTree(dense).query(tip)
+    return t, d
+
+
+@pytest.mark.parametrize("name", ["example1_bezier.toml", "example2_bspline.toml"])
+def test_deviation_equals_a_dense_check(name):
+    problem = build_problem(load_config(CONFIGS / name))
+    result = plan(problem, method="slsqp")
+    dev = result.path_deviation
+    t, d = brute_force(problem, result.spline)
+    # The reported maximum is on the 64-per-span grid with exact nearest points: within a few
+    # micrometres of the dense maximum, never above it by more than the polyline's resolution.
+    assert dev.max == pytest.approx(d.max(), abs=5e-6)
+    assert dev.time == pytest.approx(t[np.argmax(d)], abs=2 * float(np.max(result.spline.h)) / 64)
+    # RMS over time: the dense samples are uniform per span; weight them by the span length.
+    span = np.clip(np.searchsorted(result.spline.times, t, side="right") - 1, 0,
+                   len(result.spline.h) - 1)
+    w = result.spline.h[span]
+    assert dev.rms == pytest.approx(np.sqrt(np.sum(w * d * d) / np.sum(w)), rel=2e-2)
+    assert 0 < dev.rms < dev.max
+    assert 0 <= dev.span < len(result.intervals)
+
+
+def test_example1_deviation_is_the_measured_13_mm_and_shrinks_with_knots():
+    cfg = load_config(CONFIGS / "example1_bezier.toml")
+    r9 = plan(build_problem(cfg), method="slsqp")
+    assert r9.path_deviation.max == pytest.approx(0.0132, abs=2e-4)   # issue 10's table
+    cfg.path.samples = 17
+    r17 = plan(build_problem(cfg), method="slsqp")
+    assert r17.path_deviation.max < 0.5 * r9.path_deviation.max
+
+
+def test_deviation_in_the_json_and_the_table(tmp_path, capsys):
+    out = tmp_path / "r.json"
+    # 1 s intervals break the jerk limit (exit 3); the deviation is reported all the same.
+    assert main(["check", str(CONFIGS / "example1_bezier.toml"), "--intervals", "1.0",
+                 "--json", str(out)]) == 3
+    text = capsys.readouterr().out
+    data = json.loads(out.read_text())
+    dev = data["path_deviation"]
+    assert set(dev) == {"max", "rms", "time", "span"} and dev["max"] > 0
+    assert f"{1e3 * dev['max']:.4f}" in text and "path deviation [mm]" in text
+
+
+def test_joint_paths_have_no_deviation():
+    from robopath.config import config_from_dict
+    from conftest import URDF
+
+    data = {"robot": {"urdf": str(URDF), "joints": ["joint1", "joint2"]},
+            "path": {"curve": "joints", "points": [[0, 10], [30, 40], [60, 20]]},
+            "limits": {"velocity": [[-50, 50], [-50, 50]]}}
+    res = check(build_problem(config_from_dict(data)), 1.0)
+    assert res.path_deviation is None and res.to_dict()["path_deviation"] is None
