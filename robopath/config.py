@@ -44,7 +44,7 @@ _KEYS: dict[str, set[str]] = {
     "robot": {"urdf", "scara_dat", "joints", "tip", "tip_offset", "locked", "payload", "elbow",
               "plane", "gravity"},
     "path": {"curve", "points", "samples", "order", "orientation"},
-    "limits": set(JOINT_LIMITS) | {"tip_acceleration", "from_urdf", "clearance"},
+    "limits": set(JOINT_LIMITS) | {"tip_acceleration", "tip_speed", "from_urdf", "clearance"},
     "optimizer": {"method", "initial", "step", "tolerance", "acceleration", "escape",
                   "max_evaluations", "goal"},
     "evaluation": {"samples_per_span", "recheck_samples_per_span"},
@@ -116,6 +116,7 @@ class LimitsConfig:
         torque: [N m].
         tip_acceleration: bound on the tip's acceleration magnitude [m/s^2].
         from_urdf: fill position, velocity and torque limits not given here from the URDF.
+        tip_speed: bound on the tip's speed along the path [m/s].
         clearance: the least distance between the arm and every obstacle [m] (None: 0, no
             contact, when there are obstacles).
     """
@@ -128,6 +129,7 @@ class LimitsConfig:
     tip_acceleration: float | None = None
     from_urdf: bool = False
     clearance: float | None = None
+    tip_speed: float | None = None
 
 
 @dataclass
@@ -433,6 +435,8 @@ def config_from_dict(data: dict[str, Any], source: str | Path | None = None) -> 
     if "tip_acceleration" in lt:
         limits.tip_acceleration = rd.number("limits.tip_acceleration", lt["tip_acceleration"],
                                             positive=True)
+    if "tip_speed" in lt:
+        limits.tip_speed = rd.number("limits.tip_speed", lt["tip_speed"], positive=True)
     if "clearance" in lt:
         limits.clearance = rd.number("limits.clearance", lt["clearance"], nonnegative=True)
     if "from_urdf" in lt:

@@ -174,7 +174,7 @@ def limits_from_config(config: Config, robot: RobotModel, scara_limits: dict | N
         tip = _Reader(config.robot.scara_dat).number("SCARA.DAT tip acceleration limit",
                                                       scara_limits["tip_acceleration"],
                                                       positive=True)
-    return Limits(tip_acceleration=tip, clearance=lc.clearance, **values)
+    return Limits(tip_acceleration=tip, clearance=lc.clearance, tip_speed=lc.tip_speed, **values)
 
 
 #: [m/rad]: how the angles of a per-point orientation ride along with the control points.
@@ -273,7 +273,7 @@ def _refuse_degenerate(problem: "Problem") -> None:
     n = robot.n_joints
     timed = any(np.any(np.isfinite(np.concatenate(limits.bounds_arrays(k, n))))
                 for k in ("velocity", "acceleration", "jerk", "torque"))
-    if not timed and limits.tip_acceleration is None:
+    if not timed and limits.tip_acceleration is None and limits.tip_speed is None:
         raise ConfigError(f"{where}: limits: no velocity, acceleration, jerk, torque or tip "
                           "acceleration limit bounds the time, so any T > 0 would do; give at "
                           "least one (or limits.from_urdf = true)", None, field="limits")

@@ -187,7 +187,7 @@ class PlanResult:
             v = self.evaluation.values.get(name)
             if v is None:
                 continue
-            if name == "tip_acceleration":
+            if name in ("tip_acceleration", "tip_speed"):
                 out[name] = {"max": float(v.max[0]), "upper": _num(v.upper[0])}
                 continue
             if name == "clearance":
@@ -218,7 +218,7 @@ class PlanResult:
             scale = limit_scale(v.lower, v.upper)
             for j in range(len(v.max)):
                 who = f"{name} {self.joint_names[j]}" if len(v.max) == len(self.joint_names) \
-                    and name not in ("tip_acceleration", "clearance") else name
+                    and name not in ("tip_acceleration", "tip_speed", "clearance") else name
                 if np.isfinite(v.upper[j]) and v.upper[j] - v.max[j] <= tolerance * scale[j]:
                     out.append(f"{who} upper")
                 if v.min is not None and np.isfinite(v.lower[j]) and \

@@ -124,7 +124,7 @@ class Clearance(SampledFamily):
     #: The optimisers refine the sampled clearance when it comes within this of its limit [m].
     refine_within = 0.02
 
-    def active(self, robot) -> bool:
+    def active(self, robot, limits) -> bool:
         return getattr(robot, "clearance_model", None) is not None
 
     def bounds(self, limits, n_joints):

@@ -70,7 +70,7 @@ class ConstraintEvaluator:
         self.certify = bool(certify)
         self.n_joints = self.knots.shape[1]
         self._exact = [f for f in families() if not f.sampled]
-        self._sampled = [f for f in families() if f.sampled and f.active(robot)] \
+        self._sampled = [f for f in families() if f.sampled and f.active(robot, limits)] \
             if robot is not None else []
         self._bounds = {f.name: f.bounds(limits, self.n_joints) for f in families()}
         if not self.certify:

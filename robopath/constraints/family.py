@@ -71,8 +71,9 @@ class SampledFamily(Family):
         """The quantity at samples of the joint state, (k, c) [SI]."""
         raise NotImplementedError
 
-    def active(self, robot) -> bool:
-        """Whether this family applies to ``robot`` (torque and tip: always)."""
+    def active(self, robot, limits) -> bool:
+        """Whether this family applies to ``robot`` under ``limits`` (torque and tip
+        acceleration: always, reported even where unconstrained)."""
         return True
 
     def certified(self, evaluator, sp: "JointSpline"):

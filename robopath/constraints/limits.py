@@ -28,6 +28,7 @@ class Limits:
         jerk: per joint [rad/s^3].
         torque: per joint [N m].
         tip_acceleration: bound on the magnitude of the tip's linear acceleration [m/s^2].
+        tip_speed: bound on the tip's speed along the path [m/s].
         clearance: the least distance between the arm and the obstacles [m] (used only when
             the robot has obstacles; None there means 0, no contact).
     """
@@ -39,6 +40,7 @@ class Limits:
     torque: tuple[Bound, ...] = (None, None)
     tip_acceleration: float | None = None
     clearance: float | None = None
+    tip_speed: float | None = None
 
     def __post_init__(self) -> None:
         for name in JOINT_CONSTRAINTS:

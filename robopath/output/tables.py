@@ -43,8 +43,8 @@ def result_table(result: "PlanResult") -> str:
     lines.append("intervals [s]: " + ", ".join(f"{h:.3f}" for h in result.intervals))
     rows = []
     for name, c in result.constraint_table().items():
-        if name == "tip_acceleration":
-            rows.append([f"tip acceleration [{unit(name)}]", "-", _fmt(c["max"]), "-",
+        if name in ("tip_acceleration", "tip_speed"):
+            rows.append([f"{name.replace('_', ' ')} [{unit(name)}]", "-", _fmt(c["max"]), "-",
                          _fmt(c["upper"])])
             continue
         if name == "clearance":

@@ -926,6 +926,25 @@ class RobotModel:
         res = out if g is None else g.vectors_to_plane(out)
         return res[0] if single else res
 
+    def tip_velocity(self, theta: np.ndarray, dtheta: np.ndarray) -> np.ndarray:
+        """The tip's linear velocity, J(q) qdot: in the plane, or in the world for a non-planar
+        arm, (k, d) [m/s] (closed form for two revolute joints, Pinocchio's Jacobian else)."""
+        th, single = self._batch(theta)
+        v = np.asarray(dtheta, dtype=float).reshape(-1, self.n_joints)
+        g = self.geometry
+        if g is not None and g.two_link is not None:
+            tl = g.two_link
+            pa = tl.offset1 + tl.sign1 * th[:, 0]
+            pb = pa + tl.sign2 * th[:, 1] + tl.offset2
+            w1 = tl.sign1 * v[:, 0]
+            w12 = w1 + tl.sign2 * v[:, 1]
+            res = np.stack([-tl.l1 * np.sin(pa) * w1 - tl.l2 * np.sin(pb) * w12,
+                            tl.l1 * np.cos(pa) * w1 + tl.l2 * np.cos(pb) * w12], axis=1)
+        else:
+            jac = self.jacobian(th)
+            res = np.einsum("kdn,kn->kd", jac.reshape(len(th), self.tip_dim, self.n_joints), v)
+        return res[0] if single else res
+
     # ------------------------------------------------------------------ limits
     def urdf_limits(self) -> dict[str, list[tuple[float, float] | None]]:
         """Limits of the planned joints as written in the URDF, in SI units.
