@@ -442,9 +442,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_OK
     debug = getattr(args, "debug", False)
     previous = _terminate_as_interrupt()
+    from . import planner
     from .output.files import clear_inputs
 
     clear_inputs()
+    planner.PARALLEL_STARTS = True  # robopath's own main module is safe to re-import
     for option in ("jobs",):
         value = getattr(args, option, None)
         if value is not None and value < 1 and not (args.command == "reproduce" and value == 0):

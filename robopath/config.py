@@ -46,7 +46,7 @@ _KEYS: dict[str, set[str]] = {
     "path": {"curve", "points", "samples", "order", "orientation"},
     "limits": set(JOINT_LIMITS) | {"tip_acceleration", "tip_speed", "from_urdf", "clearance"},
     "optimizer": {"method", "initial", "step", "tolerance", "acceleration", "escape",
-                  "max_evaluations", "goal"},
+                  "max_evaluations", "goal", "starts", "seed"},
     "evaluation": {"samples_per_span", "recheck_samples_per_span"},
 }
 
@@ -147,6 +147,9 @@ class OptimizerConfig:
             so the thesis's 8-interval runs keep 20000 and longer paths get more).
         goal: the goal on T for goal programming [s]: the pattern search stops improving once
             T <= goal (None: as short as it can).
+        starts: multi-start count: the initial intervals, then starts - 1 random variations of
+            them (seeded by ``seed``); the best result is kept.
+        seed: the random seed of the extra starts.
     """
 
     method: str = "hooke-jeeves"
@@ -157,6 +160,8 @@ class OptimizerConfig:
     escape: bool = True
     max_evaluations: int | None = None
     goal: float | None = None
+    starts: int = 1
+    seed: int = 0
 
 
 @dataclass
@@ -465,6 +470,12 @@ def config_from_dict(data: dict[str, Any], source: str | Path | None = None) -> 
             raise rd.fail("optimizer.max_evaluations", "at most 100000000", opt.max_evaluations)
     if "goal" in ot:
         opt.goal = rd.number("optimizer.goal", ot["goal"], positive=True)
+    if "starts" in ot:
+        opt.starts = rd.integer("optimizer.starts", ot["starts"], 1)
+        if opt.starts > 1000:
+            raise rd.fail("optimizer.starts", "at most 1000", opt.starts)
+    if "seed" in ot:
+        opt.seed = rd.integer("optimizer.seed", ot["seed"], 0)
 
     et = _table(rd, data, "evaluation")
     ev = EvaluationConfig()

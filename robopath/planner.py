@@ -14,6 +14,7 @@ it; one that fails otherwise is reported infeasible, never feasible.
 from __future__ import annotations
 
 import math
+import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -386,7 +387,8 @@ def plan(problem: Problem, method: str | None = None,
          initial: float | Sequence[float] | None = None, *, step: float | None = None,
          tolerance: float | None = None, acceleration: float | None = None,
          escape: bool | None = None, max_evaluations: int | None = None,
-         goal: float | None = None) -> PlanResult:
+         goal: float | None = None, starts: int | None = None,
+         seed: int | None = None) -> PlanResult:
     """Minimise the total time ``T = sum(h)`` subject to every constraint.
 
     Args:
@@ -403,6 +405,13 @@ def plan(problem: Problem, method: str | None = None,
         max_evaluations: evaluation budget.
         goal: the goal on T [s] (Hooke-Jeeves' goal programming, §4.2.2): the pattern search
             stops improving once T <= goal; default: the config's (none).
+        starts: multi-start count (default: the config's, 1): the initial intervals and
+            ``starts - 1`` variations of them, each interval multiplied by a factor drawn
+            log-uniformly in [1/3, 3] (``seed``); run in parallel worker processes from the
+            command line (:data:`PARALLEL_STARTS`), in turn otherwise and inside a daemonic
+            process such as a Dask worker; the best re-checked result is kept and every
+            start's T reported (``optimizer.starts``).
+        seed: the extra starts' random seed (default: the config's, 0).
 
     Returns:
         The result, re-checked independently.
@@ -423,6 +432,12 @@ def plan(problem: Problem, method: str | None = None,
     # None: the Hooke-Jeeves default, a tenth of each initial interval.
     step = step if step is not None else (oc.step if oc else None)
     _refuse_degenerate(problem)
+    starts = starts if starts is not None else (oc.starts if oc else 1)
+    seed = seed if seed is not None else (oc.seed if oc else 0)
+    if starts > 1:
+        return _multi_start(problem, method, h0, starts, seed,
+                            dict(step=step, tolerance=tolerance, acceleration=acceleration,
+                                 escape=escape, max_evaluations=max_evaluations, goal=goal))
     settings = Settings(step=step, tolerance=tolerance, acceleration=acceleration,
                         escape=escape, max_evaluations=max_evaluations, goal=goal)
     ev = problem.evaluator()
@@ -450,6 +465,68 @@ def plan(problem: Problem, method: str | None = None,
             _, final2 = _recheck(problem, np.asarray(again.h, dtype=float))
             if final2.feasible:
                 final = final2
+    return PlanResult.from_evaluation(problem, final, optimizer=info)
+
+
+#: Run a multi-start's starts in parallel worker processes. The command line turns it on; from
+#: Python it is off by default, since spawned workers re-import the caller's main module, which
+#: then needs the ``if __name__ == "__main__":`` guard.
+PARALLEL_STARTS = False
+
+
+def start_points(h0: np.ndarray, starts: int, seed: int, lower: np.ndarray) -> list[np.ndarray]:
+    """The multi-start points: ``h0``, then variations of it (each interval times a factor
+    log-uniform in [1/3, 3]), never below the eq. 4.17 lower bounds."""
+    rng = np.random.default_rng(seed)
+    out = [np.asarray(h0, dtype=float)]
+    for _ in range(starts - 1):
+        out.append(np.maximum(h0 * np.exp(rng.uniform(-np.log(3), np.log(3), len(h0))),
+                              lower))
+    return out
+
+
+def _plan_one_start(config: Config, method: str, h: list[float], kw: dict) -> tuple:
+    """A worker: one start of a multi-start (rebuilds the problem from its config)."""
+    res = plan(build_problem(config), method=method, initial=h, starts=1, **kw)
+    return (res.intervals.tolist(), res.total_time if res.feasible else None,
+            res.optimizer.evaluations or 0 if res.optimizer else 0)
+
+
+def _multi_start(problem: Problem, method: str, h0: np.ndarray, starts: int, seed: int,
+                 kw: dict) -> PlanResult:
+    """Run every start, keep the best feasible result (re-checked); report every start's T."""
+    import multiprocessing
+
+    from .executor import open_executor, run_all
+
+    t0 = time.perf_counter()
+    points = start_points(h0, starts, seed, problem.lower_bounds)
+    parallel = PARALLEL_STARTS and problem.config is not None and \
+        not multiprocessing.current_process().daemon
+    if parallel:
+        payloads = [(problem.config, method, p.tolist(), kw) for p in points]
+        jobs = min(starts, os.cpu_count() or 1)
+        found: list[tuple | None] = [None] * starts
+        with open_executor("local", jobs) as executor:
+            for i, out in run_all(_plan_one_start, payloads, executor):
+                found[i] = out
+    else:
+        found = []
+        for p in points:
+            r = plan(problem, method=method, initial=p.tolist(), starts=1, **kw)
+            found.append((r.intervals.tolist(), r.total_time if r.feasible else None,
+                          r.optimizer.evaluations or 0 if r.optimizer else 0))
+    totals = [f[1] for f in found]
+    feasible = [i for i, T in enumerate(totals) if T is not None]
+    best = min(feasible, key=lambda i: totals[i]) if feasible else 0
+    h = np.asarray(found[best][0], dtype=float)
+    final = problem.recheck_evaluator().evaluate(h)
+    info = OptimizerInfo(method=method, initial=h0.tolist(),
+                         evaluations=int(sum(f[2] for f in found)),
+                         message=f"{starts} starts (seed {seed}); best from start {best + 1}"
+                                 + ("" if feasible else "; none feasible"),
+                         starts=totals)
+    info.seconds = time.perf_counter() - t0
     return PlanResult.from_evaluation(problem, final, optimizer=info)
 
 

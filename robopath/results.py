@@ -47,6 +47,8 @@ class OptimizerInfo:
         start_feasible: whether the initial intervals were feasible.
         hooke_jeeves_total: T reached by the pattern search [s] (before any SLSQP refinement).
         message: why the optimiser stopped.
+        requested: the method asked for (``method`` is the one that ran).
+        starts: with several starts, the T reached from each (None where infeasible) [s].
     """
 
     method: str
@@ -59,13 +61,16 @@ class OptimizerInfo:
     start_feasible: bool | None = None
     hooke_jeeves_total: float | None = None
     message: str = ""
+    requested: str | None = None
+    starts: list[float | None] | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """The contract's ``optimizer`` object (plus extra keys)."""
         out: dict[str, Any] = {"method": self.method, "initial": self.initial,
                                "cycles": self.cycles or 0, "evaluations": self.evaluations or 0,
                                "seconds": self.seconds}
-        for key in ("escapes", "iterations", "start_feasible", "hooke_jeeves_total"):
+        out["requested"] = self.requested or self.method
+        for key in ("escapes", "iterations", "start_feasible", "hooke_jeeves_total", "starts"):
             value = getattr(self, key)
             if value is not None:
                 out[key] = value
