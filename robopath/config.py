@@ -43,7 +43,7 @@ _KEYS: dict[str, set[str]] = {
     "obstacles": {"shape", "size", "position", "rpy", "name"},
     "robot": {"urdf", "scara_dat", "joints", "tip", "tip_offset", "locked", "payload", "elbow",
               "plane", "gravity"},
-    "path": {"curve", "points", "samples", "order", "orientation"},
+    "path": {"curve", "points", "samples", "order", "orientation", "boundary"},
     "limits": set(JOINT_LIMITS) | {"tip_acceleration", "tip_speed", "from_urdf", "clearance"},
     "optimizer": {"method", "initial", "step", "tolerance", "acceleration", "escape",
                   "max_evaluations", "goal", "starts", "seed"},
@@ -95,6 +95,8 @@ class PathConfig:
         order: B-spline order k.
         orientation: the tip's orientation for 3+ planned joints: "free" | "tangent" | a
             constant angle [deg] | one angle per control point [deg]; None: not given ("free").
+        boundary: "clamped" (zero end velocity, the thesis) | "rest" (zero end velocity and
+            acceleration: two virtual knots in the first and last spans).
     """
 
     curve: str = "bezier"
@@ -102,6 +104,7 @@ class PathConfig:
     samples: int = 9
     order: int = 4
     orientation: str | float | list[float] | None = None
+    boundary: str = "clamped"
 
 
 @dataclass
@@ -417,6 +420,8 @@ def config_from_dict(data: dict[str, Any], source: str | Path | None = None) -> 
                           path.samples)
     if "order" in pt:
         path.order = rd.integer("path.order", pt["order"], 2)
+    if "boundary" in pt:
+        path.boundary = rd.string("path.boundary", pt["boundary"], ("clamped", "rest"))
     if "orientation" in pt:
         o = pt["orientation"]
         if path.curve == "joints":

@@ -58,6 +58,8 @@ class Problem:
         config: the config it came from (None when built by hand).
         orientation_knots: the tip's planned orientation at each knot [rad], or None.
         notes: console notes on implicit choices (locked joints, mimics, elbow).
+        boundary: ``"clamped"`` or ``"rest"`` (two virtual knots: one more interval at each
+            end, so :attr:`n_intervals` is ``len(joint_knots) + 1``).
     """
 
     title: str
@@ -72,11 +74,12 @@ class Problem:
     config: Config | None = None
     orientation_knots: np.ndarray | None = None
     notes: list[str] = field(default_factory=list)
+    boundary: str = "clamped"
 
     @property
     def n_intervals(self) -> int:
-        """Number of knot intervals n - 1."""
-        return len(self.joint_knots) - 1
+        """Number of knot intervals: n - 1, or n + 1 with the two virtual knots of "rest"."""
+        return len(self.joint_knots) - 1 + (2 if self.boundary == "rest" else 0)
 
     def nearest(self):
         """The designed curve's nearest-point finder (built once; None for a joint path)."""
@@ -91,13 +94,14 @@ class Problem:
     def evaluator(self, samples_per_span: int | None = None) -> ConstraintEvaluator:
         """The optimisers' constraint evaluation (``samples_per_span``: default the problem's)."""
         return ConstraintEvaluator(self.joint_knots, self.limits, self.robot,
-                                   samples_per_span=samples_per_span or self.samples_per_span)
+                                   samples_per_span=samples_per_span or self.samples_per_span,
+                                   boundary=self.boundary)
 
     def recheck_evaluator(self) -> ConstraintEvaluator:
         """The independent re-check: finer sampling, Pinocchio frame accelerations."""
         return ConstraintEvaluator(self.joint_knots, self.limits, self.robot,
                                    samples_per_span=self.recheck_samples_per_span,
-                                   tip_method="pinocchio", certify=True)
+                                   tip_method="pinocchio", certify=True, boundary=self.boundary)
 
     def intervals(self, value: float | Sequence[float], field: str = "optimizer.initial"
                   ) -> np.ndarray:
@@ -347,11 +351,16 @@ def build_problem(config: Config) -> Problem:
         _attach_obstacles(config, robot, joint_knots, knots, limits)
     elif config.limits.clearance is not None:
         notes.append("limits.clearance is set but there are no [[obstacles]]: nothing to clear")
+    lower = interval_lower_bounds(joint_knots, limits)
+    if pc.boundary == "rest":
+        # The virtual knots split the first and last spans: each half keeps the 1 ms floor
+        # only (eq. 4.17 bounds a span by its own displacement, which is not known before).
+        lower = np.concatenate([[1e-3, 1e-3], lower[1:-1], [1e-3, 1e-3]]) if len(lower) > 1 \
+            else np.full(3, 1e-3)
     return Problem(config.title, robot, curve, np.asarray(knots, dtype=float), joint_knots, limits,
-                   interval_lower_bounds(joint_knots, limits),
-                   config.evaluation.samples_per_span,
+                   lower, config.evaluation.samples_per_span,
                    config.evaluation.recheck_samples_per_span, config,
-                   orientation_knots=orientation, notes=notes)
+                   orientation_knots=orientation, notes=notes, boundary=pc.boundary)
 
 
 def _recheck(problem: Problem, h: np.ndarray) -> tuple[np.ndarray, Evaluation]:

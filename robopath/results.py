@@ -177,8 +177,15 @@ class PlanResult:
                                 "unit": r.locked_units[name],
                                 "torque": {"min": float(tau[:, k].min()),
                                            "max": float(tau[:, k].max())}}
+        joint_knots, cart = problem.joint_knots, problem.cartesian_knots
+        if problem.boundary == "rest":  # the knots include the two virtual ones
+            joint_knots = ev.spline.knots
+            cart = np.asarray(r.forward_kinematics(joint_knots), dtype=float)
+            cart[[0, -1]] = problem.cartesian_knots[[0, -1]]
+            cart[2:-2] = problem.cartesian_knots[1:-1]
+            path["boundary"] = "rest"
         return cls(problem.title, np.asarray(ev.h, dtype=float), bool(ev.feasible),
-                   problem.cartesian_knots, problem.joint_knots, ev, optimizer, robot,
+                   cart, joint_knots, ev, optimizer, robot,
                    ctrl, kind, _user_violations(ev, r.joint_names, r.joint_units), path,
                    list(r.joint_names), list(r.joint_units), problem.orientation_knots, locked,
                    list(problem.notes),
@@ -257,6 +264,8 @@ class PlanResult:
                                 "bound": cl.info["bound"], "lower": _num(cl.lower[0])}
         if self.obstacles:
             out["obstacles"] = self.obstacles
+        if self.path.get("boundary") == "rest":
+            out["virtual_knots"] = [1, len(self.joint_knots) - 2]
         out["path_deviation"] = None if self.path_deviation is None else \
             self.path_deviation.to_dict()
         out["binding"] = self.binding()

@@ -17,7 +17,12 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.linalg.lapack import dgtsv
 
-__all__ = ["JointSpline", "knot_accelerations", "knot_accelerations_batch"]
+__all__ = ["JointSpline", "knot_accelerations", "knot_accelerations_batch", "rest_knots",
+           "BOUNDARIES"]
+
+#: The spline's end conditions: "clamped" (zero end velocity, the thesis's eq. 3.26) or
+#: "rest" (zero end velocity and acceleration, with two virtual knots; Lin, Chang & Luh 1983).
+BOUNDARIES = ("clamped", "rest")
 
 
 def knot_accelerations_batch(knots: np.ndarray, H: np.ndarray) -> np.ndarray:
@@ -70,6 +75,71 @@ def knot_accelerations(knots: np.ndarray, h: np.ndarray) -> np.ndarray:
     return knot_accelerations_batch(knots, np.asarray(h, dtype=float)[None])[0]
 
 
+def rest_knots(knots: np.ndarray, h: np.ndarray) -> np.ndarray:
+    """The knots of a rest-to-rest spline: the real ones with the two virtual knots filled in.
+
+    Lin, Chang & Luh (1983): two extra knots, free in position, in the first and last spans, so
+    that the clamped cubic spline (zero end velocities) also has zero end accelerations. With
+    ``w_0 = w_{N-1} = 0`` the N equations of eq. 3.26 are linear in the N - 2 inner knot
+    accelerations and the two virtual positions; ordered (v1, w_1, ..., w_{N-2}, v2) they form
+    a (2, 2)-banded system, solved for every joint at once.
+
+    Args:
+        knots: the real knots, (n, J) [rad, m], n >= 2.
+        h: the intervals of the n + 1 spans, virtual ones included, (n + 1,) [s].
+
+    Returns:
+        (n + 2, J): knot 0, the virtual knot, knots 1..n-2, the virtual knot, knot n-1.
+    """
+    from scipy.linalg import solve_banded
+
+    Q = np.asarray(knots, dtype=float)
+    h = np.asarray(h, dtype=float).reshape(-1)
+    n, J = Q.shape
+    N = n + 2
+    if len(h) != N - 1:
+        raise ValueError(f"{n} knots at rest need {N - 1} intervals (virtual ones included), "
+                         f"got {len(h)}")
+    P = np.zeros((N, J))
+    P[0], P[N - 1] = Q[0], Q[-1]
+    P[2:N - 2] = Q[1:-1]
+    known = np.ones(N, dtype=bool)
+    known[[1, N - 2]] = False
+    col = {1: 0, N - 2: N - 1}                  # unknown positions' columns; w_k -> column k
+    ab = np.zeros((5, N))                       # banded storage: ab[2 + r - c, c] = A[r, c]
+    rhs = np.zeros((N, J))
+
+    def put(r: int, c: int, v: float) -> None:
+        ab[2 + r - c, c] += v
+
+    for i in range(N):
+        # Row i of eq. 3.26 written as sum(coefficients) = 0: acceleration terms and position
+        # terms; unknown ones go to the matrix, known ones to the right-hand side.
+        acc = {}
+        pos = {}
+        if i == 0:
+            acc = {1: h[0]}                                   # 2 h0 w0 + h0 w1 (w0 = 0)
+            pos = {0: 6 / h[0], 1: -6 / h[0]}                 # - 6 (P1 - P0) / h0
+        elif i == N - 1:
+            acc = {N - 2: h[N - 2]}
+            pos = {N - 1: 6 / h[N - 2], N - 2: -6 / h[N - 2]}
+        else:
+            a, b = h[i - 1], h[i]
+            acc = {i - 1: a, i: 2 * (a + b), i + 1: b}
+            pos = {i + 1: -6 / b, i: 6 / b + 6 / a, i - 1: -6 / a}
+        for k, v in acc.items():
+            if 1 <= k <= N - 2:
+                put(i, k, v)
+        for k, v in pos.items():
+            if known[k]:
+                rhs[i] -= v * P[k]
+            else:
+                put(i, col[k], v)
+    x = solve_banded((2, 2), ab, rhs)
+    P[1], P[N - 2] = x[0], x[N - 1]
+    return P
+
+
 @dataclass(frozen=True)
 class JointSpline:
     """Clamped cubic splines through joint knots, one per joint, on shared knot times.
@@ -113,6 +183,33 @@ class JointSpline:
         if not np.all(np.isfinite(h)) or np.any(h <= 0):
             raise ValueError(f"knot intervals must be positive and finite, got {h.tolist()}")
         acc = knot_accelerations(knots, h)
+        return cls._from_accelerations(knots, h, acc)
+
+    @classmethod
+    def fit_rest(cls, knots: np.ndarray, h: np.ndarray) -> "JointSpline":
+        """Fit a rest-to-rest spline: zero velocity and acceleration at both ends.
+
+        Args:
+            knots: the real knots, (n, J) [rad, m].
+            h: the n + 1 intervals, the two virtual spans included [s].
+
+        Returns:
+            The spline through the n + 2 knots of :func:`rest_knots`.
+        """
+        knots = np.asarray(knots, dtype=float)
+        if knots.ndim == 1:
+            knots = knots[:, None]
+        h = np.asarray(h, dtype=float).reshape(-1)
+        if len(knots) < 2 or len(h) != len(knots) + 1:
+            raise ValueError(f"{len(knots)} knots at rest need {len(knots) + 1} intervals, "
+                             f"got {len(h)}")
+        if not np.all(np.isfinite(h)) or np.any(h <= 0):
+            raise ValueError(f"knot intervals must be positive and finite, got {h.tolist()}")
+        return cls.fit(rest_knots(knots, h), h)
+
+    @classmethod
+    def _from_accelerations(cls, knots: np.ndarray, h: np.ndarray,
+                            acc: np.ndarray) -> "JointSpline":
         hh = h[:, None]
         jerk = np.diff(acc, axis=0) / hh                                  # eq. 3.30
         slope = np.diff(knots, axis=0) / hh

@@ -51,6 +51,9 @@ class ConstraintEvaluator:
         refine: refine each worst torque/tip sample (see the module docstring).
         tip_method: ``"closed-form"`` (2R formula on the model's geometry, fast) or
             ``"pinocchio"`` (Pinocchio frame accelerations, used by the independent re-check).
+        boundary: ``"clamped"`` (the thesis) or ``"rest"`` (two virtual knots, placed for each
+            set of intervals: :meth:`JointSpline.fit_rest`; the fused batch check then runs per
+            row on the exact candidates).
         certify: replace sampled extremes by certified ones where a family has them
             (clearance; the independent re-check). Otherwise such families are held
             ``optimiser_margin`` inside their limits.
@@ -58,7 +61,8 @@ class ConstraintEvaluator:
 
     def __init__(self, knots: np.ndarray, limits: Limits, robot: "RobotModel | None" = None,
                  samples_per_span: int = 16, refine: bool = True,
-                 tip_method: str = "closed-form", certify: bool = False) -> None:
+                 tip_method: str = "closed-form", certify: bool = False,
+                 boundary: str = "clamped") -> None:
         self.knots = np.asarray(knots, dtype=float)
         self.limits = limits
         self.robot = robot
@@ -68,6 +72,9 @@ class ConstraintEvaluator:
         self.refine = bool(refine)
         self.tip_method = tip_method
         self.certify = bool(certify)
+        if boundary not in ("clamped", "rest"):
+            raise ValueError(f"boundary must be 'clamped' or 'rest', got {boundary!r}")
+        self.boundary = boundary
         self.n_joints = self.knots.shape[1]
         self._exact = [f for f in families() if not f.sampled]
         self._sampled = [f for f in families() if f.sampled and f.active(robot, limits)] \
@@ -164,6 +171,12 @@ class ConstraintEvaluator:
         return mins, maxs, tmin, tmax
 
     # ----------------------------------------------------------------- evaluation
+    def _fit(self, h: np.ndarray) -> JointSpline:
+        """The spline of the intervals ``h`` under the evaluator's boundary condition."""
+        if self.boundary == "rest":
+            return JointSpline.fit_rest(self.knots, h)
+        return JointSpline.fit(self.knots, h)
+
     def evaluate(self, h: np.ndarray) -> Evaluation:
         """Every constraint's extremes for the intervals ``h``.
 
@@ -177,7 +190,7 @@ class ConstraintEvaluator:
         _interrupt.check()
         self.evaluations += 1
         h = np.asarray(h, dtype=float)
-        sp = JointSpline.fit(self.knots, h)
+        sp = self._fit(h)
         ev = Evaluation(h.copy(), sp)
         cols = np.arange(self.n_joints)
         for fam in self._exact:
@@ -205,6 +218,17 @@ class ConstraintEvaluator:
         return ev
 
     def _kinematic_excess(self, H: np.ndarray) -> np.ndarray:
+        if self.boundary == "rest":  # the knots depend on h: exact candidates, row by row
+            rows = []
+            for hb in H:
+                sp = self._fit(hb)
+                mins = np.stack([family(n).candidates(sp)[0].min(0) for n in _FUSED])
+                maxs = np.stack([family(n).candidates(sp)[0].max(0) for n in _FUSED])
+                rows.append(self._kin_limits.excess(mins, maxs))
+            return np.stack(rows)
+        return self._kinematic_excess_clamped(H)
+
+    def _kinematic_excess_clamped(self, H: np.ndarray) -> np.ndarray:
         """Relative excess of the kinematic limits for many sets of intervals at once.
 
         The optimisers' hot path, fused and batched: the same extremes as
@@ -275,12 +299,12 @@ class ConstraintEvaluator:
                 # The position bound reaches a limit while everything else holds: exact
                 # extremes. (When another limit is exceeded the bound's excess stands in for the
                 # position term: the point is infeasible either way.)
-                sp = JointSpline.fit(self.knots, H[b])
+                sp = self._fit(H[b])
                 cand = family("position").candidates(sp)[0]
                 out[b] = float(self._kin_limits.excess(cand.min(0)[None], cand.max(0)[None],
                                                        rows=1).sum())
             if out[b] == 0 and self.robot is not None:
-                out[b] = self._dynamic_excess(sp or JointSpline.fit(self.knots, H[b]))
+                out[b] = self._dynamic_excess(sp or self._fit(H[b]))
         return out
 
     def _dynamic_excess(self, sp: JointSpline) -> float:
@@ -326,7 +350,7 @@ class ConstraintEvaluator:
         """
         _interrupt.check()
         h = np.asarray(h, dtype=float)
-        sp = JointSpline.fit(self.knots, h)
+        sp = self._fit(h)
         terms: list[np.ndarray] = []
 
         def add(values: np.ndarray, lower: np.ndarray, upper: np.ndarray,

@@ -45,7 +45,11 @@ class Position(ExactFamily):
         a0, jerk, v0 = sp.acc[:-1], sp.jerk, sp.vel[:-1]
         hh = sp.h[:, None]
         pos = [sp.knots]
+        # Where the velocity has no real root, both candidates sit at the vertex of its
+        # parabola (where the roots meet as they vanish): continuous in the intervals.
+        with np.errstate(divide="ignore", invalid="ignore"):
+            vertex = np.where(np.abs(jerk) > 1e-300, -a0 / jerk, 0.0)
         for root in quadratic_roots(0.5 * jerk, a0, v0):
-            r = np.clip(np.nan_to_num(root, nan=0.0), 0.0, hh)
+            r = np.clip(np.where(np.isnan(root), vertex, root), 0.0, hh)
             pos.append(sp.knots[:-1] + r * (v0 + r * (a0 / 2 + r * jerk / 6)))
         return np.concatenate(pos)
