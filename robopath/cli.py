@@ -226,6 +226,11 @@ def _summary(result, to_stderr: bool = False) -> None:
     print(safe_text(result_table(result)), file=sys.stderr if to_stderr else sys.stdout)
 
 
+def one_line(text: str) -> str:
+    """An error message on one line (a library's multi-line message joined by "; "), escaped."""
+    return safe_text(re.sub(r"\s*\n\s*", "; ", str(text).strip()))
+
+
 def safe_text(text: str) -> str:
     """Control characters (escape sequences, carriage returns...) shown escaped, not obeyed."""
     return "".join(c if c in "\n\t" or (c.isprintable() and c not in "\x1b\x7f") else
@@ -457,12 +462,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     except InputError as err:
         if debug:
             traceback.print_exc()
-        print(f"robopath: error: {safe_text(err.message)}", file=sys.stderr)
+        print(f"robopath: error: {one_line(err.message)}", file=sys.stderr)
         return EXIT_INPUT
     except RobopathError as err:
         if debug:
             traceback.print_exc()
-        print(f"robopath: error: {safe_text(err.message)}", file=sys.stderr)
+        print(f"robopath: error: {one_line(err.message)}", file=sys.stderr)
         return EXIT_INPUT
     except Terminated:
         print("robopath: terminated (SIGTERM)", file=sys.stderr)

@@ -75,7 +75,52 @@ def check_urdf_text(text: str | bytes, path: Path) -> ET.Element:
     if root.tag != "robot":
         raise URDFError(f"{path}: not a URDF file (root element <{root.tag}>, expected <robot>)",
                         root.tag, file=str(path))
+    _check_tree(root, path)
     return root
+
+
+def _check_tree(root: ET.Element, path: Path) -> None:
+    """The links and joints must form a tree (the C++ parser crashes on some that do not).
+
+    Raises:
+        URDFError: a joint without parent or child, naming a missing link, joining a link to
+            itself, a link with two parent joints, duplicate names, or a closed loop.
+    """
+    def fail(message: str, value: object) -> URDFError:
+        return URDFError(f"{path}: {message}", value, file=str(path))
+
+    links = [el.get("name") for el in root.findall("link")]
+    if len(set(links)) != len(links):
+        dup = next(n for n in links if links.count(n) > 1)
+        raise fail(f"two links are named {dup!r}", dup)
+    names = set(links)
+    parent_of: dict[str, str] = {}
+    joint_names = set()
+    for j in root.findall("joint"):
+        name = j.get("name")
+        if name in joint_names:
+            raise fail(f"two joints are named {name!r}", name)
+        joint_names.add(name)
+        parent, child = j.find("parent"), j.find("child")
+        if parent is None or child is None or not parent.get("link") or not child.get("link"):
+            raise fail(f"joint {name!r} needs <parent link=...> and <child link=...>", name)
+        a, b = parent.get("link"), child.get("link")
+        for link in (a, b):
+            if link not in names:
+                raise fail(f"joint {name!r} names a link {link!r} that does not exist", link)
+        if a == b:
+            raise fail(f"joint {name!r} joins link {a!r} to itself", name)
+        if b in parent_of:
+            raise fail(f"link {b!r} has two parent joints (a URDF is a tree)", b)
+        parent_of[b] = a
+    for link in names:  # walking up from any link must end at a root, not come back
+        seen, here = set(), link
+        while here in parent_of:
+            if here in seen:
+                raise fail(f"the joints close a loop through link {here!r} (a URDF is a tree)",
+                           here)
+            seen.add(here)
+            here = parent_of[here]
 
 
 def urdf_joint_limits(source: Path | str) -> dict[str, dict[str, float]]:
@@ -93,15 +138,24 @@ def urdf_joint_limits(source: Path | str) -> dict[str, dict[str, float]]:
     import yourdfpy
 
     handle = io.StringIO(source) if isinstance(source, str) else str(source)
-    urdf = yourdfpy.URDF.load(handle, build_scene_graph=False, load_meshes=False,
-                              load_collision_meshes=False)
+    name = "the URDF" if isinstance(source, str) else str(source)
+    try:
+        urdf = yourdfpy.URDF.load(handle, build_scene_graph=False, load_meshes=False,
+                                  load_collision_meshes=False)
+    except Exception as err:  # noqa: BLE001 - yourdfpy raises anything on a malformed element
+        raise URDFError(f"{name}: cannot read the joint limits ({type(err).__name__}: {err})",
+                        name, file=name) from None
     out: dict[str, dict[str, float]] = {}
     for name, joint in urdf.joint_map.items():
         if joint.limit is None:
             continue
-        out[name] = {key: float(getattr(joint.limit, key)) for key in
-                     ("lower", "upper", "velocity", "effort")
-                     if getattr(joint.limit, key, None) is not None}
+        try:
+            out[name] = {key: float(getattr(joint.limit, key)) for key in
+                         ("lower", "upper", "velocity", "effort")
+                         if getattr(joint.limit, key, None) is not None}
+        except (TypeError, ValueError):
+            raise URDFError(f"joint {name!r}: its <limit> attributes are not numbers", name
+                            ) from None
     return out
 
 
