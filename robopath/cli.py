@@ -366,9 +366,10 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         for f in report.files:
             print(f)
     if report.interrupted:
-        print(f"robopath: interrupted: {len(rows)} of {len(sweep.cases)} cases finished; "
+        why = report.lost or ("terminated (SIGTERM)" if report.terminated else "interrupted")
+        print(f"robopath: {why}: {len(rows)} of {len(sweep.cases)} cases finished; "
               "run the same command again to finish the rest", file=sys.stderr)
-        return 130
+        return EXIT_INPUT if report.lost else (143 if report.terminated else 130)
     return EXIT_OK
 
 

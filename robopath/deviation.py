@@ -97,7 +97,10 @@ def path_deviation(problem, spline, nearest: CurveNearest | None = None) -> Path
     orient = None
     if problem.orientation_knots is not None:
         # The designed orientation between knots: the knots' angles, linear in time per span.
-        want = np.interp(t, spline.times, problem.orientation_knots)
+        times = spline.times
+        if len(times) == len(problem.orientation_knots) + 2:  # "rest": skip the virtual knots
+            times = np.concatenate([times[:1], times[2:-2], times[-1:]])
+        want = np.interp(t, times, problem.orientation_knots)
         got = problem.robot.orientation(q)
         err = np.abs((got - want + np.pi) % (2 * np.pi) - np.pi)
         orient = float(np.max(err))

@@ -19,6 +19,7 @@ import time
 from concurrent.futures import FIRST_COMPLETED, Executor, ProcessPoolExecutor, wait
 from typing import Any, Callable, Iterator, Sequence
 
+from . import interrupt as _interrupt
 from .exceptions import ConfigError
 
 __all__ = ["ENGINES", "open_executor", "run_all"]
@@ -159,6 +160,7 @@ def run_all(fn: Callable[..., Any], payloads: Sequence[tuple], executor: Executo
     pending = set(futures)
     try:
         while pending:
+            _interrupt.check()  # a run asked to stop (multi-start inside a plan's thread)
             done, pending = wait(pending, timeout=0.25, return_when=FIRST_COMPLETED)
             for fut in done:
                 yield futures[fut], fut.result()

@@ -39,6 +39,7 @@ import json
 import math
 import re
 import time
+from concurrent.futures import BrokenExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
@@ -115,7 +116,9 @@ class SweepReport:
         rows: one dict per case, in case order.
         ran: how many cases ran now (the others were finished before).
         seconds: wall time [s].
-        interrupted: stopped by Ctrl-C before every case ran.
+        interrupted: stopped (Ctrl-C, SIGTERM, a lost worker) before every case ran.
+        terminated: stopped by SIGTERM.
+        lost: why a worker was lost, if one was.
         files: the files written (csv, parquet, figures).
     """
 
@@ -124,6 +127,8 @@ class SweepReport:
     seconds: float
     interrupted: bool = False
     files: list[Path] = field(default_factory=list)
+    terminated: bool = False
+    lost: str | None = None
 
 
 # ------------------------------------------------------------------------------ the file
@@ -451,6 +456,7 @@ def run_sweep(sweep: Sweep, out: Path, engine: str = "local", address: str | Non
         progress.start()
         task = progress.add_task("sweep", total=len(todo))
     interrupted = False
+    terminated, lost = False, None
     last_table = time.perf_counter()
     try:
         with open_executor(engine, jobs, address) as executor:
@@ -473,8 +479,12 @@ def run_sweep(sweep: Sweep, out: Path, engine: str = "local", address: str | Non
                 if time.perf_counter() - last_table > 2.0:
                     _write_tables(sweep, rows, out)
                     last_table = time.perf_counter()
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as err:
         interrupted = True
+        terminated = type(err).__name__ == "Terminated"   # SIGTERM (robopath.cli)
+    except BrokenExecutor as err:  # a worker process died: keep every finished row
+        interrupted = True
+        lost = f"a worker process was lost ({type(err).__name__})"
     finally:
         if progress is not None:
             progress.stop()
@@ -487,5 +497,5 @@ def run_sweep(sweep: Sweep, out: Path, engine: str = "local", address: str | Non
         except RobopathError:
             raise
     report = SweepReport([r for r in rows], sum(1 for i in todo if rows[i] is not None),
-                         time.perf_counter() - t0, interrupted, files)
+                         time.perf_counter() - t0, interrupted, files, terminated, lost)
     return report

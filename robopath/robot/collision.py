@@ -188,9 +188,15 @@ class ClearanceModel:
             radius = np.where(radius > 0, radius + extra, radius)
             for k in self._prismatic_planned:
                 radius[k] = 1.0
-        for m in self.robot.followers.values():  # a mimic turns with its directing joint
+        q = np.abs(np.atleast_2d(knots)).max(axis=0)
+        for m in self.robot.followers.values():  # a mimic moves with its directing joint
             k = self.robot.joint_names.index(m.directing)
-            radius[k] += abs(m.multiplier) * float(np.max(radius))
+            if m.kind == "prismatic":  # it slides |m| qdot fast and lengthens the levers
+                stroke = abs(m.multiplier) * float(q[k]) + abs(m.offset)
+                radius = np.where(radius > 0, radius + stroke, radius)
+                radius[k] += abs(m.multiplier)
+            else:
+                radius[k] += abs(m.multiplier) * float(np.max(radius))
         return radius
 
     # ------------------------------------------------------------------ construction

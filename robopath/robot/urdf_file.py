@@ -168,12 +168,14 @@ class Mimic:
         directing: the joint it follows.
         multiplier: [-].
         offset: [rad or m].
+        kind: the mimic joint's URDF type (``revolute``, ``prismatic``...).
     """
 
     joint: str
     directing: str
     multiplier: float
     offset: float
+    kind: str = "revolute"
 
 
 def mimics(root: ET.Element, path: Path) -> dict[str, Mimic]:
@@ -217,7 +219,7 @@ def mimics(root: ET.Element, path: Path) -> dict[str, Mimic]:
         except ValueError:
             raise URDFError(f"{path}: joint {name!r}: <mimic> multiplier/offset are not numbers",
                             name, file=str(path)) from None
-        out[name] = Mimic(name, directing, mult, off)
+        out[name] = Mimic(name, directing, mult, off, str(j.get("type", "revolute")))
     for m in out.values():
         if m.directing in out:
             raise URDFError(f"{path}: joint {m.joint!r} mimics {m.directing!r}, itself a mimic "
