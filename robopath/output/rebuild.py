@@ -70,8 +70,8 @@ def load_result(path: str | Path) -> dict[str, Any]:
 
     h = numbers("intervals", "a list of knot intervals [s]", None)
     if h.size < 1 or np.any(h < 1e-6) or np.any(h > 1e6):
-        raise bad("intervals", "expected at least one interval, every one between 1e-06 s and "
-                  "1e+06 s")
+        raise bad("intervals", "expected at least one interval, every one > 0 s (between "
+                  "1e-06 s and 1e+06 s)")
     joints = numbers("joint_knots_deg", "a list of joint values per knot [deg or m]", -1)
     cart = numbers("cartesian_knots", "a list of [x, y] (or [x, y, z]) per knot [m]", -1)
     if cart.shape[1] not in (2, 3):
