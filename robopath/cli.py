@@ -9,6 +9,7 @@ The parser is built apart from :func:`main` so that tests (and users) can call
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import re
 import os
@@ -16,7 +17,7 @@ import signal
 import sys
 import traceback
 from pathlib import Path
-from typing import Sequence
+from typing import Iterator, Sequence
 
 from . import __version__
 from .config import CURVES, METHODS
@@ -304,6 +305,18 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     return EXIT_OK if report.all_feasible else EXIT_INFEASIBLE
 
 
+@contextlib.contextmanager
+def _naming_result(result: str | Path) -> Iterator[None]:
+    """Bad input met while drawing a result (its robot, its URDF) names the result file."""
+    try:
+        yield
+    except InputError as err:
+        if not isinstance(err, OutputError) and str(result) not in err.message:
+            err.message = f"{result}: {err.message}"
+            err.args = (err.message,)
+        raise
+
+
 def _cmd_plot(args: argparse.Namespace) -> int:
     from .output.plots import plot_result
     from .output.rebuild import load_result
@@ -314,7 +327,9 @@ def _cmd_plot(args: argparse.Namespace) -> int:
     data = load_result(args.result)
     out = Path(args.out) if args.out else Path(args.result).resolve().parent
     _check_writable(out, None)
-    for path in plot_result(data, out):
+    with _naming_result(args.result):
+        written = plot_result(data, out)
+    for path in written:
         print(path)
     return EXIT_OK
 
@@ -337,7 +352,9 @@ def _cmd_animate(args: argparse.Namespace) -> int:
         raise ConfigError(f"--fps: {args.fps:g} frames per second over T = {duration:.4g} s make "
                           f"{duration * args.fps:.0f} frames (at most {MAX_FRAMES}); lower --fps",
                           args.fps, field="--fps")
-    written = animate_result(data, html=Path(args.html) if args.html else None, fps=args.fps)
+    with _naming_result(args.result):
+        written = animate_result(data, html=Path(args.html) if args.html else None,
+                                 fps=args.fps)
     if written is not None:
         print(written)
     return EXIT_OK

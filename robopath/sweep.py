@@ -237,8 +237,8 @@ def _axis_values(rd_fail: Callable[..., ConfigError], i: int, entry: Any) -> tup
     count, seed = spec["count"], spec.get("seed", 0)
     if isinstance(count, bool) or not isinstance(count, int) or not 1 <= count <= 100000:
         raise rd_fail(label, f"random.count: expected a whole number 1..100000, got {count!r}")
-    if isinstance(seed, bool) or not isinstance(seed, int):
-        raise rd_fail(label, f"random.seed: expected a whole number, got {seed!r}")
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise rd_fail(label, f"random.seed: expected a whole number >= 0, got {seed!r}")
     if high < low:
         raise rd_fail(label, f"random: low {low:g} must not exceed high {high:g}")
     rng = np.random.default_rng(seed)

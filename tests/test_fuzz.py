@@ -35,15 +35,19 @@ sweep files (keys, empty axes, types, indices, zip)    25        ``sweep --jobs 
 optimizer sections with tiny budgets                   15        ``plan``
 ====================================================  ========  ==================================
 
-2038 generated cases in all, plus parametrised cases: ``--intervals``, ``--fps`` and ``--jobs``
-values, ``--json`` at a folder, a private null device and ``/dev/null``, ``-``, the config
-itself, the URDF, a symlink; ``plan --out`` where an output is a folder; and subprocess tests
-that send SIGINT (to the process group, as Ctrl-C does, and to the pid alone) and SIGTERM to
-``robopath reproduce --quiet`` after 3 s and to a 400-knot SLSQP ``plan`` after 1.5 s: the
-process must exit within 1.5 s with 130 / 143, one line on stderr, no traceback, no child left.
+2038 generated cases in all, plus parametrised cases: regression inputs of the classes that
+longer randomised runs of the same generators found (``test_regressions``), targeted result-JSON
+edits, ``--intervals``, ``--fps`` and ``--jobs`` values, ``--json`` at a folder, a private null
+device and ``/dev/null``, ``-``, the config itself, the URDF, a symlink; ``plan --out`` where an
+output is a folder; and subprocess tests that send SIGINT (to the process group, as Ctrl-C
+does, and to the pid alone) and SIGTERM to ``robopath reproduce --quiet`` after 3 s and to a
+400-knot SLSQP ``plan`` after 1.5 s: the process must exit within 1.5 s with 130 / 143, one line
+on stderr, no traceback, no child left.
 
-Most cases run in process (``robopath.cli.main(argv)`` with stdout/stderr redirected), each in
-a fresh folder, under a watchdog (SIGALRM) so that a hang fails the case instead of the run.
+Most cases run in process (``robopath.cli.main(argv)`` with stdout/stderr redirected) in a
+forked copy of the test process (about 4 ms; a segfault in native code then fails one case
+instead of killing the run), each in a fresh folder, under a watchdog (SIGALRM) so that a hang
+fails the case too.
 A failing assertion shows the argv and the mutated input (as a diff against the shipped file).
 """
 
@@ -553,7 +557,7 @@ def config_mutation(draw):
     done = []
     for _ in range(draw(st.integers(1, 3))):
         op = draw(st.sampled_from([
-            "replace", "replace", "replace", "delete", "unknown", "swap", "points", "samples",
+            "replace", "replace", "delete", "unknown", "swap", "points", "samples",
             "limit", "tip_acceleration", "payload", "curve", "orientation", "obstacles",
             "robot", "evaluation", "optimizer"]))
         paths = list(_paths(doc))
@@ -669,6 +673,14 @@ def config_mutation(draw):
 _SLSQP_DOC = copy.deepcopy(CONFIG_DOC)
 _SLSQP_DOC["optimizer"]["method"] = "slsqp"
 BASE_DUMP = toml_dump(_SLSQP_DOC)     # what the mutations start from, as toml_dump writes it
+
+
+def doc_case(ops: str, **sections) -> Case:
+    """An explicit config case: the SLSQP base with ``sections`` merged in (regressions)."""
+    doc = copy.deepcopy(_SLSQP_DOC)
+    for name, table in sections.items():
+        doc.setdefault(name, {}).update(table)
+    return Case(toml_dump(doc), [ops])
 
 INTERVALS = ["1.0", "1.0", "1.0", "3", "0.5,1,1,1,1,1,1,2", "1e-300", "nan", "1,2"]
 
@@ -1060,7 +1072,8 @@ def _write_sweep(folder: Path, text: str = SWEEP_TEXT) -> Path:
 @pytest.mark.parametrize("argv", [["sweep", "{sweep}", "--jobs", "-1"],
                                   ["sweep", "{sweep}", "--jobs", "0"],
                                   ["reproduce", "--jobs", "-1", "--quiet"],
-                                  ["reproduce", "--jobs", "-5", "--quiet", "--json", "{tmp}/r.json"]])
+                                  ["reproduce", "--jobs", "-5", "--quiet", "--json",
+                                   "{tmp}/r.json"]])
 def test_jobs(tmp_path, argv):
     """--jobs below 1 is bad input (2) before any work is done."""
     sweep = _write_sweep(tmp_path)
@@ -1290,6 +1303,61 @@ def test_result_json_plot(work_root, result_json, data):
             assert pngs, "plot exit 0 without any PNG" + describe(run, str(ops))
 
 
+RESULT_EDITS = {  # name: (the edit, the key the exit-2 message must name)
+    "control_points row of one number": (
+        lambda d: d["control_points"].__setitem__(1, [-0.45]), "control_points"),
+    "control_points row empty": (lambda d: d["control_points"].__setitem__(3, []),
+                                 "control_points"),
+    "control_points a string": (lambda d: d.__setitem__("control_points", "x"),
+                                "control_points"),
+    "control_points 100000 rows": (
+        lambda d: d.__setitem__("control_points", [[0.1, 0.2]] * 100000), "control_points"),
+    "control_points 1e308": (lambda d: d["control_points"].__setitem__(2, [1e308, 0.0]),
+                             "control_points"),
+    "curve unknown": (lambda d: d.__setitem__("curve", "spline"), "curve"),
+    "curve a number": (lambda d: d.__setitem__("curve", 3), "curve"),
+    "path a string": (lambda d: d.__setitem__("path", "x"), "path"),
+    "path.samples 0": (lambda d: d["path"].__setitem__("samples", 0), "path.samples"),
+    "path.samples 10**12": (lambda d: d["path"].__setitem__("samples", 10**12),
+                            "path.samples"),
+    "path.order a string": (lambda d: d["path"].__setitem__("order", "x"), "path.order"),
+    "knot_times short": (lambda d: d.__setitem__("knot_times", d["knot_times"][:2]),
+                         "knot_times"),
+    "knot_times shifted": (lambda d: d.__setitem__("knot_times",
+                                                   [t + 1.0 for t in d["knot_times"]]),
+                           "knot_times"),
+    "total_time a string": (lambda d: d.__setitem__("total_time", "6"), "total_time"),
+    "title of 2 MB": (lambda d: d.__setitem__("title", "T" * 2_000_000), "title"),
+    "robot.urdf missing file": (lambda d: d["robot"].__setitem__("urdf", "/nonexistent.urdf"),
+                                "robot.urdf"),
+    "robot.plane_labels a number": (lambda d: d["robot"].__setitem__("plane_labels", 1),
+                                    "robot.plane_labels"),
+    "intervals 1e300": (lambda d: d.__setitem__("intervals", [1e300] * len(d["intervals"])),
+                        "intervals"),
+    "joint_knots_deg 1e308": (lambda d: d["joint_knots_deg"].__setitem__(2, [1e308, 1e308]),
+                              "joint_knots_deg"),
+}
+
+
+@pytest.mark.parametrize("edit", sorted(RESULT_EDITS))
+def test_result_json_edits(tmp_path, result_json, edit):
+    """animate --html on result JSONs with one targeted edit (classes the fuzzing found): exit 2
+    naming the result file and the key, nothing written."""
+    data = _result_base(result_json)
+    change, key = RESULT_EDITS[edit]
+    change(data)
+    src = tmp_path / "result.json"
+    src.write_text(json.dumps(data), encoding="utf-8")
+    html = tmp_path / "html" / "anim.html"
+    run = run_cli(["animate", src, "--html", html, "--fps", "2"])
+    assert_contract(run, f"result.json with {edit}", folders=[tmp_path], files=[html],
+                    codes=(2,), inputs=[src])
+    message = run.err.strip().splitlines()[-1]
+    assert f"{src}: {key}" in message or (f"{src}: " in message and f"{key}:" in message), \
+        f"the message does not name {src} and {key}: {message!r}"
+    assert not html.exists(), "exit 2 but the HTML was written"
+
+
 # ====================================================================================== sweeps
 SWEEP_KEYS = ["robot.payload", "robot.nope", "nope.x", "path.points[99][0]",
               "path.points[0][5]", "limits.torque[1][1]", "limits.torque[5][1]",
@@ -1409,6 +1477,52 @@ def test_plan_tiny_budgets(work_root, mutation):
                         folders=[d], files=[out], required=[out] if run.code in (0, 3) else [])
 
 
+
+
+# ============================================================================ regression inputs
+_SELF_LOOP = ('<joint name="loop" type="fixed"><parent link="tool"/><child link="tool"/>'
+              '</joint></robot>')
+REGRESSIONS = {  # name: (test whose body runs it, its arguments after work_root)
+    "config-tip_offset-1e308": ("test_config_values", (
+        doc_case("robot.tip_offset = [1e308, 0, 0]", robot={"tip_offset": [1e308, 0.0, 0.0]}),
+        "1.0", True, None)),
+    "config-points-on-the-base": ("test_config_values", (
+        doc_case("path.points on the base", path={"points": [[0.0, 0.0], [0.0, 0.0]]}),
+        "1.0", True, "knots")),
+    "config-orientation-1e308": ("test_config_values", (
+        doc_case("3 joints, an orientation of 1e308 deg",
+                 robot={"joints": ["joint1", "joint2", "joint4"]},
+                 path={"orientation": [0.0, 10.0, 20.0, 30.0, 1e308]}), "1.0", False, None)),
+    "bytes-nested-2000-deep": ("test_config_bytes", (
+        Case(b"x = " + b"[" * 2000 + b"]" * 2000 + b"\n" + CONFIG_TEXT.encode(), ["deep"]),)),
+    "bytes-bom": ("test_config_bytes", (Case(b"\xef\xbb\xbf" + CONFIG_TEXT.encode(), ["bom"]),)),
+    "bytes-nul": ("test_config_bytes", (
+        Case(CONFIG_TEXT.encode().replace(b"title", b"\x00title"), ["nul"]),)),
+    "urdf-self-loop-joint": ("test_urdf", (
+        Case(URDF_TEXT.replace("</robot>", _SELF_LOOP), ["joint from tool to tool"]), "info")),
+    "urdf-rgba-garbage": ("test_urdf", (
+        Case(URDF_TEXT.replace('rgba="0.35 0.35 0.38 1"', 'rgba="x"'), ["rgba='x'"]), "check")),
+    "urdf-empty-geometry": ("test_urdf", (
+        Case(URDF_TEXT.replace('<geometry><box size="0.06 0.02 0.02"/></geometry>', "<geometry/>",
+                               1), ["<geometry/>"]), "check")),
+    "sweep-random-seed-minus-1": ("test_sweep_files", (
+        Case(SWEEP_TEXT.replace("values = [0, 1]",
+                                "random = { low = 0, high = 1, count = 2, seed = -1 }"),
+             ["random seed -1"]),)),
+    "sweep-zip-2-vs-3": ("test_sweep_files", (
+        Case(SWEEP_TEXT.replace('base = "base.toml"', 'base = "base.toml"\nmode = "zip"') +
+             '\n[[axis]]\nkey = "limits.torque[1][1]"\nvalues = [5, 6, 7]\n', ["zip 2 vs 3"]),)),
+}
+
+
+@pytest.mark.parametrize("name", list(REGRESSIONS))
+def test_regressions(work_root, name):
+    """Inputs of failure classes found by longer randomised runs of the generators above, run
+    through the generated cases' own test bodies on every run."""
+    test, args = REGRESSIONS[name]
+    globals()[test].hypothesis.inner_test(work_root, *args)
+
+
 # =================================================================================== signals
 def _kill_tree(proc: subprocess.Popen, children: list[psutil.Process]) -> None:
     """Clean-up of a test's own subprocess and its recorded children (by pid)."""
@@ -1477,7 +1591,8 @@ def test_signals(tmp_path, case):
         assert TRACEBACK not in err and TRACEBACK not in stdout.decode("utf-8", "replace"), \
             f"traceback printed{info}"
         expected = 130 if sig == signal.SIGINT else 143
-        assert proc.returncode == expected, f"exit code {proc.returncode}, expected {expected}{info}"
+        assert proc.returncode == expected, \
+            f"exit code {proc.returncode}, expected {expected}{info}"
         lines = [ln for ln in err.splitlines() if ln.strip()]
         assert len(lines) == 1, f"expected a one-line message on stderr, got {len(lines)}{info}"
         assert not left, f"child processes left after exit: {left}{info}"

@@ -17,6 +17,12 @@ from ..spline import JointSpline
 __all__ = ["load_result", "robot_from_result", "trajectory_from_result", "curve_from_result",
            "result_joints"]
 
+#: Largest magnitude of a joint knot [deg or m], a Cartesian knot or a control point [m] in a
+#: result file (beyond it the file is not a trajectory of an arm, and the figures overflow).
+MAX_COORDINATE = 1e6
+#: Longest title a result file may carry [characters] (a config's is at most 200).
+MAX_RESULT_TITLE = 1000
+
 
 def load_result(path: str | Path) -> dict[str, Any]:
     """Read a result JSON written by ``plan`` or ``check``.
@@ -51,7 +57,8 @@ def load_result(path: str | Path) -> dict[str, Any]:
     def bad(key: str, what: str) -> ConfigError:
         return ConfigError(f"{path}: {key}: {what}", data.get(key), field=key, file=str(path))
 
-    def numbers(key: str, shape_text: str, width: int | None) -> np.ndarray:
+    def numbers(key: str, shape_text: str, width: int | None,
+                bound: float = MAX_COORDINATE) -> np.ndarray:
         flat = data[key]
         while isinstance(flat, list) and flat and isinstance(flat[0], list):
             flat = [x for row in flat for x in (row if isinstance(row, list) else [row])]
@@ -66,9 +73,12 @@ def load_result(path: str | Path) -> dict[str, Any]:
             raise bad(key, f"expected {shape_text}")
         if not np.all(np.isfinite(arr)):
             raise bad(key, "values must be finite")
+        if np.any(np.abs(arr) > bound):
+            raise bad(key, f"a value of {float(np.max(np.abs(arr))):.3g} is beyond "
+                      f"{bound:g} (not a trajectory of an arm)")
         return arr
 
-    h = numbers("intervals", "a list of knot intervals [s]", None)
+    h = numbers("intervals", "a list of knot intervals [s]", None, bound=np.inf)
     if h.size < 1 or np.any(h < 1e-6) or np.any(h > 1e6):
         raise bad("intervals", "expected at least one interval, every one > 0 s (between "
                   "1e-06 s and 1e+06 s)")
@@ -92,6 +102,8 @@ def load_result(path: str | Path) -> dict[str, Any]:
         raise bad("joint_names", "missing: a result with other than two joints names them")
     _check_robot(data, n, bad)
     _check_constraints(data, n, bad)
+    _check_times(data, h, bad)
+    _check_path(data, n, len(cart), bad)
     dev = data.get("path_deviation")
     if dev is not None and (not isinstance(dev, dict) or not all(
             _is_number(dev.get(k)) for k in ("max", "rms", "time"))):
@@ -110,6 +122,87 @@ def load_result(path: str | Path) -> dict[str, Any]:
         except ConfigError as err:
             raise ConfigError(err.message, err.value, field=err.field, file=str(path)) from None
     return data
+
+
+def _check_times(data: dict[str, Any], h: np.ndarray, bad) -> None:
+    """``total_time`` and ``knot_times`` [s], when present, agree with the intervals."""
+    total = float(np.sum(h))
+    tol = 1e-9 * max(total, 1.0)
+    if "total_time" in data:
+        t = data["total_time"]
+        if not _is_number(t) or abs(t - total) > max(tol, 1e-6 * total):
+            raise bad("total_time", f"expected the sum of the intervals ({total:.6g} s), got "
+                      f"{_short(t)}")
+    if data.get("knot_times") is not None:
+        times = data["knot_times"]
+        expected = np.concatenate([[0.0], np.cumsum(h)])
+        if not isinstance(times, list) or len(times) != len(expected) or \
+                not all(_is_number(x) for x in times):
+            raise bad("knot_times", f"expected {len(expected)} times [s] (0 and the running "
+                      "sum of the intervals)")
+        if np.max(np.abs(np.asarray(times, dtype=float) - expected)) > max(tol, 1e-6 * total):
+            raise bad("knot_times", "they do not match the running sum of the intervals")
+    title = data.get("title")
+    if title is not None and (not isinstance(title, str) or len(title) > MAX_RESULT_TITLE):
+        raise bad("title", f"expected a string of at most {MAX_RESULT_TITLE} characters")
+
+
+def _check_path(data: dict[str, Any], n: int, knots: int, bad) -> None:
+    """``curve``, ``control_points`` and ``path`` (what the path figure and the animation's
+    designed curve are rebuilt from)."""
+    from ..config import CURVES, MAX_POINTS
+
+    kind = data.get("curve")
+    if kind is not None and kind != "" and (
+            not isinstance(kind, str) or kind.strip().lower() not in CURVES):
+        raise bad("curve", f"expected one of {', '.join(CURVES)}, got {_short(kind)}")
+    kind = kind.strip().lower() if isinstance(kind, str) else ""
+    ctrl = data.get("control_points")
+    if ctrl is not None:
+        widths = (n,) if kind == "joints" else (2, 3)
+        shape = (f"a list of {n} joint values per knot" if kind == "joints" else
+                 "a list of [x, y] (or [x, y, z]) per control point [m]")
+        if not isinstance(ctrl, list) or len(ctrl) > MAX_POINTS or not all(
+                isinstance(row, list) and len(row) in widths and all(_is_number(x) for x in row)
+                for row in ctrl):
+            raise bad("control_points", f"expected {shape}, at most {MAX_POINTS} rows (numbers "
+                      "only)")
+        if len({len(row) for row in ctrl}) > 1:
+            raise bad("control_points", f"expected {shape} (rows of one length)")
+        if ctrl and float(np.max(np.abs(np.asarray(ctrl, dtype=float)))) > MAX_COORDINATE:
+            raise bad("control_points", f"a value beyond {MAX_COORDINATE:g}")
+    for key, where in (("order", data), ("path.order", data.get("path"))):
+        if not isinstance(where, dict):
+            continue
+        order = where.get("order")
+        if order is not None and (not isinstance(order, int) or isinstance(order, bool) or
+                                  not 2 <= order <= max(len(ctrl or []), 2)):
+            raise bad(key, f"expected the B-spline order, an integer from 2 to the number of "
+                      f"control points ({len(ctrl or [])}), got {_short(order)}")
+    path = data.get("path")
+    if path is None:
+        return
+    if not isinstance(path, dict):
+        raise bad("path", "expected an object (curve, samples, order, boundary)")
+    if path.get("curve") is not None and (not isinstance(path["curve"], str) or
+                                          path["curve"].strip().lower() not in CURVES):
+        raise bad("path.curve", f"expected one of {', '.join(CURVES)}, got "
+                  f"{_short(path['curve'])}")
+    boundary = path.get("boundary")
+    if boundary is not None and boundary not in ("clamped", "rest"):
+        raise bad("path.boundary", f"expected \"clamped\" or \"rest\", got {_short(boundary)}")
+    samples = path.get("samples")
+    expected = knots - 2 if boundary == "rest" else knots
+    if samples is not None and (not isinstance(samples, int) or isinstance(samples, bool) or
+                                samples != expected):
+        raise bad("path.samples", f"expected the number of knots ({expected}), got "
+                  f"{_short(samples)}")
+
+
+def _short(value: Any) -> str:
+    """A value for a message: its repr, cut to 40 characters."""
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
 
 
 def _no_constant(name: str) -> None:
@@ -151,8 +244,32 @@ def _check_robot(data: dict[str, Any], n: int, bad) -> None:
                                not all(isinstance(k, str) and _is_number(v)
                                        for k, v in locked.items())):
         raise bad("robot", "robot.locked: expected {joint name: position}")
-    if "planar" in desc and not isinstance(desc["planar"], bool):
-        raise bad("robot", "robot.planar: expected true or false")
+    for key in ("planar", "scara_dat", "all_joints"):
+        if desc.get(key) is not None and not isinstance(desc[key], bool):
+            raise bad("robot", f"robot.{key}: expected true or false")
+    for key in ("name",):
+        if desc.get(key) is not None and not isinstance(desc[key], str):
+            raise bad("robot", f"robot.{key}: expected a string")
+    kinds = desc.get("joint_kinds")
+    if kinds is not None and (not isinstance(kinds, list) or
+                              not all(isinstance(k, str) for k in kinds)):
+        raise bad("robot", "robot.joint_kinds: expected a list of joint types")
+    labels = desc.get("plane_labels")
+    if labels is not None and (not isinstance(labels, list) or len(labels) != 2 or
+                               not all(isinstance(x, str) and len(x) <= 40 for x in labels)):
+        raise bad("robot", "robot.plane_labels: expected the plane's two axis names")
+    axes = desc.get("plane_axes")
+    if axes is not None and (not isinstance(axes, list) or len(axes) != 2 or not all(
+            isinstance(a, list) and len(a) == 3 and all(_is_number(x) and abs(x) <= 1.0 + 1e-9
+                                                        for x in a) for a in axes)):
+        raise bad("robot", "robot.plane_axes: expected two unit vectors of 3 numbers")
+    lengths = desc.get("link_lengths")
+    if lengths is not None and (not isinstance(lengths, list) or not all(
+            _is_number(x) and 0 <= x <= MAX_COORDINATE for x in lengths)):
+        raise bad("robot", "robot.link_lengths: expected a list of lengths >= 0 [m]")
+    reach = desc.get("reach")
+    if reach is not None and (not _is_number(reach) or not 0 <= reach <= MAX_COORDINATE):
+        raise bad("robot", "robot.reach: expected a length >= 0 [m]")
 
 
 def _check_constraints(data: dict[str, Any], n: int, bad) -> None:
@@ -204,14 +321,20 @@ def robot_from_result(data: dict[str, Any]):
                   locked=desc.get("locked") or None, locked_units="user",
                   plane=desc.get("plane"), gravity=desc.get("gravity"),
                   require_planar=bool(desc.get("planar", True)))
-    if desc.get("scara_dat") or urdf.suffix.upper() == ".DAT":
-        from ..robot.scara_dat import read_scara_dat
+    try:
+        if desc.get("scara_dat") or urdf.suffix.upper() == ".DAT":
+            from ..robot.scara_dat import read_scara_dat
 
-        robot = RobotModel(urdf, urdf_xml=read_scara_dat(urdf).urdf(),
-                           payload=kwargs["payload"], tip_offset=kwargs["tip_offset"],
-                           plane=kwargs["plane"], gravity=kwargs["gravity"])
-    else:
-        robot = RobotModel(urdf, **kwargs)
+            robot = RobotModel(urdf, urdf_xml=read_scara_dat(urdf).urdf(),
+                               payload=kwargs["payload"], tip_offset=kwargs["tip_offset"],
+                               plane=kwargs["plane"], gravity=kwargs["gravity"])
+        else:
+            robot = RobotModel(urdf, **kwargs)
+    except RobopathError as err:  # name the result's key the robot came from
+        if "robot." not in err.message:
+            err.message = f"robot.urdf: {err.message}"
+            err.args = (err.message,)
+        raise
     names = data.get("joint_names")
     units = data.get("joint_units")
     if names is not None and list(names) != list(robot.joint_names):
@@ -279,7 +402,7 @@ def curve_from_result(data: dict[str, Any]):
 
     None for explicit knots (``curve = "knots"``) and when the curve cannot be rebuilt. The curve
     is accepted only if it reproduces the result's Cartesian knots; the B-spline order is taken
-    from ``path.order`` when the result records it, else orders 4, 3, 2, 5, ... are tried.
+    from ``path.order`` when the result records it, else orders 4, 3, 2, 5, ..., 12 are tried.
 
     Args:
         data: a result JSON.
@@ -297,7 +420,8 @@ def curve_from_result(data: dict[str, Any]):
     orders = [4]
     if kind.strip().lower() == "bspline":
         given = data.get("order") or (data.get("path") or {}).get("order")
-        orders = ([int(given)] if given else []) + [4, 3, 2] + list(range(5, len(pts) + 1))
+        # the recorded order (validated on load), else the usual ones (a file without it)
+        orders = [given] if given else [4, 3, 2] + list(range(5, min(len(pts), 12) + 1))
     scale = max(float(np.ptp(knots)) if knots.size else 1.0, 1e-9)
     for order in dict.fromkeys(orders):
         try:

@@ -15,6 +15,7 @@ the other way clockwise (sign -1).
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass
 
@@ -114,7 +115,10 @@ class TwoLink:
             each ``(theta1, theta2)`` [rad] (not wrapped). The caller checks reach.
         """
         dx, dy = np.asarray(p, dtype=float) - self.origin
-        c2 = (dx * dx + dy * dy - self.l1 ** 2 - self.l2 ** 2) / (2 * self.l1 * self.l2)  # 2.29
+        try:
+            c2 = (dx * dx + dy * dy - self.l1 ** 2 - self.l2 ** 2) / (2 * self.l1 * self.l2)  # 2.29
+        except OverflowError:  # links beyond 1e154 m (a tip offset of 1e308 m): the caller's
+            c2 = -math.inf     # reach check names the knot and the annulus
         cc = min(1.0, max(-1.0, c2))
         s2abs = np.sqrt(1.0 - cc * cc)                                                  # 2.30
         out = []
