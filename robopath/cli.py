@@ -186,13 +186,16 @@ def _problem(args: argparse.Namespace):
     return build_problem(config)
 
 
-def _check_writable(folder: Path | None, file: Path | None) -> None:
+def _check_writable(folder: Path | None, file: Path | None,
+                    names: Sequence[str] = ()) -> None:
     """Fail before any work if an output location cannot be written, creating nothing.
 
     The nearest existing ancestor of each target folder must be a writable folder (the
-    folders themselves are made only when the outputs are written, after the work succeeded).
+    folders themselves are made only when the outputs are written, after the work succeeded),
+    and each of the files ``names`` inside ``folder`` must be writable (not a folder, a special
+    file or an input of this run).
     """
-    from .output.files import writable_target
+    from .output.files import check_targets, writable_target
 
     if file is not None and str(file) == "-":
         file = None  # standard output
@@ -210,6 +213,8 @@ def _check_writable(folder: Path | None, file: Path | None) -> None:
             raise OutputError(f"cannot write to {target}: {probe} is not writable", str(target))
         if file is not None and target == file.parent.absolute() and file.is_dir():
             raise OutputError(f"cannot write {file}: it is a folder", str(file))
+    if folder is not None:
+        check_targets(folder, names)
 
 
 def _print_notes(problem, quiet: bool) -> None:
@@ -239,14 +244,15 @@ def safe_text(text: str) -> str:
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
-    from .output.files import write_result_files
+    from .output.files import result_file_names, write_result_files
     from .planner import plan
 
     out = Path(args.out) if args.out else None
     json_file = Path(args.json) if args.json else None
-    _check_writable(out, json_file)
+    names = result_file_names()
+    _check_writable(out, json_file, names)
     problem = _problem(args)
-    _check_writable(out, json_file)  # again: the config named its URDF, an input too
+    _check_writable(out, json_file, names)  # again: the config named its URDF, an input too
     if args.initial:  # name the option, not the config field, in a length error
         problem.intervals(_floats(args.initial, "--initial"), field="--initial")
     from .interrupt import run_interruptible
@@ -287,22 +293,41 @@ def _cmd_check(args: argparse.Namespace) -> int:
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
-    from .reproduce import reproduce
+    from .output.files import check_targets, result_file_names, write_atomic
+    from .reproduce import CASES, reproduce
 
     out = Path(args.out) if args.out else None
     json_file = Path(args.json) if args.json else None
     md = Path(args.markdown) if args.markdown else None
-    _check_writable(out, json_file)
+    _check_writable(out, json_file, ("summary.json", "tables.txt", "INTERRUPTED.txt"))
+    if out is not None:
+        names = result_file_names()
+        for case in CASES:
+            check_targets(out / case.key, names)
     if md:
         _check_writable(None, md)
-    report = reproduce(out=out, quiet=args.quiet, jobs=args.jobs or None)
-    from .output.files import write_atomic
-
-    if json_file:
-        write_atomic(json_file, report.to_json())
-    if md:
-        write_atomic(md, report.markdown())
+    to_stdout = "-" in (str(json_file), str(md))  # the tables then go to stderr
+    report = reproduce(out=out, quiet=args.quiet, jobs=args.jobs or None,
+                       print_fn=(lambda text: print(text, file=sys.stderr)) if to_stdout
+                       else print)
+    for target, text in ((json_file, report.to_json), (md, report.markdown)):
+        if target is None:
+            continue
+        if str(target) == "-":
+            sys.stdout.write(text())
+            sys.stdout.flush()
+        else:
+            write_atomic(target, text())
     return EXIT_OK if report.all_feasible else EXIT_INFEASIBLE
+
+
+def _protect_result_inputs(data: dict) -> None:
+    """The files a result JSON names (its URDF or SCARA.DAT) are inputs of the run too."""
+    from .output.files import protect_inputs
+
+    urdf = (data.get("robot") or {}).get("urdf")
+    if isinstance(urdf, str) and urdf:
+        protect_inputs(urdf)
 
 
 @contextlib.contextmanager
@@ -325,8 +350,11 @@ def _cmd_plot(args: argparse.Namespace) -> int:
 
     protect_inputs(args.result)
     data = load_result(args.result)
+    _protect_result_inputs(data)
     out = Path(args.out) if args.out else Path(args.result).resolve().parent
-    _check_writable(out, None)
+    from .output.plots import PLOT_FILES
+
+    _check_writable(out, None, list(PLOT_FILES.values()))
     with _naming_result(args.result):
         written = plot_result(data, out)
     for path in written:
@@ -342,6 +370,7 @@ def _cmd_animate(args: argparse.Namespace) -> int:
 
     protect_inputs(args.result)
     data = load_result(args.result)
+    _protect_result_inputs(data)
     if args.html:
         _check_writable(None, Path(args.html))
     if not (0 < args.fps <= MAX_FPS):
@@ -368,9 +397,12 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     from .output.files import protect_inputs
 
     protect_inputs(path)
-    _check_writable(out, None)
+    names = ("sweep.csv", "sweep.parquet", "sweep.png", "sweep_workspace.png")
+    _check_writable(out, None, names)
     sweep = load_sweep(path)
-    protect_inputs(sweep.base, *{c.data.get("robot", {}).get("urdf") for c in sweep.cases})
+    protect_inputs(sweep.base, *{c.data.get("robot", {}).get(key) for c in sweep.cases
+                                 for key in ("urdf", "scara_dat")})
+    _check_writable(out, None, names)  # again: the base config and its URDFs are inputs too
     report = run_sweep(sweep, out, engine=args.engine, address=args.address, jobs=args.jobs,
                        retry_failed=args.retry_failed, quiet=args.quiet)
     rows = [r for r in report.rows if r is not None]

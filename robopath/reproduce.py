@@ -316,11 +316,13 @@ def reproduce(out: Path | None = None, quiet: bool = False, jobs: int | None = N
 
     progress = None
     if not quiet:
+        from rich.console import Console
         from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
+        # on stderr: stdout may carry the summary JSON (--json -)
         progress = Progress(TextColumn("{task.description}"), BarColumn(),
                             TextColumn("{task.completed}/{task.total}"), TimeElapsedColumn(),
-                            transient=True)
+                            transient=True, console=Console(stderr=True))
         progress.start()
         task = progress.add_task("optimising", total=len(cases))
     from .executor import open_executor, run_all

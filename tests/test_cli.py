@@ -328,3 +328,113 @@ def test_result_of_a_scara_dat_with_any_name_can_be_plotted(capsys, tmp_path):
     code, out, err = run(capsys, "plot", tmp_path / "r.json", "--out", tmp_path / "png")
     assert code == 0, err
     assert (tmp_path / "png" / "joint_torques.png").is_file()
+
+
+# ------------------------------------------------------------------------------ file writing
+def _local_config(tmp_path: Path) -> tuple[Path, Path]:
+    """Example 1 (SLSQP) in tmp_path with its own copy of the SCARA URDF: (config, URDF)."""
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text(URDF.read_text())
+    text = (CONFIGS / "example1_bezier.toml").read_text()
+    text = text.replace('urdf = "../urdf/scara.urdf"', f'urdf = "{urdf.as_posix()}"')
+    text = text.replace('method = "hooke-jeeves"', 'method = "slsqp"')
+    assert str(urdf) in text and 'method = "slsqp"' in text
+    return write_toml(tmp_path, text), urdf
+
+
+def test_animate_refuses_to_overwrite_the_urdf_its_result_names(capsys, tmp_path):
+    cfg, urdf = _local_config(tmp_path)
+    code, _, err = run(capsys, "check", cfg, "--intervals", "2", "--json", tmp_path / "r.json")
+    assert code == 0, err
+    assert json.loads((tmp_path / "r.json").read_text())["robot"]["urdf"] == str(urdf)
+    before = urdf.read_bytes()
+    code, _, err = run(capsys, "animate", tmp_path / "r.json", "--html", urdf)
+    assert code == 2
+    msg = one_message(err)
+    assert f"cannot write {urdf}: it is an input of this run" in msg
+    assert urdf.read_bytes() == before
+
+
+@pytest.mark.parametrize("blocker,kind", [("result.json", "folder"), ("trajectory.csv", "fifo"),
+                                          ("overview.png", "folder"), ("path.png", "fifo")])
+def test_plan_out_checks_every_file_before_writing_any(capsys, tmp_path, blocker, kind):
+    """A folder or FIFO at any output name in --out: exit 2 before the plan, nothing written
+    (overview.png is written last; result.json first)."""
+    out = tmp_path / "out"
+    out.mkdir()
+    target = out / blocker
+    if kind == "folder":
+        target.mkdir()
+    else:
+        os.mkfifo(target)
+    code, _, err = run(capsys, "plan", BEZIER, "--optimizer", "slsqp", "--out", out,
+                       "--json", tmp_path / "r.json")
+    assert code == 2
+    msg = one_message(err)
+    assert f"cannot write {target}: it is " + ("a folder" if kind == "folder" else
+                                                "not a regular file") in msg
+    assert [p.name for p in out.iterdir()] == [blocker]
+    assert not (tmp_path / "r.json").exists()
+
+
+def test_plot_out_checks_every_figure_before_writing_any(capsys, tmp_path):
+    code, _, err = run(capsys, "check", BEZIER, "--intervals", "2", "--json", tmp_path / "r.json")
+    assert code == 0, err
+    out = tmp_path / "png"
+    (out / "overview.png").mkdir(parents=True)
+    code, _, err = run(capsys, "plot", tmp_path / "r.json", "--out", out)
+    assert code == 2
+    assert f"cannot write {out / 'overview.png'}: it is a folder" in one_message(err)
+    assert [p.name for p in out.iterdir()] == ["overview.png"]
+
+
+@pytest.mark.parametrize("which", ["config", "urdf"])
+def test_a_hard_link_to_an_input_is_refused_like_the_input(capsys, tmp_path, which):
+    cfg, urdf = _local_config(tmp_path)
+    source = cfg if which == "config" else urdf
+    link = tmp_path / "link.json"
+    os.link(source, link)
+    before = source.read_bytes()
+    code, _, err = run(capsys, "check", cfg, "--intervals", "2", "--json", link)
+    assert code == 2
+    msg = one_message(err)
+    assert f"cannot write {link}: it is an input of this run" in msg
+    assert f"the same file as {source}" in msg
+    assert source.read_bytes() == before and link.read_bytes() == before
+
+
+def test_a_replaced_file_keeps_its_permissions_and_a_new_one_gets_the_umask(capsys, tmp_path):
+    old = tmp_path / "old.json"
+    old.write_text("{}")
+    os.chmod(old, 0o600)
+    new = tmp_path / "new.json"
+    umask = os.umask(0o022)
+    try:
+        for target in (old, new):
+            code, _, err = run(capsys, "check", BEZIER, "--intervals", "2", "--json", target)
+            assert code == 0, err
+    finally:
+        os.umask(umask)
+    assert json.loads(old.read_text())["intervals"] == [2.0] * 8
+    assert stat.S_IMODE(os.stat(old).st_mode) == 0o600
+    assert stat.S_IMODE(os.stat(new).st_mode) == 0o644  # 0666 less the umask 022
+
+
+def test_reproduce_json_dash_writes_the_summary_to_stdout(capsys, tmp_path, monkeypatch):
+    """reproduce --json - : the summary JSON on stdout (the tables on stderr), no file '-'."""
+    import robopath.reproduce as rep
+
+    cases = [c for c in rep.CASES if c.example == 1 and c.curve == "bezier" and
+             c.method == "slsqp"][:2]
+    assert len(cases) == 2
+    monkeypatch.setattr(rep, "CASES", cases)
+    monkeypatch.setattr(rep.Report, "text", lambda self: "TABLES")
+    monkeypatch.chdir(tmp_path)
+    code, out, err = run(capsys, "reproduce", "--json", "-", "--jobs", "1")
+    assert code == 0, err
+    data = json.loads(out)
+    assert [c["method"] for c in data["cases"]] == ["slsqp", "slsqp"]
+    assert [c["start"] for c in data["cases"]] == [c.start for c in cases]
+    assert all(c["feasible"] for c in data["cases"])
+    assert "TABLES" in err and "TABLES" not in out
+    assert not (tmp_path / "-").exists()

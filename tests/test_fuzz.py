@@ -1181,7 +1181,7 @@ def test_json_at_symlink(tmp_path):
 
 @pytest.mark.parametrize("blocker", ["trajectory.csv", "result.json", "joint_positions.png"])
 def test_plan_out_with_a_folder_in_the_way(tmp_path, blocker):
-    """plan --out DIR where one output name is a folder: 2 (or written around), no half file."""
+    """plan --out DIR where one output name is a folder: 2 before the plan, nothing written."""
     cfg = tmp_path / "config.toml"
     cfg.write_text(CONFIG_TEXT.replace('method = "hooke-jeeves"', 'method = "slsqp"'),
                    encoding="utf-8")
@@ -1189,6 +1189,7 @@ def test_plan_out_with_a_folder_in_the_way(tmp_path, blocker):
     (out / blocker).mkdir(parents=True)
     run = run_cli(["plan", cfg, "--out", out, "--quiet"], timeout=60)
     assert_contract(run, f"--out with {blocker} a folder", folders=[tmp_path], codes=(2,))
+    assert sorted(p.name for p in out.iterdir()) == [blocker], "files written before exit 2"
 
 
 # ================================================================================ result JSONs

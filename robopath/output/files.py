@@ -7,34 +7,48 @@ target, so an interrupted run never leaves a half-written file.
 from __future__ import annotations
 
 import os
+import stat
 import tempfile
 from pathlib import Path
+from typing import Iterable
 
 from ..exceptions import OutputError
 from ..results import PlanResult
 
 __all__ = ["write_atomic", "write_result_files", "protect_inputs", "clear_inputs",
-           "writable_target"]
+           "writable_target", "check_targets", "result_file_names", "RESULT_FILES"]
 
+#: The files ``write_result_files`` writes into a folder besides the figures.
+RESULT_FILES = ("result.json", "trajectory.csv")
 
 #: Files that are inputs of the current run: never written (config, URDF, SCARA.DAT, sweep
-#: file, result JSON read by plot/animate).
+#: file, result JSON read by plot/animate, the URDF that result names).
 _INPUTS: set[Path] = set()
+#: The same inputs by (device, inode): a hard link to an input is the input.
+_INPUT_IDS: dict[tuple[int, int], Path] = {}
 
 
 def protect_inputs(*paths: str | Path | None) -> None:
-    """Declare input files of this run: :func:`write_atomic` refuses to replace them."""
+    """Declare input files of this run: :func:`write_atomic` refuses to replace them, under
+    any name (a symlink or a hard link to one included)."""
     for p in paths:
         if p is not None and str(p) != "-":
             try:
-                _INPUTS.add(Path(p).resolve())
+                resolved = Path(p).resolve()
             except (OSError, RuntimeError):  # a symlink loop: cannot be an input we read
-                pass
+                continue
+            _INPUTS.add(resolved)
+            try:
+                st = os.stat(resolved)
+            except OSError:  # not there (yet): its path is protected
+                continue
+            _INPUT_IDS[(st.st_dev, st.st_ino)] = resolved
 
 
 def clear_inputs() -> None:
     """Forget the inputs of a previous run (the command line calls it per command)."""
     _INPUTS.clear()
+    _INPUT_IDS.clear()
 
 
 def writable_target(path: str | Path) -> Path:
@@ -60,17 +74,56 @@ def writable_target(path: str | Path) -> Path:
         resolved = target.resolve()
     except (OSError, RuntimeError) as err:
         raise OutputError(f"cannot write {path}: {err}", str(path)) from None
-    if resolved in _INPUTS:
-        raise OutputError(f"cannot write {path}: it is an input of this run ({resolved}); "
+    same = resolved if resolved in _INPUTS else None
+    if same is None and _INPUT_IDS:
+        try:
+            st = os.stat(resolved)
+            same = _INPUT_IDS.get((st.st_dev, st.st_ino))
+        except OSError:  # not there yet: a new file is no input
+            pass
+    if same is not None:
+        how = "" if same == resolved else f", the same file as {same}"
+        raise OutputError(f"cannot write {path}: it is an input of this run ({resolved}{how}); "
                           "choose another output file", str(path))
     return target
+
+
+def result_file_names(plots: bool = True) -> list[str]:
+    """Every file name :func:`write_result_files` may write into its folder."""
+    names = list(RESULT_FILES)
+    if plots:
+        from .plots import PLOT_FILES
+
+        names += list(PLOT_FILES.values())
+    return names
+
+
+def check_targets(folder: str | Path, names: Iterable[str]) -> None:
+    """Refuse, before any work is done, a folder whose outputs could not all be written.
+
+    Args:
+        folder: the output folder (need not exist yet).
+        names: the file names that will be written inside it.
+
+    Raises:
+        OutputError: ``folder`` is not a folder, or one of ``folder/name`` is refused by
+            :func:`writable_target` (a folder, a special file, an input of this run).
+    """
+    folder = Path(folder)
+    if folder.exists() and not folder.is_dir():
+        raise OutputError(f"cannot write to {folder}: it is not a folder", str(folder))
+    if not folder.exists():
+        return  # nothing inside it yet
+    for name in names:
+        writable_target(folder / name)
 
 
 def write_atomic(path: str | Path, data: str | bytes) -> Path:
     """Write a file atomically (temporary file in the same folder, then rename).
 
     A symlink is written through (its target is replaced, the link stays); a special file
-    (device, FIFO, socket) or an input of this run is refused.
+    (device, FIFO, socket) or an input of this run is refused. A replaced file keeps its
+    permission mode; a new one gets the mode ``open()`` would give it (0666 less the umask).
 
     Args:
         path: the target file; its folder is created if missing.
@@ -94,10 +147,15 @@ def write_atomic(path: str | Path, data: str | bytes) -> Path:
             fh.write(data.encode("utf-8") if isinstance(data, str) else data)
             fh.flush()
             os.fsync(fh.fileno())
-        # mkstemp makes the file 0600: give it the permissions a plain open() would.
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
+        # mkstemp makes the file 0600: keep the replaced file's permissions, else give it
+        # those a plain open() would.
+        try:
+            mode = stat.S_IMODE(os.stat(target).st_mode)
+        except FileNotFoundError:
+            umask = os.umask(0)
+            os.umask(umask)
+            mode = 0o666 & ~umask
+        os.chmod(tmp, mode)
         os.replace(tmp, target)
     except BaseException as err:
         try:
