@@ -8,6 +8,10 @@ are ``concurrent.futures`` futures). The sweep and the thesis reproduction use i
 On Ctrl-C (KeyboardInterrupt) pending work is cancelled and the workers are stopped at once
 (a local pool's processes are terminated; a local Dask cluster is closed), so nothing outlives
 robopath; results already yielded are the caller's to keep.
+
+Warnings a worker raises while it works are not printed by the worker: they travel back with
+the result and are raised again here, so they reach the user the parent's way (``robopath:
+warning: ...``, one line, each once) instead of as raw Python warnings from every process.
 """
 
 from __future__ import annotations
@@ -15,7 +19,9 @@ from __future__ import annotations
 import contextlib
 import multiprocessing
 import os
+import pickle
 import time
+import warnings
 from concurrent.futures import FIRST_COMPLETED, Executor, ProcessPoolExecutor, wait
 from typing import Any, Callable, Iterator, Sequence
 
@@ -121,6 +127,8 @@ def _watch_parent(parent: int) -> None:
     import threading
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    # a warning outside a task (none is expected) as the parent would show it, on one line
+    warnings.formatwarning = _one_line_warning
 
     def watch() -> None:
         while True:
@@ -129,6 +137,27 @@ def _watch_parent(parent: int) -> None:
                 os._exit(1)
 
     threading.Thread(target=watch, daemon=True, name="robopath-watch-parent").start()
+
+
+def _one_line_warning(message, category, *args, **kwargs) -> str:  # noqa: ARG001
+    return f"robopath: warning: {message}\n"
+
+
+def _category(category: type[Warning]) -> type[Warning]:
+    """A warning class the parent can unpickle (by reference), else UserWarning."""
+    try:
+        pickle.loads(pickle.dumps(category))
+    except Exception:  # noqa: BLE001 - a class defined where the parent cannot find it
+        return UserWarning
+    return category
+
+
+def _call(fn: Callable[..., Any], args: tuple) -> tuple[Any, list[tuple[str, type]]]:
+    """In a worker: ``fn(*args)`` and the warnings it raised, as (message, category) pairs,
+    for :func:`run_all` to raise again in the parent (the worker prints none)."""
+    with warnings.catch_warnings(record=True) as caught:
+        result = fn(*args)
+    return result, [(str(w.message), _category(w.category)) for w in caught]
 
 
 def _terminate(pool: ProcessPoolExecutor) -> None:
@@ -150,20 +179,24 @@ def run_all(fn: Callable[..., Any], payloads: Sequence[tuple], executor: Executo
     """Run ``fn(*payload)`` for every payload; yield ``(index, result)`` as each completes.
 
     An exception raised by ``fn`` propagates (callers that want one row per failure catch
-    inside ``fn``). With ``executor=None`` everything runs here, in order.
+    inside ``fn``). With ``executor=None`` everything runs here, in order. The warnings ``fn``
+    raises in a worker are raised again here (module docstring).
     """
     if executor is None:
         for i, p in enumerate(payloads):
             yield i, fn(*p)
         return
-    futures = {executor.submit(fn, *p): i for i, p in enumerate(payloads)}
+    futures = {executor.submit(_call, fn, tuple(p)): i for i, p in enumerate(payloads)}
     pending = set(futures)
     try:
         while pending:
             _interrupt.check()  # a run asked to stop (multi-start inside a plan's thread)
             done, pending = wait(pending, timeout=0.25, return_when=FIRST_COMPLETED)
             for fut in done:
-                yield futures[fut], fut.result()
+                result, caught = fut.result()
+                for message, category in caught:
+                    warnings.warn(message, category, stacklevel=1)
+                yield futures[fut], result
     finally:
         for fut in pending:
             fut.cancel()

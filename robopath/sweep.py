@@ -254,9 +254,39 @@ def _absolute(data: dict[str, Any], folder: Path) -> None:
                 robot[key] = str((folder / robot[key]).resolve())
 
 
-def case_id(data: dict[str, Any]) -> str:
-    """The id of a resolved config: the first 16 hex digits of its canonical JSON's SHA-256."""
-    text = json.dumps(data, sort_keys=True, separators=(",", ":"), default=str)
+def file_digest(path: str | Path) -> str | None:
+    """The SHA-256 (hex) of a file's contents, or None when it cannot be read."""
+    digest = hashlib.sha256()
+    try:
+        with open(path, "rb") as fh:
+            for chunk in iter(lambda: fh.read(1 << 20), b""):
+                digest.update(chunk)
+    except OSError:
+        return None
+    return digest.hexdigest()
+
+
+def case_id(data: dict[str, Any], digests: dict[str, str | None] | None = None) -> str:
+    """The id of a resolved config: the first 16 hex digits of the SHA-256 of its canonical
+    JSON and of the contents of the files it names (``robot.urdf``, ``robot.scara_dat``), so
+    that a URDF or SCARA.DAT edited in place makes new cases (a re-run plans them again).
+
+    Args:
+        data: the case's config (absolute file paths).
+        digests: a cache of :func:`file_digest` by path (many cases share one URDF).
+    """
+    digests = {} if digests is None else digests
+    files = {}
+    robot = data.get("robot")
+    if isinstance(robot, dict):
+        for key in ("urdf", "scara_dat"):
+            name = robot.get(key)
+            if isinstance(name, str) and name:
+                if name not in digests:
+                    digests[name] = file_digest(name)
+                files[key] = digests[name]
+    text = json.dumps({"config": data, "files": files}, sort_keys=True, separators=(",", ":"),
+                      default=str)
     return hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]
 
 
@@ -322,6 +352,7 @@ def load_sweep(path: str | Path, max_cases: int = 100000) -> Sweep:
     combos = list(zip(*(a.values for a in axes))) if mode == "zip" else \
         list(__import__("itertools").product(*(a.values for a in axes)))
     cases = []
+    digests: dict[str, str | None] = {}
     for values in combos:
         data = copy.deepcopy(base_data)
         for axis, value in zip(axes, values):
@@ -342,7 +373,7 @@ def load_sweep(path: str | Path, max_cases: int = 100000) -> Sweep:
             raise ConfigError(f"{path}: {where}: the case {shown} is not a valid config: "
                               f"{err.message}", values, field=axis.key if axis else None,
                               file=str(path)) from None
-        cases.append(SweepCase(tuple(values), data, case_id(data)))
+        cases.append(SweepCase(tuple(values), data, case_id(data, digests)))
     return Sweep(path, base, mode, axes, cases, str(doc.get("title") or base_config.title))
 
 
@@ -360,6 +391,10 @@ def run_case(data: dict[str, Any], source: str) -> dict[str, Any]:
 
         problem = build_problem(config_from_dict(data, source))
         result = plan(problem)
+        if problem.robot.clearance_model is not None:
+            from .robot.collision import restate_clearance_violations
+
+            restate_clearance_violations(result)
         d = result.to_dict()
         row.update(total_time=d["total_time"], feasible=d["feasible"],
                    binding="; ".join(d.get("binding", [])),

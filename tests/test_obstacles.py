@@ -508,9 +508,12 @@ def test_example1_unconstrained_optimum_collides(ex1_free, tmp_path, capsys):
     code, _, err = run_cli(capsys, "check", cfg, "--intervals", intervals)
     assert code == 3, err
     m = re.search(r"clearance: min (-?[0-9.e+-]+) m < lower limit 0 m at t = ([0-9.]+) s "
-                  r"\(link 'link3' and fixture; the arm collides\)", err)
+                  r"\(link 'link3' and fixture overlap: the arm collides; certified lower bound "
+                  r"(-?[0-9.e+-]+) m\)", err)
     assert m, err
-    reported_min, reported_t = float(m.group(1)), float(m.group(2))
+    found, reported_t, reported_min = float(m.group(1)), float(m.group(2)), float(m.group(3))
+    assert reported_min <= found < 0
+    assert found - reported_min <= CERTIFY_TOLERANCE + 1e-9
 
     # Independently: the quill meets the box on the unconstrained trajectory, densely.
     obst = build_problem(config_from_dict(example1([FIXTURE])))
@@ -559,6 +562,49 @@ def test_example1_clearance_plan_is_feasible_and_slower(ex1_free, ex1_clear):
     # (plus the bound's tolerance and the stretch of the re-check).
     assert dmin.min() - 0.01 < OPTIMISER_MARGIN + CERTIFY_TOLERANCE + 5e-4, dmin.min()
     assert cl["time"] == pytest.approx(t[int(np.argmin(dmin))], abs=0.02)
+
+
+def _check_with_limit(tmp_path, capsys, intervals, limit):
+    cfg = tmp_path / f"limit_{limit:.9f}.toml"
+    cfg.write_text(toml_text(example1([FIXTURE], limit)))
+    code, _, err = run_cli(capsys, "check", cfg, "--intervals",
+                           ",".join(repr(float(h)) for h in intervals), "--json",
+                           tmp_path / "c.json")
+    return code, err, json.loads((tmp_path / "c.json").read_text())
+
+
+def test_clearance_message_says_when_only_the_certified_bound_is_below_the_limit(
+        ex1_clear, tmp_path, capsys):
+    """A limit between the certified bound and the least distance found: exit 3 for the bound,
+    and the message says the distances found hold the limit (no collision, no approach)."""
+    _, res = ex1_clear
+    cl = res.to_dict()["clearance"]
+    assert cl["bound"] < cl["min"] - 1e-6, cl   # a gap to put the limit in
+    limit = 0.5 * (cl["bound"] + cl["min"])
+    code, err, data = _check_with_limit(tmp_path, capsys, res.intervals, limit)
+    assert code == 3, err
+    line = next(ln for ln in err.splitlines() if ln.startswith("  - clearance"))
+    assert line == (f"  - clearance: certified lower bound {cl['bound']:.6g} m < lower limit "
+                    f"{limit:.6g} m (link 'link3' and fixture: the least distance found, "
+                    f"{cl['min']:.6g} m at t = {cl['time']:.4g} s, holds the limit, but a closer "
+                    "approach between the samples is not ruled out)")
+    assert "collide" not in err
+    assert data["violations"] == [line[4:]]
+    assert data["clearance"]["min"] == pytest.approx(cl["min"], abs=1e-12)
+
+
+def test_clearance_message_says_closer_than_the_limit_without_touching(
+        ex1_clear, tmp_path, capsys):
+    _, res = ex1_clear
+    cl = res.to_dict()["clearance"]
+    limit = cl["min"] + 0.002
+    code, err, data = _check_with_limit(tmp_path, capsys, res.intervals, limit)
+    assert code == 3, err
+    assert data["violations"] == [
+        f"clearance: min {cl['min']:.6g} m < lower limit {limit:.6g} m at t = "
+        f"{cl['time']:.4g} s (link 'link3' and fixture: closer than the limit, not touching; "
+        f"certified lower bound {cl['bound']:.6g} m)"]
+    assert "collide" not in err
 
 
 # ============================================================================================

@@ -377,8 +377,10 @@ values = [0.8, 5.0]
     assert again["feasible"] is False and "knot" in again["error"]
 
 
-def test_retry_failed_after_fixing_the_cause(study, tmp_path):
-    """A case fails on a broken URDF; once the file is fixed only --retry-failed plans it."""
+def test_retry_failed_and_fixing_the_cause(study, tmp_path):
+    """A case fails on a broken URDF: a re-run keeps the failed row, --retry-failed plans it
+    again; once the file is fixed in place its case is a new one (the id hashes the URDF's
+    contents), planned by a plain re-run."""
     write_base(tmp_path)
     (tmp_path / "arm.urdf").write_text("this is not xml")
     sweep_file = write_sweep(tmp_path, f"""\
@@ -396,12 +398,13 @@ values = ["{URDF.as_posix()}", "arm.urdf"]
     # The URDF axis is relative to the sweep file.
     assert rows[1]["robot.urdf"] == str((tmp_path / "arm.urdf").resolve())
 
+    report = run_sweep(load_sweep(sweep_file), out, jobs=1, quiet=True)
+    assert report.ran == 0 and report.rows[1]["error"]                 # skipped: still failed
+    report = run_sweep(load_sweep(sweep_file), out, jobs=1, quiet=True, retry_failed=True)
+    assert report.ran == 1 and "arm.urdf" in report.rows[1]["error"]   # tried again
+
     shutil.copyfile(URDF, tmp_path / "arm.urdf")
     assert main(argv) == 0
-    _, rows = read_csv(out / "sweep.csv")
-    assert rows[1]["feasible"] == "False" and rows[1]["error"]       # skipped: still failed
-
-    assert main(argv + ["--retry-failed"]) == 0
     _, rows = read_csv(out / "sweep.csv")
     ref = study["refs"][(0.0, 10.0)]
     for r in rows:
@@ -516,3 +519,74 @@ def test_grid_and_zip_case_counts(tmp_path):
     zipped = load_sweep(write_sweep(tmp_path, 'base = "base.toml"\nmode = "zip"\n' + axes,
                                     "z.toml"))
     assert [tuple(c.values) for c in zipped.cases] == [(0.0, 4.0), (1.0, 5.0), (2.0, 6.0)]
+
+
+def test_case_ids_follow_the_urdf_and_scara_dat_contents(tmp_path):
+    """Editing the URDF (or SCARA.DAT) in place gives new case ids, so a re-run plans the cases
+    again; the same contents keep the ids (and the finished cases)."""
+    urdf = tmp_path / "arm.urdf"
+    text = URDF.read_text()
+    urdf.write_text(text)
+    base = write_base(tmp_path)
+    base.write_text(base.read_text().replace(URDF.as_posix(), urdf.as_posix()))
+    sweep_file = write_sweep(tmp_path, 'base = "base.toml"\n[[axis]]\nkey = "robot.payload"\n'
+                             "values = [0.0, 1.0]\n")
+    first = load_sweep(sweep_file)
+    assert [c.data["robot"]["urdf"] for c in first.cases] == [str(urdf)] * 2
+    out = tmp_path / "out"
+    report = run_sweep(first, out, jobs=1, quiet=True)
+    assert report.ran == 2 and not report.interrupted
+    # Rewritten with the same bytes: same ids, nothing to run.
+    urdf.write_text(text)
+    same = load_sweep(sweep_file)
+    assert [c.id for c in same.cases] == [c.id for c in first.cases]
+    assert run_sweep(same, out, jobs=1, quiet=True).ran == 0
+    # Link 1 twice as heavy: new ids, both cases planned again, with larger torques.
+    heavier = text.replace('<mass value="3.38"/>', '<mass value="6.76"/>', 1)
+    assert heavier != text
+    urdf.write_text(heavier)
+    edited = load_sweep(sweep_file)
+    assert not {c.id for c in edited.cases} & {c.id for c in first.cases}
+    again = run_sweep(edited, out, jobs=1, quiet=True)
+    assert again.ran == 2
+    torque = lambda c: json.loads((out / "cases" / c.id / "result.json").read_text())[  # noqa
+        "constraints"]["torque"]["max"]
+    assert torque(edited.cases[0]) != torque(first.cases[0])
+
+    # A SCARA.DAT named by the base config: its contents are in the id too.
+    dat = tmp_path / "SCARA.DAT"
+    dat_text = (CONFIGS / "SCARA.DAT").read_text()
+    dat.write_text(dat_text)
+    base.write_text(base.read_text().replace(f'urdf = "{urdf.as_posix()}"',
+                                             f'scara_dat = "{dat.as_posix()}"'))
+    a = [c.id for c in load_sweep(sweep_file).cases]
+    dat.write_text(dat_text + "\n")
+    b = [c.id for c in load_sweep(sweep_file).cases]
+    assert len(set(a)) == 2 and not set(a) & set(b)
+
+
+def test_worker_warnings_come_back_to_the_parent_and_are_not_printed_raw(tmp_path, capfd):
+    """A warning raised in a spawned worker (a URDF velocity limit of 0, ignored) is raised again
+    in robopath's process, where the command line shows it as one 'robopath: warning:' line;
+    the workers print nothing themselves."""
+    from robopath.exceptions import RobopathWarning
+
+    urdf = tmp_path / "arm.urdf"
+    text = URDF.read_text()
+    assert text.count('velocity="3.49065850"') == 1
+    urdf.write_text(text.replace('velocity="3.49065850"', 'velocity="0"'))
+    base = write_base(tmp_path)
+    base.write_text(base.read_text().replace(URDF.as_posix(), urdf.as_posix())
+                    .replace("[limits]", "[limits]\nfrom_urdf = true"))
+    sweep_file = write_sweep(tmp_path, 'base = "base.toml"\n[[axis]]\nkey = "robot.payload"\n'
+                             "values = [0.0, 1.0]\n")
+    capfd.readouterr()
+    with pytest.warns(RobopathWarning) as record:
+        code = main(["sweep", str(sweep_file), "--out", str(tmp_path / "out"), "--jobs", "2",
+                     "--quiet"])
+    out, err = capfd.readouterr()
+    assert code == 0, err
+    messages = [str(w.message) for w in record if "unusable URDF limits" in str(w.message)]
+    assert messages and all(m == f"{urdf}: joint 'joint1' has unusable URDF limits "
+                            "(velocity 0.0); treated as absent" for m in messages), messages
+    assert "unusable" not in err and "Warning" not in err, err   # nothing printed by a worker

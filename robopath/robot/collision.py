@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Sequence
+from typing import TYPE_CHECKING, Any, Sequence
 
 import coal
 import numpy as np
@@ -30,7 +30,8 @@ if TYPE_CHECKING:  # pragma: no cover
     from .model import RobotModel
 
 __all__ = ["Obstacle", "ClearanceModel", "AUTO_RADIUS", "Clearance",
-           "obstacles_from_dicts", "attach_obstacles"]
+           "obstacles_from_dicts", "attach_obstacles", "clearance_violation",
+           "restate_clearance_violations"]
 
 def AUTO_RADIUS(length: float) -> float:  # noqa: N802 - a documented rule, named as a constant
     """Radius of the capsule given to a link without collision geometry [m]."""
@@ -309,3 +310,54 @@ def attach_obstacles(robot: "RobotModel", items: Sequence[dict]) -> "ClearanceMo
     model = ClearanceModel(robot, obstacles_from_dicts(items), package_dirs(robot.urdf_path))
     robot.clearance_model = model
     return model
+
+
+def clearance_violation(info: dict[str, Any], lower: float) -> str:
+    """The violation line of a clearance below its limit, saying what the re-check found.
+
+    The certified re-check reports the least distance it found (``min``, attained at ``time``)
+    and a certified lower bound of the true least distance (``bound``); the limit is violated
+    when the bound is below it. Three findings, said as such:
+
+    * ``min < 0``: the arm overlaps the obstacle at ``time`` (it collides);
+    * ``0 <= min < lower``: the arm comes closer than the limit, without touching;
+    * ``min >= lower > bound``: every distance found holds the limit, but the certificate cannot
+      rule out a closer approach between the samples (within its tolerance).
+
+    Args:
+        info: the clearance's certificate (``min``, ``bound`` [m], ``time`` [s], ``link``,
+            ``obstacle_label``), as the re-check records it.
+        lower: the clearance limit [m].
+
+    Returns:
+        One line, starting ``clearance:``.
+    """
+    found, bound, t = float(info["min"]), float(info["bound"]), info.get("time")
+    when = "" if t is None else f" at t = {float(t):.4g} s"
+    pair = f"link {info['link']!r} and {info['obstacle_label']}"
+    if found < 0:
+        return (f"clearance: min {found:.6g} m < lower limit {lower:.6g} m{when} ({pair} "
+                f"overlap: the arm collides; certified lower bound {bound:.6g} m)")
+    if found < lower:
+        return (f"clearance: min {found:.6g} m < lower limit {lower:.6g} m{when} ({pair}: "
+                f"closer than the limit, not touching; certified lower bound {bound:.6g} m)")
+    return (f"clearance: certified lower bound {bound:.6g} m < lower limit {lower:.6g} m "
+            f"({pair}: the least distance found, {found:.6g} m{when}, holds the limit, but a "
+            "closer approach between the samples is not ruled out)")
+
+
+def restate_clearance_violations(result: Any) -> None:
+    """Replace a result's clearance violation line by :func:`clearance_violation`'s (in place).
+
+    Args:
+        result: a :class:`~robopath.results.PlanResult` (its ``violations`` and the re-check's
+            clearance values).
+    """
+    values = getattr(result.evaluation, "values", {}).get("clearance")
+    if values is None or not values.info or "bound" not in values.info:
+        return
+    lower = float(values.lower[0])
+    result.violations = [clearance_violation(values.info, lower)
+                         if line.startswith("clearance: min ") else line
+                         for line in result.violations]
+
