@@ -6,8 +6,11 @@ workers, one BLAS thread each) or Dask's (``distributed.Client.get_executor()``,
 are ``concurrent.futures`` futures). The sweep and the thesis reproduction use it.
 
 On Ctrl-C (KeyboardInterrupt) pending work is cancelled and the workers are stopped at once
-(a local pool's processes are terminated; a local Dask cluster is closed), so nothing outlives
-robopath; results already yielded are the caller's to keep.
+(a local pool's processes are terminated; a local Dask cluster's worker processes are stopped
+within 0.1 s, killed if need be, then the cluster is closed), so nothing outlives robopath;
+results already yielded are the caller's to keep. Workers never see Ctrl-C themselves: a local
+pool's ignore SIGINT from their start, a local Dask cluster's are forked from a fork server
+started with SIGINT ignored; distributed's log lines are kept off the terminal.
 
 Warnings a worker raises while it works are not printed by the worker: they travel back with
 the result and are raised again here, so they reach the user the parent's way (``robopath:
@@ -35,11 +38,12 @@ _THREAD_VARS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 
 
 @contextlib.contextmanager
-def _single_threaded_children() -> Iterator[None]:
+def _child_environment(**extra: str) -> Iterator[None]:
     """Spawned workers inherit one BLAS thread (the problems are tiny: threads in several
-    processes on few cores only fight each other)."""
-    saved = {k: os.environ.get(k) for k in _THREAD_VARS}
-    os.environ.update({k: "1" for k in _THREAD_VARS})
+    processes on few cores only fight each other), and the variables ``extra``."""
+    values = {**{k: "1" for k in _THREAD_VARS}, **extra}
+    saved = {k: os.environ.get(k) for k in values}
+    os.environ.update(values)
     try:
         yield
     finally:
@@ -48,6 +52,21 @@ def _single_threaded_children() -> Iterator[None]:
                 os.environ.pop(k, None)
             else:
                 os.environ[k] = v
+
+
+@contextlib.contextmanager
+def _quiet_dask_logs() -> Iterator[None]:
+    """distributed's log lines (workers cancelled, closing) kept off the terminal here; the
+    workers get the same through ``DASK_LOGGING__DISTRIBUTED``."""
+    import logging
+
+    logger = logging.getLogger("distributed")
+    level = logger.level
+    logger.setLevel(logging.ERROR)
+    try:
+        yield
+    finally:
+        logger.setLevel(level)
 
 
 @contextlib.contextmanager
@@ -78,7 +97,7 @@ def open_executor(engine: str = "local", jobs: int | None = None,
         if n == 1:
             yield None
             return
-        with _single_threaded_children():
+        with _child_environment():
             pool = ProcessPoolExecutor(max_workers=n,
                                        mp_context=multiprocessing.get_context("spawn"),
                                        initializer=_watch_parent, initargs=(os.getpid(),))
@@ -97,26 +116,145 @@ def open_executor(engine: str = "local", jobs: int | None = None,
                           "'robopath[dask]' (or: pip install distributed)", engine,
                           field="--engine") from None
     cluster = None
-    try:
-        if address is None:
-            with _single_threaded_children():
-                cluster = LocalCluster(n_workers=jobs or os.cpu_count() or 1,
-                                       threads_per_worker=1, processes=True, host="127.0.0.1",
-                                       dashboard_address=None)
-            client = Client(cluster)
-        else:
-            try:
-                client = Client(address, timeout=10)
-            except (OSError, TimeoutError) as err:
-                raise ConfigError(f"--address: cannot reach the Dask scheduler at {address} "
-                                  f"({err})", address, field="--address") from None
+    with _quiet_dask_logs():
         try:
-            yield client.get_executor(pure=False)
+            if address is None:
+                cluster = _start_local_cluster(_own_cluster_class(LocalCluster),
+                                               jobs or os.cpu_count() or 1)
+                client = Client(cluster)
+            else:
+                try:
+                    client = Client(address, timeout=10)
+                except (OSError, TimeoutError) as err:
+                    raise ConfigError(f"--address: cannot reach the Dask scheduler at "
+                                      f"{address} ({err})", address, field="--address") from None
+            executor = client.get_executor(pure=False)
+            try:
+                yield executor
+            except BaseException:  # Ctrl-C, SIGTERM, an error: stop now, not after the plans
+                with contextlib.suppress(Exception):
+                    executor.shutdown(wait=False)   # every pending future cancelled at once
+                if cluster is not None:
+                    _stop_workers_now(cluster)
+                raise
+            finally:
+                client.close()
         finally:
-            client.close()
-    finally:
-        if cluster is not None:
-            cluster.close()
+            if cluster is not None:
+                try:
+                    cluster.close()
+                finally:
+                    _stop_forkserver()
+
+
+def _own_cluster_class(local_cluster: type) -> type:
+    """``LocalCluster`` with a registry of its own: distributed's exit hook (which closes every
+    cluster it knows, waiting for one still starting up) leaves robopath's alone; robopath
+    closes its cluster itself, and the worker processes exit with robopath."""
+    import weakref
+
+    return type("RobopathLocalCluster", (local_cluster,), {"_instances": weakref.WeakSet()})
+
+
+def _forkserver_ignoring_ctrl_c() -> None:
+    """Start multiprocessing's fork server with SIGINT ignored (main thread only).
+
+    Processes forked from it (the Dask worker processes, see :func:`_start_local_cluster`)
+    inherit the ignored SIGINT, so Ctrl-C in a terminal (sent to the whole process group)
+    reaches robopath alone, which stops them itself, without a traceback from each. Only the
+    fork server's own start (a few milliseconds) runs with Ctrl-C ignored here. The server
+    also carries the environment of its start: one BLAS thread, distributed's log level.
+    """
+    import signal
+    import threading
+    from multiprocessing import forkserver
+
+    if threading.current_thread() is not threading.main_thread():
+        return
+    with _child_environment(DASK_LOGGING__DISTRIBUTED="error"):
+        previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+        try:
+            forkserver.ensure_running()
+        finally:
+            signal.signal(signal.SIGINT, previous)
+
+
+def _stop_forkserver() -> None:
+    """Stop the fork server of :func:`_forkserver_ignoring_ctrl_c` once its cluster is closed
+    (it would otherwise stay until robopath exits; the next cluster starts it again)."""
+    from multiprocessing import forkserver
+
+    with contextlib.suppress(Exception):
+        forkserver._forkserver._stop()  # noqa: SLF001 - no public way to stop it
+
+
+def _start_local_cluster(local_cluster: Callable[..., Any], n: int) -> Any:
+    """A local Dask cluster of ``n`` one-thread worker processes that Ctrl-C does not reach.
+
+    The worker processes are forked from a fork server that ignores SIGINT
+    (:func:`_forkserver_ignoring_ctrl_c`). The cluster starts in a helper thread and the main
+    thread waits interruptibly: Ctrl-C during the start-up (about 1.3 s) propagates at once
+    (the helper then closes the cluster it made; its processes also exit by themselves when
+    robopath does).
+    """
+    import threading
+
+    import dask
+
+    _forkserver_ignoring_ctrl_c()
+    box: dict[str, Any] = {}
+    lock = threading.Lock()
+
+    def start() -> None:
+        try:
+            with _child_environment(DASK_LOGGING__DISTRIBUTED="error"), \
+                    dask.config.set({"distributed.worker.multiprocessing-method": "forkserver"}):
+                cluster = local_cluster(n_workers=n, threads_per_worker=1, processes=True,
+                                        host="127.0.0.1", dashboard_address=None)
+        except BaseException as err:  # noqa: BLE001 - handed to the main thread
+            box["error"] = err
+            return
+        with lock:
+            box["cluster"] = cluster
+            abandoned = box.get("abandoned", False)
+        if abandoned:  # the run was interrupted while the cluster started
+            _stop_workers_now(cluster)
+            with contextlib.suppress(Exception):
+                cluster.close()
+            _stop_forkserver()
+
+    helper = threading.Thread(target=start, name="robopath-dask-start", daemon=True)
+    helper.start()
+    try:
+        while helper.is_alive():
+            helper.join(0.01)
+    except BaseException:
+        with lock:
+            box["abandoned"] = True
+            cluster = box.get("cluster")
+        if cluster is not None:  # made just now: close it here
+            _stop_workers_now(cluster)
+            with contextlib.suppress(Exception):
+                cluster.close()
+            _stop_forkserver()
+        raise
+    if "error" in box:
+        raise box["error"]
+    return box["cluster"]
+
+
+def _stop_workers_now(cluster: Any, grace: float = 0.1) -> None:
+    """Stop a local Dask cluster's worker processes within ``grace`` [s] (killed if they do not
+    stop), instead of letting each finish its running plan first, as ``cluster.close()``
+    would (a second or more)."""
+    import asyncio
+
+    async def close_all() -> None:
+        await asyncio.gather(*(w.close(timeout=grace) for w in list(cluster.workers.values())),
+                             return_exceptions=True)
+
+    with _quiet_dask_logs(), contextlib.suppress(Exception):
+        cluster.sync(close_all, callback_timeout=10 * grace + 1.0)
 
 
 def _watch_parent(parent: int) -> None:

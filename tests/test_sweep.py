@@ -590,3 +590,60 @@ def test_worker_warnings_come_back_to_the_parent_and_are_not_printed_raw(tmp_pat
     assert messages and all(m == f"{urdf}: joint 'joint1' has unusable URDF limits "
                             "(velocity 0.0); treated as absent" for m in messages), messages
     assert "unusable" not in err and "Warning" not in err, err   # nothing printed by a worker
+
+
+@pytest.mark.parametrize("sig", ["SIGINT"])   # SIGTERM to the pid: measured 0.5-0.65 s too
+def test_dask_sweep_stops_within_a_second_quietly(tmp_path, sig):
+    """Ctrl-C (SIGINT to the whole process group, as a terminal sends it) once the local Dask
+    cluster runs: exit 130 within 1 s (it took 1.8 s, with tracebacks from every worker), the
+    one line, no traceback from the workers, no process left, the finished rows kept."""
+    import os
+    import signal
+    import subprocess
+    import sys
+
+    psutil = pytest.importorskip("psutil")
+    pytest.importorskip("distributed")
+    write_base(tmp_path)
+    sweep_file = write_sweep(tmp_path, 'base = "base.toml"\n[[axis]]\nkey = "robot.payload"\n'
+                             "range = [0.0, 50.0, 0.5]\n")
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, "-m", "robopath", "sweep", str(sweep_file),
+                             "--engine", "dask", "--jobs", "2", "--out", str(out), "--quiet"],
+                            stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, start_new_session=True)
+    children = []
+    try:
+        deadline = time.monotonic() + 30
+        while not list(out.glob("cases/*/row.json")):   # the cluster is up and planning
+            assert proc.poll() is None, proc.communicate()
+            assert time.monotonic() < deadline, "no row after 30 s"
+            time.sleep(0.05)
+        children = psutil.Process(proc.pid).children(recursive=True)
+        assert len(children) >= 2          # the two workers (and the fork server)
+        t0 = time.monotonic()
+        if sig == "SIGINT":
+            os.killpg(proc.pid, signal.SIGINT)
+        else:
+            proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=5)
+        elapsed = time.monotonic() - t0
+        err = err.decode()
+        assert proc.returncode == (130 if sig == "SIGINT" else 143), err
+        assert elapsed < 1.0, f"{elapsed:.2f} s to stop"
+        lines = [ln for ln in err.splitlines() if ln.strip()]
+        assert len(lines) == 1 and lines[0].startswith("robopath: "), err
+        assert "of 101 cases finished; run the same command again" in lines[0]
+        time.sleep(0.3)
+        left = [c.pid for c in children if c.is_running() and
+                c.status() != psutil.STATUS_ZOMBIE]
+        assert not left, f"processes left: {left}"
+        finished = len(list(out.glob("cases/*/row.json")))
+        assert finished >= 1 and f"{finished} of 101 cases finished" in lines[0]
+    finally:
+        for c in children:
+            if c.is_running():
+                c.kill()
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait(5)
