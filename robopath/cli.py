@@ -513,19 +513,13 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     clear_inputs()
     planner.PARALLEL_STARTS = True  # robopath's own main module is safe to re-import
-    for option in ("jobs",):
-        value = getattr(args, option, None)
-        if value is not None and value < 1 and not (args.command == "reproduce" and value == 0):
-            print(f"robopath: error: --{option}: must be >= 1, got {value}", file=sys.stderr)
-            return EXIT_INPUT
+    jobs = getattr(args, "jobs", None)  # reproduce's default 0 is "one per core"
+    if jobs is not None and jobs < 1 and not (args.command == "reproduce" and jobs == 0):
+        print(f"robopath: error: --jobs: must be >= 1, got {jobs}", file=sys.stderr)
+        return EXIT_INPUT
     try:
         return _COMMANDS[args.command](args)
-    except InputError as err:
-        if debug:
-            traceback.print_exc()
-        print(f"robopath: error: {one_line(err.message)}", file=sys.stderr)
-        return EXIT_INPUT
-    except RobopathError as err:
+    except RobopathError as err:  # bad input (InputError) and every other robopath error
         if debug:
             traceback.print_exc()
         print(f"robopath: error: {one_line(err.message)}", file=sys.stderr)

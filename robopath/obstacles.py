@@ -67,6 +67,11 @@ def surface_points(obstacle: dict[str, Any], n: int = 24) -> np.ndarray:
     return local @ rot.T + np.asarray(obstacle["position"], dtype=float)
 
 
-def label(obstacle: dict[str, Any], index: int) -> str:
-    """How messages and figures name an obstacle: its name, else ``obstacle <index>``."""
-    return obstacle.get("name") or f"obstacle {index}"
+def label(name: str | None, index: int) -> str:
+    """How messages and figures name an obstacle: its name, else ``obstacle <index>``.
+
+    Args:
+        name: the obstacle's ``name`` (None or empty: unnamed).
+        index: its 0-based index in the config's ``[[obstacles]]``.
+    """
+    return name or f"obstacle {index}"

@@ -533,7 +533,8 @@ def draw_obstacles(ax: "Axes", obstacles: Sequence[dict[str, Any]], e1: Sequence
         ax.add_patch(Polygon(hull, closed=True, fc="0.8", ec="0.3", hatch="//", lw=1.0,
                              alpha=0.8, zorder=1.5, label="obstacles" if i == 0 else None))
         centre = hull.mean(axis=0)
-        ax.annotate(label(ob, i), centre, ha="center", va="center", fontsize=8, color="0.15")
+        ax.annotate(label(ob.get("name"), i), centre, ha="center", va="center", fontsize=8,
+                    color="0.15")
 
 
 def _curve_points(curve: "CurvePath | str | None", control_points: np.ndarray,

@@ -228,7 +228,7 @@ def _check_robot(data: dict[str, Any], n: int, bad) -> None:
                                not all(isinstance(j, str) for j in joints)):
         raise bad("robot", f"robot.joints: expected {n} joint names (one per column of "
                   "joint_knots_deg)")
-    for key in ("tip", "plane"):
+    for key in ("tip", "plane", "name"):
         if desc.get(key) is not None and not isinstance(desc[key], str):
             raise bad("robot", f"robot.{key}: expected a string")
     for key, size in (("tip_offset", 3), ("gravity", 3)):
@@ -247,9 +247,6 @@ def _check_robot(data: dict[str, Any], n: int, bad) -> None:
     for key in ("planar", "scara_dat", "all_joints"):
         if desc.get(key) is not None and not isinstance(desc[key], bool):
             raise bad("robot", f"robot.{key}: expected true or false")
-    for key in ("name",):
-        if desc.get(key) is not None and not isinstance(desc[key], str):
-            raise bad("robot", f"robot.{key}: expected a string")
     kinds = desc.get("joint_kinds")
     if kinds is not None and (not isinstance(kinds, list) or
                               not all(isinstance(k, str) for k in kinds)):

@@ -24,6 +24,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..exceptions import URDFError
+from ..obstacles import label as obstacle_label
 from ..obstacles import rpy_matrix
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -61,7 +62,7 @@ class Obstacle:
     @property
     def label(self) -> str:
         """How messages name it: its name, else ``obstacle <index>``."""
-        return self.name if self.name else f"obstacle {self.index}"
+        return obstacle_label(self.name, self.index)
 
     @property
     def key(self) -> int | str:
