@@ -45,9 +45,16 @@ does, and to the pid alone) and SIGTERM to ``robopath reproduce --quiet`` after 
 on stderr, no traceback, no child left.
 
 Most cases run in process (``robopath.cli.main(argv)`` with stdout/stderr redirected) in a
-forked copy of the test process (about 4 ms; a segfault in native code then fails one case
+forked copy of the test process (about 20 ms; a segfault in native code then fails one case
 instead of killing the run), each in a fresh folder, under a watchdog (SIGALRM) so that a hang
-fails the case too.
+fails the case too. Every command runs once in the test process first (``warm_imports``), so
+that the forks start with robopath's lazily imported modules loaded: a case then costs its own
+work (a typical check about 25 ms, 1-90 ms in all) instead of 0.3-0.5 s of imports each time.
+
+Cost, measured on this 2-core machine: all 2038 generated cases (the default,
+``ROBOPATH_FUZZ_SCALE=1``) and the parametrised ones, 81 tests, in 115-122 s (the file before the
+warm-up: 20 % of the cases, 408, in 84 s). ``ROBOPATH_FUZZ_SCALE=0.2`` runs a fifth of the
+generated cases (39 s), ``ROBOPATH_FUZZ_SCALE=5`` five times as many.
 A failing assertion shows the argv and the mutated input (as a diff against the shipped file).
 """
 
@@ -107,9 +114,9 @@ PNG_END = b"IEND\xaeB`\x82"
 WATCHDOG_S = 30.0    # one in-process command longer than this is a hang
 
 
-#: The share of the generated cases run (the full 2038 take about 8 minutes on this machine's
-#: 2 cores, beyond the suite's budget beside the other tests): ROBOPATH_FUZZ_SCALE=1 runs all.
-FUZZ_SCALE = float(os.environ.get("ROBOPATH_FUZZ_SCALE", "0.2"))
+#: The share of the generated cases run: 1 (the default) runs all 2038 (about 95 s of the
+#: file's 115-122 s on this machine's 2 cores), 0.2 a fifth, 5 five times as many.
+FUZZ_SCALE = float(os.environ.get("ROBOPATH_FUZZ_SCALE", "1"))
 
 
 def _settings(n: int, slow: bool = False):
@@ -376,6 +383,31 @@ def diff(base: str, new: str, name: str) -> str:
 @pytest.fixture(scope="module")
 def work_root(tmp_path_factory) -> Path:
     return tmp_path_factory.mktemp("fuzz")
+
+
+@pytest.fixture(scope="module", autouse=True)
+def warm_imports(tmp_path_factory) -> None:
+    """Every command once in this process, before any case forks from it.
+
+    robopath imports its modules (the planner, Pinocchio's model, the figures, matplotlib's
+    fonts, the sweep) when a command first needs them; a forked case that starts cold pays
+    that again every time (0.3-0.5 s: most of a case), a warm one only its own work (about
+    25 ms for a check).
+    """
+    d = tmp_path_factory.mktemp("warm")
+    cfg = d / "config.toml"
+    cfg.write_text(CONFIG_TEXT.replace('method = "hooke-jeeves"', 'method = "slsqp"'),
+                   encoding="utf-8")
+    result = d / "r.json"
+    sweep = _write_sweep(d, SWEEP_TEXT.replace("values = [0, 1]", "values = [0]"))
+    for argv in (["plan", cfg, "--json", result, "--quiet"],
+                 ["check", cfg, "--intervals", "1.0", "--scara-dat", SCARA_DAT, "--quiet"],
+                 ["info", URDF, "--json"], ["info", SCARA_DAT],
+                 ["animate", result, "--html", d / "a.html", "--fps", "2"],
+                 ["plot", result, "--out", d / "png"],
+                 ["sweep", sweep, "--out", d / "sweep", "--jobs", "1", "--quiet"]):
+        run = _run_here(argv)
+        assert run.exc is None and run.code in (0, 3), describe(run, "warm-up")
 
 
 @contextlib.contextmanager
