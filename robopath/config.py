@@ -140,7 +140,9 @@ class OptimizerConfig:
     """``[optimizer]``.
 
     Attributes:
-        method: hooke-jeeves | slsqp | hooke-jeeves+slsqp.
+        method: auto (the default: SLSQP on short paths, IPOPT on long ones, see
+            :mod:`robopath.optimize.auto`) | hooke-jeeves (the thesis's) | slsqp | ipopt |
+            hooke-jeeves+slsqp.
         initial: initial interval(s) [s]: one value for every interval, or one per interval.
         step: Hooke-Jeeves initial step [s] (None: a tenth of each initial interval).
         tolerance: Hooke-Jeeves final step [s].
@@ -155,7 +157,7 @@ class OptimizerConfig:
         seed: the random seed of the extra starts.
     """
 
-    method: str = "hooke-jeeves"
+    method: str = "auto"
     initial: float | list[float] = 7.0
     step: float | None = None
     tolerance: float = 1e-3

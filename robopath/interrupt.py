@@ -12,13 +12,37 @@ from __future__ import annotations
 import threading
 from typing import Any, Callable
 
-__all__ = ["Stopped", "check", "run_interruptible"]
+__all__ = ["Stopped", "check", "run_interruptible", "report_best", "StopToken"]
 
 _local = threading.local()
 
 
 class Stopped(Exception):
     """The run was asked to stop (Ctrl-C or SIGTERM in the thread that started it)."""
+
+
+class StopToken(threading.Event):
+    """A run's stop request, and the best feasible intervals its optimiser has reported.
+
+    Attributes:
+        best: the intervals of least total time reported by :func:`report_best` [s], or None.
+    """
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.best = None
+
+
+def report_best(h) -> None:
+    """An optimiser's feasible point of lower T than the last one reported (kept for an
+    interrupted run's result; ignored outside :func:`run_interruptible`)."""
+    token = getattr(_local, "token", None)
+    if token is not None:
+        import numpy as np
+
+        h = np.array(h, dtype=float)
+        if token.best is None or float(np.sum(h)) <= float(np.sum(token.best)):
+            token.best = h
 
 
 def check() -> None:
@@ -31,11 +55,14 @@ def check() -> None:
 def run_interruptible(fn: Callable[[], Any], grace: float = 0.5) -> Any:
     """Run ``fn()`` in a worker thread; a KeyboardInterrupt here stops it and propagates.
 
+    An interrupt propagates with the attribute ``robopath_best``: the best feasible intervals
+    the optimiser reported (:func:`report_best`), or None.
+
     Args:
         fn: the work (its exceptions propagate here).
         grace: how long to wait for the worker to stop after an interrupt [s].
     """
-    token = threading.Event()
+    token = StopToken()
     box: dict[str, Any] = {}
 
     def target() -> None:
@@ -50,9 +77,11 @@ def run_interruptible(fn: Callable[[], Any], grace: float = 0.5) -> Any:
     try:
         while worker.is_alive():
             worker.join(0.05)
-    except BaseException:
+    except BaseException as err:
         token.set()
         worker.join(grace)
+        # The best feasible point reported so far, for the caller's interrupted result.
+        err.robopath_best = token.best
         raise
     if "error" in box:
         raise box["error"]

@@ -402,10 +402,12 @@ def plan(problem: Problem, method: str | None = None,
 
     Args:
         problem: the problem.
-        method: ``hooke-jeeves`` (the thesis's modified pattern search with goal programming),
-            ``slsqp`` (gradient-based, from the initial guess scaled to the feasible boundary) or
-            ``hooke-jeeves+slsqp`` (pattern search, then SLSQP from its result). Default: the
-            config's.
+        method: ``auto`` (SLSQP on short paths, IPOPT on long ones), ``hooke-jeeves`` (the
+            thesis's modified pattern search with goal programming), ``slsqp`` (gradient-based,
+            from the initial guess scaled to the feasible boundary), ``ipopt`` (the sparse
+            programme with exact derivatives) or ``hooke-jeeves+slsqp`` (pattern search, then
+            SLSQP from its result). Default: the config's (``auto``). The result records the
+            method that ran and the request (``optimizer.method``, ``optimizer.requested``).
         initial: initial intervals [s]; default: the config's.
         step: Hooke-Jeeves initial step [s]; default: a tenth of each initial interval.
         tolerance: Hooke-Jeeves final step [s].
@@ -426,7 +428,7 @@ def plan(problem: Problem, method: str | None = None,
         The result, re-checked independently.
     """
     oc = problem.config.optimizer if problem.config is not None else None
-    method = method or (oc.method if oc else "hooke-jeeves")
+    method = method or (oc.method if oc else "auto")
     if method not in METHODS:
         raise OptimizerError(f"optimizer.method: {method!r} is not one of {', '.join(METHODS)}",
                              method)
@@ -452,10 +454,11 @@ def plan(problem: Problem, method: str | None = None,
     ev = problem.evaluator()
     t0 = time.perf_counter()
     out = get_method(method)(ev, h0, problem.lower_bounds, settings)
-    info = OptimizerInfo(method=method, initial=h0.tolist(), cycles=out.cycles,
-                         evaluations=out.evaluations, escapes=out.escapes,
+    info = OptimizerInfo(method=out.extra.get("ran", method), initial=h0.tolist(),
+                         cycles=out.cycles, evaluations=out.evaluations, escapes=out.escapes,
                          iterations=out.iterations, start_feasible=out.start_feasible,
-                         hooke_jeeves_total=out.hooke_jeeves_total, message=out.message)
+                         hooke_jeeves_total=out.hooke_jeeves_total, message=out.message,
+                         requested=method)
     info.seconds = time.perf_counter() - t0
     if not out.feasible:
         final = problem.recheck_evaluator().evaluate(out.h)
@@ -498,7 +501,8 @@ def _plan_one_start(config: Config, method: str, h: list[float], kw: dict) -> tu
     """A worker: one start of a multi-start (rebuilds the problem from its config)."""
     res = plan(build_problem(config), method=method, initial=h, starts=1, **kw)
     return (res.intervals.tolist(), res.total_time if res.feasible else None,
-            res.optimizer.evaluations or 0 if res.optimizer else 0)
+            res.optimizer.evaluations or 0 if res.optimizer else 0,
+            res.optimizer.method if res.optimizer else method)
 
 
 def _multi_start(problem: Problem, method: str, h0: np.ndarray, starts: int, seed: int,
@@ -524,13 +528,14 @@ def _multi_start(problem: Problem, method: str, h0: np.ndarray, starts: int, see
         for p in points:
             r = plan(problem, method=method, initial=p.tolist(), starts=1, **kw)
             found.append((r.intervals.tolist(), r.total_time if r.feasible else None,
-                          r.optimizer.evaluations or 0 if r.optimizer else 0))
+                          r.optimizer.evaluations or 0 if r.optimizer else 0,
+                          r.optimizer.method if r.optimizer else method))
     totals = [f[1] for f in found]
     feasible = [i for i, T in enumerate(totals) if T is not None]
     best = min(feasible, key=lambda i: totals[i]) if feasible else 0
     h = np.asarray(found[best][0], dtype=float)
     final = problem.recheck_evaluator().evaluate(h)
-    info = OptimizerInfo(method=method, initial=h0.tolist(),
+    info = OptimizerInfo(method=found[best][3], initial=h0.tolist(), requested=method,
                          evaluations=int(sum(f[2] for f in found)),
                          message=f"{starts} starts (seed {seed}); best from start {best + 1}"
                                  + ("" if feasible else "; none feasible"),

@@ -37,7 +37,8 @@ class OptimizerInfo:
     """How a trajectory was optimised.
 
     Attributes:
-        method: hooke-jeeves | slsqp | hooke-jeeves+slsqp.
+        method: the method that ran: hooke-jeeves | slsqp | ipopt | hooke-jeeves+slsqp |
+            hooke-jeeves+ipopt (``auto`` runs slsqp or ipopt).
         initial: the initial intervals [s].
         cycles: Hooke-Jeeves cycles (base-point updates).
         evaluations: constraint evaluations.

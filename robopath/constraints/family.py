@@ -71,6 +71,54 @@ class SampledFamily(Family):
         """The quantity at samples of the joint state, (k, c) [SI]."""
         raise NotImplementedError
 
+    #: The joint-state blocks the quantity is nonlinear in ("q", "v", "a"): the sparse
+    #: optimiser's Hessian differences its derivatives along these only.
+    second_order: ClassVar[tuple[str, ...]] = ("q", "v", "a")
+    #: How :meth:`derivatives` differentiates (reported by the sparse optimiser).
+    derivative_method: ClassVar[str] = "central differences of the model"
+
+    def derivative_note(self, robot, tip_method: str) -> str:
+        """How :meth:`derivatives` differentiates for ``robot`` (reported with the result)."""
+        return self.derivative_method
+
+    def derivatives(self, robot, q: np.ndarray, v: np.ndarray, a: np.ndarray,
+                    tip_method: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Partial derivatives of :meth:`columns` with respect to the joint state.
+
+        The default is central differences of :meth:`columns` (one batched call; the joint
+        state's chain rule to the intervals is exact, see :mod:`robopath.constraints.sparse`);
+        a family with an analytic form overrides it (torque: Pinocchio's RNEA derivatives).
+
+        Args:
+            robot: the robot model.
+            q, v, a: joint positions, velocities and accelerations, (k, J) [SI].
+            tip_method: as for :meth:`columns`.
+
+        Returns:
+            ``(d/dq, d/dv, d/da)``, each (k, c, J) [the quantity's units per joint unit].
+        """
+        q, v, a = (np.atleast_2d(np.asarray(x, dtype=float)) for x in (q, v, a))
+        k, J = q.shape
+        state = [q, v, a]
+        out = []
+        for which in range(3):
+            steps = 1e-6 * np.maximum(1.0, np.abs(state[which]))          # (k, J)
+            blocks = [[], [], []]
+            for sign in (1.0, -1.0):
+                for j in range(J):
+                    for i in range(3):
+                        x = state[i]
+                        if i == which:
+                            x = x.copy()
+                            x[:, j] += sign * steps[:, j]
+                        blocks[i].append(x)
+            vals = self.columns(robot, *(np.concatenate(b) for b in blocks), tip_method)
+            c = vals.shape[1]
+            vals = vals.reshape(2, J, k, c)
+            d = (vals[0] - vals[1]) / (2 * steps.T[:, :, None])            # (J, k, c)
+            out.append(d.transpose(1, 2, 0))
+        return out[0], out[1], out[2]
+
     def active(self, robot, limits) -> bool:
         """Whether this family applies to ``robot`` under ``limits`` (torque and tip
         acceleration: always, reported even where unconstrained)."""

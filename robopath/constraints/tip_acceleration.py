@@ -24,3 +24,20 @@ class TipAcceleration(SampledFamily):
     def columns(self, robot, q, v, a, tip_method):
         acc = robot.tip_acceleration(q, v, a, method=tip_method)
         return np.linalg.norm(acc, axis=1)[:, None]
+
+    def derivative_note(self, robot, tip_method):
+        g = getattr(robot, "geometry", None)
+        if tip_method == "closed-form" and g is not None and g.two_link is not None:
+            return "analytic (eq. 2.46)"
+        return self.derivative_method
+
+    def derivatives(self, robot, q, v, a, tip_method):
+        # Analytic for the closed-form 2R (d|x| = x.dx / |x|), central differences otherwise.
+        parts = robot.tip_acceleration_derivatives(q, v, a) if tip_method == "closed-form" \
+            and hasattr(robot, "tip_acceleration_derivatives") else None
+        if parts is None:
+            return super().derivatives(robot, q, v, a, tip_method)
+        acc = robot.tip_acceleration(q, v, a, method=tip_method)
+        norm = np.maximum(np.linalg.norm(acc, axis=1), 1e-300)
+        unit = acc / norm[:, None]
+        return tuple(np.einsum("kd,kdj->kj", unit, p)[:, None, :] for p in parts)

@@ -13,5 +13,23 @@ class Torque(SampledFamily):
 
     name = "torque"
 
+    derivative_method = "Pinocchio's computeRNEADerivatives"
+    #: RNEA is linear in the accelerations: the Hessian needs differences along q and v only.
+    second_order = ("q", "v")
+
     def columns(self, robot, q, v, a, tip_method):
-        return robot.torques(q, v, a)
+        # The optimisers (tip_method "closed-form") use the identified 2R closed form where
+        # the arm has one; the independent re-check ("pinocchio") always RNEA.
+        return robot.torques(q, v, a, method=tip_method)
+
+    def derivative_note(self, robot, tip_method):
+        if tip_method == "closed-form" and getattr(robot, "dynamics2r", None) is not None:
+            return "analytic (the identified 2R closed form, verified against RNEA)"
+        if getattr(robot, "torque_derivative_method", "pinocchio") != "pinocchio":
+            return "central differences of RNEA (Pinocchio's derivatives refuse mimic joints)"
+        return self.derivative_method
+
+    def derivatives(self, robot, q, v, a, tip_method):
+        # Analytic (computeRNEADerivatives); the model falls back to central differences where
+        # Pinocchio refuses (mimic joints) and says so in ``torque_derivative_method``.
+        return robot.torque_derivatives(q, v, a, method=tip_method)

@@ -19,7 +19,7 @@ from scipy.optimize import minimize
 
 from ..exceptions import OptimizerError
 
-__all__ = ["GradientResult", "slsqp", "scale_to_feasible"]
+__all__ = ["GradientResult", "slsqp", "scale_to_feasible", "make_feasible"]
 
 
 @dataclass
@@ -206,16 +206,27 @@ def refine(ev, start: np.ndarray, lower: np.ndarray, outcome: Outcome) -> Outcom
     outcome.iterations = g.iterations
     outcome.evaluations = (outcome.evaluations or 0) + g.evaluations
     outcome.message = (outcome.message + "; " if outcome.message else "") + f"SLSQP: {g.message}"
-    cand = g.x
+    outcome.h = make_feasible(ev, start, g.x)
+    outcome.feasible = True
+    return outcome
+
+
+def make_feasible(ev, start: np.ndarray, cand: np.ndarray) -> np.ndarray:
+    """A gradient method's result made feasible for ``ev``, or the feasible ``start``.
+
+    A gradient method ends on the boundary of its constraints (within its tolerances): its
+    result is stretched uniformly by at most 1 % until ``ev`` finds it feasible; where a
+    stretch cannot help (a geometric constraint), the step from ``start`` is shortened
+    instead. The start is kept if that is not better.
+    """
+    cand = np.asarray(cand, dtype=float)
     if not ev.evaluate(cand).feasible:
         fixed = scale_to_feasible(cand, ev.violation, max_scale=1.01, rel_tol=1e-10)
         if fixed is not None and fixed[1] >= 1 and ev.evaluate(fixed[0]).feasible:
             cand = fixed[0]
         else:
             cand = _back_towards(start, cand, lambda h: 0.0 if ev.evaluate(h).feasible else 1.0)
-    outcome.h = cand if cand is not None and np.sum(cand) <= np.sum(start) else start
-    outcome.feasible = True
-    return outcome
+    return cand if cand is not None and np.sum(cand) <= np.sum(start) else start
 
 
 #: The most memory SLSQP's dense problem may take [bytes] (and at most half of the machine's).
@@ -275,6 +286,7 @@ def run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
         out = run_hooke_jeeves(ev, h0, lower, settings)
         out.message = ("no uniform time scale up to 1000x makes the start feasible; started "
                        "from the pattern search's result: " + out.message)
+        out.extra["ran"] = "hooke-jeeves+slsqp"
         if not out.feasible:
             return out
         return refine(ev, out.h, lower, out)

@@ -83,7 +83,8 @@ class Arm(Protocol):
                            position_limits: Sequence | None = None) -> np.ndarray:
         """Joint knots (k, N) for Cartesian knots (k, 2) in the plane."""
 
-    def torques(self, theta: np.ndarray, dtheta: np.ndarray, ddtheta: np.ndarray) -> np.ndarray:
+    def torques(self, theta: np.ndarray, dtheta: np.ndarray, ddtheta: np.ndarray,
+                method: str = "pinocchio") -> np.ndarray:
         """Joint torques (k, N) [N m, N], gravity included."""
 
     def tip_acceleration(self, theta: np.ndarray, dtheta: np.ndarray, ddtheta: np.ndarray,

@@ -1,0 +1,709 @@
+"""The timing problem as a sparse nonlinear programme with exact first derivatives.
+
+The optimisers that search the intervals alone (Hooke-Jeeves, SLSQP) see every constraint as a
+function of ``h`` through the spline system of eq. 3.26, whose solution couples every knot to
+every interval: their constraint Jacobians are dense. Here the knot positions ``P`` and knot
+accelerations ``W`` are variables too, ``x = (h, P, W)``, and eq. 3.26 becomes a set of sparse
+equality constraints. Every other constraint then depends on one span only, through
+``(h_i, P_i, P_i+1, W_i, W_i+1)``, and the whole Jacobian is banded:
+
+* **spline equations** (eq. 3.26), one row per knot and joint: bilinear in ``h`` and ``W``;
+* **acceleration** (eq. 4.13): linear in time on a span, so its extremes are the knot values
+  ``W`` themselves, bounds on variables;
+* **jerk** (eq. 4.14): ``(W_i+1 - W_i) / h_i``, one row per span and joint;
+* **position, velocity** (eq. 4.3, 4.11): per span and joint, the largest and the smallest value
+  over the span, found exactly among the span's candidates (its ends, the roots of the
+  velocity, the zero of the acceleration);
+* **sampled families** (torque, tip acceleration, tip speed, clearance): per span and column, the
+  largest (and for two-sided quantities the smallest) sample, refined on a local grid and by a
+  parabola, as the :class:`~robopath.constraints.ConstraintEvaluator` refines.
+
+Each row is the value of the quantity at the point ``s*`` (a fraction of the span) where its
+extreme lies, and its derivative is the partial derivative at fixed ``s*``. That is exact: at an
+interior extreme the quantity's derivative along ``s`` vanishes (the envelope theorem), and at a
+span's end ``s*`` is fixed. The chain rule through the spline's closed form (below) is exact;
+torques use Pinocchio's ``computeRNEADerivatives`` (central differences on models with mimic
+joints, which it refuses), the other sampled families central differences of the model in the
+joint state (:meth:`~robopath.constraints.family.SampledFamily.derivatives`).
+
+On span ``i`` at fraction ``s`` (``tau = s h_i``), with ``c0 = ((1-s)^3 - (1-s))/6`` and
+``c1 = (s^3 - s)/6``::
+
+    q(s)   = P_i (1-s) + P_i+1 s + h_i^2 (W_i c0 + W_i+1 c1)
+    q'(s)  = (P_i+1 - P_i) / h_i + h_i (W_i (1 - 3 (1-s)^2) + W_i+1 (3 s^2 - 1)) / 6
+    q''(s) = W_i (1-s) + W_i+1 s
+
+``boundary = "rest"`` adds the two virtual knots as free positions and fixes ``W`` at both ends
+to zero. Every row is divided by its limit's scale (as :meth:`ConstraintEvaluator.margin_vector`
+does), so that feasibility tolerances are relative.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import sparse
+from scipy.sparse.linalg import splu
+
+from .. import interrupt as _interrupt
+from ..spline import JointSpline
+from .family import families
+from .limits import limit_scale
+from .position import quadratic_roots
+
+__all__ = ["SparseTiming", "SpanState"]
+
+
+@dataclass
+class SpanState:
+    """The joint state at fractions of spans, with its partial derivatives.
+
+    Every array has a leading (r,) axis of points, then the joint axis J where there is one.
+
+    Attributes:
+        span: the span of each point (r,).
+        s: the fraction of each point in its span (r,) [-].
+        q, v, a: positions, velocities, accelerations (r, J) [SI].
+        dq, dv, da: their derivatives with respect to the span's local variables
+            ``(h, P_i, P_i+1, W_i, W_i+1)``: (r, J, 5); the h column holds ``d/dh_i``.
+    """
+
+    span: np.ndarray
+    s: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    dq: np.ndarray
+    dv: np.ndarray
+    da: np.ndarray
+
+
+def local_state(hi: np.ndarray, p0: np.ndarray, p1: np.ndarray, w0: np.ndarray,
+                w1: np.ndarray, s: np.ndarray, derivatives: bool = True) -> SpanState:
+    """Evaluate the spline on one span per point, from that span's own variables.
+
+    Args:
+        hi: each point's span interval (r,) [s].
+        p0, p1: the span's knot positions at its start and end (r, J).
+        w0, w1: the span's knot accelerations (r, J).
+        s: fraction per point (r,), or (r, J) for a per-joint fraction.
+        derivatives: also compute the partial derivatives.
+
+    Returns:
+        The state (``span`` is None).
+    """
+    hh = hi[:, None]
+    ss = s if np.ndim(s) == 2 else np.asarray(s)[:, None]
+    u = 1.0 - ss
+    c0, c1 = (u ** 3 - u) / 6.0, (ss ** 3 - ss) / 6.0
+    d0, d1 = (1.0 - 3.0 * u ** 2) / 6.0, (3.0 * ss ** 2 - 1.0) / 6.0
+    bend = w0 * c0 + w1 * c1
+    slope = (p1 - p0) / hh
+    tilt = w0 * d0 + w1 * d1
+    q = p0 * u + p1 * ss + hh ** 2 * bend
+    v = slope + hh * tilt
+    a = w0 * u + w1 * ss
+    dq = dv = da = None
+    if derivatives:
+        shape = q.shape + (5,)
+        dq, dv, da = np.zeros(shape), np.zeros(shape), np.zeros(shape)
+        ones = np.ones_like(q)
+        dq[..., 0], dq[..., 1], dq[..., 2] = 2 * hh * bend, u * ones, ss * ones
+        dq[..., 3], dq[..., 4] = hh ** 2 * c0 * ones, hh ** 2 * c1 * ones
+        dv[..., 0] = -slope / hh + tilt
+        dv[..., 1], dv[..., 2] = -ones / hh, ones / hh
+        dv[..., 3], dv[..., 4] = hh * d0 * ones, hh * d1 * ones
+        da[..., 3], da[..., 4] = u * ones, ss * ones
+    return SpanState(None, np.asarray(s), q, v, a, dq, dv, da)
+
+
+def span_state(h: np.ndarray, P: np.ndarray, W: np.ndarray, span: np.ndarray, s: np.ndarray,
+               derivatives: bool = True) -> SpanState:
+    """Evaluate the spline (module docstring) at fraction ``s`` of span ``span``.
+
+    Args:
+        h: intervals (m,) [s].
+        P: knot positions (m+1, J).
+        W: knot accelerations (m+1, J).
+        span: span index per point (r,).
+        s: fraction per point (r,), or (r, J) for a per-joint fraction.
+        derivatives: also compute the partial derivatives.
+
+    Returns:
+        The state.
+    """
+    st = local_state(h[span], P[span], P[span + 1], W[span], W[span + 1], s, derivatives)
+    st.span = span
+    return st
+
+
+class SparseTiming:
+    """The constraints of a :class:`~robopath.constraints.ConstraintEvaluator` in the sparse
+    variables ``x = (h, P, W)`` (module docstring): values, bounds and the sparse Jacobian.
+
+    Args:
+        ev: the optimisers' evaluator (its knots, limits, robot, sampling and boundary).
+
+    Attributes:
+        m: spans (intervals); N = m + 1 knots (virtual ones included); J joints.
+        nx: variables; ng: constraint rows (the first ``n_eq`` are the spline equations).
+        lbx, ubx: variable bounds; lbg, ubg: row bounds (scaled).
+        rows, cols: the Jacobian's structure (COO, fixed).
+        derivative_notes: how each sampled family is differentiated.
+    """
+
+    def __init__(self, ev) -> None:
+        self.ev = ev
+        self.rest = ev.boundary == "rest"
+        K = ev.knots
+        n, J = K.shape
+        N = n + 2 if self.rest else n
+        m = N - 1
+        self.N, self.m, self.J = N, m, J
+        self.samples = ev.samples_per_span
+        self.ih = np.arange(m)
+        self.iP = m + np.arange(N * J).reshape(N, J)
+        self.iW = m + N * J + np.arange(N * J).reshape(N, J)
+        self.nx = m + 2 * N * J
+        inf = np.inf
+        # Fixed knot positions (lb = ub; the virtual ones free), knot accelerations bounded by
+        # the acceleration limits (zero at both ends at rest).
+        P = np.zeros((N, J))
+        free = np.zeros(N, dtype=bool)
+        if self.rest:
+            P[0], P[-1], P[2:-2] = K[0], K[-1], K[1:-1]
+            free[[1, N - 2]] = True
+        else:
+            P[:] = K
+        self.P_fixed, self.P_free = P, free
+        lbx = np.empty(self.nx)
+        ubx = np.empty(self.nx)
+        lbx[:m], ubx[:m] = 0.0, inf
+        lbx[self.iP], ubx[self.iP] = P, P
+        lbx[self.iP[free]], ubx[self.iP[free]] = -inf, inf
+        alo, aup = ev._bounds["acceleration"]
+        lbx[self.iW] = np.broadcast_to(alo, (N, J))
+        ubx[self.iW] = np.broadcast_to(aup, (N, J))
+        if self.rest:
+            lbx[self.iW[[0, -1]]] = 0.0
+            ubx[self.iW[[0, -1]]] = 0.0
+        self.lbx, self.ubx = lbx, ubx
+        # ---- rows
+        rows: list[np.ndarray] = []
+        cols: list[np.ndarray] = []
+        lbg: list[np.ndarray] = []
+        ubg: list[np.ndarray] = []
+        self._blocks: list[dict] = []
+        count = 0
+
+        def add_block(kind: str, span: np.ndarray, col: np.ndarray, local_cols: np.ndarray,
+                      lower: np.ndarray, upper: np.ndarray, **extra) -> None:
+            nonlocal count
+            r = len(span)
+            idx = count + np.arange(r)
+            count += r
+            rows.append(np.repeat(idx, local_cols.shape[1]))
+            cols.append(local_cols.reshape(-1))
+            lbg.append(lower)
+            ubg.append(upper)
+            self._blocks.append(dict(kind=kind, rows=idx, span=span, col=col,
+                                     width=local_cols.shape[1], local=local_cols, **extra))
+
+        # Spline equations, knot k joint j: h_{k-1}, h_k, P_{k-1..k+1}, W_{k-1..k+1}.
+        kk, jj = np.meshgrid(np.arange(N), np.arange(J), indexing="ij")
+        kk, jj = kk.reshape(-1), jj.reshape(-1)
+        km, kp = np.clip(kk - 1, 0, m - 1), np.clip(kk, 0, m - 1)
+        kl, kr = np.clip(kk - 1, 0, N - 1), np.clip(kk + 1, 0, N - 1)
+        # (At the ends a clipped neighbour repeats a column with a zero coefficient; repeated
+        # entries are summed into one, see ``self.inverse``.)
+        local = np.stack([km, kp, self.iP[kl, jj], self.iP[kk, jj], self.iP[kr, jj],
+                          self.iW[kl, jj], self.iW[kk, jj], self.iW[kr, jj]], axis=1)
+        add_block("spline", kk, jj, local, np.zeros(len(kk)), np.zeros(len(kk)))
+        self.n_eq = count
+        # Joint rows, each on one span: h_i, P_i, P_i+1, W_i, W_i+1 of joint j, at a fraction
+        # s of the span that is fixed (a knot) or moves smoothly with the variables (the
+        # velocity's vertex, the velocity's roots, clipped to the span).
+        spans = np.arange(m)
+        inner = np.arange(1, m)                    # velocity rows at the knots 1..N-2 (the
+        #                                            ends are at rest by the spline equations)
+        joint_rows = {"velocity": [("knot", inner, 0.0), ("vertex", spans, None)],
+                      "position": [("root0", spans, None), ("root1", spans, None)],
+                      "jerk": [("span", spans, None)]}
+        for name, parts in joint_rows.items():
+            lo, up = ev._bounds[name]
+            scale = limit_scale(lo, up)
+            for j in range(J):
+                if not (np.isfinite(lo[j]) or np.isfinite(up[j])):
+                    continue
+                for where, sp_idx, _ in parts:
+                    r = len(sp_idx)
+                    if r == 0:
+                        continue
+                    local = np.stack([sp_idx, self.iP[sp_idx, j], self.iP[sp_idx + 1, j],
+                                      self.iW[sp_idx, j], self.iW[sp_idx + 1, j]], axis=1)
+                    add_block(name, sp_idx, np.full(r, j), local, np.full(r, lo[j] / scale[j]),
+                              np.full(r, up[j] / scale[j]), scale=scale[j], where=where)
+        if self.rest:   # the virtual knots' positions are variables: bounded like positions
+            lo, up = ev._bounds["position"]
+            for k in (1, N - 2):
+                lbx[self.iP[k]] = lo
+                ubx[self.iP[k]] = up
+        # Sampled families on the evaluator's grid (samples_per_span per span, ends shared):
+        # h_i and every joint's P_i, P_i+1, W_i, W_i+1.
+        S = self.samples
+        frac = np.linspace(0.0, 1.0, S)[:-1]
+        g_span = np.concatenate([np.repeat(spans, S - 1), [m - 1]])
+        g_s = np.concatenate([np.tile(frac, m), [1.0]])
+        self.grid_span, self.grid_s = g_span, g_s
+        self.sampled = list(ev._sampled)
+        self.derivative_notes = {}
+        local_all = np.concatenate([g_span[:, None], self.iP[g_span], self.iP[g_span + 1],
+                                    self.iW[g_span], self.iW[g_span + 1]], axis=1)
+        offset = 0
+        r = len(g_span)
+        for fam in self.sampled:
+            lo, up = ev._bounds[fam.name]
+            width = fam.width(J)
+            scale = np.maximum(limit_scale(lo, up), getattr(fam, "margin_scale", 0.0))
+            note = fam.derivative_note(ev.robot, ev.tip_method)
+            self.derivative_notes[fam.name] = note
+            for c in range(width):
+                if not (np.isfinite(lo[c]) or np.isfinite(up[c])):
+                    continue
+                add_block("sampled", g_span, np.full(r, c), local_all,
+                          np.full(r, lo[c] / scale[c]), np.full(r, up[c] / scale[c]),
+                          scale=scale[c], family=fam, column=offset + c)
+            offset += width
+        self.ng = count
+        self._sampled_columns = sorted({b["column"] for b in self._blocks
+                                        if b["kind"] == "sampled"})
+        raw_rows = np.concatenate(rows).astype(np.int64)
+        raw_cols = np.concatenate(cols).astype(np.int64)
+        self.lbg = np.concatenate(lbg)
+        self.ubg = np.concatenate(ubg)
+        # The structure without repeats, in compressed-column (CSC) order; ``inverse`` maps
+        # each computed entry to its place (repeats are summed).
+        keys, self.inverse = np.unique(raw_cols * self.ng + raw_rows, return_inverse=True)
+        self.rows, self.cols = keys % self.ng, keys // self.ng
+        self.nnz = len(keys)
+        self.colptr = np.searchsorted(self.cols, np.arange(self.nx + 1))
+        # The Hessian of the Lagrangian: upper triangle (row <= column), CSC order. Each row
+        # contributes its local k x k Hessian; the ordered local pairs (a, b) whose global
+        # columns satisfy col[a] <= col[b] land on entry (col[a], col[b]).
+        hkeys = []
+        for b in self._blocks:
+            L = b["local"]
+            k = L.shape[1]
+            ga = np.repeat(L, k, axis=1)                 # (r, k*k): a major
+            gb = np.tile(L, (1, k))
+            keep = (ga <= gb).reshape(-1)
+            b["hess_keep"] = np.flatnonzero(keep)
+            hkeys.append(gb.reshape(-1)[keep] * self.nx + ga.reshape(-1)[keep])
+        hk, self.hess_inverse = np.unique(np.concatenate(hkeys), return_inverse=True)
+        self.hess_rows, self.hess_cols = hk % self.nx, hk // self.nx
+        self.hess_nnz = len(hk)
+        self.hess_colptr = np.searchsorted(self.hess_cols, np.arange(self.nx + 1))
+        self._cache_key: bytes | None = None
+        self._cache: tuple[np.ndarray, np.ndarray] | None = None
+        self.evaluations = 0
+
+    # ------------------------------------------------------------------ variables
+    def unpack(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``x`` to ``(h (m,), P (N, J), W (N, J))``."""
+        x = np.asarray(x, dtype=float)
+        return x[:self.m], x[self.iP], x[self.iW]
+
+    def point(self, h: np.ndarray) -> np.ndarray:
+        """The variables of the spline through the knots with intervals ``h`` (P, W fitted)."""
+        h = np.asarray(h, dtype=float)
+        sp = JointSpline.fit_rest(self.ev.knots, h) if self.rest else \
+            JointSpline.fit(self.ev.knots, h)
+        x = np.empty(self.nx)
+        x[:self.m] = h
+        x[self.iP] = sp.knots
+        x[self.iW] = sp.acc
+        return x
+
+    # ------------------------------------------------------------------ evaluation
+    def evaluate(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Row values (ng,) and the Jacobian's values (nnz,), in the CSC order of :attr:`rows`,
+        :attr:`cols`."""
+        key = np.asarray(x, dtype=float).tobytes()
+        if key == self._cache_key and self._cache is not None:
+            return self._cache
+        _interrupt.check()
+        self.evaluations += 1
+        h, P, W = self.unpack(x)
+        g = np.empty(self.ng)
+        jac: list[np.ndarray] = []
+        dyn = None
+        for b in self._blocks:
+            kind = b["kind"]
+            if kind == "spline":
+                val, d = self._spline_rows(h, P, W)
+            elif kind == "jerk":
+                val, d = self._jerk_rows(h, W, b)
+            elif kind in ("position", "velocity"):
+                val, d = self._joint_rows(h, P, W, b)
+            else:
+                if dyn is None:
+                    dyn = self._sampled_rows(h, P, W)
+                val, d = dyn[b["column"]]
+                val, d = val / b["scale"], d / b["scale"]
+            g[b["rows"]] = val
+            jac.append(d.reshape(-1))
+        raw = np.concatenate(jac) if jac else np.zeros(0)
+        out = (g, np.bincount(self.inverse, weights=raw, minlength=self.nnz))
+        self._cache_key, self._cache = key, out
+        return out
+
+    def _spline_rows(self, h, P, W):
+        """Eq. 3.26 at every knot and joint, and its derivatives (columns as built)."""
+        N, m = self.N, self.m
+        k = np.repeat(np.arange(N), self.J)
+        j = np.tile(np.arange(self.J), N)
+        hl = np.where(k > 0, h[np.clip(k - 1, 0, m - 1)], 0.0)     # span before knot k
+        hr = np.where(k < m, h[np.clip(k, 0, m - 1)], 0.0)         # span after
+        kl, kr = np.clip(k - 1, 0, N - 1), np.clip(k + 1, 0, N - 1)
+        pl, pc, pr = P[kl, j], P[k, j], P[kr, j]
+        wl, wc, wr = W[kl, j], W[k, j], W[kr, j]
+        has_l, has_r = k > 0, k < m
+        with np.errstate(divide="ignore", invalid="ignore"):
+            sl = np.where(has_l, (pc - pl) / np.where(has_l, hl, 1.0), 0.0)
+            sr = np.where(has_r, (pr - pc) / np.where(has_r, hr, 1.0), 0.0)
+        val = hl * wl * has_l + 2 * (hl + hr) * wc + hr * wr * has_r - 6 * sr + 6 * sl
+        # Derivatives in the local column order: h_l, h_r, P_l, P_c, P_r, W_l, W_c, W_r.
+        safe_l, safe_r = np.where(has_l, hl, 1.0), np.where(has_r, hr, 1.0)
+        d = np.zeros((len(k), 8))
+        d[:, 0] = np.where(has_l, wl + 2 * wc - 6 * sl / safe_l, 0.0)
+        d[:, 1] = np.where(has_r, 2 * wc + wr + 6 * sr / safe_r, 0.0)
+        d[:, 2] = np.where(has_l, -6 / safe_l, 0.0)
+        d[:, 3] = np.where(has_l, 6 / safe_l, 0.0) + np.where(has_r, 6 / safe_r, 0.0)
+        d[:, 4] = np.where(has_r, -6 / safe_r, 0.0)
+        d[:, 5] = np.where(has_l, hl, 0.0)
+        d[:, 6] = 2 * (hl + hr)
+        d[:, 7] = np.where(has_r, hr, 0.0)
+        return val, d
+
+    def _jerk_rows(self, h, W, b):
+        i, j = b["span"], b["col"]
+        hi = h[i]
+        dw = W[i + 1, j] - W[i, j]
+        s = b["scale"]
+        d = np.zeros((len(i), 5))
+        d[:, 0] = -dw / hi ** 2
+        d[:, 3], d[:, 4] = -1 / hi, 1 / hi
+        return dw / hi / s, d / s
+
+    def _joint_rows(self, h, P, W, b, hessian: np.ndarray | None = None):
+        """Position or velocity of one joint at its row's fraction of the span (a knot, the
+        velocity's vertex, or one of its roots; the moving ones are where the quantity's
+        derivative along the span vanishes, so the derivative at fixed s is exact; where the
+        velocity has no real root the position is taken at the velocity's vertex, whose motion
+        is added by the chain rule).
+
+        With ``hessian`` (the rows' multipliers), returns the rows' local Hessians (r, 5, 5)
+        instead: the fixed-s second derivatives, and for a moving interior s the envelope's
+        term ``-F_ps F_ps^T / F_ss``.
+        """
+        i, j = b["span"], b["col"]
+        return self._joint_local(b, h[i], P[i, j], P[i + 1, j], W[i, j], W[i + 1, j], hessian)
+
+    def _joint_local(self, b, hi, p0, p1, w0, w1, hessian=None):
+        """:meth:`_joint_rows` from each row's own span variables (r,)."""
+        where = b["where"]
+        r = len(hi)
+        moving = np.zeros(r, dtype=bool)        # interior s where F_s = 0
+        at_vertex = np.zeros(r, dtype=bool)     # position at the velocity's vertex (F_s != 0)
+        dw = w0 - w1
+        with np.errstate(divide="ignore", invalid="ignore"):
+            vertex = np.where(np.abs(dw) > 1e-300, w0 / dw, 0.0)
+        if where == "knot":
+            s = np.zeros(r)
+        elif where == "vertex":                      # velocity: where the acceleration is 0
+            s = np.clip(vertex, 0.0, 1.0)
+            moving = (vertex > 0) & (vertex < 1)
+        else:                                        # position: where the velocity is 0
+            a2, a1 = -hi * dw / 2, hi * w0
+            root = quadratic_roots(a2, a1, (p1 - p0) / hi - hi * (2 * w0 + w1) / 6)
+            root = root[0] if where == "root0" else root[1]
+            none = np.isnan(root)
+            raw = np.where(none, vertex, root)
+            s = np.clip(raw, 0.0, 1.0)
+            inside = (raw > 0) & (raw < 1)
+            moving = inside & ~none
+            at_vertex = inside & none
+        st = local_state(hi, p0[:, None], p1[:, None], w0[:, None], w1[:, None], s)
+        position = b["kind"] == "position"
+        val = (st.q if position else st.v)[:, 0]
+        d = (st.dq if position else st.dv)[:, 0].copy()         # (r, 5)
+        u = 1.0 - s
+        if hessian is None:
+            if np.any(at_vertex):
+                # f = F(s_v(p), p): + F_s ds_v/dp, F_s = h v(s_v), s_v = w0 / (w0 - w1).
+                Fs = hi * st.v[:, 0]
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    d[:, 3] += np.where(at_vertex, Fs * (-w1) / dw ** 2, 0.0)
+                    d[:, 4] += np.where(at_vertex, Fs * w0 / dw ** 2, 0.0)
+            return val / b["scale"], d / b["scale"]
+        H = np.zeros((r, 5, 5))
+        if position:
+            c0, c1 = (u ** 3 - u) / 6.0, (s ** 3 - s) / 6.0
+            H[:, 0, 0] = 2 * (w0 * c0 + w1 * c1)
+            H[:, 0, 3] = H[:, 3, 0] = 2 * hi * c0
+            H[:, 0, 4] = H[:, 4, 0] = 2 * hi * c1
+            # F_s = h v(s), F_ss = h^2 a(s); F_ps = h dv/dp (+ v for h, which is 0 at a root).
+            Fss = hi ** 2 * st.a[:, 0]
+            Fps = hi[:, None] * st.dv[:, 0]
+            Fps[:, 0] += st.v[:, 0]
+        else:
+            d0, d1 = (1.0 - 3.0 * u ** 2) / 6.0, (3.0 * s ** 2 - 1.0) / 6.0
+            H[:, 0, 0] = 2 * (p1 - p0) / hi ** 3
+            H[:, 0, 1] = H[:, 1, 0] = 1 / hi ** 2
+            H[:, 0, 2] = H[:, 2, 0] = -1 / hi ** 2
+            H[:, 0, 3] = H[:, 3, 0] = d0
+            H[:, 0, 4] = H[:, 4, 0] = d1
+            # F_s = h a(s), F_ss = h (w1 - w0); F_ps = (a(s), 0, 0, h (1-s), h s).
+            Fss = -hi * dw
+            Fps = np.zeros((r, 5))
+            Fps[:, 0] = st.a[:, 0]
+            Fps[:, 3], Fps[:, 4] = hi * u, hi * s
+        with np.errstate(divide="ignore", invalid="ignore"):
+            corr = np.where((moving & (np.abs(Fss) > 1e-300))[:, None, None],
+                            -Fps[:, :, None] * Fps[:, None, :] / np.where(
+                                np.abs(Fss) > 1e-300, Fss, 1.0)[:, None, None], 0.0)
+        H = (H + corr) / b["scale"]
+        if np.any(at_vertex):
+            # The position at the velocity's vertex: forward differences of the exact gradient.
+            k = np.flatnonzero(at_vertex)
+            local = [hi[k], p0[k], p1[k], w0[k], w1[k]]
+            sub = dict(b, span=None)
+            _, base = self._joint_local(sub, *local)
+            for t in range(5):
+                pert = [x.copy() for x in local]
+                step = 1e-7 * np.maximum(np.abs(pert[t]), 1e-3 if t == 0 else 1.0)
+                pert[t] = pert[t] + step
+                _, moved = self._joint_local(sub, *pert)
+                H[k, :, t] = (moved - base) / step[:, None]
+            H[k] = 0.5 * (H[k] + H[k].transpose(0, 2, 1))
+        return H
+
+    def _sampled_rows(self, h, P, W) -> dict:
+        """Every sampled column on the grid, with its derivatives in each grid point's span
+        variables (h_i, P_i[J], P_i+1[J], W_i[J], W_i+1[J]): {column: (values, derivatives)}."""
+        sp = self.grid_span
+        return self._sampled_local(h[sp], P[sp], P[sp + 1], W[sp], W[sp + 1])
+
+    def _sampled_local(self, hi, p0, p1, w0, w1) -> dict:
+        """:meth:`_sampled_rows` from each grid point's own span variables."""
+        J = self.J
+        st = local_state(hi, p0, p1, w0, w1, self.grid_s)
+        cvals = self._columns(st.q, st.v, st.a)                          # (r, C)
+        dq, dv, da = self._column_derivatives(st.q, st.v, st.a)          # (r, C, J) each
+        out = {}
+        for c in self._sampled_columns:
+            tot = dq[:, c, :, None] * st.dq + dv[:, c, :, None] * st.dv + \
+                da[:, c, :, None] * st.da                                  # (r, J, 5)
+            d = np.empty((len(cvals), 1 + 4 * J))
+            d[:, 0] = tot[:, :, 0].sum(axis=1)
+            for t in range(4):
+                d[:, 1 + t * J:1 + (t + 1) * J] = tot[:, :, 1 + t]
+            out[c] = (cvals[:, c], d)
+        return out
+
+    def _sampled_hessians(self, h, P, W) -> dict:
+        """Local Hessians (r, k, k) of every sampled column on the grid.
+
+        By the chain rule through the spline, ``H = Js^T H_state Js + sum_j (dc/dq_j
+        d2q_j + dc/dv_j d2v_j)``: ``Js`` is the joint state's exact Jacobian in the span's
+        variables and the second term the spline's own curvature (exact; the acceleration is
+        linear in the variables). ``H_state``, the quantity's Hessian in the joint state, is
+        forward differences of its exact derivatives along the state directions the family
+        names in ``second_order`` (torque: positions and velocities, since it is linear in the
+        accelerations), for every grid point at once.
+        """
+        sp = self.grid_span
+        J = self.J
+        k = 1 + 4 * J
+        hi, p0, p1, w0, w1 = h[sp], P[sp], P[sp + 1], W[sp], W[sp + 1]
+        st = local_state(hi, p0, p1, w0, w1, self.grid_s)
+        r = len(sp)
+        # The joint state's Jacobian in the local variables: (r, 3J, k).
+        Js = np.zeros((r, 3 * J, k))
+        for blk, dstate in enumerate((st.dq, st.dv, st.da)):
+            for j in range(J):
+                Js[:, blk * J + j, 0] = dstate[:, j, 0]
+                for t in range(4):
+                    Js[:, blk * J + j, 1 + t * J + j] = dstate[:, j, 1 + t]
+        # The spline's curvature per joint: only (h, h) and (h, other) entries.
+        s_ = self.grid_s[:, None]
+        u = 1.0 - s_
+        hh = hi[:, None]
+        c0, c1 = (u ** 3 - u) / 6.0, (s_ ** 3 - s_) / 6.0
+        d0, d1 = (1.0 - 3.0 * u ** 2) / 6.0, (3.0 * s_ ** 2 - 1.0) / 6.0
+        q2 = {"hh": 2 * (w0 * c0 + w1 * c1), 2: 2 * hh * c0 + 0 * w0, 3: 2 * hh * c1 + 0 * w0}
+        v2 = {"hh": 2 * (p1 - p0) / hh ** 3, 0: 1 / hh ** 2 + 0 * p0, 1: -1 / hh ** 2 + 0 * p0,
+              2: d0 + 0 * p0, 3: d1 + 0 * p0}
+        state = [st.q, st.v, st.a]
+        names = ("q", "v", "a")
+        out = {}
+        col0 = 0
+        for fam in self.sampled:
+            width = fam.width(J)
+            cols = [c for c in self._sampled_columns if col0 <= c < col0 + width]
+            if not cols:
+                col0 += width
+                continue
+            base = fam.derivatives(self.ev.robot, *state, self.ev.tip_method)
+            gb = np.concatenate(base, axis=2)                          # (r, width, 3J)
+            Hs = np.zeros((r, width, 3 * J, 3 * J))
+            for blk, name in enumerate(names):
+                if name not in getattr(fam, "second_order", names):
+                    continue
+                for j in range(J):
+                    x = state[blk][:, j]
+                    step = 1e-6 * np.maximum(np.abs(x), 1.0)
+                    moved = [z.copy() for z in state]
+                    moved[blk][:, j] = x + step
+                    gm = np.concatenate(fam.derivatives(self.ev.robot, *moved,
+                                                        self.ev.tip_method), axis=2)
+                    col = (gm - gb) / step[:, None, None]                   # (r, width, 3J)
+                    d = blk * J + j
+                    Hs[:, :, :, d] += col
+                    Hs[:, :, d, :] += col
+                    Hs[:, :, d, d] -= col[:, :, d]
+            # Entries along two differenced directions were added twice: halve them.
+            done = np.array([n in getattr(fam, "second_order", names) for n in names])
+            both = np.repeat(done, J)
+            twice = both[:, None] & both[None, :]
+            off = twice & ~np.eye(3 * J, dtype=bool)
+            Hs[:, :, off] *= 0.5
+            for c in cols:
+                cc = c - col0
+                H = Js.transpose(0, 2, 1) @ (Hs[:, cc] @ Js)
+                gq, gv = gb[:, cc, :J], gb[:, cc, J:2 * J]
+                H[:, 0, 0] += (gq * q2["hh"] + gv * v2["hh"]).sum(axis=1)
+                for t in range(4):
+                    val = gv * v2[t] + (gq * q2[t] if t in q2 else 0.0)
+                    H[:, 0, 1 + t * J:1 + (t + 1) * J] += val
+                    H[:, 1 + t * J:1 + (t + 1) * J, 0] += val
+                out[c] = H
+            col0 += width
+        return out
+
+    def hessian(self, x: np.ndarray, lam: np.ndarray) -> np.ndarray:
+        """The Hessian of ``lam^T g`` (the objective is linear), upper triangle, values in the
+        CSC order of (:attr:`hess_rows`, :attr:`hess_cols`).
+
+        Exact second derivatives for the spline equations and the joint rows (with the
+        envelope's term where a row's fraction moves), forward differences of the exact
+        gradients for the sampled rows.
+        """
+        _interrupt.check()
+        h, P, W = self.unpack(x)
+        lam = np.asarray(lam, dtype=float).reshape(-1)
+        parts = []
+        sampled = None
+        for b in self._blocks:
+            kind = b["kind"]
+            if kind == "spline":
+                Hl = self._spline_hessians(h, P, W)
+            elif kind == "jerk":
+                i, j = b["span"], b["col"]
+                hi = h[i]
+                Hl = np.zeros((len(i), 5, 5))
+                Hl[:, 0, 0] = 2 * (W[i + 1, j] - W[i, j]) / hi ** 3
+                Hl[:, 0, 3] = Hl[:, 3, 0] = 1 / hi ** 2
+                Hl[:, 0, 4] = Hl[:, 4, 0] = -1 / hi ** 2
+                Hl /= b["scale"]
+            elif kind in ("position", "velocity"):
+                Hl = self._joint_rows(h, P, W, b, hessian=lam[b["rows"]])
+            else:
+                if sampled is None:
+                    sampled = self._sampled_hessians(h, P, W)
+                Hl = sampled[b["column"]] / b["scale"]
+            Hl = Hl * lam[b["rows"]][:, None, None]
+            parts.append(Hl.reshape(-1)[b["hess_keep"]])
+        return np.bincount(self.hess_inverse, weights=np.concatenate(parts),
+                           minlength=self.hess_nnz)
+
+    def _spline_hessians(self, h, P, W) -> np.ndarray:
+        """Local Hessians (r, 8, 8) of eq. 3.26 in (h_l, h_r, P_l, P_c, P_r, W_l, W_c, W_r)."""
+        N, m = self.N, self.m
+        k = np.repeat(np.arange(N), self.J)
+        j = np.tile(np.arange(self.J), N)
+        has_l, has_r = k > 0, k < m
+        hl = np.where(has_l, h[np.clip(k - 1, 0, m - 1)], 1.0)
+        hr = np.where(has_r, h[np.clip(k, 0, m - 1)], 1.0)
+        kl, kr = np.clip(k - 1, 0, N - 1), np.clip(k + 1, 0, N - 1)
+        pl, pc, pr = P[kl, j], P[k, j], P[kr, j]
+        H = np.zeros((len(k), 8, 8))
+        L, R = has_l.astype(float), has_r.astype(float)
+
+        def put(a: int, b: int, v: np.ndarray) -> None:
+            H[:, a, b] = v
+            H[:, b, a] = v
+
+        put(0, 0, L * 12 * (pc - pl) / hl ** 3)
+        put(0, 2, L * 6 / hl ** 2)
+        put(0, 3, -L * 6 / hl ** 2)
+        put(0, 5, L)
+        put(0, 6, 2 * L)
+        put(1, 1, -R * 12 * (pr - pc) / hr ** 3)
+        put(1, 4, R * 6 / hr ** 2)
+        put(1, 3, -R * 6 / hr ** 2)
+        put(1, 6, 2 * R)
+        put(1, 7, R)
+        return H
+
+    def _columns(self, q, v, a) -> np.ndarray:
+        ev = self.ev
+        return np.column_stack([f.columns(ev.robot, q, v, a, ev.tip_method)
+                                for f in self.sampled])
+
+    def _column_derivatives(self, q, v, a):
+        ev = self.ev
+        parts = [f.derivatives(ev.robot, q, v, a, ev.tip_method) for f in self.sampled]
+        return tuple(np.concatenate([p[i] for p in parts], axis=1) for i in range(3))
+
+    # ------------------------------------------------------------------ helpers
+    def jacobian(self, x: np.ndarray) -> sparse.csr_matrix:
+        """The Jacobian as a sparse matrix (ng, nx)."""
+        _, vals = self.evaluate(x)
+        return sparse.csr_matrix((vals, (self.rows, self.cols)), shape=(self.ng, self.nx))
+
+    def violation(self, g: np.ndarray) -> float:
+        """The largest scaled violation of the row bounds (0 when every row holds)."""
+        return float(max(0.0, np.max(self.lbg - g, initial=0.0), np.max(g - self.ubg, initial=0.0)))
+
+    def reduced(self, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The inequality rows as functions of the intervals alone, and their exact derivative.
+
+        The spline equations define the free positions and accelerations ``y(h)``; implicit
+        differentiation gives ``dy/dh = -E_y^-1 E_h``, and the rows' total derivative is
+        ``G_h + G_y dy/dh`` (the acceleration bounds on ``W`` are appended as rows).
+
+        Returns:
+            ``(values (r,), jacobian (r, m))`` of the inequality rows, then the accelerations.
+        """
+        x = self.point(h)
+        g, _ = self.evaluate(x)
+        Jm = self.jacobian(x).tocsc()
+        free = np.ones(self.nx, dtype=bool)
+        free[:self.m] = False
+        free &= ~(self.lbx == self.ubx)
+        ycols = np.flatnonzero(free)
+        E = Jm[:self.n_eq]
+        G = Jm[self.n_eq:]
+        lu = splu(E[:, ycols].tocsc())
+        dy = -lu.solve(E[:, :self.m].toarray())                        # (ny, m)
+        total = G[:, :self.m].toarray() + G[:, ycols] @ dy
+        # Accelerations (bounds on W) as rows too: dW/dh.
+        wcols = self.iW.reshape(-1)
+        pos = {c: k for k, c in enumerate(ycols)}
+        dW = np.zeros((len(wcols), self.m))
+        for k, c in enumerate(wcols):
+            if c in pos:
+                dW[k] = dy[pos[c]]
+        return np.concatenate([g[self.n_eq:], x[wcols]]), np.vstack([total, dW])

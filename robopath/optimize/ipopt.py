@@ -1,0 +1,300 @@
+"""The sparse optimiser: IPOPT (as bundled by CasADi) on the banded programme of
+:mod:`robopath.constraints.sparse`, with exact first derivatives.
+
+The variables are the intervals, knot positions and knot accelerations; the spline equations
+are sparse equality constraints, so the Jacobian is banded and IPOPT's sparse linear algebra
+(MUMPS) factorises it in time linear in the knots. Second derivatives are supplied too
+(:meth:`~robopath.constraints.sparse.SparseTiming.hessian`): IPOPT's limited-memory
+quasi-Newton alternative needed from 14 to 350 iterations on Example 1 (overshooting far into
+infeasibility from the scaled start), the exact Hessian 27-45. The start is the initial intervals scaled uniformly to the feasible
+boundary (as for SLSQP). CasADi calls back into Python for the constraint values and the
+Jacobian (one :class:`casadi.Callback` each, declared with its sparsity), and after every
+iteration into :class:`_Progress`, which records the best feasible iterate and asks IPOPT to
+stop when the run is interrupted (IPOPT itself ignores SIGINT).
+
+The result is made feasible for the optimisers' own evaluation (IPOPT ends on the boundary of
+its tolerances) by a uniform stretch of at most 1 %, then re-checked by the planner like every
+other method's.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import interrupt as _interrupt
+from ..exceptions import OptimizerError
+from .registry import Outcome, Settings, register
+
+__all__ = ["solve", "run"]
+
+#: IPOPT's options (CasADi's "ipopt." prefix is added). The tolerances are on the scaled rows.
+IPOPT_OPTIONS = {
+    "hessian_approximation": "exact",
+    "tol": 1e-9,
+    "acceptable_tol": 1e-7,
+    "constr_viol_tol": 1e-9,
+    "mu_strategy": "monotone",
+    "max_iter": 3000,
+    "print_level": 0,
+    "sb": "yes",
+}
+
+
+def _casadi():
+    try:
+        import casadi
+    except ImportError as err:  # pragma: no cover - a core dependency
+        raise OptimizerError("optimizer.method = \"ipopt\" needs CasADi (pip install casadi)",
+                             "ipopt") from err
+    return casadi
+
+
+def solve(nlp, x0: np.ndarray, max_iterations: int | None = None, best_h=None) -> dict:
+    """Run IPOPT on ``nlp`` (a :class:`~robopath.constraints.sparse.SparseTiming`) from ``x0``.
+
+    Args:
+        nlp: the sparse programme.
+        x0: the start (variables).
+        max_iterations: IPOPT's iteration cap.
+        best_h: called with each feasible iterate's intervals that improves on the best so far.
+
+    Returns:
+        ``x``, ``status`` (IPOPT's), ``iterations``, ``best`` (the best feasible iterate's
+        variables, or None), ``stopped`` (the run was interrupted).
+    """
+    ca = _casadi()
+    nx, ng = nlp.nx, nlp.ng
+    jac_sparsity = ca.Sparsity(ng, nx, nlp.colptr.tolist(), nlp.rows.tolist())
+    keep: list = []
+
+    class _Jacobian(ca.Callback):
+        def __init__(self) -> None:
+            ca.Callback.__init__(self)
+            self.construct("robopath_jac_g", {"enable_fd": False})
+
+        def get_n_in(self) -> int:
+            return 2
+
+        def get_n_out(self) -> int:
+            return 1
+
+        def get_sparsity_in(self, i):
+            return ca.Sparsity.dense(nx, 1) if i == 0 else ca.Sparsity.dense(ng, 1)
+
+        def get_sparsity_out(self, i):
+            return jac_sparsity
+
+        def eval(self, arg):
+            _, vals = nlp.evaluate(np.asarray(arg[0]).reshape(-1))
+            return [ca.DM(jac_sparsity, vals)]
+
+    class _Rows(ca.Callback):
+        def __init__(self) -> None:
+            ca.Callback.__init__(self)
+            self.construct("robopath_g", {"enable_fd": False})
+
+        def get_n_in(self) -> int:
+            return 1
+
+        def get_n_out(self) -> int:
+            return 1
+
+        def get_sparsity_in(self, i):
+            return ca.Sparsity.dense(nx, 1)
+
+        def get_sparsity_out(self, i):
+            return ca.Sparsity.dense(ng, 1)
+
+        def eval(self, arg):
+            g, _ = nlp.evaluate(np.asarray(arg[0]).reshape(-1))
+            return [g]
+
+        def has_jacobian(self) -> bool:
+            return True
+
+        def get_jacobian(self, name, inames, onames, opts):
+            keep.append(_Jacobian())         # CasADi holds no reference to a Python callback
+            return keep[-1]
+
+        def has_jac_sparsity(self, oind, iind) -> bool:
+            return True
+
+        def get_jac_sparsity(self, oind, iind, symmetric):
+            return jac_sparsity
+
+    hess_sparsity = ca.Sparsity(nx, nx, nlp.hess_colptr.tolist(), nlp.hess_rows.tolist())
+
+    class _Hessian(ca.Callback):
+        """[x, p, lam_f, lam_g] -> the Lagrangian's Hessian, upper triangle (CasADi's
+        ``hess_lag`` signature)."""
+
+        def __init__(self) -> None:
+            ca.Callback.__init__(self)
+            self.construct("robopath_hess_l", {"enable_fd": False})
+
+        def get_n_in(self) -> int:
+            return 4
+
+        def get_n_out(self) -> int:
+            return 1
+
+        def get_name_in(self, i):
+            return ("x", "p", "lam_f", "lam_g")[i]
+
+        def get_name_out(self, i):
+            return "triu_hess_gamma_x_x"
+
+        def get_sparsity_in(self, i):
+            return [ca.Sparsity.dense(nx, 1), ca.Sparsity(0, 1), ca.Sparsity.dense(1, 1),
+                    ca.Sparsity.dense(ng, 1)][i]
+
+        def get_sparsity_out(self, i):
+            return hess_sparsity
+
+        def eval(self, arg):
+            vals = nlp.hessian(np.asarray(arg[0]).reshape(-1), np.asarray(arg[3]).reshape(-1))
+            return [ca.DM(hess_sparsity, vals)]
+
+    class _JacG(ca.Callback):
+        """[x, p] -> [g, jac_g_x] (CasADi's ``jac_g`` signature)."""
+
+        def __init__(self) -> None:
+            ca.Callback.__init__(self)
+            self.construct("robopath_jac_g_x", {"enable_fd": False})
+
+        def get_n_in(self) -> int:
+            return 2
+
+        def get_n_out(self) -> int:
+            return 2
+
+        def get_name_in(self, i):
+            return ("x", "p")[i]
+
+        def get_name_out(self, i):
+            return ("g", "jac_g_x")[i]
+
+        def get_sparsity_in(self, i):
+            return [ca.Sparsity.dense(nx, 1), ca.Sparsity(0, 1)][i]
+
+        def get_sparsity_out(self, i):
+            return [ca.Sparsity.dense(ng, 1), jac_sparsity][i]
+
+        def eval(self, arg):
+            g, vals = nlp.evaluate(np.asarray(arg[0]).reshape(-1))
+            return [g, ca.DM(jac_sparsity, vals)]
+
+    hess_cb, jac_cb = _Hessian(), _JacG()
+    keep += [hess_cb, jac_cb]
+    progress = _Progress(nlp, ca, best_h)
+    rows = _Rows()
+    x = ca.MX.sym("x", nx)
+    opts = {f"ipopt.{k}": v for k, v in IPOPT_OPTIONS.items()}
+    if max_iterations is not None:
+        opts["ipopt.max_iter"] = int(max_iterations)
+    opts.update({"print_time": False, "iteration_callback": progress,
+                 "error_on_fail": False, "hess_lag": hess_cb, "jac_g": jac_cb})
+    m = nlp.m
+    f = ca.sum1(x[:m])
+    solver = ca.nlpsol("robopath_ipopt", "ipopt", {"x": x, "f": f, "g": rows(x)}, opts)
+    res = solver(x0=x0, lbx=nlp.lbx, ubx=nlp.ubx, lbg=nlp.lbg, ubg=nlp.ubg)
+    stats = solver.stats()
+    keep.clear()
+    return {"x": np.asarray(res["x"]).reshape(-1), "status": str(stats.get("return_status")),
+            "iterations": int(stats.get("iter_count", 0)), "best": progress.best,
+            "stopped": progress.stopped}
+
+
+class _Progress:
+    """IPOPT's iteration callback: the best feasible iterate, and a stop when interrupted."""
+
+    def __new__(cls, nlp, ca, best_h):
+        class Callback(ca.Callback):
+            def __init__(self) -> None:
+                ca.Callback.__init__(self)
+                self.best = None
+                self.best_T = np.inf
+                self.stopped = False
+                self.construct("robopath_progress", {})
+
+            def get_n_in(self) -> int:
+                return ca.nlpsol_n_out()
+
+            def get_n_out(self) -> int:
+                return 1
+
+            def get_name_in(self, i):
+                return ca.nlpsol_out(i)
+
+            def get_name_out(self, i):
+                return "ret"
+
+            def get_sparsity_in(self, i):
+                name = ca.nlpsol_out(i)
+                if name == "f":
+                    return ca.Sparsity.dense(1)
+                if name in ("x", "lam_x"):
+                    return ca.Sparsity.dense(nlp.nx)
+                if name in ("g", "lam_g"):
+                    return ca.Sparsity.dense(nlp.ng)
+                return ca.Sparsity(0, 0)
+
+            def eval(self, arg):
+                x = np.asarray(arg[0]).reshape(-1)
+                g = np.asarray(arg[2]).reshape(-1)
+                T = float(np.sum(x[:nlp.m]))
+                if T < self.best_T and nlp.violation(g) <= 1e-7 and \
+                        np.all(x >= nlp.lbx - 1e-9) and np.all(x <= nlp.ubx + 1e-9):
+                    self.best, self.best_T = x.copy(), T
+                    if best_h is not None:
+                        best_h(x[:nlp.m].copy())
+                try:
+                    _interrupt.check()
+                except _interrupt.Stopped:
+                    self.stopped = True
+                    return [1]                 # IPOPT: user requested stop
+                return [0]
+
+        return Callback()
+
+
+@register("ipopt", rank=3)
+def run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
+    """IPOPT on the sparse programme, from the initial intervals scaled to the feasible
+    boundary (the pattern search's starting point where no uniform scale works)."""
+    from ..constraints.sparse import SparseTiming
+    from .slsqp import make_feasible, scale_to_feasible
+
+    scaled = scale_to_feasible(np.maximum(h0, lower), ev.violation)
+    prefix = ""
+    if scaled is None:
+        # No uniform time scale helps (a geometric constraint: the clearance): the pattern
+        # search's starting-point algorithm, then IPOPT from its result.
+        from .hooke_jeeves import run as run_hooke_jeeves
+
+        outcome = run_hooke_jeeves(ev, h0, lower, settings)
+        if not outcome.feasible:
+            return outcome
+        start = np.asarray(outcome.h, dtype=float)
+        prefix = ("no uniform time scale up to 1000x makes the start feasible; started from the "
+                  "pattern search's result: " + outcome.message + "; ")
+        outcome.extra["ran"] = "hooke-jeeves+ipopt"
+    else:
+        start = scaled[0]
+        outcome = Outcome(start)
+    _interrupt.report_best(start)
+    nlp = SparseTiming(ev)
+    res = solve(nlp, nlp.point(np.maximum(start, lower)), best_h=_interrupt.report_best)
+    _interrupt.check()
+    cand = res["x"][:nlp.m]
+    if res["best"] is not None and np.sum(res["best"][:nlp.m]) < np.sum(cand) and \
+            nlp.violation(nlp.evaluate(res["x"])[0]) > 1e-7:
+        cand = res["best"][:nlp.m]       # IPOPT ended infeasible: its best feasible iterate
+    outcome.iterations = res["iterations"]
+    outcome.evaluations = (outcome.evaluations or 0) + nlp.evaluations
+    notes = "; ".join(f"{k}: {v}" for k, v in nlp.derivative_notes.items())
+    outcome.message = prefix + f"IPOPT: {res['status']} after {res['iterations']} iterations" + \
+        (f" (derivatives: {notes})" if notes else "")
+    outcome.h = make_feasible(ev, start, np.maximum(cand, lower))
+    outcome.feasible = True
+    return outcome
