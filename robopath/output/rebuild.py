@@ -192,11 +192,10 @@ def _check_path(data: dict[str, Any], n: int, knots: int, bad) -> None:
     if boundary is not None and boundary not in ("clamped", "rest"):
         raise bad("path.boundary", f"expected \"clamped\" or \"rest\", got {_short(boundary)}")
     samples = path.get("samples")
-    expected = knots - 2 if boundary == "rest" else knots
     if samples is not None and (not isinstance(samples, int) or isinstance(samples, bool) or
-                                samples != expected):
-        raise bad("path.samples", f"expected the number of knots ({expected}), got "
-                  f"{_short(samples)}")
+                                not 2 <= samples <= max(MAX_POINTS, knots)):
+        raise bad("path.samples", f"expected the number of knots, from 2 to "
+                  f"{max(MAX_POINTS, knots)}, got {_short(samples)}")
 
 
 def _short(value: Any) -> str:
