@@ -43,7 +43,7 @@ _KEYS: dict[str, set[str]] = {
     "obstacles": {"shape", "size", "position", "rpy", "name"},
     "robot": {"urdf", "scara_dat", "joints", "tip", "tip_offset", "locked", "payload", "elbow",
               "plane", "gravity"},
-    "path": {"curve", "points", "samples", "order", "orientation", "boundary"},
+    "path": {"curve", "points", "samples", "order", "orientation", "boundary", "max_deviation"},
     "limits": set(JOINT_LIMITS) | {"tip_acceleration", "tip_speed", "from_urdf", "clearance"},
     "optimizer": {"method", "initial", "step", "tolerance", "acceleration", "escape",
                   "max_evaluations", "goal", "starts", "seed"},
@@ -97,6 +97,9 @@ class PathConfig:
             constant angle [deg] | one angle per control point [deg]; None: not given ("free").
         boundary: "clamped" (zero end velocity, the thesis) | "rest" (zero end velocity and
             acceleration: two virtual knots in the first and last spans).
+        max_deviation: the largest distance the timed tip may stray from the designed curve
+            [m]: the knots are then chosen (:mod:`robopath.knots`) instead of ``samples``
+            fixed ones; None: the fixed knots.
     """
 
     curve: str = "bezier"
@@ -105,6 +108,11 @@ class PathConfig:
     order: int = 4
     orientation: str | float | list[float] | None = None
     boundary: str = "clamped"
+    max_deviation: float | None = None
+
+
+#: The smallest path.max_deviation accepted [m] (the knots' own accuracy is 1e-9 m).
+MIN_DEVIATION = 1e-7
 
 
 @dataclass
@@ -420,6 +428,19 @@ def config_from_dict(data: dict[str, Any], source: str | Path | None = None) -> 
         if path.samples > MAX_SAMPLES:
             raise rd.fail("path.samples", f"{path.samples} knots (at most {MAX_SAMPLES})",
                           path.samples)
+    if "max_deviation" in pt:
+        path.max_deviation = rd.number("path.max_deviation", pt["max_deviation"], positive=True)
+        if "samples" in pt:
+            raise rd.fail("path.max_deviation", "give path.samples (fixed knots) or "
+                          "path.max_deviation (knots chosen to hold it), not both",
+                          path.max_deviation)
+        if path.curve in ("joints", "knots"):
+            raise rd.fail("path.max_deviation", f"curve = \"{path.curve}\" fixes its own knots; "
+                          "max_deviation chooses knots on a bezier, bspline or parabolic curve",
+                          path.max_deviation)
+        if path.max_deviation < MIN_DEVIATION:
+            raise rd.fail("path.max_deviation", f"{path.max_deviation:g} m is below "
+                          f"{MIN_DEVIATION:g} m", path.max_deviation)
     if "order" in pt:
         path.order = rd.integer("path.order", pt["order"], 2)
     if "boundary" in pt:

@@ -60,6 +60,7 @@ class Problem:
         notes: console notes on implicit choices (locked joints, mimics, elbow).
         boundary: ``"clamped"`` or ``"rest"`` (two virtual knots: one more interval at each
             end, so :attr:`n_intervals` is ``len(joint_knots) + 1``).
+        knot_params: the curve parameter of each knot (None for explicit knots or a joint path).
     """
 
     title: str
@@ -75,6 +76,7 @@ class Problem:
     orientation_knots: np.ndarray | None = None
     notes: list[str] = field(default_factory=list)
     boundary: str = "clamped"
+    knot_params: np.ndarray | None = None
 
     @property
     def n_intervals(self) -> int:
@@ -302,8 +304,13 @@ def _attach_obstacles(config: Config, robot: RobotModel, joint_knots: np.ndarray
                               f"{c.link!r} is {what}", i + 1, field="obstacles")
 
 
-def build_problem(config: Config) -> Problem:
+def build_problem(config: Config, knot_params: np.ndarray | None = None) -> Problem:
     """Build the robot, the curve, the knots and the limits of a config.
+
+    Args:
+        config: the config.
+        knot_params: the knots' curve parameters (default: ``path.samples`` uniform ones; with
+            ``path.max_deviation``, the first of :mod:`robopath.knots`' rounds).
 
     Raises:
         RobopathError: an :class:`~robopath.exceptions.InputError` naming the culprit (URDF,
@@ -335,7 +342,13 @@ def build_problem(config: Config) -> Problem:
         if pc.curve == "knots":
             knots, params = curve.knots(), None
         else:
-            params = curve.knot_parameters(pc.samples)
+            if knot_params is not None:
+                params = np.asarray(knot_params, dtype=float)
+            else:
+                from .knots import INITIAL_KNOTS
+
+                count = pc.samples if pc.max_deviation is None else INITIAL_KNOTS
+                params = curve.knot_parameters(count)
             knots = curve(params)
         if robot.n_joints < 3 and pc.orientation not in (None, "free"):
             raise ConfigError(f"{config.source or 'config'}: path.orientation: a tip orientation "
@@ -360,7 +373,8 @@ def build_problem(config: Config) -> Problem:
     return Problem(config.title, robot, curve, np.asarray(knots, dtype=float), joint_knots, limits,
                    lower, config.evaluation.samples_per_span,
                    config.evaluation.recheck_samples_per_span, config,
-                   orientation_knots=orientation, notes=notes, boundary=pc.boundary)
+                   orientation_knots=orientation, notes=notes, boundary=pc.boundary,
+                   knot_params=None if curve is None or pc.curve == "knots" else params)
 
 
 def _recheck(problem: Problem, h: np.ndarray) -> tuple[np.ndarray, Evaluation]:
@@ -432,6 +446,13 @@ def plan(problem: Problem, method: str | None = None,
     if method not in METHODS:
         raise OptimizerError(f"optimizer.method: {method!r} is not one of {', '.join(METHODS)}",
                              method)
+    if oc is not None and problem.config.path.max_deviation is not None and \
+            not getattr(problem, "selecting", False):
+        from .knots import plan_within_deviation
+
+        return plan_within_deviation(problem, method, dict(
+            step=step, tolerance=tolerance, acceleration=acceleration, escape=escape,
+            max_evaluations=max_evaluations, goal=goal, starts=starts, seed=seed))
     initial = initial if initial is not None else (oc.initial if oc else 7.0)
     h0 = problem.intervals(initial)
     tolerance = tolerance if tolerance is not None else (oc.tolerance if oc else 1e-3)

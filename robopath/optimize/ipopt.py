@@ -1,16 +1,19 @@
 """The sparse optimiser: IPOPT (as bundled by CasADi) on the banded programme of
-:mod:`robopath.constraints.sparse`, with exact first derivatives.
+:mod:`robopath.constraints.sparse`, with exact first and second derivatives.
 
 The variables are the intervals, knot positions and knot accelerations; the spline equations
 are sparse equality constraints, so the Jacobian is banded and IPOPT's sparse linear algebra
-(MUMPS) factorises it in time linear in the knots. Second derivatives are supplied too
-(:meth:`~robopath.constraints.sparse.SparseTiming.hessian`): IPOPT's limited-memory
-quasi-Newton alternative needed from 14 to 350 iterations on Example 1 (overshooting far into
-infeasibility from the scaled start), the exact Hessian 27-45. The start is the initial intervals scaled uniformly to the feasible
-boundary (as for SLSQP). CasADi calls back into Python for the constraint values and the
-Jacobian (one :class:`casadi.Callback` each, declared with its sparsity), and after every
-iteration into :class:`_Progress`, which records the best feasible iterate and asks IPOPT to
-stop when the run is interrupted (IPOPT itself ignores SIGINT).
+(MUMPS) factorises it in time linear in the knots. The Hessian of the Lagrangian is supplied
+too (:meth:`~robopath.constraints.sparse.SparseTiming.hessian`): IPOPT's limited-memory
+quasi-Newton alternative needed 14 to 350 iterations on Example 1.
+
+The start is the initial intervals scaled uniformly to the feasible boundary (as for SLSQP),
+then stretched by :data:`START_PUSH` (IPOPT, an interior-point method, is slow from a point
+where constraints are active). CasADi calls back into Python for the constraint values with
+their Jacobian and for the Hessian (:class:`casadi.Callback` objects declared with their
+sparsity, passed as ``jac_g`` and ``hess_lag``), and after every iteration into
+:class:`_Progress`, which records the best feasible iterate (reported for an interrupted run)
+and asks IPOPT to stop when the run is interrupted (IPOPT itself ignores SIGINT).
 
 The result is made feasible for the optimisers' own evaluation (IPOPT ends on the boundary of
 its tolerances) by a uniform stretch of at most 1 %, then re-checked by the planner like every
@@ -258,6 +261,17 @@ class _Progress:
         return Callback()
 
 
+#: IPOPT starts from the feasible scaled start stretched by these factors, in turn, until one
+#: converges. A start on the feasible boundary (x1) has its binding constraints' slacks at zero;
+#: from there IPOPT's first steps overshoot far into infeasibility and it needed 27-460
+#: iterations on Example 1 (9-257 knots, uniform or chosen by path.max_deviation); from x3
+#: (velocities at 1/3 of the start's, jerks at 1/27) 16-33. Measured in
+#: benchmarks/bench_optimizers.py.
+START_PUSH = (3.0, 1.5, 6.0)
+#: IPOPT's iteration cap from each start.
+ITERATIONS_PER_START = 300
+
+
 @register("ipopt", rank=3)
 def run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
     """IPOPT on the sparse programme, from the initial intervals scaled to the feasible
@@ -284,8 +298,14 @@ def run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
         outcome = Outcome(start)
     _interrupt.report_best(start)
     nlp = SparseTiming(ev)
-    res = solve(nlp, nlp.point(np.maximum(start, lower)), best_h=_interrupt.report_best)
-    _interrupt.check()
+    tried = []
+    for push in START_PUSH:
+        res = solve(nlp, nlp.point(np.maximum(start * push, lower)),
+                    max_iterations=ITERATIONS_PER_START, best_h=_interrupt.report_best)
+        _interrupt.check()
+        tried.append(f"x{push:g}: {res['status']}, {res['iterations']} iterations")
+        if res["status"] in ("Solve_Succeeded", "Solved_To_Acceptable_Level"):
+            break
     cand = res["x"][:nlp.m]
     if res["best"] is not None and np.sum(res["best"][:nlp.m]) < np.sum(cand) and \
             nlp.violation(nlp.evaluate(res["x"])[0]) > 1e-7:
@@ -293,7 +313,7 @@ def run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
     outcome.iterations = res["iterations"]
     outcome.evaluations = (outcome.evaluations or 0) + nlp.evaluations
     notes = "; ".join(f"{k}: {v}" for k, v in nlp.derivative_notes.items())
-    outcome.message = prefix + f"IPOPT: {res['status']} after {res['iterations']} iterations" + \
+    outcome.message = prefix + "IPOPT from the scaled start " + "; ".join(tried) + \
         (f" (derivatives: {notes})" if notes else "")
     outcome.h = make_feasible(ev, start, np.maximum(cand, lower))
     outcome.feasible = True

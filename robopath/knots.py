@@ -1,0 +1,175 @@
+"""The knots (the pipeline's second step): fixed, or chosen to hold ``path.max_deviation``.
+
+The thesis samples a fixed number of knots on the curve (``path.samples``, uniform in the curve's
+parameter). Between knots the tip follows the joint spline, not the designed curve, and how far
+it strays depends on the timing too (the spline's shape in joint space depends on the
+intervals). With ``path.max_deviation`` robopath chooses the knots instead:
+
+1. plan on :data:`INITIAL_KNOTS` uniform knots;
+2. predict the deviation of each span with the current timing, splitting each planned interval
+   in two where a knot is inserted (the tip's distance from the curve, sampled at
+   :data:`SAMPLES_PER_SPAN` points per span, to the curve's nearest point);
+3. insert a knot at the parameter midpoint of every span whose predicted deviation exceeds
+   :data:`PREDICT_FRACTION` of the bound, and repeat 2-3 until none does;
+4. plan again on the new knots, warm-started from the split intervals;
+5. measure the planned trajectory's deviation (the result's ``path_deviation``, an independent
+   dense sampling): done if it holds, else insert knots in the spans that break it and go back
+   to 4 (at most :data:`MAX_ROUNDS` plans).
+
+More than :data:`MAX_KNOTS` knots is refused (exit 2: the bound is too tight for the curve
+and the limits). The result's ``notes`` record the rounds and the knot count.
+"""
+
+from __future__ import annotations
+
+import time
+import numpy as np
+
+from .exceptions import ConfigError
+from .planner import Problem, build_problem, plan
+from .spline import JointSpline
+
+__all__ = ["INITIAL_KNOTS", "MAX_KNOTS", "MAX_ROUNDS", "plan_within_deviation",
+           "span_deviation"]
+
+#: Uniform knots of the first plan (the thesis's count).
+INITIAL_KNOTS = 9
+#: The most knots chosen.
+MAX_KNOTS = 1025
+#: The most plans (the first included).
+MAX_ROUNDS = 6
+#: Spans are split until their predicted deviation is below this fraction of the bound.
+PREDICT_FRACTION = 0.7
+#: Points per span of the deviation measurement.
+SAMPLES_PER_SPAN = 33
+
+
+def span_deviation(problem: Problem, joint_knots: np.ndarray, h: np.ndarray,
+                   nearest) -> np.ndarray:
+    """The largest distance of the tip from the designed curve in each real knot interval [m].
+
+    Args:
+        problem: a problem of the same robot and curve (its boundary is used).
+        joint_knots: the joint knots (n, J) [rad, m].
+        h: the intervals [s] (n - 1, or n + 1 at rest).
+        nearest: the curve's :class:`~robopath.deviation.CurveNearest`.
+
+    Returns:
+        (n - 1,) [m].
+    """
+    sp = JointSpline.fit_rest(joint_knots, h) if problem.boundary == "rest" else \
+        JointSpline.fit(joint_knots, h)
+    t = sp.sample_times(SAMPLES_PER_SPAN)
+    d = nearest.distance(problem.robot.forward_kinematics(sp(t)))
+    span = np.clip(np.searchsorted(sp.times, t, side="right") - 1, 0, len(sp.h) - 1)
+    n_real = len(joint_knots) - 1
+    real = span if problem.boundary != "rest" else np.clip(span - 1, 0, n_real - 1)
+    out = np.zeros(n_real)
+    np.maximum.at(out, real, d)
+    return out
+
+
+def _split(problem: Problem, params: np.ndarray, h: np.ndarray, bad: np.ndarray
+           ) -> tuple[np.ndarray, np.ndarray]:
+    """Insert a knot at the parameter midpoint of each real interval in ``bad``; split its
+    planned time in two (the virtual spans of "rest" keep theirs)."""
+    rest = problem.boundary == "rest"
+    n_real = len(params) - 1
+    if rest:   # real interval i <- spans: 0 -> (0, 1), n_real - 1 -> (last two), else i + 1
+        real_h = np.concatenate([[h[0] + h[1]], h[2:-2], [h[-2] + h[-1]]]) if n_real > 1 \
+            else np.array([h.sum()])
+    else:
+        real_h = h
+    new_p, new_h = [params[0]], []
+    for i in range(n_real):
+        if bad[i]:
+            new_p += [0.5 * (params[i] + params[i + 1]), params[i + 1]]
+            new_h += [real_h[i] / 2, real_h[i] / 2]
+        else:
+            new_p.append(params[i + 1])
+            new_h.append(real_h[i])
+    new_h = np.asarray(new_h)
+    if rest:
+        f0 = h[0] / (h[0] + h[1]) if n_real > 1 else 0.5
+        f1 = h[-1] / (h[-2] + h[-1]) if n_real > 1 else 0.5
+        first, last = new_h[0], new_h[-1]
+        new_h = np.concatenate([[first * f0, first * (1 - f0)], new_h[1:-1],
+                                [last * (1 - f1), last * f1]]) if len(new_h) > 1 else \
+            np.array([first * f0, first * (1 - f0 - f1), first * f1])
+    return np.asarray(new_p), new_h
+
+
+def plan_within_deviation(problem: Problem, method: str, kwargs: dict):
+    """Plan with knots chosen to keep the tip within ``path.max_deviation`` (module docstring).
+
+    Args:
+        problem: the problem built from the config (its first, uniform knots).
+        method: the optimiser.
+        kwargs: the other :func:`~robopath.planner.plan` arguments.
+
+    Returns:
+        The :class:`~robopath.results.PlanResult` of the final knots.
+
+    Raises:
+        ConfigError: more than :data:`MAX_KNOTS` knots would be needed (``path.max_deviation``).
+    """
+    config = problem.config
+    bound = float(config.path.max_deviation)
+    nearest = problem.nearest()
+    t0 = time.perf_counter()
+    params = np.asarray(problem.knot_params, dtype=float)
+    current = problem
+    history = []
+    result = None
+    h = None
+    for round_ in range(MAX_ROUNDS):
+        current.selecting = True
+        current._nearest = nearest
+        result = plan(current, method=method, initial=None,
+                      **kwargs)
+        h = np.asarray(result.intervals, dtype=float)
+        measured = result.path_deviation.max if result.path_deviation is not None else 0.0
+        history.append((len(params), measured))
+        if measured <= bound:
+            break
+        # Insert where the planned trajectory breaks the bound, then wherever the prediction
+        # with split intervals still comes within PREDICT_FRACTION of it.
+        dev = span_deviation(current, current.joint_knots, h, nearest)
+        bad = dev > bound
+        while True:
+            if len(params) + int(bad.sum()) > MAX_KNOTS:
+                raise ConfigError(
+                    f"{config.source or 'config'}: path.max_deviation = {bound:g} m needs more "
+                    f"than {MAX_KNOTS} knots on this curve (with {len(params)} knots the tip "
+                    f"strays {float(dev.max()):.3g} m); allow a larger deviation",
+                    bound, field="path.max_deviation")
+            params, h = _split(current, params, h, bad)
+            joint = _joint_knots(current, config, params)
+            dev = span_deviation(current, joint, h, nearest)
+            bad = dev > PREDICT_FRACTION * bound
+            if not np.any(bad):
+                break
+        current = build_problem(config, knot_params=params)
+    note = ("path.max_deviation = %g m: knots chosen in %d plan(s): %s; %.2f s" % (
+        bound, len(history), ", ".join(f"{n} knots -> {d * 1e3:.4g} mm" for n, d in history),
+        time.perf_counter() - t0))
+    if history[-1][1] > bound:
+        raise ConfigError(
+            f"{config.source or 'config'}: path.max_deviation = {bound:g} m: after {MAX_ROUNDS} "
+            f"plans ({note.split(': ', 1)[1]}) the tip still strays {history[-1][1]:.3g} m; "
+            "allow a larger deviation", bound, field="path.max_deviation")
+    result.notes.append(note)
+    return result
+
+
+def _joint_knots(problem: Problem, config, params: np.ndarray) -> np.ndarray:
+    """The joint knots at curve parameters ``params`` (the problem's IK settings)."""
+    knots = problem.curve(params)
+    orientation = None
+    if problem.orientation_knots is not None:
+        from .planner import _orientation_knots
+
+        orientation = _orientation_knots(config, problem.curve, params, len(knots))
+    return problem.robot.inverse_kinematics(knots, elbow=config.robot.elbow,
+                                            orientation=orientation,
+                                            position_limits=problem.limits.position)
