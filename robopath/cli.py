@@ -243,15 +243,6 @@ def safe_text(text: str) -> str:
                    f"\\x{ord(c):02x}" if ord(c) < 256 else f"\\u{ord(c):04x}" for c in text)
 
 
-def _precise_violations(result, problem) -> None:
-    """A clearance violation says what was found: a collision, an approach closer than the
-    limit, or only the certified bound below it (:func:`robot.collision.clearance_violation`)."""
-    if problem.robot.clearance_model is not None:
-        from .robot.collision import restate_clearance_violations
-
-        restate_clearance_violations(result)
-
-
 def _cmd_plan(args: argparse.Namespace) -> int:
     from .output.files import result_file_names, write_result_files
     from .planner import plan
@@ -267,7 +258,6 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     from .interrupt import run_interruptible
 
     result = run_interruptible(lambda: plan(problem))
-    _precise_violations(result, problem)
     write_result_files(result, out, problem.robot, json_file)
     _print_notes(problem, args.quiet)
     if not args.quiet:
@@ -290,7 +280,6 @@ def _cmd_check(args: argparse.Namespace) -> int:
     problem = _problem(args)
     _check_writable(None, json_file)
     result = check(problem, intervals)
-    _precise_violations(result, problem)
     write_result_files(result, None, problem.robot, json_file, plots=False)
     _print_notes(problem, args.quiet)
     if not args.quiet:

@@ -395,12 +395,17 @@ def _user_violations(ev: Evaluation, names: list[str] | None = None,
                 out.append(f"{label}: max {f(v.max[j]):.6g} {u} > upper limit "
                            f"{f(v.upper[j]):.6g} {u}{t}")
             if v.min is not None and v.min[j] < v.lower[j]:
+                if v.name == "clearance" and "bound" in v.info and v.info.get("link"):
+                    # What the certified re-check found: a collision, an approach closer
+                    # than the limit, or only its certified bound below it.
+                    from .robot.collision import clearance_violation
+
+                    out.append(clearance_violation(v.info, float(v.lower[j])))
+                    continue
                 t = "" if v.t_min is None else f" at t = {v.t_min[j]:.4g} s"
                 what = ""
                 if v.info.get("link"):
-                    what = (f" (link {v.info['link']!r} and {v.info['obstacle_label']}; the "
-                            "arm collides)" if v.min[j] < 0 else
-                            f" (link {v.info['link']!r} and {v.info['obstacle_label']})")
+                    what = f" (link {v.info['link']!r} and {v.info['obstacle_label']})"
                 out.append(f"{label}: min {f(v.min[j]):.6g} {u} < lower limit "
                            f"{f(v.lower[j]):.6g} {u}{t}{what}")
     return out

@@ -391,10 +391,6 @@ def run_case(data: dict[str, Any], source: str) -> dict[str, Any]:
 
         problem = build_problem(config_from_dict(data, source))
         result = plan(problem)
-        if problem.robot.clearance_model is not None:
-            from .robot.collision import restate_clearance_violations
-
-            restate_clearance_violations(result)
         d = result.to_dict()
         row.update(total_time=d["total_time"], feasible=d["feasible"],
                    binding="; ".join(d.get("binding", [])),

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..robot.collision import Clearance
 from .family import SampledFamily, register
 from .position import Position
 from .velocity import Velocity
@@ -31,27 +32,8 @@ OPTIMISER_MARGIN = 1e-4
 CERTIFY_TOLERANCE = 5e-5
 
 
-@dataclass
-class ClearanceResult:
-    """The certified least distance of a trajectory.
-
-    Attributes:
-        min: the least distance found (attained at ``time``) [m].
-        bound: a certified lower bound of the true least distance [m].
-        link: the URDF link concerned.
-        obstacle: the obstacle's name, else its 0-based index.
-        obstacle_label: the obstacle as messages name it.
-        time: when [s].
-        evaluations: configurations queried.
-    """
-
-    min: float
-    bound: float
-    link: str
-    obstacle: int | str
-    obstacle_label: str
-    time: float
-    evaluations: int
+#: The certified result (one dataclass with the robot's distance queries).
+ClearanceResult = Clearance
 
 
 def speed_bound(model, spline) -> np.ndarray:

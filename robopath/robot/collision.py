@@ -31,8 +31,8 @@ if TYPE_CHECKING:  # pragma: no cover
     from .model import RobotModel
 
 __all__ = ["Obstacle", "ClearanceModel", "AUTO_RADIUS", "Clearance",
-           "obstacles_from_dicts", "attach_obstacles", "clearance_violation",
-           "restate_clearance_violations"]
+           "obstacles_from_dicts", "attach_obstacles", "clearance_violation"]
+
 
 def AUTO_RADIUS(length: float) -> float:  # noqa: N802 - a documented rule, named as a constant
     """Radius of the capsule given to a link without collision geometry [m]."""
@@ -345,20 +345,3 @@ def clearance_violation(info: dict[str, Any], lower: float) -> str:
     return (f"clearance: certified lower bound {bound:.6g} m < lower limit {lower:.6g} m "
             f"({pair}: the least distance found, {found:.6g} m{when}, holds the limit, but a "
             "closer approach between the samples is not ruled out)")
-
-
-def restate_clearance_violations(result: Any) -> None:
-    """Replace a result's clearance violation line by :func:`clearance_violation`'s (in place).
-
-    Args:
-        result: a :class:`~robopath.results.PlanResult` (its ``violations`` and the re-check's
-            clearance values).
-    """
-    values = getattr(result.evaluation, "values", {}).get("clearance")
-    if values is None or not values.info or "bound" not in values.info:
-        return
-    lower = float(values.lower[0])
-    result.violations = [clearance_violation(values.info, lower)
-                         if line.startswith("clearance: min ") else line
-                         for line in result.violations]
-
