@@ -257,7 +257,11 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         problem.intervals(_floats(args.initial, "--initial"), field="--initial")
     from .interrupt import run_interruptible
 
-    result = run_interruptible(lambda: plan(problem))
+    try:
+        result = run_interruptible(lambda: plan(problem))
+    except KeyboardInterrupt as err:
+        _write_interrupted(err, problem, out, json_file)
+        raise
     write_result_files(result, out, problem.robot, json_file)
     _print_notes(problem, args.quiet)
     if not args.quiet:
@@ -268,6 +272,25 @@ def _cmd_plan(args: argparse.Namespace) -> int:
             print(f"  - {safe_text(line)}", file=sys.stderr)
         return EXIT_INFEASIBLE
     return EXIT_OK
+
+
+def _write_interrupted(err: KeyboardInterrupt, problem, out: Path | None,
+                       json_file: Path | None) -> None:
+    """After Ctrl-C or SIGTERM during a plan: the best feasible point the optimiser reported,
+    re-checked and written with ``"interrupted": true`` where --json/--out was given (no
+    figures); the exit message says so (``err.robopath_note``)."""
+    best = getattr(err, "robopath_best", None)
+    if best is None or (out is None and json_file is None):
+        return
+    from .output.files import write_result_files
+    from .planner import interrupted_result
+
+    result = interrupted_result(problem, best)
+    written = write_result_files(result, out, problem.robot, json_file, plots=False)
+    where = ", ".join(str(p) for p in written) or "standard output"
+    state = "feasible" if result.feasible else "not feasible by the re-check"
+    err.robopath_note = (f"the best point so far (T = {result.total_time:.6g} s, {state}) "
+                         f"written to {where} with \"interrupted\": true")
 
 
 def _cmd_check(args: argparse.Namespace) -> int:
@@ -513,15 +536,34 @@ def main(argv: Sequence[str] | None = None) -> int:
             traceback.print_exc()
         print(f"robopath: error: {one_line(err.message)}", file=sys.stderr)
         return EXIT_INPUT
-    except Terminated:
-        print("robopath: terminated (SIGTERM)", file=sys.stderr)
-        return 143
-    except KeyboardInterrupt:
-        print("robopath: interrupted", file=sys.stderr)
-        return 130
+    except Terminated as err:
+        note = getattr(err, "robopath_note", None)
+        print("robopath: terminated (SIGTERM)" + (f"; {note}" if note else ""), file=sys.stderr)
+        return _leave(143, argv is None)
+    except KeyboardInterrupt as err:
+        note = getattr(err, "robopath_note", None)
+        print("robopath: interrupted" + (f"; {note}" if note else ""), file=sys.stderr)
+        return _leave(130, argv is None)
     finally:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
+
+
+def _leave(code: int, process: bool) -> int:
+    """The exit code of an interrupted command; run as the ``robopath`` process (``process``),
+    the process ends here, without the interpreter's shutdown.
+
+    Every output is complete (written atomically) and every worker process stopped by now. The
+    shutdown would destroy what an interrupted optimiser left behind in native code in no
+    particular order: a plan's worker thread still inside IPOPT or Fortran, or CasADi's
+    callbacks into Python, whose destruction then aborts the process (SIGABRT, "exception not
+    rethrown") instead of exiting with ``code``.
+    """
+    if process:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    return code
 
 
 class Terminated(KeyboardInterrupt):

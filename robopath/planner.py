@@ -32,7 +32,8 @@ from .results import OptimizerInfo, PlanResult
 from .robot import Arm, RobotModel
 from .units import JOINT_QUANTITIES, to_si
 
-__all__ = ["Problem", "build_problem", "plan", "check", "limits_from_config"]
+__all__ = ["Problem", "build_problem", "plan", "check", "limits_from_config",
+           "interrupted_result"]
 
 
 #: Intervals given by a user (initial guesses, ``check``) must lie in this range [s]: outside
@@ -563,6 +564,31 @@ def _multi_start(problem: Problem, method: str, h0: np.ndarray, starts: int, see
                          starts=totals)
     info.seconds = time.perf_counter() - t0
     return PlanResult.from_evaluation(problem, final, optimizer=info)
+
+
+def interrupted_result(problem: Problem, h: np.ndarray, method: str | None = None
+                       ) -> PlanResult:
+    """The result of an interrupted plan: the best feasible intervals its optimiser reported
+    (:func:`robopath.interrupt.report_best`), independently re-checked, marked
+    ``interrupted``."""
+    # Stretched by a hair if the finer re-check needs it; quickly (the process is being
+    # stopped): three fixed stretches, not a bisection.
+    h = np.asarray(h, dtype=float)
+    checker = problem.recheck_evaluator()
+    final = checker.evaluate(h)
+    for stretch in (1e-5, 1e-4, 1e-3):
+        if final.feasible or final.violation > 0.02:
+            break
+        again = checker.evaluate(h * (1 + stretch))
+        if again.feasible:
+            h, final = h * (1 + stretch), again
+    oc = problem.config.optimizer if problem.config is not None else None
+    requested = method or (oc.method if oc else "auto")
+    info = OptimizerInfo(method=requested, initial=h.tolist(), requested=requested,
+                         message="interrupted: the best feasible point reported so far")
+    result = PlanResult.from_evaluation(problem, final, optimizer=info)
+    result.interrupted = True
+    return result
 
 
 def _only_certified_failed(ev: Evaluation) -> bool:

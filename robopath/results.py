@@ -108,6 +108,8 @@ class PlanResult:
         locked_joints: ``{name: {"position": user units, "torque": {"min", "max"}}}``.
         notes: the console notes of the problem (implicit choices).
         obstacles: the obstacles (user units: m, deg), as in the config.
+        interrupted: written after Ctrl-C or SIGTERM: the best feasible point the optimiser
+            had reported, re-checked (JSON ``"interrupted": true``).
         path_deviation: the tip's deviation from the designed curve
             (:class:`~robopath.deviation.PathDeviation`; None for a joint path).
     """
@@ -131,6 +133,7 @@ class PlanResult:
     notes: list[str] = field(default_factory=list)
     obstacles: list[dict[str, Any]] = field(default_factory=list)
     path_deviation: Any = None
+    interrupted: bool = False
 
     @property
     def total_time(self) -> float:
@@ -281,6 +284,8 @@ class PlanResult:
         out["path"] = self.path
         out["robot"] = self.robot
         out["notes"] = self.notes
+        if self.interrupted:   # written after Ctrl-C: the best feasible point found so far
+            out["interrupted"] = True
         out["units"] = {"time": "s", "length": "m", "angle": "deg", "velocity": "deg/s",
                         "acceleration": "deg/s^2", "jerk": "deg/s^3", "torque": "N m",
                         "tip_acceleration": "m/s^2", "prismatic": "m, m/s, m/s^2, m/s^3, N"}

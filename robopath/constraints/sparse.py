@@ -326,13 +326,14 @@ class SparseTiming:
         return x
 
     # ------------------------------------------------------------------ evaluation
-    def evaluate(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def evaluate(self, x: np.ndarray, check: bool = True) -> tuple[np.ndarray, np.ndarray]:
         """Row values (ng,) and the Jacobian's values (nnz,), in the CSC order of :attr:`rows`,
         :attr:`cols`."""
         key = np.asarray(x, dtype=float).tobytes()
         if key == self._cache_key and self._cache is not None:
             return self._cache
-        _interrupt.check()
+        if check:
+            _interrupt.check()
         self.evaluations += 1
         h, P, W = self.unpack(x)
         g = np.empty(self.ng)
@@ -592,7 +593,7 @@ class SparseTiming:
             col0 += width
         return out
 
-    def hessian(self, x: np.ndarray, lam: np.ndarray) -> np.ndarray:
+    def hessian(self, x: np.ndarray, lam: np.ndarray, check: bool = True) -> np.ndarray:
         """The Hessian of ``lam^T g`` (the objective is linear), upper triangle, values in the
         CSC order of (:attr:`hess_rows`, :attr:`hess_cols`).
 
@@ -600,7 +601,8 @@ class SparseTiming:
         envelope's term where a row's fraction moves), forward differences of the exact
         gradients for the sampled rows.
         """
-        _interrupt.check()
+        if check:
+            _interrupt.check()
         h, P, W = self.unpack(x)
         lam = np.asarray(lam, dtype=float).reshape(-1)
         parts = []

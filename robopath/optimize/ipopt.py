@@ -88,7 +88,7 @@ def solve(nlp, x0: np.ndarray, max_iterations: int | None = None, best_h=None) -
             return jac_sparsity
 
         def eval(self, arg):
-            _, vals = nlp.evaluate(np.asarray(arg[0]).reshape(-1))
+            _, vals = nlp.evaluate(np.asarray(arg[0]).reshape(-1), check=False)
             return [ca.DM(jac_sparsity, vals)]
 
     class _Rows(ca.Callback):
@@ -109,7 +109,7 @@ def solve(nlp, x0: np.ndarray, max_iterations: int | None = None, best_h=None) -
             return ca.Sparsity.dense(ng, 1)
 
         def eval(self, arg):
-            g, _ = nlp.evaluate(np.asarray(arg[0]).reshape(-1))
+            g, _ = nlp.evaluate(np.asarray(arg[0]).reshape(-1), check=False)
             return [g]
 
         def has_jacobian(self) -> bool:
@@ -155,7 +155,8 @@ def solve(nlp, x0: np.ndarray, max_iterations: int | None = None, best_h=None) -
             return hess_sparsity
 
         def eval(self, arg):
-            vals = nlp.hessian(np.asarray(arg[0]).reshape(-1), np.asarray(arg[3]).reshape(-1))
+            vals = nlp.hessian(np.asarray(arg[0]).reshape(-1), np.asarray(arg[3]).reshape(-1),
+                               check=False)
             return [ca.DM(hess_sparsity, vals)]
 
     class _JacG(ca.Callback):
@@ -184,7 +185,7 @@ def solve(nlp, x0: np.ndarray, max_iterations: int | None = None, best_h=None) -
             return [ca.Sparsity.dense(ng, 1), jac_sparsity][i]
 
         def eval(self, arg):
-            g, vals = nlp.evaluate(np.asarray(arg[0]).reshape(-1))
+            g, vals = nlp.evaluate(np.asarray(arg[0]).reshape(-1), check=False)
             return [g, ca.DM(jac_sparsity, vals)]
 
     hess_cb, jac_cb = _Hessian(), _JacG()

@@ -142,6 +142,8 @@ def _check_times(data: dict[str, Any], h: np.ndarray, bad) -> None:
                       "sum of the intervals)")
         if np.max(np.abs(np.asarray(times, dtype=float) - expected)) > max(tol, 1e-6 * total):
             raise bad("knot_times", "they do not match the running sum of the intervals")
+    if "interrupted" in data and not isinstance(data["interrupted"], bool):
+        raise bad("interrupted", "expected true or false")
     title = data.get("title")
     if title is not None and (not isinstance(title, str) or len(title) > MAX_RESULT_TITLE):
         raise bad("title", f"expected a string of at most {MAX_RESULT_TITLE} characters")
