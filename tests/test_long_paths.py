@@ -1,0 +1,171 @@
+"""Long paths: knots chosen for path.max_deviation, and Ctrl-C during a long plan.
+
+- ``path.max_deviation`` holds on the final trajectory by an independent dense check: the
+  planned spline sampled at 400 points per span, its tip's distance to a 200001-point polyline
+  of the designed curve (nothing of robopath's deviation code);
+- the knots are chosen (more than the thesis's 9) and the result says how;
+- bad combinations are exit 2 naming the key;
+- SIGINT during a 300-knot IPOPT plan: exit 130 within a second, one line, no traceback, and
+  the result written with ``"interrupted": true`` (a feasible point, loadable), no figures.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from robopath.cli import main
+from robopath.config import load_config
+from robopath.data import config_path
+from robopath.planner import build_problem, plan
+from robopath.spline import JointSpline
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _config(tmp_path: Path, extra_path: str = "", drop_samples: bool = True,
+            method: str = "auto", samples: int | None = None) -> Path:
+    text = Path(config_path("example1_bezier.toml")).read_text(encoding="utf-8")
+    text = text.replace('urdf = "../urdf/scara.urdf"',
+                        f'urdf = "{(ROOT / "urdf" / "scara.urdf").as_posix()}"')
+    if drop_samples:
+        text = text.replace("samples = 9\n", "")
+    if samples is not None:
+        text = text.replace("samples = 9\n", f"samples = {samples}\n")
+    text = text.replace('method = "hooke-jeeves"', f'method = "{method}"')
+    text = text.replace('curve = "bezier"', 'curve = "bezier"\n' + extra_path)
+    p = tmp_path / "config.toml"
+    p.write_text(text, encoding="utf-8")
+    return p
+
+
+def _dense_deviation(problem, h: np.ndarray) -> float:
+    """The tip's largest distance from the designed curve, independently of robopath's code."""
+    sp = JointSpline.fit(problem.joint_knots, h)
+    t = np.concatenate([np.linspace(a, b, 400, endpoint=False)
+                        for a, b in zip(sp.times[:-1], sp.times[1:])] + [sp.times[-1:]])
+    tip = problem.robot.forward_kinematics(sp(t))
+    s0, s1 = problem.curve.path_interval
+    poly = np.asarray(problem.curve(np.linspace(s0, s1, 200001)))[:, :2]
+    from scipy.spatial import cKDTree
+
+    d, _ = cKDTree(poly).query(tip)
+    # A polyline point is within (chord sag) of the curve: the polyline distance over-estimates
+    # the true one by at most the spacing, 1.7 m / 2e5 = 9 um; subtracting nothing keeps the
+    # check conservative.
+    return float(d.max())
+
+
+@pytest.mark.parametrize("bound", [1e-3, 2e-4])
+def test_max_deviation_holds_by_a_dense_check(tmp_path, bound):
+    cfg = load_config(_config(tmp_path, f"max_deviation = {bound}\n"))
+    problem = build_problem(cfg)
+    assert len(problem.joint_knots) == 9               # the first plan's uniform knots
+    res = plan(problem)
+    assert res.feasible
+    knots = len(res.intervals) + 1
+    assert knots > 9
+    final = build_problem(cfg, knot_params=None)        # rebuilt below from the result's knots
+    final.joint_knots = np.radians(np.asarray(res.to_dict()["joint_knots_deg"], dtype=float))
+    dense = _dense_deviation(final, np.asarray(res.intervals))
+    assert dense <= bound, (dense, bound, knots)
+    assert res.path_deviation.max <= bound
+    # robopath's own measurement agrees with the dense check to 2 %.
+    assert res.path_deviation.max == pytest.approx(dense, rel=0.02, abs=2e-5)
+    assert any("max_deviation" in n and f"{knots} knots" in n for n in res.notes), res.notes
+
+
+def test_max_deviation_fewer_knots_than_uniform(tmp_path):
+    """The chosen knots hold 0.1 mm with fewer knots than uniform spacing needs (65: 0.095 mm
+    in the issue's table), and uniform 33 knots (0.50 mm) do not hold it."""
+    cfg = load_config(_config(tmp_path, "max_deviation = 0.0001\n"))
+    res = plan(build_problem(cfg))
+    assert res.feasible and res.path_deviation.max <= 1e-4
+    assert len(res.intervals) + 1 <= 65
+    uniform = load_config(_config(tmp_path, drop_samples=False))
+    uniform.path.samples = 33
+    r33 = plan(build_problem(uniform), method="auto")
+    assert r33.path_deviation.max > 1e-4
+
+
+@pytest.mark.parametrize("extra, drop, needle", [
+    ("max_deviation = 0.001\n", False, "not both"),
+    ("max_deviation = -1\n", True, "must be > 0"),
+    ("max_deviation = 1e-9\n", True, "below"),
+    ("max_deviation = true\n", True, "expected a number"),
+])
+def test_max_deviation_bad_input(tmp_path, capsys, extra, drop, needle):
+    cfg = _config(tmp_path, extra, drop_samples=drop)
+    code = main(["plan", str(cfg), "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert "path.max_deviation" in err and needle in err, err
+    assert "Traceback" not in err
+
+
+def test_max_deviation_refused_on_explicit_knots(tmp_path, capsys):
+    cfg = _config(tmp_path, "max_deviation = 0.001\n")
+    text = cfg.read_text().replace('curve = "bezier"', 'curve = "knots"')
+    cfg.write_text(text)
+    assert main(["plan", str(cfg), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "path.max_deviation" in err and "knots" in err
+
+
+def _children(pid: int) -> list[int]:
+    out = subprocess.run(["ps", "-o", "pid=", "--ppid", str(pid)], capture_output=True,
+                         text=True).stdout
+    return [int(x) for x in out.split()]
+
+
+@pytest.mark.parametrize("sig, code, word", [(signal.SIGINT, 130, "interrupted"),
+                                             (signal.SIGTERM, 143, "terminated")])
+def test_signal_during_a_long_ipopt_plan(tmp_path, sig, code, word):
+    cfg = _config(tmp_path, drop_samples=False, method="ipopt", samples=300)
+    cfg.write_text(cfg.read_text().replace("samples = 9\n", "samples = 300\n"))
+    out_json = tmp_path / "result.json"
+    out_dir = tmp_path / "out"
+    exe = [sys.executable, "-m", "robopath", "plan", str(cfg), "--json", str(out_json),
+           "--out", str(out_dir), "--quiet"]
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    proc = subprocess.Popen(exe, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env,
+                            start_new_session=True)
+    time.sleep(4.0)                       # imports, the problem, the scaled start: IPOPT runs
+    assert proc.poll() is None, "the 300-knot plan ended before the signal"
+    t0 = time.perf_counter()
+    if sig == signal.SIGINT:
+        os.killpg(proc.pid, sig)          # as Ctrl-C does: the whole process group
+    else:
+        proc.send_signal(sig)
+    try:
+        _, err = proc.communicate(timeout=5)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    delay = time.perf_counter() - t0
+    err = err.decode("utf-8", "replace")
+    assert proc.returncode == code, (proc.returncode, err)
+    assert delay < 1.0, f"stopped after {delay:.2f} s"
+    assert "Traceback" not in err
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert len(lines) == 1 and word in lines[0], lines
+    assert _children(proc.pid) == []
+    # The best feasible point so far, re-checked, written with "interrupted": true, no figures.
+    assert "interrupted\": true" in lines[0]
+    data = json.loads(out_json.read_text(encoding="utf-8"))
+    assert data["interrupted"] is True
+    assert data["feasible"] is True
+    assert len(data["intervals"]) == 299
+    assert (out_dir / "result.json").is_file() and (out_dir / "trajectory.csv").is_file()
+    assert not list(out_dir.glob("*.png"))
+    from robopath.output.rebuild import load_result
+
+    assert load_result(out_json)["interrupted"] is True
