@@ -13,10 +13,14 @@ equality constraints. Every other constraint then depends on one span only, thro
 * **jerk** (eq. 4.14): ``(W_i+1 - W_i) / h_i``, one row per span and joint;
 * **position, velocity** (eq. 4.3, 4.11): per span and joint, the largest and the smallest value
   over the span, found exactly among the span's candidates (its ends, the roots of the
-  velocity, the zero of the acceleration);
-* **sampled families** (torque, tip acceleration, tip speed, clearance): per span and column, the
-  largest (and for two-sided quantities the smallest) sample, refined on a local grid and by a
-  parabola, as the :class:`~robopath.constraints.ConstraintEvaluator` refines.
+  velocity, the zero of the acceleration); the two position rows follow the smaller and the
+  larger root (in ``s``), so that neither jumps to the other root as the span's acceleration
+  changes sign;
+* **sampled families** (torque, tip acceleration, tip speed, clearance): one row per column and
+  sample of the evaluator's grid (``samples_per_span`` per span, the ends shared), at its fixed
+  fraction, so that the grid's extremes are among the rows. The evaluator's refinement between
+  the samples is not (the IPOPT method tightens the rows of a quantity whose refined extreme
+  breaks its limit: :func:`robopath.optimize.ipopt.tighten`).
 
 Each row is the value of the quantity at the point ``s*`` (a fraction of the span) where its
 extreme lies, and its derivative is the partial derivative at fixed ``s*``. That is exact: at an
@@ -323,6 +327,8 @@ class SparseTiming:
         x[:self.m] = h
         x[self.iP] = sp.knots
         x[self.iW] = sp.acc
+        if self.rest:       # exactly the fixed zeros (the fit leaves ~1e-17)
+            x[self.iW[[0, -1]]] = 0.0
         return x
 
     # ------------------------------------------------------------------ evaluation
@@ -427,8 +433,15 @@ class SparseTiming:
             moving = (vertex > 0) & (vertex < 1)
         else:                                        # position: where the velocity is 0
             a2, a1 = -hi * dw / 2, hi * w0
-            root = quadratic_roots(a2, a1, (p1 - p0) / hi - hi * (2 * w0 + w1) / 6)
-            root = root[0] if where == "root0" else root[1]
+            r0, r1 = quadratic_roots(a2, a1, (p1 - p0) / hi - hi * (2 * w0 + w1) / 6)
+            # Each row follows one root continuously: the smaller (root0) or the larger
+            # (root1) fraction. quadratic_roots' own order swaps with the sign of the linear
+            # coefficient (h w0): as w0 crosses zero each row would jump to the other root.
+            both = ~(np.isnan(r0) | np.isnan(r1))
+            if where == "root0":
+                root = np.where(both, np.minimum(r0, r1), r0)
+            else:
+                root = np.where(both, np.maximum(r0, r1), r1)
             none = np.isnan(root)
             raw = np.where(none, vertex, root)
             s = np.clip(raw, 0.0, 1.0)
@@ -476,17 +489,20 @@ class SparseTiming:
                                 np.abs(Fss) > 1e-300, Fss, 1.0)[:, None, None], 0.0)
         H = (H + corr) / b["scale"]
         if np.any(at_vertex):
-            # The position at the velocity's vertex: forward differences of the exact gradient.
+            # The position at the velocity's vertex: central differences of the exact gradient
+            # (forward ones were off by 3e-6 of the largest entry: their O(step) error).
             k = np.flatnonzero(at_vertex)
             local = [hi[k], p0[k], p1[k], w0[k], w1[k]]
             sub = dict(b, span=None)
-            _, base = self._joint_local(sub, *local)
             for t in range(5):
-                pert = [x.copy() for x in local]
-                step = 1e-7 * np.maximum(np.abs(pert[t]), 1e-3 if t == 0 else 1.0)
-                pert[t] = pert[t] + step
-                _, moved = self._joint_local(sub, *pert)
-                H[k, :, t] = (moved - base) / step[:, None]
+                up = [x.copy() for x in local]
+                down = [x.copy() for x in local]
+                step = 1e-6 * np.maximum(np.abs(local[t]), 1e-3 if t == 0 else 1.0)
+                up[t] = up[t] + step
+                down[t] = down[t] - step
+                _, d_up = self._joint_local(sub, *up)
+                _, d_down = self._joint_local(sub, *down)
+                H[k, :, t] = (d_up - d_down) / (2 * step[:, None])
             H[k] = 0.5 * (H[k] + H[k].transpose(0, 2, 1))
         return H
 

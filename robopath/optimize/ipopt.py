@@ -17,10 +17,23 @@ and asks IPOPT to stop when the run is interrupted (IPOPT itself ignores SIGINT)
 
 The result is made feasible for the optimisers' own evaluation (IPOPT ends on the boundary of
 its tolerances) by a uniform stretch of at most 1 %, then re-checked by the planner like every
-other method's.
+other method's. A stretch cannot mend a geometric limit (the clearance: scaling time leaves the
+path in joint space as it is), and the evaluation refines the sampled extremes between the
+programme's samples: where a refined extreme breaks its limit although the samples hold it, the
+rows of that quantity are tightened by twice the difference and IPOPT solves again from its
+result (:func:`tighten`, at most :data:`MAX_RESOLVES` times).
+
+A run still inside IPOPT when the interpreter exits (an interrupted run's worker thread, which
+the caller no longer waits for) is asked to stop at its next iteration and waited for
+(:func:`_wait_at_exit`): the interpreter's shutdown would otherwise stop that thread inside
+IPOPT's C++ code and abort the process ("terminate called without an active exception").
 """
 
 from __future__ import annotations
+
+import atexit
+import threading
+from contextlib import contextmanager
 
 import numpy as np
 
@@ -28,7 +41,7 @@ from .. import interrupt as _interrupt
 from ..exceptions import OptimizerError
 from .registry import Outcome, Settings, register
 
-__all__ = ["solve", "run"]
+__all__ = ["solve", "run", "tighten"]
 
 #: IPOPT's options (CasADi's "ipopt." prefix is added). The tolerances are on the scaled rows.
 IPOPT_OPTIONS = {
@@ -41,6 +54,34 @@ IPOPT_OPTIONS = {
     "print_level": 0,
     "sb": "yes",
 }
+
+
+#: Runs in progress (in any thread), and whether the interpreter is exiting.
+_RUNS = threading.Condition()
+_state = {"running": 0, "exiting": False}
+
+
+@contextmanager
+def _running():
+    with _RUNS:
+        _state["running"] += 1
+    try:
+        yield
+    finally:
+        with _RUNS:
+            _state["running"] -= 1
+            _RUNS.notify_all()
+
+
+def _wait_at_exit(timeout: float = 10.0) -> None:
+    """At the interpreter's exit: ask every run still in progress (a daemon thread's) to stop
+    at IPOPT's next iteration and wait for it to leave IPOPT (module docstring)."""
+    with _RUNS:
+        _state["exiting"] = True
+        _RUNS.wait_for(lambda: _state["running"] == 0, timeout)
+
+
+atexit.register(_wait_at_exit)
 
 
 def _casadi():
@@ -254,6 +295,8 @@ class _Progress:
                         best_h(x[:nlp.m].copy())
                 try:
                     _interrupt.check()
+                    if _state["exiting"]:
+                        raise _interrupt.Stopped()
                 except _interrupt.Stopped:
                     self.stopped = True
                     return [1]                 # IPOPT: user requested stop
@@ -277,8 +320,13 @@ ITERATIONS_PER_START = 300
 def run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
     """IPOPT on the sparse programme, from the initial intervals scaled to the feasible
     boundary (the pattern search's starting point where no uniform scale works)."""
+    with _running():
+        return _run(ev, h0, lower, settings)
+
+
+def _run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
     from ..constraints.sparse import SparseTiming
-    from .slsqp import make_feasible, scale_to_feasible
+    from .slsqp import scale_to_feasible
 
     scaled = scale_to_feasible(np.maximum(h0, lower), ev.violation)
     prefix = ""
@@ -300,22 +348,87 @@ def run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
     _interrupt.report_best(start)
     nlp = SparseTiming(ev)
     tried = []
+    iterations = 0
     for push in START_PUSH:
         res = solve(nlp, nlp.point(np.maximum(start * push, lower)),
                     max_iterations=ITERATIONS_PER_START, best_h=_interrupt.report_best)
         _interrupt.check()
+        iterations += res["iterations"]
         tried.append(f"x{push:g}: {res['status']}, {res['iterations']} iterations")
         if res["status"] in ("Solve_Succeeded", "Solved_To_Acceptable_Level"):
             break
-    cand = res["x"][:nlp.m]
-    if res["best"] is not None and np.sum(res["best"][:nlp.m]) < np.sum(cand) and \
-            nlp.violation(nlp.evaluate(res["x"])[0]) > 1e-7:
-        cand = res["best"][:nlp.m]       # IPOPT ended infeasible: its best feasible iterate
-    outcome.iterations = res["iterations"]
+    h = _finish(ev, nlp, start, lower, res)
+    tightened: list[str] = []
+    for _ in range(MAX_RESOLVES):
+        # A limit the stretch could not mend (module docstring): tighten its rows, again.
+        if np.sum(h) <= 1.011 * np.sum(np.maximum(res["x"][:nlp.m], lower)):
+            break
+        names = tighten(nlp, ev, np.maximum(res["x"][:nlp.m], lower))
+        if not names:
+            break
+        tightened += names
+        res = solve(nlp, res["x"], max_iterations=ITERATIONS_PER_START,
+                    best_h=_interrupt.report_best)
+        _interrupt.check()
+        iterations += res["iterations"]
+        tried.append(f"again with {', '.join(dict.fromkeys(names))} tightened: "
+                     f"{res['status']}, {res['iterations']} iterations")
+        better = _finish(ev, nlp, start, lower, res)
+        if np.sum(better) < np.sum(h):
+            h = better
+    outcome.iterations = iterations
     outcome.evaluations = (outcome.evaluations or 0) + nlp.evaluations
     notes = "; ".join(f"{k}: {v}" for k, v in nlp.derivative_notes.items())
     outcome.message = prefix + "IPOPT from the scaled start " + "; ".join(tried) + \
         (f" (derivatives: {notes})" if notes else "")
-    outcome.h = make_feasible(ev, start, np.maximum(cand, lower))
+    outcome.h = h
     outcome.feasible = True
     return outcome
+
+
+#: The most times :func:`run` solves again with tightened rows (module docstring).
+MAX_RESOLVES = 3
+
+
+def _finish(ev, nlp, start: np.ndarray, lower: np.ndarray, res: dict) -> np.ndarray:
+    """IPOPT's result made feasible for ``ev`` (:func:`~robopath.optimize.slsqp.make_feasible`,
+    else the start): its final point, or where that breaks the programme's rows its best
+    feasible iterate too, whichever is the better."""
+    from .slsqp import make_feasible
+
+    out = make_feasible(ev, start, np.maximum(res["x"][:nlp.m], lower))
+    if res["best"] is not None and nlp.violation(nlp.evaluate(res["x"])[0]) > 1e-7:
+        alt = make_feasible(ev, start, np.maximum(res["best"][:nlp.m], lower))
+        if np.sum(alt) < np.sum(out):
+            out = alt
+    return out
+
+
+def tighten(nlp, ev, h: np.ndarray) -> list[str]:
+    """Tighten the programme's sampled rows whose refined extreme breaks its limit at ``h``.
+
+    The evaluation refines each sampled extreme between the grid's samples; the programme's
+    rows are the samples. Where the refined extreme is beyond its limit, the bound of every row
+    of that column moves inward by twice the refined extreme's excess over the samples' (and
+    1e-9 of the row's scale).
+
+    Returns:
+        The families whose rows were tightened (once per column and side).
+    """
+    g, _ = nlp.evaluate(nlp.point(h))
+    values = ev.evaluate(h).values
+    names = []
+    for b in nlp._blocks:
+        if b["kind"] != "sampled":
+            continue
+        fam, c, rows, scale = b["family"], int(b["col"][0]), b["rows"], b["scale"]
+        v = values[fam.name]
+        if np.isfinite(v.upper[c]) and v.max[c] > v.upper[c]:
+            beyond = max(v.max[c] - float(g[rows].max()) * scale, 0.0)
+            nlp.ubg[rows] -= 2 * beyond / scale + 1e-9
+            names.append(fam.name)
+        if v.min is not None and np.isfinite(v.lower[c]) and v.min[c] < v.lower[c]:
+            beyond = max(float(g[rows].min()) * scale - v.min[c], 0.0)
+            nlp.lbg[rows] += 2 * beyond / scale + 1e-9
+            names.append(fam.name)
+    return names
