@@ -28,6 +28,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_arms.py
 	$(BIN)/python benchmarks/bench_clearance.py
 	$(BIN)/python benchmarks/bench_sweep.py
+	$(BIN)/python benchmarks/bench_long_paths.py
 
 clean:
 	rm -rf $(VENV) out build *.egg-info
