@@ -65,21 +65,27 @@ def run_interruptible(fn: Callable[[], Any], grace: float = 0.5) -> Any:
     token = StopToken()
     box: dict[str, Any] = {}
 
+    done = threading.Event()
+
     def target() -> None:
         _local.token = token
         try:
             box["result"] = fn()
         except BaseException as err:  # noqa: BLE001 - handed to the caller's thread
             box["error"] = err
+        finally:
+            done.set()
 
     worker = threading.Thread(target=target, name="robopath-plan", daemon=True)
     worker.start()
     try:
-        while worker.is_alive():
-            worker.join(0.05)
+        while not done.wait(0.05):
+            pass
     except BaseException as err:
         token.set()
-        worker.join(grace)
+        # An Event, not Thread.join: a join interrupted by KeyboardInterrupt marks the still
+        # running thread as stopped (Python 3.11), and a second join returns at once.
+        done.wait(grace)
         # The best feasible point reported so far, for the caller's interrupted result.
         err.robopath_best = token.best
         raise

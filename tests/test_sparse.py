@@ -260,11 +260,9 @@ def test_hessian_matches_differences_of_the_jacobian(boundary, payload, kind):
     assert err < HESS_TOLERANCE[kind], err
 
 
-@pytest.mark.xfail(strict=True, reason="robopath/robot/collision.py leaves hpp-fcl's GJK "
-                   "tolerance at its default 1e-6: the distances are ~1e-7 m off, and depend on "
-                   "the previous query (a warm start), so the clearance's central differences "
-                   "(steps of 1e-6 rad) are off by up to ~20 %")
 def test_clearance_distances_can_be_differenced():
+    """The clearance model's distances are exact enough to difference (GJK tolerance 1e-12):
+    independent of the query order, and their differences unchanged by a tighter GJK."""
     problem = problem_of(samples=9, obstacles=[FIXTURE], clearance=0.01)
     robot, fam = problem.robot, family("clearance")
     rng = np.random.default_rng(4)

@@ -49,7 +49,13 @@ class Position(ExactFamily):
         # parabola (where the roots meet as they vanish): continuous in the intervals.
         with np.errstate(divide="ignore", invalid="ignore"):
             vertex = np.where(np.abs(jerk) > 1e-300, -a0 / jerk, 0.0)
-        for root in quadratic_roots(0.5 * jerk, a0, v0):
+        # Each candidate follows one root continuously, the smaller or the larger: the
+        # roots' own order swaps with the sign of a0, which would make each candidate jump to
+        # the other root as a knot acceleration crosses zero.
+        r0, r1 = quadratic_roots(0.5 * jerk, a0, v0)
+        both = ~(np.isnan(r0) | np.isnan(r1))
+        for root in (np.where(both, np.minimum(r0, r1), r0),
+                     np.where(both, np.maximum(r0, r1), r1)):
             r = np.clip(np.where(np.isnan(root), vertex, root), 0.0, hh)
             pos.append(sp.knots[:-1] + r * (v0 + r * (a0 / 2 + r * jerk / 6)))
         return np.concatenate(pos)

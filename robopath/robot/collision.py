@@ -172,6 +172,10 @@ class ClearanceModel:
         self.gdata = pin.GeometryData(geom)
         for req in self.gdata.distanceRequests:
             req.enable_signed_distance = True
+            # GJK's default tolerance (1e-6) leaves distances ~1e-7 m off and dependent on the
+            # previous query (its warm start): too coarse for the sparse optimiser's
+            # differences of the clearance (steps of 1e-6 rad).
+            req.gjk_tolerance = 1e-12
         self.auto_capsules = list(self._auto)
         self._radius = self._reach_factors()
 
