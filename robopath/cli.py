@@ -524,11 +524,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     from .output.files import clear_inputs
 
     clear_inputs()
-    planner.PARALLEL_STARTS = True  # robopath's own main module is safe to re-import
     jobs = getattr(args, "jobs", None)  # reproduce's default 0 is "one per core"
     if jobs is not None and jobs < 1 and not (args.command == "reproduce" and jobs == 0):
         print(f"robopath: error: --jobs: must be >= 1, got {jobs}", file=sys.stderr)
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
         return EXIT_INPUT
+    parallel_before = planner.PARALLEL_STARTS
+    planner.PARALLEL_STARTS = True  # robopath's own main module is safe to re-import
     try:
         return _COMMANDS[args.command](args)
     except RobopathError as err:  # bad input (InputError) and every other robopath error
@@ -545,6 +548,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print("robopath: interrupted" + (f"; {note}" if note else ""), file=sys.stderr)
         return _leave(130, argv is None)
     finally:
+        planner.PARALLEL_STARTS = parallel_before   # main(argv) from Python leaves it as it was
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
 

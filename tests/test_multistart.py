@@ -68,3 +68,16 @@ def test_starts_from_the_command_line_run_in_parallel(tmp_path, capsys):
     data = json.loads(out.read_text())
     assert data["total_time"] == pytest.approx(LOWER_BASIN, abs=2e-4)
     assert len(data["optimizer"]["starts"]) == 8
+
+
+def test_main_leaves_parallel_starts_as_it_was(tmp_path):
+    """robopath.cli.main turns parallel multi-starts on for its own run only: a later plan()
+    from Python (whose main module may lack the __main__ guard) runs its starts in turn."""
+    from robopath import planner
+    from robopath.cli import main
+
+    assert planner.PARALLEL_STARTS is False
+    assert main(["plan", str(tmp_path / "missing.toml"), "--quiet"]) == 2
+    assert planner.PARALLEL_STARTS is False
+    assert main(["sweep", str(tmp_path / "missing.toml"), "--jobs", "-1"]) == 2
+    assert planner.PARALLEL_STARTS is False
