@@ -86,6 +86,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", metavar="DIR",
                    help="write result.json, trajectory.csv and PNG plots to this folder")
     p.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    p.add_argument("--dt", metavar="SECONDS",
+                   help="also write the trajectory sampled every SECONDS (and at T) into the "
+                        "--out folder: trajectory_dt.csv and trajectory_dt.npz")
 
     c = sub.add_parser("check", help="evaluate every constraint for given intervals",
                        description="Check given knot intervals against every constraint. "
@@ -140,6 +143,22 @@ def build_parser() -> argparse.ArgumentParser:
                     help="run again the cases that failed before")
     sw.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
     sw.add_argument("--debug", action="store_true", help="show tracebacks of errors")
+
+    cm = sub.add_parser("compare", help="robopath beside TOPP-RA on the same path",
+                        description="Plan a config's path with robopath (every limit) and with "
+                                    "TOPP-RA (velocity, acceleration and torque limits: it has "
+                                    "no jerk or tip-acceleration limit) on the designed curve's "
+                                    "dense IK; print both T, the ratio and both peak jerks "
+                                    "against the jerk limit. Needs the 'compare' extra "
+                                    "(toppra). Exit 0: compared; 2: bad input or toppra "
+                                    "missing; 3: robopath found no feasible trajectory.")
+    cm.add_argument("config", metavar="CONFIG", help="TOML config file")
+    cm.add_argument("--curve", choices=list(CURVES), help="override [path] curve")
+    cm.add_argument("--optimizer", choices=list(METHODS), help="override [optimizer] method")
+    cm.add_argument("--out", metavar="DIR",
+                    help="write compare.png (velocity and acceleration overlay) and "
+                         "compare.json to this folder")
+    cm.add_argument("--debug", action="store_true", help="show tracebacks of errors")
 
     inf = sub.add_parser("info", help="a URDF's joints, plane, reach and limits",
                          description="Print a URDF's movable joints, which would be planned and "
@@ -249,7 +268,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
     out = Path(args.out) if args.out else None
     json_file = Path(args.json) if args.json else None
-    names = result_file_names()
+    dt = _sample_period(args.dt, out) if args.dt is not None else None
+    names = result_file_names(sampled=dt is not None)
     _check_writable(out, json_file, names)
     problem = _problem(args)
     _check_writable(out, json_file, names)  # again: the config named its URDF, an input too
@@ -262,10 +282,71 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     except KeyboardInterrupt as err:
         _write_interrupted(err, problem, out, json_file)
         raise
+    sampled = None
+    if dt is not None:  # before any file is written: too many rows is bad input (exit 2)
+        from .sampling import sample
+
+        sampled = sample(result, dt, field="--dt")
     write_result_files(result, out, problem.robot, json_file)
+    if sampled is not None:
+        from .output.files import write_sampled_files
+
+        write_sampled_files(sampled, out)
     _print_notes(problem, args.quiet)
     if not args.quiet:
         _summary(result, to_stderr=str(args.json) == "-")
+    if not result.feasible:
+        print("robopath: no feasible trajectory found; violated constraints:", file=sys.stderr)
+        for line in result.violations or [result.optimizer.message if result.optimizer else ""]:
+            print(f"  - {safe_text(line)}", file=sys.stderr)
+        return EXIT_INFEASIBLE
+    return EXIT_OK
+
+
+def _sample_period(text: str, out: Path | None) -> float:
+    """``plan --dt``: a plain decimal number > 0 [s], with ``--out`` given.
+
+    Raises:
+        ConfigError: (field ``--dt``) not a number, not > 0, or no ``--out`` folder.
+    """
+    from .sampling import MAX_ROWS
+
+    p = str(text).strip()
+    if not _NUMBER.fullmatch(p):  # plain decimals only: no "nan", "inf", "1_0"
+        raise ConfigError(f"--dt: {p!r} is not a number (give the sample period in seconds, "
+                          "e.g. --dt 0.004)", text, field="--dt")
+    dt = float(p)
+    if not math.isfinite(dt) or dt <= 0:
+        raise ConfigError(f"--dt: the sample period must be a number > 0 s, got {p}", text,
+                          field="--dt")
+    if out is None:
+        raise ConfigError("--dt: needs --out DIR, the folder for trajectory_dt.csv and "
+                          f"trajectory_dt.npz (at most {MAX_ROWS} rows)", text, field="--dt")
+    return dt
+
+
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from .compare import compare, require_toppra
+    from .output.compare_plots import COMPARE_FILES
+
+    out = Path(args.out) if args.out else None
+    _check_writable(out, None, COMPARE_FILES)
+    require_toppra()  # before any work: the install command, exit 2
+    problem = _problem(args)
+    _check_writable(out, None, COMPARE_FILES)  # again: the config named its URDF, an input too
+    from .interrupt import run_interruptible
+
+    comparison = run_interruptible(lambda: compare(problem))
+    written = []
+    if out is not None:
+        from .output.compare_plots import write_comparison
+
+        written = write_comparison(comparison, out)
+    _print_notes(problem, False)
+    print(safe_text(comparison.summary()))
+    for path in written:
+        print(f"wrote {path}")
+    result = comparison.ours
     if not result.feasible:
         print("robopath: no feasible trajectory found; violated constraints:", file=sys.stderr)
         for line in result.violations or [result.optimizer.message if result.optimizer else ""]:
@@ -488,7 +569,7 @@ def _cmd_info(args: argparse.Namespace) -> int:
 
 _COMMANDS = {"plan": _cmd_plan, "check": _cmd_check, "reproduce": _cmd_reproduce,
              "plot": _cmd_plot, "animate": _cmd_animate, "info": _cmd_info,
-             "sweep": _cmd_sweep}
+             "sweep": _cmd_sweep, "compare": _cmd_compare}
 
 
 def _single_threaded_blas() -> None:

@@ -10,16 +10,22 @@ import os
 import stat
 import tempfile
 from pathlib import Path
-from typing import Iterable
+from typing import TYPE_CHECKING, Iterable
 
 from ..exceptions import OutputError
 from ..results import PlanResult
 
+if TYPE_CHECKING:  # pragma: no cover
+    from ..sampling import SampledTrajectory
+
 __all__ = ["write_atomic", "write_result_files", "protect_inputs", "clear_inputs",
-           "writable_target", "check_targets", "result_file_names", "RESULT_FILES"]
+           "writable_target", "check_targets", "result_file_names", "RESULT_FILES",
+           "SAMPLED_FILES", "write_sampled_files"]
 
 #: The files ``write_result_files`` writes into a folder besides the figures.
 RESULT_FILES = ("result.json", "trajectory.csv")
+#: The fixed-rate export of ``plan --dt`` (:func:`write_sampled_files`).
+SAMPLED_FILES = ("trajectory_dt.csv", "trajectory_dt.npz")
 
 #: Files that are inputs of the current run: never written (config, URDF, SCARA.DAT, sweep
 #: file, result JSON read by plot/animate, the URDF that result names).
@@ -88,9 +94,10 @@ def writable_target(path: str | Path) -> Path:
     return target
 
 
-def result_file_names(plots: bool = True) -> list[str]:
-    """Every file name :func:`write_result_files` may write into its folder."""
-    names = list(RESULT_FILES)
+def result_file_names(plots: bool = True, sampled: bool = False) -> list[str]:
+    """Every file name :func:`write_result_files` may write into its folder (with
+    ``sampled``, also those of :func:`write_sampled_files`)."""
+    names = list(RESULT_FILES) + (list(SAMPLED_FILES) if sampled else [])
     if plots:
         from .plots import PLOT_FILES
 
@@ -202,3 +209,19 @@ def write_result_files(result: PlanResult, folder: Path | None = None, robot=Non
         else:
             written.append(write_atomic(json_file, result.to_json()))
     return written
+
+
+def write_sampled_files(sampled: "SampledTrajectory", folder: str | Path) -> list[Path]:
+    """Write a fixed-rate sampling (:class:`robopath.sampling.SampledTrajectory`) into
+    ``folder`` as ``trajectory_dt.csv`` and ``trajectory_dt.npz``, each atomically.
+
+    Args:
+        sampled: the samples (``to_csv()`` and ``to_npz_bytes()``).
+        folder: the output folder (created if missing).
+
+    Returns:
+        The paths written.
+    """
+    folder = Path(folder)
+    return [write_atomic(folder / "trajectory_dt.csv", sampled.to_csv()),
+            write_atomic(folder / "trajectory_dt.npz", sampled.to_npz_bytes())]
