@@ -34,7 +34,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .exceptions import InputError, RobopathError
+from .exceptions import InputError, KinematicsError, RobopathError
 from .units import to_user, unit
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -355,6 +355,11 @@ def _dense_path(problem: "Problem", grid: int) -> tuple[np.ndarray, np.ndarray, 
                                       previous=np.asarray(problem.joint_knots[0], dtype=float),
                                       orientation=orientation,
                                       position_limits=problem.limits.position)
+    except KinematicsError as err:  # between the knots the curve left the arm's reach...
+        where = cfg.source if cfg is not None and cfg.source is not None else "the problem"
+        raise type(err)(f"{where}: TOPP-RA's path, the designed curve's inverse kinematics at "
+                        f"{grid + 1} samples (a 'knot' here is one of those samples): "
+                        f"{err.message}", err.value) from None
     finally:
         if used is not None:
             robot.elbow_used = used  # the planned knots' branch stays the robot's record
@@ -439,8 +444,11 @@ def compare(config_or_problem: "Config | Problem | str | Path", method: str | No
                                np.where(np.isfinite(up), up, big)])
         cons.append(constraint.JointTorqueConstraint(
             lambda q, qd, qdd: robot.torques(q, qd, qdd), tau, np.zeros(n)))
-    inst = algo.TOPPRA(cons, path, gridpoints=grid, parametrizer="ParametrizeConstAccel")
-    traj = inst.compute_trajectory(0, 0)
+    try:
+        inst = algo.TOPPRA(cons, path, gridpoints=grid, parametrizer="ParametrizeConstAccel")
+        traj = inst.compute_trajectory(0, 0)
+    except (ValueError, ArithmeticError, RuntimeError, np.linalg.LinAlgError) as err:
+        raise RobopathError(f"{where}: TOPP-RA failed on this path: {err}", None) from None
     if traj is None:
         raise RobopathError(f"{where}: TOPP-RA found no time parametrisation of the path within "
                             f"the {', '.join(usable)} limits (a limit broken at rest?)", None)

@@ -265,3 +265,42 @@ def test_out_that_is_a_file_exit_2_before_work(capsys, tmp_path):
     code, _, err = run(capsys, "compare", BEZIER, "--out", tmp_path / "d")
     assert code == 2
     assert "compare.json" in one_message(err)
+
+
+def test_tip_orientation_rides_along_in_the_dense_ik(tmp_path):
+    from test_arms_planar import LOOSE_3R, config_3r, three_link_urdf
+
+    urdf = tmp_path / "3r.urdf"
+    urdf.write_text(three_link_urdf())
+    problem = build_problem(config_3r(urdf, orientation="tangent", limits=LOOSE_3R))
+    c = compare(problem, method="slsqp")
+    assert c.knot_mismatch < 1e-9 and not c.notes          # the planned knots' path
+    assert c.toppra_total_time < c.ours_total_time
+    assert c.not_in_toppra == ["jerk"]
+    # TOPP-RA's tip follows the Bezier curve with the tip along its tangent.
+    robot = problem.robot
+    tip = robot.forward_kinematics(c.q)
+    d = np.gradient(tip, axis=0)
+    moving = np.hypot(d[:, 0], d[:, 1]) > 1e-6
+    tangent = np.arctan2(d[moving, 1], d[moving, 0])
+    err = np.angle(np.exp(1j * (robot.orientation(c.q[moving]) - tangent)))
+    assert np.max(np.abs(err)) < 0.05                      # finite differences of 1 kHz samples
+
+
+def test_a_curve_out_of_reach_between_the_knots_exit_2(capsys, tmp_path):
+    cfg = tmp_path / "reach.toml"
+    cfg.write_text(f"""title = "reach"
+[robot]
+urdf = {json.dumps(str(URDF))}
+[limits]
+velocity = [[-200, 200], [-150, 150]]
+acceleration = [[-90, 90], [-70, 70]]
+[path]
+curve = "bezier"
+points = [[0.9, 0.0], [1.2, 1.2], [0.0, 0.9]]
+samples = 2
+""")
+    code, out, err = run(capsys, "compare", cfg, "--optimizer", "slsqp")
+    assert code == 2
+    line = one_message(err)
+    assert "reach.toml" in line and "TOPP-RA's path" in line and "out of reach" in line

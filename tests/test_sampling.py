@@ -183,7 +183,11 @@ def one_message(err: str) -> str:
     return lines[0]
 
 
-def test_plan_dt_writes_csv_and_npz_equal_to_the_result_spline(capsys, tmp_path):
+def test_plan_dt_writes_csv_and_npz_equal_to_the_result_spline(capsys, tmp_path, monkeypatch):
+    import robopath.output.plots as plots
+
+    # The nine figures take most of a plan's time and are tested in test_plots.py.
+    monkeypatch.setattr(plots, "plot_result", lambda *args, **kwargs: [])
     out = tmp_path / "out"
     code, _, err = run(capsys, "plan", BEZIER, "--optimizer", "slsqp", "--dt", "0.004",
                        "--out", out, "--quiet")
@@ -209,7 +213,7 @@ def test_plan_dt_writes_csv_and_npz_equal_to_the_result_spline(capsys, tmp_path)
     np.testing.assert_allclose(npz["joint2_acceleration_deg_s2"], np.degrees(a[:, 1]),
                                rtol=1e-10, atol=1e-8)
     # The usual files are there too.
-    assert (out / "trajectory.csv").exists() and (out / "joint_velocities.png").exists()
+    assert (out / "trajectory.csv").exists() and (out / "result.json").exists()
 
 
 @pytest.mark.parametrize("value, words", [("0", "> 0"), ("-1", "> 0"), ("nan", "not a number"),
