@@ -319,7 +319,7 @@ def _problem(config_or_problem: Any) -> tuple["Problem", str | None]:
 
 def _dense_path(problem: "Problem", grid: int) -> tuple[np.ndarray, np.ndarray, str, float,
                                                        float | None]:
-    """TOPP-RA's path: parameters (grid + 1,), joint values (m, J) at ``ss_knots``...
+    """TOPP-RA's path: the parameters and joint values ``SplineInterpolator`` goes through.
 
     Returns:
         ``(ss, qs, description, ik_seconds, knot_mismatch)``: the interpolation's parameters
@@ -411,7 +411,7 @@ def compare(config_or_problem: "Config | Problem | str | Path", method: str | No
     lims = {k: _pairs(limits, k, n) for k in ("velocity", "acceleration", "jerk", "torque")}
     usable = [k for k in IN_TOPPRA if np.any(np.isfinite(np.concatenate(lims[k])))]
     where = source or "the problem"
-    if not any(k in usable for k in ("velocity", "acceleration", "torque")):
+    if not usable:
         raise InputError(f"{where}: limits: TOPP-RA needs a velocity, acceleration or torque "
                          "limit to bound the time; the config gives none", None)
 
@@ -453,7 +453,8 @@ def compare(config_or_problem: "Config | Problem | str | Path", method: str | No
         raise RobopathError(f"{where}: TOPP-RA found no time parametrisation of the path within "
                             f"the {', '.join(usable)} limits (a limit broken at rest?)", None)
     duration = float(traj.duration)
-    steps = max(2, int(round(duration * JERK_RATE)))
+    # 1 kHz (at most 1e7 steps: beyond 10000 s the step grows; jerk_step says so).
+    steps = min(max(2, int(round(duration * JERK_RATE))), 10_000_000)
     tt = np.linspace(0.0, duration, steps + 1)
     q = np.asarray(traj(tt), dtype=float).reshape(len(tt), n)
     v = np.asarray(traj(tt, 1), dtype=float).reshape(len(tt), n)
