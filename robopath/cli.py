@@ -635,8 +635,9 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def _leave(code: int, process: bool) -> int:
-    """The exit code of an interrupted command; run as the ``robopath`` process (``process``),
-    the process ends here, without the interpreter's shutdown.
+    """The exit code of an interrupted command; run as the ``robopath`` process (``process``)
+    after an in-process optimisation, the process ends here, without the interpreter's
+    shutdown.
 
     Every output is complete (written atomically) and every worker process stopped by now. The
     shutdown would destroy what an interrupted optimiser left behind in native code in no
@@ -644,7 +645,11 @@ def _leave(code: int, process: bool) -> int:
     callbacks into Python, whose destruction then aborts the process (SIGABRT, "exception not
     rethrown") instead of exiting with ``code``.
     """
-    if process:
+    from . import interrupt
+
+    # Only after an in-process optimisation: a command whose work ran in worker processes
+    # (reproduce, sweep) shuts down normally, so multiprocessing cleans up after itself.
+    if process and interrupt.STARTED:
         sys.stdout.flush()
         sys.stderr.flush()
         os._exit(code)

@@ -16,6 +16,10 @@ __all__ = ["Stopped", "check", "run_interruptible", "report_best", "StopToken"]
 
 _local = threading.local()
 
+#: Whether :func:`run_interruptible` has run in this process (the command line then ends an
+#: interrupted process without the interpreter's shutdown: see ``robopath.cli._leave``).
+STARTED = False
+
 
 class Stopped(Exception):
     """The run was asked to stop (Ctrl-C or SIGTERM in the thread that started it)."""
@@ -62,6 +66,8 @@ def run_interruptible(fn: Callable[[], Any], grace: float = 0.5) -> Any:
         fn: the work (its exceptions propagate here).
         grace: how long to wait for the worker to stop after an interrupt [s].
     """
+    global STARTED
+    STARTED = True
     token = StopToken()
     box: dict[str, Any] = {}
 
