@@ -111,6 +111,9 @@ class PathConfig:
     max_deviation: float | None = None
 
 
+#: The largest robot.tip_offset coordinate accepted [m] (a tool longer than a building is a typo).
+MAX_TIP_OFFSET = 100.0
+
 #: The smallest path.max_deviation accepted [m] (the knots' own accuracy is 1e-9 m).
 MIN_DEVIATION = 1e-7
 
@@ -391,7 +394,10 @@ def config_from_dict(data: dict[str, Any], source: str | Path | None = None) -> 
         off = rt["tip_offset"]
         if not isinstance(off, list) or len(off) != 3:
             raise rd.fail("robot.tip_offset", f"expected [x, y, z] [m], got {off!r}", off)
-        robot.tip_offset = [rd.number("robot.tip_offset", v) for v in off]
+        robot.tip_offset = [rd.number(f"robot.tip_offset[{i}]", v) for i, v in enumerate(off)]
+        if max(abs(v) for v in robot.tip_offset) > MAX_TIP_OFFSET:
+            raise rd.fail("robot.tip_offset", f"{robot.tip_offset} m: each coordinate within "
+                          f"{MAX_TIP_OFFSET:g} m", robot.tip_offset)
     if "locked" in rt:
         locked = rt["locked"]
         if not isinstance(locked, dict):
