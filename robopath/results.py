@@ -12,7 +12,7 @@ import io
 import json
 import math
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, TextIO
 
 import numpy as np
 
@@ -338,6 +338,27 @@ class PlanResult:
             w.writerow([f"{x:.9g}" for x in row])
         return buf.getvalue()
 
+    def show(self, file: TextIO | None = None) -> None:
+        """Show the summary that ``robopath plan`` prints: T [s] and feasibility, the
+        optimiser, the intervals [s], and a table of every constraint's extremes beside its
+        limits (user units: deg, deg/s, ..., N m, m/s^2), the path deviation [mm] and the
+        locked joints' holding torques.
+
+        In a Jupyter kernel (and no ``file``) the table is displayed as HTML, with the text as
+        its plain form; otherwise the text is printed.
+
+        Args:
+            file: a text stream to print to (default: standard output).
+        """
+        lines, header, rows = _summary(self)
+        text = "\n".join(lines + [_text_table(header, rows)])
+        if file is None and _in_jupyter_kernel():
+            from IPython.display import display
+
+            display(_Summary(text, _html_summary(lines, header, rows, self.binding())))
+            return
+        print(text, file=file)
+
 
 def finite_json(value: Any) -> Any:
     """``value`` with every NaN or infinite float (and NumPy scalar) made JSON: null or a float."""
@@ -414,3 +435,102 @@ def _user_violations(ev: Evaluation, names: list[str] | None = None,
                 out.append(f"{label}: min {f(v.min[j]):.6g} {u} < lower limit "
                            f"{f(v.lower[j]):.6g} {u}{t}{what}")
     return out
+
+
+# --------------------------------------------------------------------- PlanResult.show()
+def _fmt(x: float | None, digits: int = 3) -> str:
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return "-"
+    return f"{x:.{digits}f}"
+
+
+def _summary(result: PlanResult) -> tuple[list[str], list[str], list[list[str]]]:
+    """The summary of :meth:`PlanResult.show`: its heading lines, the table's header and rows
+    (the same as the command line's, :func:`robopath.output.tables.result_table`)."""
+    lines = [f"{result.title}: T = {result.total_time:.4f} s, "
+             f"{'feasible' if result.feasible else 'INFEASIBLE'}"]
+    opt = result.optimizer
+    if opt is not None:
+        extra = f", {opt.cycles} cycles" if opt.cycles else ""
+        lines.append(f"optimizer: {opt.method}{extra}, {opt.evaluations or 0} evaluations, "
+                     f"{opt.seconds:.3f} s")
+    lines.append("intervals [s]: " + ", ".join(f"{h:.3f}" for h in result.intervals))
+    rows = []
+    for name, c in result.constraint_table().items():
+        if name in ("tip_acceleration", "tip_speed"):
+            rows.append([f"{name.replace('_', ' ')} [{unit(name)}]", "-", _fmt(c["max"]), "-",
+                         _fmt(c["upper"])])
+            continue
+        if name == "clearance":
+            info = result.evaluation.values["clearance"].info
+            where = f" ({info['link']} / {info['obstacle_label']})" if info else ""
+            rows.append([f"clearance [m]{where}", _fmt(c["min"], 4), "-", _fmt(c["lower"], 4),
+                         "-"])
+            continue
+        for j in range(len(c["max"])):
+            rows.append([f"{name} {result.joint_names[j]} [{unit(name, result.joint_units[j])}]",
+                         _fmt(c["min"][j]), _fmt(c["max"][j]), _fmt(c["lower"][j]),
+                         _fmt(c["upper"][j])])
+    dev = result.path_deviation
+    if dev is not None:
+        rows.append([f"path deviation [mm] (max at t = {dev.time:.3f} s, span {dev.span + 1})",
+                     "-", _fmt(1e3 * dev.max, 4), "-", "-"])
+    for name, lj in result.locked_joints.items():
+        what, u = ("force", "N") if lj.get("unit") == "m" else ("torque", "N m")
+        rows.append([f"holding {what} {name} [{u}] (locked)", _fmt(lj["torque"]["min"]),
+                     _fmt(lj["torque"]["max"]), "-", "-"])
+    return lines, ["constraint", "min", "max", "lower", "upper"], rows
+
+
+def _text_table(header: list[str], rows: list[list[str]]) -> str:
+    """Aligned columns: the first left, the others right."""
+    widths = [max(len(str(r[i])) for r in [header] + rows) for i in range(len(header))]
+
+    def line(cells: list[str]) -> str:
+        return "  ".join(str(c).ljust(w) if i == 0 else str(c).rjust(w)
+                         for i, (c, w) in enumerate(zip(cells, widths)))
+
+    return "\n".join([line(header), "  ".join("-" * w for w in widths)] +
+                     [line(r) for r in rows])
+
+
+def _html_summary(lines: list[str], header: list[str], rows: list[list[str]],
+                  binding: list[str]) -> str:
+    """The summary as HTML: the heading lines, the binding limits, then the table."""
+    from html import escape
+
+    def cells(row: list[str], tag: str) -> str:
+        return "".join(f"<{tag} style='text-align:{'left' if i == 0 else 'right'}'>"
+                       f"{escape(c)}</{tag}>" for i, c in enumerate(row))
+
+    text = "<br>".join(escape(line) for line in lines + [
+        "binding: " + (", ".join(binding) if binding else "none")])
+    body = "".join(f"<tr>{cells(r, 'td')}</tr>" for r in rows)
+    return (f"<div class='robopath-summary'><p style='font-family:monospace'>{text}</p>"
+            f"<table><thead><tr>{cells(header, 'th')}</tr></thead><tbody>{body}</tbody>"
+            "</table></div>")
+
+
+class _Summary:
+    """What :meth:`PlanResult.show` displays in Jupyter: HTML, and the text as its plain form."""
+
+    def __init__(self, text: str, html: str) -> None:
+        self.text, self.html = text, html
+
+    def __repr__(self) -> str:
+        return self.text
+
+    def _repr_html_(self) -> str:
+        return self.html
+
+
+def _in_jupyter_kernel() -> bool:
+    """Whether this runs in a Jupyter kernel (ipykernel), where HTML can be displayed."""
+    import sys
+
+    if "ipykernel" not in sys.modules or "IPython" not in sys.modules:
+        return False
+    from IPython import get_ipython
+
+    shell = get_ipython()
+    return shell is not None and getattr(shell, "kernel", None) is not None

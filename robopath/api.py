@@ -1,0 +1,503 @@
+"""The Python API: ``import robopath as rp``, then ``rp.plan``, ``rp.check``, ``rp.plot``...
+
+Every value a user passes is in the config's user units, exactly as a TOML config gives it
+(metres, degrees for revolute joints, seconds, N m, kg, deg/s, deg/s^2, deg/s^3, m/s^2; metres
+and newtons for prismatic joints): the keyword arguments are assembled into a config dict and
+validated by :func:`robopath.config.config_from_dict`, so a bad value gets the same message as
+in a config file (``robot.payload: must be >= 0, got -1``). SI units are used only inside.
+
+This module is a shell over the pipeline, like :mod:`robopath.cli`: the figures and the
+animation (:mod:`robopath.output`, matplotlib, meshcat) are imported only when asked for.
+"""
+
+from __future__ import annotations
+
+import copy
+import difflib
+import math
+import tempfile
+import weakref
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Mapping, Sequence
+
+import numpy as np
+
+from . import planner as _planner
+from .config import _KEYS, Config, config_from_dict, read_toml_text
+from .exceptions import ConfigError
+from .planner import Problem, build_problem
+from .results import PlanResult
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .sweep import Sweep, SweepReport
+
+__all__ = ["plan", "check", "problem", "plot", "animate", "sweep", "KEYWORDS"]
+
+#: The flat keyword arguments of :func:`plan` and the config section each one goes to.
+_SECTION_OF: dict[str, str] = {key: section for section in ("robot", "path", "optimizer",
+                                                             "evaluation")
+                               for key in sorted(_KEYS[section])}
+#: The optimiser's keywords: the only ones that apply to an already built problem.
+_OPTIMIZER_KEYS = frozenset(_KEYS["optimizer"])
+#: Every keyword argument that :func:`plan`, :func:`check` and :func:`problem` take.
+KEYWORDS: frozenset[str] = frozenset(_SECTION_OF) | {"title", "limits", "obstacles"}
+
+# The problem behind each result made here (by id; the entry goes when the result does), so that
+# check(result, ...), plot(result) and animate(result) reuse its problem and robot model.
+_PROBLEMS: dict[int, Problem] = {}
+
+
+def _remember(result: PlanResult, problem_: Problem) -> PlanResult:
+    key = id(result)
+    _PROBLEMS[key] = problem_
+    weakref.finalize(result, _PROBLEMS.pop, key, None)
+    return result
+
+
+def _plain(value: Any) -> Any:
+    """A value as TOML would give it: lists for arrays and tuples, str for paths, Python numbers."""
+    if isinstance(value, Path):
+        return str(value)
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, Mapping):
+        return {k: _plain(v) for k, v in value.items()}
+    return value
+
+
+def _check_keywords(function: str, keys: Mapping[str, Any]) -> None:
+    """Raise TypeError for a keyword that is not a config key (with the nearest one)."""
+    for key in keys:
+        if key not in KEYWORDS:
+            close = difflib.get_close_matches(key, sorted(KEYWORDS), n=1, cutoff=0.5)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            raise TypeError(f"{function}() got an unexpected keyword argument {key!r}{hint}")
+
+
+def _merge(data: dict[str, Any], keys: Mapping[str, Any]) -> dict[str, Any]:
+    """The config dict ``data`` with the keyword values put into their sections.
+
+    ``limits`` is merged entry by entry into the source's ``[limits]``; ``obstacles`` and
+    ``title`` replace the source's. ``samples`` replaces a source's ``max_deviation`` and the
+    other way round (a config may hold only one of them).
+    """
+    data = copy.deepcopy(data)
+    for key, value in keys.items():
+        value = _plain(value)
+        if key in ("title", "obstacles"):
+            data[key] = value
+        elif key == "limits":
+            table = data.get("limits")
+            if isinstance(table, dict) and isinstance(value, dict):
+                table.update(value)
+            else:
+                data["limits"] = value
+        else:
+            table = data.setdefault(_SECTION_OF[key], {})
+            if not isinstance(table, dict):  # config_from_dict names the bad section
+                continue
+            table[key] = value
+            for a, b in (("samples", "max_deviation"), ("max_deviation", "samples")):
+                if key == a and b not in keys:
+                    table.pop(b, None)
+    return data
+
+
+def _read_config_file(path: Path) -> dict[str, Any]:
+    """A config file's TOML as a dict (the errors of :func:`robopath.config.load_config`)."""
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ConfigError(f"config file not found: {path}", str(path), file=str(path)) from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise ConfigError(f"{path}: cannot read the config ({err})", str(path),
+                          file=str(path)) from None
+    return read_toml_text(text, path)
+
+
+def _optimizer_settings(keys: Mapping[str, Any]) -> dict[str, Any]:
+    """The optimiser keywords validated as ``[optimizer]`` entries (same messages), as
+    :func:`robopath.planner.plan` takes them."""
+    table = {k: _plain(v) for k, v in keys.items()}
+    # A minimal config around the [optimizer] table; only its optimizer section is used.
+    skeleton = {"robot": {"urdf": "robot.urdf"}, "path": {"points": [[0.0, 0.0]]},
+                "optimizer": table}
+    oc = config_from_dict(skeleton).optimizer
+    return {k: getattr(oc, k) for k in table}
+
+
+def _split(source: Any, keys: Mapping[str, Any], function: str
+           ) -> tuple[Problem, dict[str, Any]]:
+    """The problem of ``source`` with ``keys`` applied, and the optimiser settings still to pass
+    to :func:`robopath.planner.plan` (for a built problem or a loaded Config)."""
+    _check_keywords(function, keys)
+    if isinstance(source, (PlanResult, Problem, Config)):
+        others = sorted(set(keys) - _OPTIMIZER_KEYS)
+        if others:
+            what = type(source).__name__
+            raise TypeError(f"{function}(): {', '.join(others)} cannot change a {what}; give the "
+                            "config file or a config dict with these keywords instead (only "
+                            f"the optimizer's keywords apply to a {what})")
+        settings = _optimizer_settings(keys)
+        if isinstance(source, PlanResult):
+            return problem_of(source), settings
+        if isinstance(source, Problem):
+            return source, settings
+        return build_problem(source), settings
+    return build_problem(_config(source, keys)), {}
+
+
+def _config(source: Any, keys: Mapping[str, Any]) -> Config:
+    """A validated config from a file, a dict or keywords alone."""
+    if source is None:
+        return config_from_dict(_merge({}, keys))
+    if isinstance(source, (str, Path)):
+        path = Path(source)
+        return config_from_dict(_merge(_read_config_file(path), keys), path)
+    if isinstance(source, Mapping):
+        return config_from_dict(_merge(dict(source), keys))
+    raise TypeError(f"expected a config file, a config dict, a Config, a Problem or a "
+                    f"PlanResult, got {type(source).__name__}")
+
+
+def problem_of(result: PlanResult) -> Problem:
+    """The :class:`~robopath.planner.Problem` a result of :func:`plan` or :func:`check` was made
+    from (its robot model, knots and SI limits).
+
+    Raises:
+        ValueError: the result was not made by :func:`plan` or :func:`check` in this process.
+    """
+    found = _PROBLEMS.get(id(result))
+    if found is None:
+        raise ValueError("this PlanResult was not made by robopath.plan or robopath.check in this "
+                         "process, so its problem is not known; pass its config instead")
+    return found
+
+
+def problem(source: Any = None, /, **keys: Any) -> Problem:
+    """Build a problem (robot model, knots, SI limits) without optimising it.
+
+    Args:
+        source: a config file, a config dict (as the TOML), a :class:`~robopath.config.Config`,
+            or a result of :func:`plan`/:func:`check` (its problem); None: the keywords alone.
+        **keys: the config keys of :func:`plan`, in user units.
+
+    Returns:
+        The problem; ``rp.plan(problem)`` optimises it.
+
+    Raises:
+        ConfigError: a bad value, named as in a config file (and every other
+            :class:`~robopath.exceptions.InputError` of building the problem).
+        TypeError: an unknown keyword.
+    """
+    if isinstance(source, PlanResult) and not keys:
+        return problem_of(source)
+    prob, settings = _split(source, keys, "problem")
+    if settings:
+        raise TypeError(f"problem(): {', '.join(sorted(settings))} are optimizer settings; pass "
+                        "them to plan()")
+    return prob
+
+
+def plan(source: Any = None, /, *,
+         title: str | None = None,
+         urdf: str | Path | None = None, scara_dat: str | Path | None = None,
+         joints: Sequence[str] | None = None, tip: str | None = None,
+         tip_offset: Sequence[float] | None = None, locked: Mapping[str, float] | None = None,
+         payload: float | None = None, elbow: str | None = None, plane: str | None = None,
+         gravity: Sequence[float] | None = None,
+         curve: str | None = None, points: Any = None, samples: int | None = None,
+         order: int | None = None, orientation: str | float | Sequence[float] | None = None,
+         boundary: str | None = None, max_deviation: float | None = None,
+         limits: Mapping[str, Any] | None = None,
+         obstacles: Sequence[Mapping[str, Any]] | None = None,
+         method: str | None = None, initial: float | Sequence[float] | None = None,
+         step: float | None = None, tolerance: float | None = None,
+         acceleration: float | None = None, escape: bool | None = None,
+         max_evaluations: int | None = None, goal: float | None = None,
+         starts: int | None = None, seed: int | None = None,
+         samples_per_span: int | None = None,
+         recheck_samples_per_span: int | None = None) -> PlanResult:
+    """Plan a minimum-time trajectory: ``rp.plan("my.toml")`` or ``rp.plan(urdf=..., points=...)``.
+
+    The keywords are the config's keys (docs/config.md) in its user units, exactly as a TOML
+    config gives them; None means "not given" (the config's default, or the source's value).
+    They go through :func:`robopath.config.config_from_dict`, so validation and messages are
+    those of a config file.
+
+    Args:
+        source: a config file (the keywords then override its values), a config dict (as the
+            TOML), a :class:`~robopath.config.Config`, a :class:`~robopath.planner.Problem`, or
+            a result of :func:`plan` (planned again); None: the keywords alone. A Config, a
+            Problem or a result takes only the optimizer's keywords.
+        title: a name for reports.
+        urdf: the arm's URDF file (relative paths: to the config file, else to the current
+            folder).
+        scara_dat: the thesis's SCARA.DAT file instead of a URDF.
+        joints: the planned joints' names, root to tip (default: the first two movable ones;
+            every movable joint for ``curve="joints"``).
+        tip: the tip frame (default: the chain's last frame).
+        tip_offset: the tip point in the tip frame, [x, y, z] [m].
+        locked: positions of the other movable joints {name: value} [deg or m].
+        payload: a point mass at the tip [kg].
+        elbow: ``"positive"``, ``"negative"`` or ``"auto"``: the second planned joint's sign at
+            the first knot.
+        plane: the arm's plane by two world axes (``"xy"``, ``"x-z"``...; default: automatic).
+        gravity: gravity in the world frame, [gx, gy, gz] [m/s^2].
+        curve: ``"bezier"``, ``"bspline"``, ``"parabolic"``, ``"knots"`` or ``"joints"``.
+        points: the control points [[x, y], ...] [m] (the joint knots [deg or m] for
+            ``"joints"``).
+        samples: the number of Cartesian knots on the curve.
+        order: the B-spline order k.
+        orientation: the tool's orientation with 3+ planned joints: ``"free"``,
+            ``"tangent"``, an angle [deg] or one angle per control point [deg].
+        boundary: ``"clamped"`` (zero end velocity) or ``"rest"`` (zero end velocity and
+            acceleration).
+        max_deviation: choose the knots so the tip stays within this distance of the curve
+            [m] (instead of ``samples`` fixed knots).
+        limits: the ``[limits]`` table: ``position`` [deg], ``velocity`` [deg/s],
+            ``acceleration`` [deg/s^2], ``jerk`` [deg/s^3], ``torque`` [N m] as one
+            [lower, upper] pair per planned joint ([] for none; m, m/s... and N for prismatic
+            joints), ``tip_acceleration`` [m/s^2], ``tip_speed`` [m/s], ``clearance`` [m],
+            ``from_urdf`` (bool). With a config file, merged entry by entry into its limits.
+        obstacles: the ``[[obstacles]]`` tables (shape, size [m], position [m], rpy [deg],
+            name).
+        method: ``"auto"``, ``"hooke-jeeves"``, ``"slsqp"``, ``"ipopt"`` or
+            ``"hooke-jeeves+slsqp"``.
+        initial: initial interval(s) [s]: one for every interval, or one per interval.
+        step: Hooke-Jeeves' initial step [s].
+        tolerance: Hooke-Jeeves' final step [s].
+        acceleration: Hooke-Jeeves' pattern acceleration factor (>= 1; not a limit: the
+            acceleration limits are ``limits["acceleration"]``).
+        escape: use Hooke-Jeeves' escape algorithm.
+        max_evaluations: the evaluation budget.
+        goal: the goal on T [s] (goal programming).
+        starts: the number of starts (multi-start).
+        seed: the random seed of the extra starts.
+        samples_per_span: torque/tip sampling per interval of the optimiser's evaluation.
+        recheck_samples_per_span: sampling per interval of the independent re-check.
+
+    Returns:
+        The :class:`~robopath.results.PlanResult` (``total_time`` [s], ``feasible``,
+        ``binding()``, ``to_json()``, ``to_csv()``, ``show()``...), re-checked independently.
+
+    Raises:
+        ConfigError: a bad value, named as in a config file (and every other
+            :class:`~robopath.exceptions.InputError`: URDF, joint, unreachable knot...).
+        TypeError: a keyword that a Config, a Problem or a result cannot take.
+
+    Example:
+        >>> import robopath as rp
+        >>> r = rp.plan("configs/example1_bezier.toml", method="slsqp")  # doctest: +SKIP
+        >>> round(r.total_time, 3)                                       # doctest: +SKIP
+        5.855
+    """
+    given = {k: v for k, v in locals().items() if k != "source" and v is not None}
+    prob, settings = _split(source, given, "plan")
+    return _remember(_planner.plan(prob, **settings), prob)
+
+
+def check(source: Any, intervals: float | Sequence[float] | None = None, /,
+          **keys: Any) -> PlanResult:
+    """Evaluate every constraint for given knot intervals (``robopath check``).
+
+    Args:
+        source: a result of :func:`plan`/:func:`check` (its problem; default intervals: its
+            own), a config file, a config dict, a Config or a Problem.
+        intervals: the knot intervals [s]: one value for all, or one per interval (required
+            unless ``source`` is a result).
+        **keys: config keys as for :func:`plan` (user units), applied to a file or dict source.
+
+    Returns:
+        The result; ``feasible`` says whether every limit holds (the independent re-check, no
+        stretching); ``violations`` lists the broken ones in user units.
+
+    Raises:
+        ConfigError: bad intervals (count, sign, range) or a bad config value.
+        TypeError: ``intervals`` missing, or an unknown keyword.
+    """
+    prob, settings = _split(source, keys, "check")
+    if settings:
+        raise TypeError(f"check(): {', '.join(sorted(settings))} are optimizer settings; check "
+                        "does not optimise")
+    if intervals is None:
+        if not isinstance(source, PlanResult):
+            raise TypeError("check(): give the knot intervals [s] (one value, or one per "
+                            "interval)")
+        intervals = source.intervals
+    h = prob.intervals(_plain(intervals), field="intervals")
+    return _remember(_planner.check(prob, h), prob)
+
+
+def _result_data(result: Any) -> tuple[dict[str, Any], Any]:
+    """A result's JSON dict and its robot model (None: rebuilt from the JSON by the outputs)."""
+    if isinstance(result, PlanResult):
+        found = _PROBLEMS.get(id(result))
+        return result.to_dict(), (found.robot if found is not None else None)
+    if isinstance(result, (str, Path)):
+        from .output.rebuild import load_result
+
+        return load_result(result), None
+    if isinstance(result, Mapping):
+        return dict(result), None
+    raise TypeError(f"expected a PlanResult, a result JSON dict or a result file, got "
+                    f"{type(result).__name__}")
+
+
+def plot(result: Any, out_dir: str | Path, *, dpi: int = 120) -> list[Path]:
+    """Write a result's PNG figures (ROBOPATH's outputs 1-7: joint positions ... tip
+    acceleration, the path, the arm's top view, an overview), as ``robopath plot`` does.
+
+    Args:
+        result: a :class:`~robopath.results.PlanResult`, a result JSON dict or file.
+        out_dir: the folder (created if missing).
+        dpi: the figures' resolution [dots per inch].
+
+    Returns:
+        The files written.
+
+    Raises:
+        OutputError: the folder cannot be written; InputError: the robot cannot be rebuilt.
+    """
+    from .output.plots import plot_result
+
+    data, robot = _result_data(result)
+    return plot_result(data, Path(out_dir), robot=robot, dpi=dpi)
+
+
+def animate(result: Any, html_path: str | Path | None = None, *, fps: float = 30.0,
+            inline: bool = False, height: int = 450, open_browser: bool = False) -> Any:
+    """The arm moving along its path on the trajectory's clock (meshcat), as
+    ``robopath animate`` does.
+
+    Args:
+        result: a :class:`~robopath.results.PlanResult`, a result JSON dict or file.
+        html_path: write one self-contained HTML file here (no server); None and not
+            ``inline``: serve the animation live on 127.0.0.1 until Ctrl-C.
+        fps: frames per second (at most 240, and at most 20000 frames).
+        inline: return the page for a Jupyter cell (an ``IPython.display.HTML`` iframe).
+        height: the inline view's height [px].
+        open_browser: open the file or the live viewer in the default browser.
+
+    Returns:
+        The HTML file written; the inline HTML object; None after the live mode.
+
+    Raises:
+        ConfigError: a bad ``fps``; InputError: the robot cannot be rebuilt; OutputError: the
+            file cannot be written.
+    """
+    from .cli import MAX_FPS, MAX_FRAMES
+
+    data, robot = _result_data(result)
+    if isinstance(fps, bool) or not isinstance(fps, (int, float)) or not \
+            (0 < fps <= MAX_FPS):
+        raise ConfigError(f"fps: must be > 0 and at most {MAX_FPS:g}, got {fps!r}", fps,
+                          field="fps")
+    duration = float(sum(data["intervals"]))
+    if duration * fps > MAX_FRAMES:
+        raise ConfigError(f"fps: {fps:g} frames per second over T = {duration:.4g} s make "
+                          f"{duration * fps:.0f} frames (at most {MAX_FRAMES}); lower fps", fps,
+                          field="fps")
+    from .output import animation
+
+    if inline:
+        return animation.inline_html(data, float(fps), robot, height=height)
+    return animation.animate_result(data, html=None if html_path is None else Path(html_path),
+                                    fps=float(fps), robot=robot, open_browser=open_browser)
+
+
+def _toml(value: Any) -> str:
+    """A value as TOML (inline arrays and tables)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        if math.isnan(value):
+            return "nan"
+        return repr(value) if math.isfinite(value) else ("inf" if value > 0 else "-inf")
+    if isinstance(value, str):
+        import json
+
+        return json.dumps(value)  # a JSON string is a TOML basic string
+    if isinstance(value, list):
+        return "[" + ", ".join(_toml(v) for v in value) + "]"
+    if isinstance(value, dict):
+        import json
+
+        return "{" + ", ".join(f"{json.dumps(str(k))} = {_toml(v)}"
+                               for k, v in value.items()) + "}"
+    raise ConfigError(f"a sweep value must be a number, a string, a bool, a list or a table, got "
+                      f"{value!r}", value)
+
+
+def _sweep_from_dict(doc: Mapping[str, Any]) -> "Sweep":
+    """Validate a sweep given as a dict (the sweep file's keys; paths relative to the current
+    folder) with :func:`robopath.sweep.load_sweep`."""
+    from .sweep import _PATH_KEYS, load_sweep
+
+    doc = _plain(dict(doc))
+    if isinstance(doc.get("base"), str):
+        doc["base"] = str(Path(doc["base"]).resolve())
+    for axis in doc.get("axis") or []:
+        if isinstance(axis, dict) and axis.get("key") in _PATH_KEYS and \
+                isinstance(axis.get("values"), list):
+            axis["values"] = [str(Path(v).resolve()) if isinstance(v, str) else v
+                              for v in axis["values"]]
+    text = "".join(f"{_toml(str(key))} = {_toml(value)}\n" for key, value in doc.items())
+    with tempfile.TemporaryDirectory(prefix="robopath-sweep-") as folder:
+        file = Path(folder) / "sweep.toml"
+        file.write_text(text, encoding="utf-8")
+        try:
+            return load_sweep(file)
+        except ConfigError as err:
+            message = err.message.replace(str(file), "sweep")
+            raise ConfigError(message, err.value, field=err.field) from None
+
+
+def sweep(source: "str | Path | Mapping[str, Any] | Sweep", out_dir: str | Path | None = None,
+          *, engine: str = "local", address: str | None = None, jobs: int | None = None,
+          retry_failed: bool = False, quiet: bool = True) -> "SweepReport":
+    """Plan every case of a design study (``robopath sweep``; docs/sweep.md).
+
+    Args:
+        source: a sweep file (TOML), a dict of the same keys (``base``, ``mode``, ``title``,
+            ``axis``: a list of {key, values | range | random}; relative paths to the current
+            folder), or a loaded :class:`~robopath.sweep.Sweep`.
+        out_dir: the output folder (default for a file: ``<its folder>/<its name>_sweep``;
+            required otherwise). A re-run skips the finished cases.
+        engine: ``"local"`` (a process pool) or ``"dask"`` (the ``dask`` extra).
+        address: a running Dask scheduler, ``tcp://HOST:PORT`` (dask only).
+        jobs: worker processes (default: one per core; 1 plans in this process).
+        retry_failed: run again the cases that failed before.
+        quiet: no progress bar.
+
+    Returns:
+        The :class:`~robopath.sweep.SweepReport`: ``rows`` (one dict per case: total_time [s],
+        feasible, binding, path_deviation [m], ...), ``files`` (sweep.csv and the figures).
+
+    Raises:
+        ConfigError: a bad sweep (naming the axis) or a bad engine, address or jobs.
+    """
+    from .sweep import Sweep, load_sweep, run_sweep
+
+    if isinstance(source, Sweep):
+        study = source
+    elif isinstance(source, (str, Path)):
+        study = load_sweep(source)
+        if out_dir is None:
+            path = Path(source)
+            out_dir = path.resolve().parent / f"{path.stem}_sweep"
+    elif isinstance(source, Mapping):
+        study = _sweep_from_dict(source)
+    else:
+        raise TypeError(f"sweep(): expected a sweep file, a dict or a Sweep, got "
+                        f"{type(source).__name__}")
+    if out_dir is None:
+        raise TypeError("sweep(): give out_dir for a sweep that is not a file")
+    return run_sweep(study, Path(out_dir), engine=engine, address=address, jobs=jobs,
+                     retry_failed=retry_failed, quiet=quiet)
