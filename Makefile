@@ -1,19 +1,28 @@
-# robopath: two commands do all the set-up on a fresh machine (Python >= 3.11 and git):
+# robopath: these commands do all the set-up on a fresh machine (Python >= 3.11 and git):
 #   make demo   # create .venv, install robopath, run the thesis reproduction on the bundled configs
 #   make test   # create .venv, install robopath with its test extras, run the test suite
+#   make notebook  # also install the notebook extra (JupyterLab, ipywidgets), open JupyterLab on notebooks/
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.robopath-installed
+NOTEBOOK_STAMP := $(VENV)/.robopath-notebook-installed
 OUT    ?= out/reproduce
 
-.PHONY: demo test bench clean readme
+.PHONY: demo test bench clean readme notebook
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e '.[test]'
 	touch $(STAMP)
+
+$(NOTEBOOK_STAMP): $(STAMP)
+	$(BIN)/python -m pip install --quiet -e '.[notebook]'
+	touch $(NOTEBOOK_STAMP)
+
+notebook: $(NOTEBOOK_STAMP)
+	$(BIN)/jupyter lab notebooks
 
 demo: $(STAMP)
 	$(BIN)/robopath reproduce --out $(OUT)
