@@ -21,8 +21,9 @@ $(NOTEBOOK_STAMP): $(STAMP)
 	$(BIN)/python -m pip install --quiet -e '.[notebook]'
 	touch $(NOTEBOOK_STAMP)
 
+# As root (a container), JupyterLab refuses to start without --allow-root.
 notebook: $(NOTEBOOK_STAMP)
-	$(BIN)/jupyter lab notebooks
+	$(BIN)/jupyter lab notebooks $(if $(filter 0,$(shell id -u)),--allow-root)
 
 demo: $(STAMP)
 	$(BIN)/robopath reproduce --out $(OUT)

@@ -5,14 +5,27 @@ interpreter: a kernelspec written into a temporary ``JUPYTER_PATH`` folder (whic
 before the user's and the system's) runs ``sys.executable -m ipykernel_launcher``, so a stray
 ``python3`` kernelspec elsewhere cannot swap in another Python. An extra in-memory cell checks the
 kernel's ``sys.executable``.
+
+``03_explore.ipynb`` is interactive: after it ran, cells executed in its kernel move its widgets
+(the knot count, a limit) and check that each change planned again (T changes, then returns to
+the first value when the value is restored) and updated the summary, the figure and the meshcat
+view; the view's page is then rendered once in headless Chromium (skipped without Chromium).
 """
 
 from __future__ import annotations
 
+import html
+import json
+import os
+import re
+import shutil
+import signal
+import subprocess
 import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 nbformat = pytest.importorskip("nbformat")
@@ -21,6 +34,7 @@ pytest.importorskip("ipykernel")
 
 NOTEBOOKS = Path(__file__).resolve().parent.parent / "notebooks"
 NAMES = ["01_thesis_example.ipynb", "02_your_own_arm.ipynb"]
+EXPLORE = "03_explore.ipynb"
 CELL_TIMEOUT = 120  # [s]
 
 
@@ -34,7 +48,7 @@ def kernel_path(tmp_path_factory) -> Path:
     return root
 
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", NAMES + [EXPLORE])
 def test_notebook_is_stored_without_outputs(name):
     nb = nbformat.read(NOTEBOOKS / name, as_version=4)
     nbformat.validate(nb)
@@ -77,3 +91,163 @@ def test_notebook_runs(name, kernel_path, monkeypatch, tmp_path):
     images = [out for cell in nb.cells for out in cell.get("outputs", [])
               if "image/png" in out.get("data", {})]
     assert images, "the plots are drawn inline"
+
+
+# ------------------------------------------------------------------------- 03_explore.ipynb
+#: Run in the explorer's kernel after the notebook: drive its widgets, record what each change
+#: did, write the meshcat view's HTML to the file {view!r}.
+_DRIVE = """
+import json
+from pathlib import Path
+
+def snapshot():
+    r = state.result
+    return {{"T": state.T, "replans": state.replans, "error": state.error,
+            "binding": r.binding(), "method": r.optimizer.method, "n": len(r.intervals),
+            "deviation": r.path_deviation.max, "summary": summary.value,
+            "png": figure.value[:8].hex(), "png_size": len(figure.value),
+            "view": view.value}}
+
+record = {{"start": snapshot()}}
+controls["samples"].value = 15
+record["samples 15"] = snapshot()
+controls["samples"].value = 9
+record["samples 9"] = snapshot()
+controls["acceleration_2"].value = 35.0
+record["acceleration 35"] = snapshot()
+controls["acceleration_2"].value = 70.0
+record["acceleration 70"] = snapshot()
+Path({view!r}).write_text(view.value, encoding="utf-8")
+for snap in record.values():
+    snap["view"] = len(snap["view"])
+print("RECORD" + json.dumps(record))
+"""
+
+
+def _chromium() -> str | None:
+    if os.access("/usr/bin/chromium", os.X_OK):
+        return "/usr/bin/chromium"
+    return shutil.which("chromium") or shutil.which("chromium-browser")
+
+
+#: Appended to the view's page: what the meshcat viewer loaded, for --dump-dom.
+_PROBE = """<pre id="robopath-probe"></pre><script>
+(function () {
+  var a = viewer.animator, out = {actions: a.actions.length, duration: a.duration, meshes: 0};
+  viewer.scene.traverse(function (o) { if (o.isMesh) { out.meshes += 1; } });
+  document.getElementById("robopath-probe").textContent = "PROBE" + JSON.stringify(out) + "END";
+})();
+</script></body>"""
+
+
+def _headless_chromium(browser: str, jobs: list[tuple[Path, tuple[str, ...]]],
+                       timeout: float = 60.0) -> list[str]:
+    """Run headless Chromium once per (profile, arguments), in parallel, each in its own
+    session (killed at the end); their standard outputs."""
+    common = [browser, "--headless", "--no-sandbox", "--disable-gpu",
+              "--disable-background-networking", "--disable-component-update", "--disable-sync",
+              "--no-first-run", "--disable-quic", "--use-gl=swiftshader",
+              "--enable-unsafe-swiftshader", "--window-size=800,600",
+              "--virtual-time-budget=5000"]
+    procs = [subprocess.Popen(common + [f"--user-data-dir={profile}", *args],
+                              stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+                              stdin=subprocess.DEVNULL, start_new_session=True)
+             for profile, args in jobs]
+    outs = []
+    try:
+        for proc in procs:
+            try:
+                out, _ = proc.communicate(timeout=timeout)
+            except subprocess.TimeoutExpired:
+                pytest.fail(f"headless Chromium hung for {timeout} s")
+            outs.append(out.decode("utf-8", "replace"))
+    finally:
+        for proc in procs:
+            try:
+                os.killpg(proc.pid, signal.SIGKILL)   # renderer/GPU children, if any are left
+            except ProcessLookupError:
+                pass
+            if proc.poll() is None:
+                proc.wait(timeout=10)
+    return outs
+
+
+def test_explore_notebook_replans_when_its_widgets_change(kernel_path, monkeypatch, tmp_path):
+    pytest.importorskip("ipywidgets")
+    monkeypatch.setenv("JUPYTER_PATH", str(kernel_path))
+    monkeypatch.setenv("MPLBACKEND", "module://matplotlib_inline.backend_inline")
+    nb = nbformat.read(NOTEBOOKS / EXPLORE, as_version=4)
+    view_file = tmp_path / "view.html"
+    nb.cells.append(nbformat.v4.new_code_cell(_DRIVE.format(view=str(view_file))))
+    client = nbclient.NotebookClient(nb, kernel_name="python3", timeout=CELL_TIMEOUT,
+                                     allow_errors=False,
+                                     resources={"metadata": {"path": str(NOTEBOOKS)}})
+    start = time.perf_counter()
+    client.execute()
+    print(f"{EXPLORE}: executed and driven in {time.perf_counter() - start:.1f} s")
+    for cell in nb.cells:
+        for out in cell.get("outputs", []):
+            assert out.get("output_type") != "error", out
+    # The explorer is displayed as widgets.
+    views = [out for cell in nb.cells for out in cell.get("outputs", [])
+             if "application/vnd.jupyter.widget-view+json" in out.get("data", {})]
+    assert views, "the explorer's widgets are displayed"
+    text = "".join(out.get("text", "") for out in nb.cells[-1].outputs)
+    record = json.loads(re.search(r"RECORD(.*)", text).group(1))
+    first = record["start"]
+
+    # The first plan: Example 1 (SLSQP, 8 intervals): T = 5.8549 s, joint 2's 70 deg/s^2 binds.
+    assert first["error"] is None and first["replans"] == 1
+    assert first["method"] == "slsqp" and first["n"] == 8
+    assert first["T"] == pytest.approx(5.8549, abs=1e-4)
+    assert "acceleration joint2 upper" in first["binding"]
+    assert first["deviation"] == pytest.approx(0.0132, abs=1e-4)   # [m], 13.2 mm
+    # Every change planned once more and changed T; restoring the value restored T.
+    moved = record["samples 15"]
+    assert moved["replans"] == 2 and moved["n"] == 14 and moved["method"] == "ipopt"
+    assert abs(moved["T"] - first["T"]) > 1e-3
+    assert moved["deviation"] < first["deviation"] / 2           # more knots follow the curve
+    back = record["samples 9"]
+    assert back["replans"] == 3 and back["T"] == pytest.approx(first["T"], abs=1e-9)
+    slow = record["acceleration 35"]
+    assert slow["replans"] == 4 and slow["T"] > first["T"] + 1.0
+    assert "acceleration joint2 lower" in slow["binding"]
+    again = record["acceleration 70"]
+    assert again["replans"] == 5 and again["T"] == pytest.approx(first["T"], abs=1e-9)
+    assert again["binding"] == first["binding"]
+    # The summary, the figure and the 3-D view follow each plan.
+    for snap in record.values():
+        assert f"<b>{snap['T']:.4f} s</b>, feasible" in snap["summary"]
+        assert "binding" in snap["summary"] and "path deviation" in snap["summary"]
+        assert f"max {1e3 * snap['deviation']:.3f} mm" in snap["summary"]
+        assert snap["png"] == "89504e470d0a1a0a" and snap["png_size"] > 20000   # a PNG
+        assert snap["view"] > 500_000
+    assert record["samples 15"]["summary"] != first["summary"]
+
+    # The meshcat view, rendered once in headless Chromium: the viewer loads the scene and its
+    # animation lasts T.
+    browser = _chromium()
+    if browser is None:
+        pytest.skip("Chromium not installed: run .ci/install-browser.sh (the rest passed)")
+    value = view_file.read_text(encoding="utf-8")
+    assert value.count("<iframe srcdoc=") == 1
+    page = html.unescape(re.search(r'<iframe srcdoc="(.*?)" style=', value, re.S).group(1))
+    assert "MeshCat.Viewer" in page
+    probe = tmp_path / "probe.html"
+    probe.write_text(page.replace("</body>", _PROBE, 1), encoding="utf-8")
+    shot = tmp_path / "view.png"
+    dom, _ = _headless_chromium(browser, [
+        (tmp_path / "profile-dom", ("--dump-dom", probe.as_uri())),
+        (tmp_path / "profile-shot", (f"--screenshot={shot}", probe.as_uri()))])
+    m = re.search(r"PROBE(.*?)END", dom)
+    assert m, "the view's script did not run in the browser"
+    seen = json.loads(m.group(1))
+    print(f"headless Chromium: {seen}")
+    assert seen["actions"] > 0 and seen["meshes"] > 3
+    assert seen["duration"] == pytest.approx(again["T"], abs=1e-6)   # three.js: float32
+    from matplotlib.image import imread
+
+    pixels = imread(shot)[..., :3].reshape(-1, 3)
+    colours = len(np.unique(np.round(pixels * 255).astype(int), axis=0))
+    print(f"screenshot: {colours} colours, pixel spread {pixels.std():.3f}")
+    assert colours > 100 and pixels.std() > 0.02, "the view is blank"
