@@ -14,12 +14,19 @@ Two ways to look at it:
   is built **without a MeshCat server**: a recording stand-in for meshcat's ``ViewerWindow`` keeps
   the scene tree the server would keep, and ``meshcat.Visualizer.static_html()`` asks it for the
   page. Unlike meshcat's own page (one asynchronous ``fetch`` per command) the commands are
-  embedded as one JSON list and replayed synchronously, in order, and the camera's orbit target
-  is moved to the workspace's centre.
+  embedded as one JSON list and replayed synchronously, in order, each distinct mesh is embedded
+  once (the other visuals of it are instances: clones sharing its geometry,
+  :func:`html_instances`), and the camera's orbit target is moved to the workspace's centre.
 * :func:`serve_result` / ``animate_result(data)``: a live MeshCat server bound to ``127.0.0.1``
   only (meshcat 0.3.2's ``meshcat-server`` serves HTTP on every interface; :class:`MeshcatServer`
   runs the same server with its web port bound to the loopback address), playing the animation
-  in a loop until Ctrl-C, then shutting the server down (its whole process group).
+  in a loop until Ctrl-C, then shutting the server down (its whole process group). Its viewer
+  page frames the path as the HTML file does (the camera's ``robopath_view`` property).
+
+Mesh files are sent as light meshes (:mod:`robopath.output.meshes`: decimated, binary, cached on
+disk) when the ``meshes`` extra is installed, else at full size with one warning line; a missing
+mesh file is drawn with the link's collision geometry (or a cylinder), with one warning line
+(:meth:`robopath.robot.RobotModel.visual_model`).
 
 meshcat and Pinocchio's visualizer are imported inside the functions: importing this module is
 cheap. ``python -m robopath.output.meshcat_server meshcat-server`` runs the loopback-only server (what
@@ -43,7 +50,8 @@ import numpy as np
 
 from ..exceptions import InputError, RobopathError
 from .files import write_atomic
-from .meshcat_server import SERVER_MARKER, MeshcatServer, close_visualizer  # noqa: F401
+from .meshcat_server import (SERVER_MARKER, VIEW_PROPERTY, MeshcatServer,  # noqa: F401
+                             close_visualizer)
 from .rebuild import robot_from_result
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -51,10 +59,11 @@ if TYPE_CHECKING:  # pragma: no cover
     import meshcat.animation
 
     from ..robot import RobotModel
+    from .meshes import MeshLibrary
 
 __all__ = ["AnimationScene", "MeshcatServer", "animate_result", "build_scene", "external_urls",
-           "frame_times", "html_commands", "inline_html", "package_dirs", "serve_result",
-           "static_html", "DEFAULT_FPS", "SERVER_MARKER"]
+           "frame_times", "html_commands", "html_instances", "inline_html", "package_dirs",
+           "serve_result", "static_html", "DEFAULT_FPS", "SERVER_MARKER"]
 
 #: Default animation frame rate [frames/s].
 DEFAULT_FPS = 30.0
@@ -244,18 +253,39 @@ body {{ margin: 0; }}
 <script id="robopath-scene" type="application/json">
 {commands}
 </script>
+<script id="robopath-instances" type="application/json">
+{instances}
+</script>
 <script>
 var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
 (function () {{
   // Each command is a base64 msgpack blob, as sent to the browser by meshcat-server. They are
   // replayed synchronously and in order (objects first, the animation last).
   var commands = JSON.parse(document.getElementById("robopath-scene").textContent);
+  // Each mesh is embedded once: the other visuals of the same mesh are clones of the first
+  // (sharing its geometry), with their own placement in the node and, if it differs, material.
+  var instances = JSON.parse(document.getElementById("robopath-instances").textContent);
+  function split(path) {{ return path.split("/").filter(function (p) {{ return p.length > 0; }}); }}
+  function instantiate() {{
+    var materials = new MeshCat.THREE.MaterialLoader();
+    instances.list.forEach(function (inst) {{
+      var obj = viewer.scene_tree.find(split(inst.source).concat(["<object>"])).object.clone();
+      if (inst.matrix) {{
+        obj.matrix.fromArray(inst.matrix);
+        obj.matrix.decompose(obj.position, obj.quaternion, obj.scale);
+      }}
+      if (inst.material) {{ obj.material = materials.parse(inst.material); }}
+      viewer.set_object(split(inst.path), obj);
+    }});
+  }}
   for (var i = 0; i < commands.length; i++) {{
+    if (i === instances.at) {{ instantiate(); }}
     var raw = atob(commands[i]);
     var bytes = new Uint8Array(raw.length);
     for (var j = 0; j < raw.length; j++) {{ bytes[j] = raw.charCodeAt(j); }}
     viewer.handle_command_bytearray(bytes);
   }}
+  if (instances.at >= commands.length) {{ instantiate(); }}
   // Look at the workspace's centre (meshcat 0.3.2 has no command for the orbit target).
   var camera = {camera};
   if (camera !== null) {{
@@ -271,6 +301,78 @@ var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
 """
 
 
+#: set_object commands smaller than this are embedded as they are (spheres, boxes, lines) [bytes]
+_SHARE_MIN_BYTES = 4096
+
+
+def _mesh_key(obj: dict[str, Any]) -> tuple[str, Any, Any] | None:
+    """What makes two meshcat objects the same mesh: a hash of the geometry (the file's text for
+    a ``_meshfile_object``), with the object's matrix and material (None if not shareable)."""
+    import hashlib
+    import json
+
+    import umsgpack
+
+    inner = obj.get("object") or {}
+    if inner.get("type") == "_meshfile_object":  # the viewer takes the file's own materials
+        payload: Any = [inner.get("format"), inner.get("data"), inner.get("resources")]
+        material = None
+    else:
+        geometries, materials = obj.get("geometries") or [], obj.get("materials") or []
+        if inner.get("type") != "Mesh" or len(geometries) != 1 or len(materials) > 1:
+            return None
+        payload = {k: v for k, v in geometries[0].items() if k != "uuid"}
+        material = {k: v for k, v in materials[0].items() if k != "uuid"} if materials else None
+        try:
+            json.dumps(material)
+        except (TypeError, ValueError):  # a texture or other binary: not shared
+            return None
+    digest = hashlib.sha256(umsgpack.packb(payload)).hexdigest()
+    return digest, inner.get("matrix"), material
+
+
+def _share_meshes(commands: Sequence[bytes]) -> tuple[list[bytes], list[dict[str, Any]], int]:
+    """Keep the first ``set_object`` of each distinct mesh; the later ones become instances.
+
+    Returns:
+        The commands kept, the instances (``path``, ``source`` path, ``matrix`` and, when it
+        differs from the source's, ``material``) and the index of the first command after the
+        objects (the first animation), where the page creates the instances.
+    """
+    import umsgpack
+
+    kept: list[bytes] = []
+    instances: list[dict[str, Any]] = []
+    seen: dict[str, tuple[str, Any]] = {}
+    at = None
+    for blob in commands:
+        if at is None and b"set_animation" in blob[:64]:
+            cmd = umsgpack.unpackb(blob)
+            if cmd.get("type") == "set_animation":
+                at = len(kept)
+        if len(blob) < _SHARE_MIN_BYTES or b"set_object" not in blob[:64]:
+            kept.append(blob)
+            continue
+        cmd = umsgpack.unpackb(blob)
+        key = _mesh_key(cmd.get("object") or {}) if cmd.get("type") == "set_object" else None
+        if key is None:
+            kept.append(blob)
+            continue
+        digest, matrix, material = key
+        if digest not in seen:
+            seen[digest] = (cmd["path"], material)
+            kept.append(blob)
+            continue
+        source, source_material = seen[digest]
+        inst: dict[str, Any] = {"path": cmd["path"], "source": source}
+        if matrix is not None:
+            inst["matrix"] = [float(v) for v in matrix]
+        if material != source_material:
+            inst["material"] = material
+        instances.append(inst)
+    return kept, instances, len(kept) if at is None else at
+
+
 def _scene_html(commands: Sequence[bytes], title: str, label: str,
                 camera: tuple[np.ndarray, np.ndarray] | None = None) -> str:
     """The page: meshcat's viewer inline, the commands, and the camera's target and position."""
@@ -281,14 +383,16 @@ def _scene_html(commands: Sequence[bytes], title: str, label: str,
     js = Path(VIEWER_ROOT, "main.min.js").read_text(encoding="utf-8")
     if re.search(r"</script", js, re.IGNORECASE):  # pragma: no cover - not in meshcat 0.3.2
         js = re.sub(r"</(script)", r"<\\/\1", js, flags=re.IGNORECASE)
+    commands, instances, at = _share_meshes(commands)
     blobs = json.dumps([base64.b64encode(c).decode("ascii") for c in commands])
+    shared = json.dumps({"at": at, "list": instances}).replace("</", "<\\/")
     cam = "null"
     if camera is not None:
         # The orbit controls work in three.js world coordinates (y up): (x, y, z) -> (x, z, -y).
         t, p = (np.asarray(v, dtype=float) for v in camera)
         cam = json.dumps({"target": [t[0], t[2], -t[1]], "position": [p[0], p[2], -p[1]]})
     return _HTML_TEMPLATE.format(title=html_lib.escape(title), label=html_lib.escape(label),
-                                 mainminjs=js, commands=blobs, camera=cam)
+                                 mainminjs=js, commands=blobs, instances=shared, camera=cam)
 
 
 def html_commands(page: str) -> list[dict[str, Any]]:
@@ -312,6 +416,28 @@ def html_commands(page: str) -> list[dict[str, Any]]:
     if m is None:
         raise ValueError("not a robopath animation page (no embedded scene)")
     return [umsgpack.unpackb(base64.b64decode(b)) for b in json.loads(m.group(1))]
+
+
+def html_instances(page: str) -> list[dict[str, Any]]:
+    """The mesh instances of a page written by :func:`static_html`.
+
+    Each distinct mesh is embedded once, in the first ``set_object`` command that draws it
+    (:func:`html_commands`); every other visual of the same mesh is an instance: ``path`` (its
+    node), ``source`` (the node whose object it clones, sharing the geometry), ``matrix`` and,
+    when it differs from the source's, ``material``.
+
+    Raises:
+        ValueError: the page has no embedded robopath scene.
+    """
+    import json
+
+    m = re.search(r'<script id="robopath-instances" type="application/json">\s*(.*?)\s*</script>',
+                  page, re.DOTALL)
+    if m is None:
+        if "robopath-scene" in page:
+            return []
+        raise ValueError("not a robopath animation page (no embedded scene)")
+    return list(json.loads(m.group(1))["list"])
 
 
 def external_urls(page: str) -> list[str]:
@@ -411,8 +537,10 @@ def _camera(vis: "meshcat.Visualizer", robot: "RobotModel",
 
     meshcat 0.3.2's orbit controls always look at the world origin and it has no command to move
     their target, so the scene's own camera looks at the origin from far enough to see the whole
-    workspace (what a live viewer shows); the static page then moves the target to the
-    workspace's centre and the camera closer (see :func:`_scene_html`).
+    workspace (what a plain meshcat viewer shows); the static page then moves the target to the
+    workspace's centre and the camera closer (see :func:`_scene_html`), and so does robopath's
+    live viewer page, told by the camera's ``robopath_view`` property (target then position,
+    three.js coordinates; :data:`robopath.output.meshcat_server.VIEW_HOOK_JS`).
 
     Returns:
         The target (workspace centre) and the camera position, world coordinates [m].
@@ -451,6 +579,10 @@ def _camera(vis: "meshcat.Visualizer", robot: "RobotModel",
     camera.set_property("fov", _CAMERA_FOV)
     # The camera lives in the "rotated" frame (three.js y-up): world (x, y, z) -> (x, z, -y).
     camera.set_property("position", [float(live[0]), float(live[2]), float(-live[1])])
+    # robopath's live viewer page (meshcat_server.VIEW_HOOK_JS) moves the orbit target and the
+    # camera to this view, the static page's; a plain meshcat viewer ignores the property.
+    camera.set_property(VIEW_PROPERTY, [float(v) for p in (centre, position)
+                                        for v in (p[0], p[2], -p[1])])
     return centre, position
 
 
@@ -485,9 +617,28 @@ def _draw_obstacle(visualizer: Any, index: int, ob: dict[str, Any], mg: Any) -> 
         node.set_transform(pose)
 
 
+def _robot_visualizer(robot: "RobotModel", visualizer: Any, meshes: "MeshLibrary | None") -> Any:
+    """The robot's visualizer with its mesh files sent as light meshes (when the arm's
+    ``meshcat_visualizer`` takes the ``mesh_object`` hook and ``meshes`` is given)."""
+    import inspect
+
+    dirs = package_dirs(robot)
+    method = robot.meshcat_visualizer
+    try:
+        hook = meshes is not None and "mesh_object" in inspect.signature(method).parameters
+    except (TypeError, ValueError):  # pragma: no cover - a builtin
+        hook = False
+    if not hook:
+        return method(visualizer, dirs, root="robopath/robot")
+    viz = method(visualizer, dirs, root="robopath/robot", mesh_object=meshes.meshcat_object)
+    meshes.report()
+    return viz
+
+
 def build_scene(data: dict[str, Any], visualizer: "meshcat.Visualizer | None" = None,
                 fps: float = DEFAULT_FPS, robot: "RobotModel | None" = None, *,
-                draw_robot: bool = True, draw_path: bool = True) -> AnimationScene:
+                draw_robot: bool = True, draw_path: bool = True,
+                meshes: "MeshLibrary | bool | None" = True) -> AnimationScene:
     """Draw a planned result in a MeshCat viewer and build its animation.
 
     Args:
@@ -498,6 +649,10 @@ def build_scene(data: dict[str, Any], visualizer: "meshcat.Visualizer | None" = 
         robot: the :class:`~robopath.robot.RobotModel`; default: rebuilt from ``data["robot"]``.
         draw_robot: draw the arm (and animate it).
         draw_path: draw the path line and the knots.
+        meshes: how mesh files are sent: True (the default) as light meshes,
+            decimated and cached (:mod:`robopath.output.meshes`; full size, with one warning
+            line, without the ``meshes`` extra); a :class:`~robopath.output.meshes.MeshLibrary`
+            with its own settings; False or None as Pinocchio sends them (full size).
 
     Returns:
         The scene (the animation is built but not sent: call :meth:`AnimationScene.send_animation`).
@@ -512,6 +667,12 @@ def build_scene(data: dict[str, Any], visualizer: "meshcat.Visualizer | None" = 
     import meshcat.geometry as mg
 
     from ..spline import JointSpline
+    from .meshes import MeshLibrary
+
+    if meshes is True:
+        meshes = MeshLibrary()
+    elif not meshes:
+        meshes = None
 
     if robot is None:
         robot = robot_from_result(data)
@@ -573,7 +734,7 @@ def build_scene(data: dict[str, Any], visualizer: "meshcat.Visualizer | None" = 
         _draw_obstacle(visualizer, i, ob, mg)
 
     if draw_robot:
-        viz = robot.meshcat_visualizer(visualizer, package_dirs(robot), root="robopath/robot")
+        viz = _robot_visualizer(robot, visualizer, meshes)
         viz.display(qs[0])
         try:
             for k, (t, q) in enumerate(zip(times, qs)):

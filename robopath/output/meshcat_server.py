@@ -3,7 +3,9 @@
 meshcat 0.3.2's ``meshcat-server`` serves HTTP and the websocket on every interface; this runs
 the same server with every port bound to ``127.0.0.1`` (``python -m
 robopath.output.meshcat_server meshcat-server --host 127.0.0.1``), in its own session, killed on
-exit and exiting by itself when its parent dies.
+exit and exiting by itself when its parent dies. Its viewer page (:func:`viewer_page`) is
+meshcat's with one script added, which frames the view a scene asks for (the camera's
+:data:`VIEW_PROPERTY`: robopath's animation looks at the path's centre, as its HTML file does).
 """
 
 from __future__ import annotations
@@ -25,9 +27,59 @@ from ..exceptions import RobopathError
 if TYPE_CHECKING:  # pragma: no cover
     import meshcat
 
-__all__ = ["MeshcatServer", "SERVER_MARKER", "close_visualizer"]
+__all__ = ["MeshcatServer", "SERVER_MARKER", "VIEW_HOOK_JS", "VIEW_PROPERTY", "close_visualizer",
+           "viewer_page"]
 
 SERVER_MARKER = "meshcat-server"
+
+#: The camera's property that tells robopath's viewer page where to look: the orbit target, then
+#: the camera's position, in three.js coordinates (world (x, y, z) -> (x, z, -y)) [m].
+VIEW_PROPERTY = "robopath_view"
+
+#: Script run in the live viewer's page before it connects: after each command, a
+#: ``set_property`` of :data:`VIEW_PROPERTY` moves the orbit target and the camera (meshcat 0.3.2
+#: has no command for the orbit target), and the view it then has (target and camera position,
+#: read back) is kept on the page's root element as ``data-robopath-view`` (for tests).
+VIEW_HOOK_JS = """
+(function (viewer) {
+  var handle = viewer.handle_command.bind(viewer);
+  viewer.handle_command = function (cmd) {
+    handle(cmd);
+    if (cmd.type === "set_property" && cmd.property === "%s") {
+      var v = cmd.value;
+      viewer.controls.target.set(v[0], v[1], v[2]);
+      viewer.camera.position.set(v[3], v[4], v[5]);
+      viewer.controls.update();
+      viewer.set_dirty();
+      var t = viewer.controls.target, p = viewer.camera.position;
+      document.documentElement.setAttribute("data-robopath-view",
+                                            JSON.stringify([t.x, t.y, t.z, p.x, p.y, p.z]));
+    }
+  };
+})(viewer);
+""" % VIEW_PROPERTY
+
+
+def viewer_page(viewer_root: str | Path | None = None) -> str | None:
+    """meshcat's viewer page (``index.html``) with :data:`VIEW_HOOK_JS` run before it connects.
+
+    Args:
+        viewer_root: meshcat's viewer folder (default: ``meshcat.servers.zmqserver.VIEWER_ROOT``).
+
+    Returns:
+        The page, or None when meshcat's page does not have the expected ``viewer.connect()``
+        (another meshcat version: its own page is served, looking at the origin).
+    """
+    if viewer_root is None:
+        from meshcat.servers.zmqserver import VIEWER_ROOT as viewer_root
+    try:
+        page = Path(viewer_root, "index.html").read_text(encoding="utf-8")
+    except OSError:
+        return None
+    anchor = "viewer.connect();"
+    if page.count(anchor) != 1 or "var viewer = new MeshCat.Viewer" not in page:
+        return None
+    return page.replace(anchor, VIEW_HOOK_JS.strip() + "\n" + anchor)
 
 
 def _read_lines(stream, out: "queue.Queue[str | None]") -> None:
@@ -210,9 +262,18 @@ def _server_main(argv: Sequence[str]) -> int:
         def listen(self, port, address=None, **kwargs):  # noqa: D102 - bind to host only
             return super().listen(port, address=host, **kwargs)
 
+    page = viewer_page(zs.VIEWER_ROOT)
+
+    class _Page(tornado.web.RequestHandler):
+        def get(self):  # noqa: D102 - the viewer page that frames robopath's view
+            self.set_header("Content-Type", "text/html; charset=utf-8")
+            self.set_header("Cache-Control", "no-store, no-cache, must-revalidate, max-age=0")
+            self.write(page)
+
     class _Bridge(zs.ZMQWebSocketBridge):
         def make_app(self):  # noqa: D102 - meshcat's handlers, on a loopback-only app
-            return _App([
+            handlers = [(r"/static/(?:index\.html)?", _Page)] if page is not None else []
+            return _App(handlers + [
                 (r"/static/(.*)", zs.StaticFileHandlerNoCache,
                  {"path": zs.VIEWER_ROOT, "default_filename": zs.VIEWER_HTML}),
                 (r"/", zs.WebSocketHandler, {"bridge": self}),

@@ -1200,34 +1200,157 @@ class RobotModel:
     def visual_model(self, package_dirs: Sequence[str]):
         """The URDF's visual geometry (a Pinocchio GeometryModel) on the FULL model.
 
+        A visual whose mesh file cannot be found (resolved as Pinocchio does: ``package://`` and
+        ``model://`` URIs and relative paths in ``package_dirs``, ``file://`` and absolute paths
+        as they are) is drawn instead with its link's collision geometry (the primitives and the
+        meshes that are found), or, for a link without one, with a cylinder from the link's
+        origin to each child joint (radius 10 % of its length, at least 5 mm; a 20 mm sphere for
+        a link without child joints). Each such link gets one :class:`RobopathWarning` line
+        naming the link and the missing file.
+
         Args:
             package_dirs: folders searched for ``package://`` and relative mesh paths.
 
+        Returns:
+            The ``pinocchio.GeometryModel`` of the visuals.
+
         Raises:
-            URDFError: a mesh cannot be found or loaded (names the folders searched).
+            URDFError: a mesh file that exists cannot be loaded (names the folders searched).
         """
+        import math
+        import os
+        import xml.etree.ElementTree as ET
+
+        dirs = [str(d) for d in package_dirs]
         path = Path(self.urdf_path)
+
+        def resolve(uri: str) -> str | None:
+            """The file a mesh URI names, as Pinocchio's retrieveResourcePath finds it."""
+            if "://" in uri:
+                scheme, rest = uri.split("://", 1)
+                if scheme == "file":
+                    return rest if Path(rest).is_file() else None
+                if scheme not in ("package", "model"):
+                    return None
+                candidates = [os.path.join(d, rest) for d in dirs]
+            elif os.path.isabs(uri):
+                candidates = [uri]
+            else:
+                candidates = [os.path.join(d, uri) for d in dirs]
+            return next((c for c in candidates if Path(c).is_file()), None)
+
+        def mesh_uri(element: ET.Element) -> str | None:
+            mesh = element.find("geometry/mesh")
+            return None if mesh is None else mesh.get("filename", "")
+
+        def usable(element: ET.Element) -> bool:
+            uri = mesh_uri(element)
+            return element.find("geometry") is not None and (uri is None or resolve(uri))
+
+        def cylinder(d: np.ndarray, material: ET.Element | None) -> ET.Element:
+            """A visual cylinder from the link's origin to ``d`` (URDF cylinders lie along z)."""
+            length = float(np.linalg.norm(d))
+            u = d / length
+            pitch, yaw = math.acos(max(-1.0, min(1.0, float(u[2])))), math.atan2(u[1], u[0])
+            visual = ET.Element("visual")
+            mid = 0.5 * d
+            ET.SubElement(visual, "origin", xyz=" ".join(f"{v:.17g}" for v in mid),
+                          rpy=f"0 {pitch:.17g} {yaw:.17g}")
+            geometry = ET.SubElement(visual, "geometry")
+            ET.SubElement(geometry, "cylinder", radius=f"{max(0.1 * length, 0.005):.17g}",
+                          length=f"{length:.17g}")
+            if material is not None:
+                visual.append(material)
+            return visual
+
+        def patched() -> str | None:
+            """The URDF with every missing visual mesh replaced (None: nothing is missing)."""
+            try:
+                root = ET.fromstring(self.urdf_xml)
+            except ET.ParseError:  # pragma: no cover - the URDF was checked when loaded
+                return None
+            changed = False
+            for link in root.findall("link"):
+                visuals = link.findall("visual")
+                missing = [v for v in visuals if mesh_uri(v) is not None and not resolve(mesh_uri(v))]
+                if not missing:
+                    continue
+                changed = True
+                name = link.get("name", "?")
+                material = missing[0].find("material")
+                replacement = []
+                for col in link.findall("collision"):
+                    if usable(col):
+                        vis = ET.Element("visual")
+                        for child in col:
+                            if child.tag in ("origin", "geometry"):
+                                vis.append(child)
+                        if material is not None:
+                            vis.append(material)
+                        replacement.append(vis)
+                if replacement:
+                    how = "its collision geometry"
+                else:
+                    offsets = []
+                    for joint in root.findall("joint"):
+                        parent = joint.find("parent")
+                        if parent is None or parent.get("link") != name:
+                            continue
+                        origin = joint.find("origin")
+                        xyz = (origin.get("xyz") if origin is not None else None) or "0 0 0"
+                        try:
+                            d = np.array([float(v) for v in xyz.split()], dtype=float)
+                        except ValueError:
+                            continue
+                        if d.shape == (3,) and np.linalg.norm(d) > 1e-6:
+                            offsets.append(d)
+                    if offsets:
+                        replacement = [cylinder(d, material) for d in offsets]
+                        how = (f"a cylinder to its child joint{'s' if len(offsets) > 1 else ''}"
+                               " (no collision geometry)")
+                    else:
+                        vis = ET.Element("visual")
+                        ET.SubElement(ET.SubElement(vis, "geometry"), "sphere", radius="0.02")
+                        if material is not None:
+                            vis.append(material)
+                        replacement = [vis]
+                        how = "a 20 mm sphere (no collision geometry, no child joint)"
+                at = list(link).index(missing[0])
+                for v in missing:
+                    link.remove(v)
+                for k, vis in enumerate(replacement):
+                    link.insert(at + k, vis)
+                files = ", ".join(dict.fromkeys(mesh_uri(v) for v in missing))
+                warnings.warn(f"link {name}: mesh {files} not found (searched in: "
+                              f"{', '.join(dirs) or 'no folder'}); drawn with {how}",
+                              RobopathWarning, stacklevel=3)
+            return ET.tostring(root, encoding="unicode") if changed else None
+
+        xml = patched()
         try:
             with quiet_stderr():
-                if path.is_file() and path.suffix.lower() == ".urdf":
+                if xml is None and path.is_file() and path.suffix.lower() == ".urdf":
                     return pin.buildGeomFromUrdf(self.full_model, str(path),
-                                                 pin.GeometryType.VISUAL,
-                                                 package_dirs=list(package_dirs))
-                return pin.buildGeomFromUrdfString(self.full_model, self.urdf_xml,
-                                                   pin.GeometryType.VISUAL,
-                                                   package_dirs=list(package_dirs))
+                                                 pin.GeometryType.VISUAL, package_dirs=dirs)
+                return pin.buildGeomFromUrdfString(self.full_model, xml or self.urdf_xml,
+                                                   pin.GeometryType.VISUAL, package_dirs=dirs)
         except (ValueError, RuntimeError) as err:  # Pinocchio: "Mesh ... could not be found."
             raise URDFError(f"{path}: cannot load the visual geometry ({err}); package:// URIs "
-                            f"and relative mesh paths are searched in: {', '.join(package_dirs)}",
+                            f"and relative mesh paths are searched in: {', '.join(dirs)}",
                             str(path), file=str(path)) from None
 
-    def meshcat_visualizer(self, viewer, package_dirs: Sequence[str], root: str = "robot"):
+    def meshcat_visualizer(self, viewer, package_dirs: Sequence[str], root: str = "robot",
+                           mesh_object=None):
         """Pinocchio's MeshcatVisualizer for the full model, loaded into a meshcat ``viewer``.
 
         Args:
             viewer: a ``meshcat.Visualizer`` (or one of its sub-paths).
             package_dirs: folders searched for meshes.
             root: the scene node the robot is loaded under.
+            mesh_object: optional ``f(mesh_file, rgba, override)`` giving the meshcat
+                ``(geometry, material)`` of a visual's resolved mesh file (``rgba``: its colour;
+                ``override``: the URDF gives it a material), or None to let Pinocchio load the
+                file (e.g. :meth:`robopath.output.meshes.MeshLibrary.meshcat_object`).
 
         Returns:
             The ``pinocchio.visualize.MeshcatVisualizer``; ``display(q)`` takes full-model
@@ -1235,8 +1358,21 @@ class RobotModel:
         """
         from pinocchio.visualize import MeshcatVisualizer
 
-        viz = MeshcatVisualizer(self.full_model, collision_model=None,
-                                visual_model=self.visual_model(package_dirs))
+        class _Visualizer(MeshcatVisualizer):
+            def loadViewerGeometryObject(self, geometry_object, geometry_type, color=None):
+                mesh_path = getattr(geometry_object, "meshPath", "")
+                if mesh_object is not None and mesh_path and Path(mesh_path).is_file():
+                    rgba = geometry_object.meshColor if color is None else color
+                    obj = mesh_object(mesh_path, [float(c) for c in rgba],
+                                      bool(geometry_object.overrideMaterial or color is not None))
+                    if obj is not None:
+                        node = self.viewer[self.getViewerNodeName(geometry_object, geometry_type)]
+                        node.set_object(*obj)
+                        return
+                super().loadViewerGeometryObject(geometry_object, geometry_type, color)
+
+        viz = _Visualizer(self.full_model, collision_model=None,
+                          visual_model=self.visual_model(package_dirs))
         viz.initViewer(viewer=viewer)
         viz.loadViewerModel(rootNodeName=root)
         return viz
