@@ -159,7 +159,7 @@ def _config(source: Any, keys: Mapping[str, Any]) -> Config:
         path = Path(source)
         return config_from_dict(_merge(_read_config_file(path), keys), path)
     if isinstance(source, Mapping):
-        return config_from_dict(_merge(dict(source), keys))
+        return config_from_dict(_merge(_plain(source), keys))
     raise TypeError(f"expected a config file, a config dict, a Config, a Problem or a "
                     f"PlanResult, got {type(source).__name__}")
 

@@ -175,6 +175,12 @@ def test_numpy_arrays_tuples_and_paths_are_accepted():
                                  for k, v in keys["limits"].items()}})
     np.testing.assert_array_equal(a.joint_knots, b.joint_knots)
     assert a.limits == b.limits
+    doc = {"robot": {"urdf": Path(keys["urdf"]), "elbow": "positive"},
+           "path": {"points": np.array(keys["points"]), "samples": np.int64(9)},
+           "limits": {"jerk": np.array(keys["limits"]["jerk"])}}
+    c = rp.problem(doc)
+    np.testing.assert_array_equal(a.joint_knots, c.joint_knots)
+    np.testing.assert_allclose(c.limits.jerk, np.radians([[-60, 60], [-60, 60]]))
 
 
 def test_overrides_merge_into_the_file():
