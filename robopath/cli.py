@@ -236,11 +236,15 @@ def _check_writable(folder: Path | None, file: Path | None,
         check_targets(folder, names)
 
 
-def _print_notes(problem, quiet: bool) -> None:
-    """The problem's notes on implicit choices (locked joints, mimics, elbow), on stderr."""
+def _print_notes(problem, quiet: bool, result=None) -> None:
+    """The problem's notes on implicit choices (locked joints, mimics, elbow), then the
+    result's own (the knots path.max_deviation chose), on stderr."""
     if quiet:
         return
-    for note in problem.notes:
+    notes = list(problem.notes)
+    if result is not None:
+        notes += [n for n in result.notes if n not in notes]
+    for note in notes:
         print(f"robopath: note: {safe_text(note)}", file=sys.stderr)
 
 
@@ -292,7 +296,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         from .output.files import write_sampled_files
 
         write_sampled_files(sampled, out)
-    _print_notes(problem, args.quiet)
+    _print_notes(problem, args.quiet, result)
     if not args.quiet:
         _summary(result, to_stderr=str(args.json) == "-")
     if not result.feasible:
@@ -366,7 +370,8 @@ def _write_interrupted(err: KeyboardInterrupt, problem, out: Path | None,
     from .output.files import write_result_files
     from .planner import interrupted_result
 
-    result = interrupted_result(problem, best)
+    problem = getattr(err, "robopath_problem", None) or problem   # a knot-selection round's
+    result = interrupted_result(problem, best, getattr(err, "robopath_method", None))
     written = write_result_files(result, out, problem.robot, json_file, plots=False)
     where = ", ".join(str(p) for p in written) or "standard output"
     state = "feasible" if result.feasible else "not feasible by the re-check"
@@ -382,6 +387,12 @@ def _cmd_check(args: argparse.Namespace) -> int:
     _check_writable(None, json_file)
     intervals = _floats(args.intervals, "--intervals")
     problem = _problem(args)
+    if problem.config is not None and problem.config.path.max_deviation is not None:
+        raise ConfigError(f"{problem.config.source or 'config'}: path.max_deviation: the knots "
+                          "are chosen while planning, so this config has no fixed knots to check "
+                          "intervals on; plan it (its result holds the chosen knots), or give "
+                          "path.samples", problem.config.path.max_deviation,
+                          field="path.max_deviation")
     _check_writable(None, json_file)
     result = check(problem, intervals)
     write_result_files(result, None, problem.robot, json_file, plots=False)

@@ -12,7 +12,7 @@ from __future__ import annotations
 import threading
 from typing import Any, Callable
 
-__all__ = ["Stopped", "check", "run_interruptible", "report_best", "StopToken"]
+__all__ = ["Stopped", "check", "run_interruptible", "report_best", "begin", "StopToken"]
 
 _local = threading.local()
 
@@ -30,23 +30,46 @@ class StopToken(threading.Event):
 
     Attributes:
         best: the intervals of least total time reported by :func:`report_best` [s], or None.
+        problem: the problem those intervals belong to (set by :func:`begin`; None: the
+            caller's own).
+        method: the optimiser that reported them.
     """
 
     def __init__(self) -> None:
         super().__init__()
         self.best = None
+        self.problem = None
+        self.method = None
 
 
-def report_best(h) -> None:
+def begin(problem, method: str | None = None) -> None:
+    """A new optimisation of ``problem`` starts in this run (a round of knot selection, say):
+    intervals reported from now on belong to it, and the earlier ones are dropped (they do not
+    fit its knots)."""
+    token = getattr(_local, "token", None)
+    if token is not None:
+        token.best, token.problem, token.method = None, problem, method
+
+
+def report_best(h, method: str | None = None) -> None:
     """An optimiser's feasible point of lower T than the last one reported (kept for an
-    interrupted run's result; ignored outside :func:`run_interruptible`)."""
+    interrupted run's result; ignored outside :func:`run_interruptible`).
+
+    Args:
+        h: the intervals [s].
+        method: the optimiser reporting them (recorded with an interrupted result).
+    """
     token = getattr(_local, "token", None)
     if token is not None:
         import numpy as np
 
         h = np.array(h, dtype=float)
+        if token.best is not None and len(token.best) != len(h):
+            return              # another problem's intervals (begin() was not called)
         if token.best is None or float(np.sum(h)) <= float(np.sum(token.best)):
             token.best = h
+            if method is not None:
+                token.method = method
 
 
 def check() -> None:
@@ -56,7 +79,7 @@ def check() -> None:
         raise Stopped()
 
 
-def run_interruptible(fn: Callable[[], Any], grace: float = 0.5) -> Any:
+def run_interruptible(fn: Callable[[], Any], grace: float = 0.25) -> Any:
     """Run ``fn()`` in a worker thread; a KeyboardInterrupt here stops it and propagates.
 
     An interrupt propagates with the attribute ``robopath_best``: the best feasible intervals
@@ -92,8 +115,11 @@ def run_interruptible(fn: Callable[[], Any], grace: float = 0.5) -> Any:
         # An Event, not Thread.join: a join interrupted by KeyboardInterrupt marks the still
         # running thread as stopped (Python 3.11), and a second join returns at once.
         done.wait(grace)
-        # The best feasible point reported so far, for the caller's interrupted result.
+        # The best feasible point reported so far, for the caller's interrupted result, with
+        # the problem it belongs to (None: the caller's) and the method that found it.
         err.robopath_best = token.best
+        err.robopath_problem = token.problem
+        err.robopath_method = token.method
         raise
     if "error" in box:
         raise box["error"]

@@ -11,7 +11,8 @@ intervals). With ``path.max_deviation`` robopath chooses the knots instead:
    :data:`SAMPLES_PER_SPAN` points per span, to the curve's nearest point);
 3. insert a knot at the parameter midpoint of every span whose predicted deviation exceeds
    :data:`PREDICT_FRACTION` of the bound, and repeat 2-3 until none does;
-4. plan again on the new knots, warm-started from the split intervals;
+4. plan again on the new knots, from the config's initial intervals (a cold start: IPOPT,
+   an interior-point method, converged worse from the near-optimal split intervals);
 5. measure the planned trajectory's deviation (the result's ``path_deviation``, an independent
    dense sampling): done if it holds, else insert knots in the spans that break it and go back
    to 4 (at most :data:`MAX_ROUNDS` plans).
@@ -22,6 +23,7 @@ and the limits). The result's ``notes`` record the rounds and the knot count.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 import numpy as np
 
@@ -113,24 +115,28 @@ def plan_within_deviation(problem: Problem, method: str, kwargs: dict):
     Raises:
         ConfigError: more than :data:`MAX_KNOTS` knots would be needed (``path.max_deviation``).
     """
+    from . import interrupt
+
     config = problem.config
     bound = float(config.path.max_deviation)
     nearest = problem.nearest()
     t0 = time.perf_counter()
     params = np.asarray(problem.knot_params, dtype=float)
-    current = problem
+    current = dataclasses.replace(problem)     # the caller's problem stays as it was
     history = []
     result = None
     h = None
     for round_ in range(MAX_ROUNDS):
         current.selecting = True
         current._nearest = nearest
-        result = plan(current, method=method, initial=None,
-                      **kwargs)
+        # Intervals reported from now on belong to this round's knots (an interrupted run
+        # writes them with this problem).
+        interrupt.begin(current, method)
+        result = plan(current, method=method, initial=None, **kwargs)
         h = np.asarray(result.intervals, dtype=float)
         measured = result.path_deviation.max if result.path_deviation is not None else 0.0
         history.append((len(params), measured))
-        if measured <= bound:
+        if measured <= bound or round_ == MAX_ROUNDS - 1:
             break
         # Insert where the planned trajectory breaks the bound, then wherever the prediction
         # with split intervals still comes within PREDICT_FRACTION of it.
@@ -159,6 +165,10 @@ def plan_within_deviation(problem: Problem, method: str, kwargs: dict):
             f"plans ({note.split(': ', 1)[1]}) the tip still strays {history[-1][1]:.3g} m; "
             "allow a larger deviation", bound, field="path.max_deviation")
     result.notes.append(note)
+    if result.path_deviation is not None and result.path_deviation.orientation_max is not None:
+        result.notes.append(
+            "path.max_deviation bounds the tip's position only: its orientation strays up to "
+            f"{np.degrees(result.path_deviation.orientation_max):.3g} deg from the planned one")
     return result
 
 

@@ -305,6 +305,28 @@ def _attach_obstacles(config: Config, robot: RobotModel, joint_knots: np.ndarray
                               f"{c.link!r} is {what}", i + 1, field="obstacles")
 
 
+def _check_knot_selection(config: Config) -> None:
+    """``path.max_deviation`` chooses the knots: refuse what needs fixed knots (also after
+    command-line overrides such as ``--curve``, which skip the config's own checks)."""
+    pc = config.path
+    if pc.max_deviation is None:
+        return
+    where = f"{config.source or 'config'}: path.max_deviation"
+    if pc.curve in ("knots", "joints"):
+        raise ConfigError(f"{where}: curve = \"{pc.curve}\" fixes its own knots; max_deviation "
+                          "chooses knots on a bezier, bspline or parabolic curve",
+                          pc.max_deviation, field="path.max_deviation")
+    oc = config.optimizer
+    if oc.starts > 1:
+        raise ConfigError(f"{where}: with optimizer.starts = {oc.starts}: each start would choose "
+                          "its own knots; use one start (or fixed path.samples)", oc.starts,
+                          field="path.max_deviation")
+    if isinstance(oc.initial, (list, tuple)) and len(oc.initial) != 1:
+        raise ConfigError(f"{where}: optimizer.initial gives {len(oc.initial)} intervals, but the "
+                          "knot count is chosen while planning; give one interval for all",
+                          oc.initial, field="optimizer.initial")
+
+
 def build_problem(config: Config, knot_params: np.ndarray | None = None) -> Problem:
     """Build the robot, the curve, the knots and the limits of a config.
 
@@ -318,6 +340,7 @@ def build_problem(config: Config, knot_params: np.ndarray | None = None) -> Prob
             joint, curve field, unreachable or singular knot, a limit entry whose pair count
             does not match the planned joints...).
     """
+    _check_knot_selection(config)
     rc = config.robot
     robot, scara_limits = _robot(config)
     pc = config.path
@@ -570,7 +593,27 @@ def interrupted_result(problem: Problem, h: np.ndarray, method: str | None = Non
                        ) -> PlanResult:
     """The result of an interrupted plan: the best feasible intervals its optimiser reported
     (:func:`robopath.interrupt.report_best`), independently re-checked, marked
-    ``interrupted``."""
+    ``interrupted``.
+
+    Args:
+        problem: the problem the intervals belong to (with ``path.max_deviation``: the knot
+            selection's current round; its deviation bound is not yet met).
+        h: the intervals [s].
+        method: the optimiser that reported them (default: what ``auto`` runs, or the
+            config's method).
+    """
+    oc = problem.config.optimizer if problem.config is not None else None
+    requested = oc.method if oc else "auto"
+    if method is None:
+        from .optimize.auto import choose
+
+        method = choose(problem.n_intervals,
+                        getattr(problem.robot, "dynamics2r", None) is not None) \
+            if requested == "auto" else requested
+    try:
+        initial = problem.intervals(oc.initial).tolist() if oc else np.asarray(h).tolist()
+    except ConfigError:        # a per-interval initial of another knot count
+        initial = np.asarray(h).tolist()
     # Stretched by a hair if the finer re-check needs it; quickly (the process is being
     # stopped): three fixed stretches, not a bisection.
     h = np.asarray(h, dtype=float)
@@ -582,12 +625,15 @@ def interrupted_result(problem: Problem, h: np.ndarray, method: str | None = Non
         again = checker.evaluate(h * (1 + stretch))
         if again.feasible:
             h, final = h * (1 + stretch), again
-    oc = problem.config.optimizer if problem.config is not None else None
-    requested = method or (oc.method if oc else "auto")
-    info = OptimizerInfo(method=requested, initial=h.tolist(), requested=requested,
+    info = OptimizerInfo(method=method, initial=initial, requested=requested,
                          message="interrupted: the best feasible point reported so far")
     result = PlanResult.from_evaluation(problem, final, optimizer=info)
     result.interrupted = True
+    if problem.config is not None and problem.config.path.max_deviation is not None:
+        result.notes.append(
+            f"interrupted while choosing the knots: path.max_deviation = "
+            f"{problem.config.path.max_deviation:g} m is not yet met by these "
+            f"{len(problem.joint_knots)} knots")
     return result
 
 

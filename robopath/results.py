@@ -167,6 +167,11 @@ class PlanResult:
             path["order"] = int(problem.curve.order)
         if problem.config is not None and problem.config.path.orientation is not None:
             path["orientation"] = problem.config.path.orientation
+        if problem.config is not None and problem.config.path.max_deviation is not None:
+            path["max_deviation"] = float(problem.config.path.max_deviation)
+        if problem.knot_params is not None and problem.config is not None and \
+                problem.config.path.max_deviation is not None:
+            path["knot_parameters"] = np.asarray(problem.knot_params, dtype=float).tolist()
         if problem.curve is not None:
             ctrl = np.asarray(problem.curve.points).tolist()
         else:

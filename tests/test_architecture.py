@@ -16,7 +16,8 @@ from pathlib import Path
 import pytest
 
 PKG = Path(__file__).resolve().parents[1] / "robopath"
-APPS = {"robopath.cli", "robopath.reproduce", "robopath.sweep", "robopath.__main__"}  # the shells
+APPS = {"robopath.cli", "robopath.reproduce", "robopath.sweep", "robopath.__main__",
+        "robopath.api"}  # the shells (the command line, the Python API)
 
 
 def _module_name(path: Path) -> str:

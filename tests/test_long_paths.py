@@ -169,3 +169,64 @@ def test_signal_during_a_long_ipopt_plan(tmp_path, sig, code, word):
     from robopath.output.rebuild import load_result
 
     assert load_result(out_json)["interrupted"] is True
+
+
+def test_max_deviation_leaves_the_problem_as_it_was(tmp_path):
+    """Planning twice on one Problem chooses the knots twice (the API and notebooks replan)."""
+    problem = build_problem(load_config(_config(tmp_path, "max_deviation = 0.001\n")))
+    first = plan(problem)
+    second = plan(problem)
+    assert len(problem.joint_knots) == 9
+    assert len(first.intervals) == len(second.intervals) > 8
+    assert second.total_time == pytest.approx(first.total_time, rel=1e-12)
+    assert second.to_dict()["path"]["max_deviation"] == 0.001
+    assert len(second.to_dict()["path"]["knot_parameters"]) == len(second.intervals) + 1
+
+
+@pytest.mark.parametrize("argv_extra, text_extra, needle", [
+    ([], "", "no fixed knots to check"),
+])
+def test_check_refuses_max_deviation(tmp_path, capsys, argv_extra, text_extra, needle):
+    cfg = _config(tmp_path, "max_deviation = 0.001\n")
+    assert main(["check", str(cfg), "--intervals", "1"]) == 2
+    err = capsys.readouterr().err
+    assert "path.max_deviation" in err and needle in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize("replace, argv, needle", [
+    (('initial = 7.0', 'initial = 7.0\nstarts = 3'), [], "optimizer.starts = 3"),
+    (('initial = 7.0', 'initial = [7, 7, 7, 7, 7, 7, 7, 7]'), [], "give one interval"),
+    (None, ["--curve", "knots"], "fixes its own knots"),
+])
+def test_max_deviation_needs_chosen_knots(tmp_path, capsys, replace, argv, needle):
+    cfg = _config(tmp_path, "max_deviation = 0.001\n")
+    if replace:
+        cfg.write_text(cfg.read_text().replace(*replace))
+    assert main(["plan", str(cfg), "--quiet", *argv]) == 2
+    err = capsys.readouterr().err
+    assert "path.max_deviation" in err and needle in err and "Traceback" not in err, err
+
+
+def test_interrupt_during_knot_selection_writes_the_current_round(tmp_path):
+    """SIGINT while the knots are being chosen: the result written belongs to the round that
+    was running (its own knots and intervals), says the bound is not yet met, and loads."""
+    cfg = _config(tmp_path, "max_deviation = 5e-6\n")
+    out_json = tmp_path / "r.json"
+    proc = subprocess.Popen([sys.executable, "-m", "robopath", "plan", str(cfg), "--json",
+                             str(out_json), "--quiet"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, start_new_session=True)
+    time.sleep(3.0)              # imports, the 9-knot round; the 120-knot round runs
+    assert proc.poll() is None, "the plan ended before the signal"
+    t0 = time.perf_counter()
+    os.killpg(proc.pid, signal.SIGINT)
+    _, err = proc.communicate(timeout=5)
+    assert time.perf_counter() - t0 < 1.0
+    err = err.decode()
+    assert proc.returncode == 130 and "Traceback" not in err, err
+    from robopath.output.rebuild import load_result
+
+    data = load_result(out_json)
+    assert data["interrupted"] is True
+    assert len(data["joint_knots_deg"]) == len(data["intervals"]) + 1
+    assert any("not yet met" in n for n in data["notes"]), data["notes"]
+    assert data["optimizer"]["method"] in ("slsqp", "ipopt")

@@ -260,7 +260,11 @@ class SparseTiming:
         g_span = np.concatenate([np.repeat(spans, S - 1), [m - 1]])
         g_s = np.concatenate([np.tile(frac, m), [1.0]])
         self.grid_span, self.grid_s = g_span, g_s
-        self.sampled = list(ev._sampled)
+        # Only the families with a finite limit have rows (an unconstrained tip acceleration is
+        # reported by the evaluator, never differentiated here).
+        self.sampled = [f for f in ev._sampled
+                        if np.any(np.isfinite(ev._bounds[f.name][0]))
+                        or np.any(np.isfinite(ev._bounds[f.name][1]))]
         self.derivative_notes = {}
         local_all = np.concatenate([g_span[:, None], self.iP[g_span], self.iP[g_span + 1],
                                     self.iW[g_span], self.iW[g_span + 1]], axis=1)

@@ -5,8 +5,9 @@ SLSQP and IPOPT reach the same T (to 1e-6 relative) wherever SLSQP finishes; SLS
 is the faster below about a dozen intervals (9 knots: ~0.1 s against ~0.5 s, IPOPT's fixed
 cost being its Hessian and CasADi's set-up), IPOPT's sparse programme above it (17 knots
 already 2-3x faster, 65 knots ~25x). So ``auto`` runs SLSQP up to :data:`SLSQP_UP_TO`
-intervals and IPOPT beyond. The result records the method that ran (``optimizer.method``)
-beside the request (``optimizer.requested = "auto"``).
+intervals and IPOPT beyond (:data:`SLSQP_UP_TO_GENERAL` for arms without the 2R closed form).
+The result records the method that ran (``optimizer.method``) beside the request
+(``optimizer.requested = "auto"``).
 """
 
 from __future__ import annotations
@@ -15,21 +16,29 @@ import numpy as np
 
 from .registry import Outcome, Settings, get, register
 
-__all__ = ["SLSQP_UP_TO", "choose", "run"]
+__all__ = ["SLSQP_UP_TO", "SLSQP_UP_TO_GENERAL", "choose", "run"]
 
-#: The most intervals ``auto`` gives to SLSQP (IPOPT above).
+#: The most intervals ``auto`` gives to SLSQP (IPOPT above), for an arm with the closed-form
+#: 2R dynamics (the SCARA and every planar two-revolute arm).
 SLSQP_UP_TO = 12
+#: The same for other arms: IPOPT's Hessian then calls Pinocchio per sample from Python, and a
+#: review measured SLSQP faster at the same T on a UR5 joint path (14 knots: 1.3 s against
+#: 3.4 s; 25 knots: 4.8 s against 10.0 s).
+SLSQP_UP_TO_GENERAL = 30
 
 
-def choose(n_intervals: int) -> str:
-    """The method ``auto`` runs for a problem of ``n_intervals`` intervals."""
-    return "slsqp" if n_intervals <= SLSQP_UP_TO else "ipopt"
+def choose(n_intervals: int, closed_form: bool = True) -> str:
+    """The method ``auto`` runs for a problem of ``n_intervals`` intervals (``closed_form``:
+    the arm has the identified 2R dynamics)."""
+    limit = SLSQP_UP_TO if closed_form else SLSQP_UP_TO_GENERAL
+    return "slsqp" if n_intervals <= limit else "ipopt"
 
 
 @register("auto", rank=4)
 def run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
     """SLSQP on short paths, IPOPT on long ones (module docstring)."""
-    name = choose(len(h0))
+    robot = getattr(ev, "robot", None)
+    name = choose(len(h0), robot is None or getattr(robot, "dynamics2r", None) is not None)
     out = get(name)(ev, h0, lower, settings)
     out.extra.setdefault("ran", name)
     return out

@@ -268,6 +268,14 @@ class _Search:
             return fa < math.inf
         return fa < fb - _REL_EPS * abs(fb)
 
+    def report(self, x: np.ndarray, value) -> None:
+        """A new feasible base point: kept for an interrupted run's result
+        (:func:`robopath.interrupt.report_best`; nothing outside one)."""
+        if value.violation == 0.0:
+            from .. import interrupt
+
+            interrupt.report_best(x, "hooke-jeeves")
+
     def record(self, value: _Value) -> None:
         self.cycles += 1
         self.history.append(value.fun)
@@ -346,6 +354,7 @@ class _Search:
                 cand, cand_value, _ = self.explore(temp, self.evaluate(temp), steps, order, False)
                 if self.better(cand_value, base_value):
                     prev, base, base_value = base, cand, cand_value
+                    self.report(base, base_value)
                     if record:
                         self.record(base_value)
                     if target is not None and self.better(base_value, target):
@@ -360,6 +369,7 @@ class _Search:
                 if accelerate:
                     prev = base
                 base, base_value = new, new_value
+                self.report(base, base_value)
                 if stop_when_feasible and base_value.violation == 0.0:
                     return base, base_value, False
                 if target is not None and self.better(base_value, target):

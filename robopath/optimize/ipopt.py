@@ -312,6 +312,9 @@ class _Progress:
 #: (velocities at 1/3 of the start's, jerks at 1/27) 16-33. Measured in
 #: benchmarks/bench_optimizers.py.
 START_PUSH = (3.0, 1.5, 6.0)
+#: Where IPOPT converges from none of its starts, SLSQP refines its best point on problems of at
+#: most this many intervals (its dense QP grows as rows x n^2).
+SLSQP_FALLBACK_UP_TO = 100
 #: IPOPT's iteration cap from each start.
 ITERATIONS_PER_START = 300
 
@@ -336,28 +339,46 @@ def _run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
         from .hooke_jeeves import run as run_hooke_jeeves
 
         outcome = run_hooke_jeeves(ev, h0, lower, settings)
+        outcome.extra["ran"] = "hooke-jeeves+ipopt"
         if not outcome.feasible:
             return outcome
         start = np.asarray(outcome.h, dtype=float)
         prefix = ("no uniform time scale up to 1000x makes the start feasible; started from the "
                   "pattern search's result: " + outcome.message + "; ")
-        outcome.extra["ran"] = "hooke-jeeves+ipopt"
     else:
         start = scaled[0]
         outcome = Outcome(start)
-    _interrupt.report_best(start)
+    report = (lambda h: _interrupt.report_best(h, "ipopt"))
+    report(start)
     nlp = SparseTiming(ev)
+    # The intervals keep the problem's lower bounds (eq. 4.17) inside IPOPT too.
+    nlp.lbx[:nlp.m] = np.maximum(nlp.lbx[:nlp.m], lower)
     tried = []
     iterations = 0
+    finished = []
+    converged = False
     for push in START_PUSH:
         res = solve(nlp, nlp.point(np.maximum(start * push, lower)),
-                    max_iterations=ITERATIONS_PER_START, best_h=_interrupt.report_best)
+                    max_iterations=ITERATIONS_PER_START, best_h=report)
         _interrupt.check()
         iterations += res["iterations"]
         tried.append(f"x{push:g}: {res['status']}, {res['iterations']} iterations")
+        finished.append((_finish(ev, nlp, start, lower, res), res))
         if res["status"] in ("Solve_Succeeded", "Solved_To_Acceptable_Level"):
+            converged = True
             break
-    h = _finish(ev, nlp, start, lower, res)
+    # The best of the starts tried (the last one need not be).
+    h, res = min(finished, key=lambda f: float(np.sum(f[0])))
+    if not converged and len(h) <= SLSQP_FALLBACK_UP_TO:
+        # IPOPT did not converge from any start: SLSQP from the best point it reached.
+        from .slsqp import refine
+
+        report(h)
+        again = refine(ev, h, lower, Outcome(h))
+        tried.append(f"then SLSQP from the best: {again.message}")
+        if np.sum(again.h) < np.sum(h):
+            h = np.asarray(again.h, dtype=float)
+            outcome.extra["ran"] = outcome.extra.get("ran", "ipopt") + "+slsqp"
     tightened: list[str] = []
     for _ in range(MAX_RESOLVES):
         # A limit the stretch could not mend (module docstring): tighten its rows, again.
@@ -367,8 +388,7 @@ def _run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
         if not names:
             break
         tightened += names
-        res = solve(nlp, res["x"], max_iterations=ITERATIONS_PER_START,
-                    best_h=_interrupt.report_best)
+        res = solve(nlp, res["x"], max_iterations=ITERATIONS_PER_START, best_h=report)
         _interrupt.check()
         iterations += res["iterations"]
         tried.append(f"again with {', '.join(dict.fromkeys(names))} tightened: "

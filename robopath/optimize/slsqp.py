@@ -118,7 +118,8 @@ def slsqp(margins: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, lower: np
           upper: float | np.ndarray = np.inf, max_iterations: int = 200,
           tolerance: float = 1e-9, trust: float = 1.5, rounds: int = 40,
           feasibility: float = 1e-6, prune: float | None = None,
-          prune_above: int = 2000) -> GradientResult:
+          prune_above: int = 2000, progress: Callable[[np.ndarray], None] | None = None
+          ) -> GradientResult:
     """Minimise ``sum(x)`` subject to ``margins(x) >= 0`` and ``lower <= x <= upper``.
 
     SciPy's SLSQP linearises the constraints; the trajectory's grow like ``1/h^2`` and ``1/h^3``,
@@ -145,6 +146,7 @@ def slsqp(margins: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, lower: np
             but measured worse optima (50 knots: T = 7.38 s instead of 5.77 s), so it is off.
         prune_above: prune only problems with more constraint functions than this (a small QP
             is cheaper whole: 9 knots have about 850).
+        progress: called with each round's accepted point (an interrupted run keeps the best).
 
     Returns:
         The result (not yet re-checked: the planner does that).
@@ -182,6 +184,8 @@ def slsqp(margins: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, lower: np
                 break
             continue
         success = bool(res.success)
+        if progress is not None and np.sum(cand) < np.sum(x):
+            progress(cand)
         if np.sum(cand) >= np.sum(x) - 1e-10:
             if np.sum(cand) < np.sum(x):
                 x = cand
@@ -202,7 +206,16 @@ def refine(ev, start: np.ndarray, lower: np.ndarray, outcome: Outcome) -> Outcom
     optimisers' own evaluation by a uniform stretch of at most 1 %, else the start is kept.
     """
     _check_memory(len(ev.margin_vector(start)), len(start))
-    g = slsqp(ev.margin_vector, start, lower)
+    from .. import interrupt
+
+    interrupt.report_best(start, "slsqp")
+
+    def progress(x: np.ndarray) -> None:
+        # A round's point holds the sampled margins to 1e-6; the interrupted result is
+        # re-checked (and stretched by a hair) before it is written.
+        interrupt.report_best(x, "slsqp")
+
+    g = slsqp(ev.margin_vector, start, lower, progress=progress)
     outcome.iterations = g.iterations
     outcome.evaluations = (outcome.evaluations or 0) + g.evaluations
     outcome.message = (outcome.message + "; " if outcome.message else "") + f"SLSQP: {g.message}"
