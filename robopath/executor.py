@@ -173,10 +173,14 @@ def _forkserver_ignoring_ctrl_c() -> None:
         return
     with _child_environment(DASK_LOGGING__DISTRIBUTED="error"):
         previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+        # SIGTERM too: a service manager stops a process tree by signalling the whole group,
+        # and nannies whose workers die of it restart them; robopath stops them itself.
+        previous_term = signal.signal(signal.SIGTERM, signal.SIG_IGN)
         try:
             forkserver.ensure_running()
         finally:
             signal.signal(signal.SIGINT, previous)
+            signal.signal(signal.SIGTERM, previous_term)
 
 
 def _stop_forkserver() -> None:
