@@ -457,8 +457,10 @@ def test_browser_live_viewer_draws_the_arm(result, robot, tmp_path):
     assert orange.mean() > 0.002, f"no orange link in the live viewer ({orange.mean():.4f})"
 
 
-def test_missing_mesh_names_the_urdf_and_the_search_path(result, tmp_path):
-    from robopath.exceptions import URDFError
+def test_missing_mesh_names_the_link_and_the_search_path(result, tmp_path):
+    """A missing mesh no longer aborts (docs/animation.md): one warning names the link, the
+    file and where it was searched, and the page is drawn with the link's collision shape."""
+    from robopath.exceptions import RobopathWarning
 
     urdf = tmp_path / "scara_mesh.urdf"
     text = (ROOT / "urdf" / "scara.urdf").read_text(encoding="utf-8")
@@ -467,6 +469,7 @@ def test_missing_mesh_names_the_urdf_and_the_search_path(result, tmp_path):
     assert "package://nowhere" in text
     urdf.write_text(text, encoding="utf-8")
     data = dict(result, robot=dict(result["robot"], urdf=str(urdf)))
-    with pytest.raises(URDFError, match=r"scara_mesh\.urdf: cannot load the visual geometry.*"
-                                         r"package://nowhere/base\.stl"):
-        vis.static_html(data)
+    with pytest.warns(RobopathWarning, match=r"mesh package://nowhere/base\.stl not found "
+                                             r"\(searched in: .*\); drawn with"):
+        page = vis.static_html(data)
+    assert isinstance(page, str) and len(page) > 1000
