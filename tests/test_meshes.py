@@ -313,11 +313,17 @@ def test_live_viewer_frames_the_path(result, cache, tmp_path):
         with urllib.request.urlopen(server.web_url, timeout=5) as reply:
             seen["page"] = reply.read().decode("utf-8")
         ws = "ws://" + server.web_url.split("//", 1)[1].split("/", 1)[0] + "/"
-        seen["ws"] = asyncio.run(_websocket_scene(ws))
-        if CHROMIUM is not None:
+        seen["ws"] = asyncio.run(_websocket_scene(ws, quiet=3.0))  # the camera comes last
+        # The page gets the scene over its websocket, outside Chromium's virtual time: a loaded
+        # machine may dump the page before it has arrived, so try again (a fresh page each time).
+        for attempt in range(3):
+            if CHROMIUM is None:
+                break
             seen["dom"] = _run_browsers([_chromium_args(
-                tmp_path / "profile", "--virtual-time-budget=1500", "--dump-dom",
+                tmp_path / f"profile-{attempt}", "--virtual-time-budget=1500", "--dump-dom",
                 server.web_url)])[0]
+            if "data-robopath-view=" in seen["dom"]:
+                break
 
     vis.serve_result(result, FPS, duration=0.1, ready=ready)
     assert vis.VIEW_PROPERTY in seen["page"] and "viewer.connect();" in seen["page"]

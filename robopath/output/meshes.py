@@ -2,8 +2,9 @@
 
 Pinocchio's MeshCat visualizer embeds every mesh file as it is, once per visual that uses it: a
 COLLADA (``.dae``) file as its XML text, which the browser then parses with three.js's
-ColladaLoader. example-robot-data's ``asr_twodof`` has 31 MB of DAE files for 107 000 triangles,
-and its animation page was 37 MB and took about 25 s to render in headless Chromium.
+ColladaLoader. example-robot-data's ``asr_twodof`` draws seven visuals from four DAE files (15.7 MB,
+107 000 triangles): its animation page was 37 MB, and its scene took 6-8 s to appear in headless
+Chromium (2.5 MB and 2-3 s with light meshes; docs/animation.md).
 
 With the ``meshes`` extra (trimesh, fast-simplification and pycollada:
 ``pip install 'robopath[meshes]'``) each mesh file is instead
