@@ -6,6 +6,8 @@ target, so an interrupted run never leaves a half-written file.
 
 from __future__ import annotations
 
+import contextlib
+
 import os
 import stat
 import tempfile
@@ -194,7 +196,8 @@ def write_result_files(result: PlanResult, folder: Path | None = None, robot=Non
     written: list[Path] = []
     if folder is not None:
         folder = Path(folder)
-        written.append(write_atomic(folder / "result.json", result.to_json()))
+        written.append(write_atomic(folder / "result.json",
+                                    portable_json(result, folder / "result.json")))
         written.append(write_atomic(folder / "trajectory.csv", result.to_csv(robot)))
         if plots:
             from .plots import plot_result
@@ -207,8 +210,33 @@ def write_result_files(result: PlanResult, folder: Path | None = None, robot=Non
             sys.stdout.write(result.to_json())
             sys.stdout.flush()
         else:
-            written.append(write_atomic(json_file, result.to_json()))
+            written.append(write_atomic(json_file, portable_json(result, Path(json_file))))
     return written
+
+
+def portable_json(result: PlanResult, target: Path) -> str:
+    """The result JSON to be written at ``target``, portable between machines: beside the
+    robot's absolute ``urdf`` path it records the path relative to the JSON's folder
+    (``urdf_relative``) and the file's SHA-256 (``urdf_sha256``), so that ``plot``, ``animate``
+    and ``check`` find the URDF next to a copied result (robopath.output.rebuild) and say when
+    the file found is not the one planned with."""
+    import hashlib
+    import json
+    import os
+
+    from ..results import finite_json
+
+    data = result.to_dict()
+    robot = data.get("robot")
+    if isinstance(robot, dict) and isinstance(robot.get("urdf"), str):
+        urdf = Path(robot["urdf"])
+        with contextlib.suppress(OSError, ValueError):
+            robot["urdf_relative"] = Path(os.path.relpath(urdf.resolve(),
+                                                          Path(target).resolve().parent)
+                                          ).as_posix()
+        with contextlib.suppress(OSError):
+            robot["urdf_sha256"] = hashlib.sha256(urdf.read_bytes()).hexdigest()
+    return json.dumps(finite_json(data), indent=2, allow_nan=False) + "\n"
 
 
 def write_sampled_files(sampled: "SampledTrajectory", folder: str | Path) -> list[Path]:

@@ -42,6 +42,8 @@ def load_result(path: str | Path) -> dict[str, Any]:
     except RecursionError:
         raise ConfigError(f"{path}: the JSON is nested too deeply to read", str(path),
                           file=str(path)) from None
+    if isinstance(data, dict):
+        data["_result_file"] = str(path)   # where the result was read (portable URDF paths)
     schema = data.get("schema", 1) if isinstance(data, dict) else 1
     if not (isinstance(schema, int) and not isinstance(schema, bool) and 1 <= schema <= 2):
         raise ConfigError(f"{path}: schema: {schema!r} is not a result schema this robopath "
@@ -299,6 +301,35 @@ def result_joints(data: dict[str, Any]) -> tuple[list[str], list[str]]:
     return list(names), list(units)
 
 
+def _find_urdf(data: dict[str, Any], desc: dict[str, Any]) -> Path:
+    """The result's URDF: its absolute path, else ``urdf_relative`` from the result file's
+    folder (a result copied with its robot to another machine); a file whose SHA-256 differs
+    from the one planned with is used with a warning."""
+    import hashlib
+
+    urdf = Path(desc["urdf"])
+    rel, where = desc.get("urdf_relative"), data.get("_result_file")
+    if not urdf.is_file() and isinstance(rel, str) and isinstance(where, str):
+        candidate = (Path(where).parent / rel)
+        if candidate.is_file():
+            urdf = candidate
+    want = desc.get("urdf_sha256")
+    if isinstance(want, str) and urdf.is_file():
+        try:
+            got = hashlib.sha256(urdf.read_bytes()).hexdigest()
+        except OSError:
+            got = want
+        if got != want:
+            import warnings
+
+            from ..exceptions import RobopathWarning
+
+            warnings.warn(f"robot.urdf: {urdf} is not the file this result was planned with "
+                          "(its SHA-256 differs); drawing with it anyway", RobopathWarning,
+                          stacklevel=3)
+    return urdf
+
+
 def robot_from_result(data: dict[str, Any]):
     """Rebuild the robot model a result JSON was planned with (its ``robot`` entry).
 
@@ -313,7 +344,7 @@ def robot_from_result(data: dict[str, Any]):
         return None
     from ..robot import RobotModel
 
-    urdf = Path(desc["urdf"])
+    urdf = _find_urdf(data, desc)
     kwargs = dict(joints=desc.get("joints"), tip=desc.get("tip"),
                   tip_offset=desc.get("tip_offset"), payload=desc.get("payload", 0.0),
                   locked=desc.get("locked") or None, locked_units="user",
