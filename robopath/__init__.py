@@ -25,6 +25,8 @@ Entry points:
     animate(result, html_path)         a self-contained meshcat HTML page -> Path (no path:
                                        the live viewer; ``inline=True``: for a notebook cell)
     sweep(sweep_file_or_dict, out_dir) a design study over config keys -> SweepReport
+    compare(config)                    the same path by TOPP-RA (no jerk limit) beside ours
+    sample(result, dt)                 the trajectory at a fixed rate (t, q, v, a) for a controller
     Config, Problem, PlanResult        the config (user units), the problem (SI), the result
     RobopathError, InputError, ConfigError, ...   the exceptions (bad input: InputError)
 
@@ -66,11 +68,11 @@ from .exceptions import (  # noqa: F401
 #: The entry points loaded on first use: name -> the submodule that defines it.
 _LAZY = {"plan": "api", "check": "api", "problem": "api", "plot": "api", "animate": "api",
          "load_config": "config", "config_from_dict": "config", "Config": "config",
-         "Problem": "planner", "PlanResult": "results"}
+         "Problem": "planner", "PlanResult": "results", "sample": "sampling"}
 
 __all__ = [
     "plan", "check", "problem", "load_config", "config_from_dict", "plot", "animate", "sweep",
-    "Config", "Problem", "PlanResult",
+    "compare", "sample", "Config", "Problem", "PlanResult",
     "RobopathError", "RobopathWarning", "InputError", "ConfigError", "CurveError", "URDFError",
     "RobotModelError", "JointNameError", "FrameNameError", "NotPlanarError", "KinematicsError",
     "UnreachableKnotError", "SingularKnotError", "ElbowError", "OptimizerError", "OutputError",
@@ -79,7 +81,7 @@ __all__ = [
 
 
 #: Submodules that are entry points too: calling the module calls this function.
-_CALLABLE_MODULES = {"sweep": ("api", "sweep")}
+_CALLABLE_MODULES = {"sweep": ("api", "sweep"), "compare": ("compare", "compare")}
 
 
 class _CallableModule(types.ModuleType):

@@ -344,3 +344,18 @@ def test_sweep_dict_equals_sweep_file(tmp_path, monkeypatch):
                  tmp_path / "b", jobs=1)
     with pytest.raises(TypeError, match="give out_dir"):
         rp.sweep(doc)
+
+
+def test_compare_and_sample_are_entry_points():
+    """rp.compare (TOPP-RA beside ours) and rp.sample (a fixed rate) from the package."""
+    import robopath as rp
+
+    assert "compare" in rp.__all__ and "sample" in rp.__all__
+    result = rp.plan(str(Path(__file__).resolve().parents[1] / "configs" / "example1_bezier.toml"),
+                     method="slsqp")
+    s = rp.sample(result, 0.01)
+    assert s.t[0] == 0.0 and s.t[-1] == pytest.approx(result.total_time, abs=1e-12)
+    assert len(s.t) == int(result.total_time / 0.01) + 2   # 0, dt, ..., then T itself
+    import robopath.compare as module
+
+    assert callable(module) and module.compare is not None
