@@ -1361,7 +1361,9 @@ RESULT_EDITS = {  # name: (the edit, the key the exit-2 message must name)
                            "knot_times"),
     "total_time a string": (lambda d: d.__setitem__("total_time", "6"), "total_time"),
     "title of 2 MB": (lambda d: d.__setitem__("title", "T" * 2_000_000), "title"),
-    "robot.urdf missing file": (lambda d: d["robot"].__setitem__("urdf", "/nonexistent.urdf"),
+    # urdf_relative dropped too: with it a result finds its URDF beside itself, by design.
+    "robot.urdf missing file": (lambda d: (d["robot"].__setitem__("urdf", "/nonexistent.urdf"),
+                                           d["robot"].pop("urdf_relative", None)),
                                 "robot.urdf"),
     "robot.plane_labels a number": (lambda d: d["robot"].__setitem__("plane_labels", 1),
                                     "robot.plane_labels"),
