@@ -299,12 +299,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     _print_notes(problem, args.quiet, result)
     if not args.quiet:
         _summary(result, to_stderr=str(args.json) == "-")
-    if not result.feasible:
-        print("robopath: no feasible trajectory found; violated constraints:", file=sys.stderr)
-        for line in result.violations or [result.optimizer.message if result.optimizer else ""]:
-            print(f"  - {safe_text(line)}", file=sys.stderr)
-        return EXIT_INFEASIBLE
-    return EXIT_OK
+    return _infeasible_exit(result)
 
 
 def _sample_period(text: str, out: Path | None) -> float:
@@ -351,12 +346,17 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     for path in written:
         print(f"wrote {path}")
     result = comparison.ours
-    if not result.feasible:
-        print("robopath: no feasible trajectory found; violated constraints:", file=sys.stderr)
-        for line in result.violations or [result.optimizer.message if result.optimizer else ""]:
-            print(f"  - {safe_text(line)}", file=sys.stderr)
-        return EXIT_INFEASIBLE
-    return EXIT_OK
+    return _infeasible_exit(result)
+
+
+def _infeasible_exit(result) -> int:
+    """Exit 3 listing the violated constraints when ``result`` is infeasible, else 0."""
+    if result.feasible:
+        return EXIT_OK
+    print("robopath: no feasible trajectory found; violated constraints:", file=sys.stderr)
+    for line in result.violations or [result.optimizer.message if result.optimizer else ""]:
+        print(f"  - {safe_text(line)}", file=sys.stderr)
+    return EXIT_INFEASIBLE
 
 
 def _write_interrupted(err: KeyboardInterrupt, problem, out: Path | None,
