@@ -10,6 +10,7 @@ worker thread ends soon after instead of burning the CPU.
 from __future__ import annotations
 
 import threading
+import time
 from typing import Any, Callable
 
 __all__ = ["Stopped", "check", "run_interruptible", "report_best", "begin", "StopToken"]
@@ -94,7 +95,10 @@ def run_interruptible(fn: Callable[[], Any], grace: float = 0.25) -> Any:
     token = StopToken()
     box: dict[str, Any] = {}
 
-    done = threading.Event()
+    # The worker says it is done with a plain flag, not an Event: Event.wait interrupted by
+    # KeyboardInterrupt can leave its lock held (Python 3.11), and the next wait, and the
+    # worker's set(), then block forever (measured: a process hung after Ctrl-C).
+    box["done"] = False
 
     def target() -> None:
         _local.token = token
@@ -103,18 +107,20 @@ def run_interruptible(fn: Callable[[], Any], grace: float = 0.25) -> Any:
         except BaseException as err:  # noqa: BLE001 - handed to the caller's thread
             box["error"] = err
         finally:
-            done.set()
+            box["done"] = True
 
     worker = threading.Thread(target=target, name="robopath-plan", daemon=True)
     worker.start()
     try:
-        while not done.wait(0.05):
-            pass
+        while not box["done"]:
+            time.sleep(0.02)        # interrupted cleanly by Ctrl-C (no lock is held here)
     except BaseException as err:
         token.set()
-        # An Event, not Thread.join: a join interrupted by KeyboardInterrupt marks the still
-        # running thread as stopped (Python 3.11), and a second join returns at once.
-        done.wait(grace)
+        # A polled flag, not Thread.join (an interrupted join marks the running thread as
+        # stopped, Python 3.11) nor Event.wait (see above).
+        deadline = time.monotonic() + grace
+        while not box["done"] and time.monotonic() < deadline:
+            time.sleep(0.01)
         # The best feasible point reported so far, for the caller's interrupted result, with
         # the problem it belongs to (None: the caller's) and the method that found it.
         err.robopath_best = token.best

@@ -215,11 +215,15 @@ def test_interrupt_during_knot_selection_writes_the_current_round(tmp_path):
     proc = subprocess.Popen([sys.executable, "-m", "robopath", "plan", str(cfg), "--json",
                              str(out_json), "--quiet"], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, start_new_session=True)
-    time.sleep(3.0)              # imports, the 9-knot round; the 120-knot round runs
-    assert proc.poll() is None, "the plan ended before the signal"
-    t0 = time.perf_counter()
-    os.killpg(proc.pid, signal.SIGINT)
-    _, err = proc.communicate(timeout=5)
+    try:
+        time.sleep(3.0)          # imports, the 9-knot round; the 120-knot round runs
+        assert proc.poll() is None, "the plan ended before the signal"
+        t0 = time.perf_counter()
+        os.killpg(proc.pid, signal.SIGINT)
+        _, err = proc.communicate(timeout=5)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
     assert time.perf_counter() - t0 < 1.0
     err = err.decode()
     assert proc.returncode == 130 and "Traceback" not in err, err
