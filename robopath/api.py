@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING, Any, Mapping, Sequence
 import numpy as np
 
 from . import planner as _planner
-from .config import _KEYS, Config, config_from_dict, read_toml_text
+from .config import _KEYS, Config, config_from_dict, read_config_file
 from .exceptions import ConfigError
 from .planner import Problem, build_problem
 from .results import PlanResult
@@ -109,14 +109,7 @@ def _merge(data: dict[str, Any], keys: Mapping[str, Any]) -> dict[str, Any]:
 
 def _read_config_file(path: Path) -> dict[str, Any]:
     """A config file's TOML as a dict (the errors of :func:`robopath.config.load_config`)."""
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ConfigError(f"config file not found: {path}", str(path), file=str(path)) from None
-    except (OSError, UnicodeDecodeError) as err:
-        raise ConfigError(f"{path}: cannot read the config ({err})", str(path),
-                          file=str(path)) from None
-    return read_toml_text(text, path)
+    return read_config_file(path)
 
 
 def _optimizer_settings(keys: Mapping[str, Any]) -> dict[str, Any]:

@@ -595,6 +595,17 @@ def load_config(path: str | Path) -> Config:
         ConfigError: missing file, TOML syntax error (with its line), or any invalid field.
     """
     path = Path(path)
+    return config_from_dict(read_config_file(path), path)
+
+
+def read_config_file(path: str | Path) -> dict[str, Any]:
+    """A config file's TOML as a dict, not yet validated (the file and syntax errors of
+    :func:`load_config`).
+
+    Raises:
+        ConfigError: missing or unreadable file, or a TOML syntax error (with its line).
+    """
+    path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
@@ -602,7 +613,7 @@ def load_config(path: str | Path) -> Config:
     except (OSError, UnicodeDecodeError) as err:
         raise ConfigError(f"{path}: cannot read the config ({err})", str(path),
                           file=str(path)) from None
-    return config_from_dict(read_toml_text(text, path), path)
+    return read_toml_text(text, path)
 
 
 def read_toml_text(text: str, path: Path) -> dict[str, Any]:
