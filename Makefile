@@ -21,9 +21,10 @@ $(NOTEBOOK_STAMP): $(STAMP)
 	$(BIN)/python -m pip install --quiet -e '.[notebook]'
 	touch $(NOTEBOOK_STAMP)
 
-# As root (a container), JupyterLab refuses to start without --allow-root.
+# As root (a container), JupyterLab refuses to start without --allow-root. One BLAS thread in
+# the kernels: the notebooks' plans are small, and threads cost more than they give there.
 notebook: $(NOTEBOOK_STAMP)
-	$(BIN)/jupyter lab notebooks $(if $(filter 0,$(shell id -u)),--allow-root)
+	OPENBLAS_NUM_THREADS=1 $(BIN)/jupyter lab notebooks $(if $(filter 0,$(shell id -u)),--allow-root)
 
 demo: $(STAMP)
 	$(BIN)/robopath reproduce --out $(OUT)

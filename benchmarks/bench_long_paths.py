@@ -10,8 +10,9 @@ Prints, on the thesis's Example 1 Bezier path (limits of Table 4):
 2. ``path.max_deviation = 1e-4`` (0.1 mm): knots chosen, T, the deviation, the time;
 3. with the jerk and tip-acceleration limits removed (TOPP-RA has neither), our T at 65 knots
    against TOPP-RA's on a 1000-point grid of the designed curve's dense IK (velocity,
-   acceleration and torque limits), both timed here, and TOPP-RA's peak jerk (its trajectory
-   sampled at 1 kHz) against the jerk limit;
+   acceleration and torque limits), both timed here, TOPP-RA's converged T (its two
+   discretisation schemes bracket it; each extrapolated from 4000 and 8000 points), and
+   TOPP-RA's peak jerk (its trajectory sampled at 1 kHz) against the jerk limit;
 4. with ``--thesis``: ``ipopt`` and ``auto`` against ``slsqp`` on the 27 runs of the
    reproduction (T ratio).
 
@@ -50,9 +51,10 @@ def timed(cfg, method: str):
     return time.perf_counter() - t0, res
 
 
-def toppra_time(problem, grid: int = 1000):
+def toppra_time(problem, grid: int = 1000, scheme: int = 1):
     """TOPP-RA on the designed curve's dense IK with the problem's velocity, acceleration and
-    torque limits: (T, seconds, peak jerk per joint [rad/s^3])."""
+    torque limits: (T, seconds, peak jerk per joint [rad/s^3]). ``scheme``: TOPP-RA's
+    discretisation, 1 interpolation (its default), 0 collocation."""
     import toppra as ta
     import toppra.algorithm as algo
     import toppra.constraint as constraint
@@ -70,9 +72,11 @@ def toppra_time(problem, grid: int = 1000):
     t0 = time.perf_counter()
     path = ta.SplineInterpolator(ss, qs)
     cons = [constraint.JointVelocityConstraint(pairs("velocity")),
-            constraint.JointAccelerationConstraint(pairs("acceleration")),
+            constraint.JointAccelerationConstraint(pairs("acceleration"),
+                                                   discretization_scheme=scheme),
             constraint.JointTorqueConstraint(lambda q, qd, qdd: robot.torques(q, qd, qdd),
-                                             pairs("torque"), np.zeros(robot.n_joints))]
+                                             pairs("torque"), np.zeros(robot.n_joints),
+                                             discretization_scheme=scheme)]
     inst = algo.TOPPRA(cons, path, gridpoints=ss, parametrizer="ParametrizeConstAccel")
     traj = inst.compute_trajectory(0, 0)
     seconds = time.perf_counter() - t0
@@ -91,7 +95,11 @@ def main() -> None:
     args = parser.parse_args()
     counts = [9, 17, 33, 65] + ([] if args.quick else [129, 257])
 
-    print("1. Example 1 Bezier, Table 4 limits: wall time of a whole plan [s] and T [s]")
+    # One plan first: the imports and first calls (CasADi's, SciPy's) are not the plan's cost.
+    timed(config(9), "auto")
+    timed(config(17), "ipopt")
+    print("1. Example 1 Bezier, Table 4 limits: wall time of a whole plan [s] and T [s] "
+          "(the process warmed up by one plan)")
     print(f"{'knots':>6} {'auto':>18} {'ipopt':>18} {'slsqp':>18}")
     for n in counts:
         row = []
@@ -122,8 +130,22 @@ def main() -> None:
     T_tp, dt_tp, jerk = toppra_time(res_problem := build_problem(config(65)))
     print(f"   robopath auto: T = {res.total_time:.5f} s in {dt:.2f} s ({res.optimizer.method})")
     print(f"   TOPP-RA (1000 grid points): T = {T_tp:.5f} s in {dt_tp:.3f} s")
-    print(f"   T ratio {res.total_time / T_tp:.5f} (+{(res.total_time / T_tp - 1) * 100:.3f} %), "
+    print(f"   T ratio {res.total_time / T_tp:.5f} ({(res.total_time / T_tp - 1) * 100:+.3f} %), "
           f"time ratio {dt / dt_tp:.1f}x")
+    # TOPP-RA's converged T: its interpolation scheme converges from above as the grid is
+    # refined, its collocation scheme from below; each extrapolated (Richardson, first order in
+    # the grid step) from 4000 and 8000 points.
+    limits = []
+    for scheme, name in ((1, "interpolation"), (0, "collocation")):
+        T4, _, _ = toppra_time(res_problem, 4000, scheme)
+        T8, _, _ = toppra_time(res_problem, 8000, scheme)
+        limits.append(2 * T8 - T4)
+        print(f"   TOPP-RA {name}: 4000 points {T4:.5f} s, 8000 points {T8:.5f} s, "
+              f"extrapolated {2 * T8 - T4:.5f} s")
+    converged = float(np.mean(limits))
+    print(f"   TOPP-RA converged T = {converged:.5f} s (the two schemes agree to "
+          f"{abs(limits[0] - limits[1]) / converged * 100:.3f} %): ours "
+          f"{(res.total_time / converged - 1) * 100:+.3f} %")
     jl = res_problem.limits.bounds_arrays("jerk", 2)[1]
     print(f"   TOPP-RA's peak jerk {np.degrees(jerk).round(0).tolist()} deg/s^3 against the "
           f"limit {np.degrees(jl).round(0).tolist()} ({(jerk / jl).round(0).tolist()} x)")

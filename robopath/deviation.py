@@ -2,7 +2,7 @@
 
 The spline interpolates the knots, but between them its shape depends on the intervals, so the
 tip leaves the designed curve. :func:`path_deviation` samples the timed trajectory (64 points
-per span), finds for every sample the nearest point of the designed curve (a dense polyline of
+per span; on long paths 16, then 64 in the spans near the largest), finds for every sample the nearest point of the designed curve (a dense polyline of
 the curve, then Newton steps on the curve's parameter with its exact derivatives) and reports
 the maximum and the RMS over time of that distance, and where the maximum is (time, span).
 With a planned orientation, the largest orientation error is reported too.
@@ -18,6 +18,13 @@ __all__ = ["PathDeviation", "path_deviation", "CurveNearest"]
 
 #: Samples per span of the deviation check.
 SAMPLES_PER_SPAN = 64
+#: On paths of more than this many samples in all (129 knots and more), the spans are sampled
+#: at :data:`COARSE_PER_SPAN` first (the RMS comes from these) and the spans whose coarse
+#: maximum is within :data:`REFINE_WITHIN` of the largest are sampled again at
+#: :data:`SAMPLES_PER_SPAN` for the maximum (1000 knots: 0.23 s was the whole check).
+DENSE_UP_TO = 8192
+COARSE_PER_SPAN = 16
+REFINE_WITHIN = 0.2
 
 
 @dataclass
@@ -83,17 +90,30 @@ def path_deviation(problem, spline, nearest: CurveNearest | None = None) -> Path
     if problem.curve is None or problem.robot.geometry is None:
         return None
     nearest = nearest or CurveNearest(problem.curve)
-    t = spline.sample_times(SAMPLES_PER_SPAN)
+    m = len(spline.h)
+    per_span = SAMPLES_PER_SPAN if m * SAMPLES_PER_SPAN <= DENSE_UP_TO else COARSE_PER_SPAN
+    t = spline.sample_times(per_span)
     q = spline(t)
-    tip = problem.robot.forward_kinematics(q)
-    d = nearest.distance(tip)
-    i = int(np.argmax(d))
+    d = nearest.distance(problem.robot.forward_kinematics(q))
     # RMS over time: the samples are uniform within each span; weight by the span's length.
-    span = np.clip(np.searchsorted(spline.times, t, side="right") - 1, 0, len(spline.h) - 1)
-    w = spline.h[span] / (SAMPLES_PER_SPAN - 1)
+    span = np.clip(np.searchsorted(spline.times, t, side="right") - 1, 0, m - 1)
+    w = spline.h[span] / (per_span - 1)
     w[0] *= 0.5
     w[-1] *= 0.5
     rms = float(np.sqrt(np.sum(w * d * d) / np.sum(w)))
+    i = int(np.argmax(d))
+    best, t_best, span_best = float(d[i]), float(t[i]), int(span[i])
+    if per_span < SAMPLES_PER_SPAN:
+        # The maximum, densely, in the spans whose coarse maximum comes near the largest.
+        worst = np.full(m, -np.inf)
+        np.maximum.at(worst, span, d)
+        near = np.flatnonzero(worst >= (1.0 - REFINE_WITHIN) * best)
+        frac = np.linspace(0.0, 1.0, SAMPLES_PER_SPAN)
+        tt = (spline.times[near][:, None] + spline.h[near][:, None] * frac).reshape(-1)
+        dd = nearest.distance(problem.robot.forward_kinematics(spline(tt)))
+        k = int(np.argmax(dd))
+        if dd[k] > best:
+            best, t_best, span_best = float(dd[k]), float(tt[k]), int(near[k // len(frac)])
     orient = None
     if problem.orientation_knots is not None:
         # The designed orientation between knots: the knots' angles, linear in time per span.
@@ -104,4 +124,4 @@ def path_deviation(problem, spline, nearest: CurveNearest | None = None) -> Path
         got = problem.robot.orientation(q)
         err = np.abs((got - want + np.pi) % (2 * np.pi) - np.pi)
         orient = float(np.max(err))
-    return PathDeviation(float(d[i]), rms, float(t[i]), int(span[i]), orient)
+    return PathDeviation(best, rms, t_best, span_best, orient)

@@ -28,6 +28,7 @@ from .curves import Path as CurvePath
 from .curves import make_curve
 from .exceptions import ConfigError, OptimizerError
 from .optimize import METHODS, Settings, get as get_method, scale_to_feasible
+from .optimize.slsqp import stretch_estimate
 from .results import OptimizerInfo, PlanResult
 from .robot import Arm, RobotModel
 from .units import JOINT_QUANTITIES, to_si
@@ -407,7 +408,8 @@ def _recheck(problem: Problem, h: np.ndarray) -> tuple[np.ndarray, Evaluation]:
     ev = checker.evaluate(h)
     if ev.feasible or ev.violation > 0.02:
         return h, ev
-    scaled = scale_to_feasible(h, checker.violation, max_scale=1.01, rel_tol=1e-9)
+    scaled = scale_to_feasible(h, checker.violation, max_scale=1.01, rel_tol=1e-9,
+                               estimate=stretch_estimate(ev))
     if scaled is None:
         return h, ev
     h2 = scaled[0] if scaled[1] >= 1 else h

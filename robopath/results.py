@@ -337,10 +337,8 @@ class PlanResult:
             parts += [cols["tip"], cols["tip_acceleration"][:, None]]
         table = np.hstack(parts)
         buf = io.StringIO()
-        w = csv.writer(buf, lineterminator="\n")
-        w.writerow(header)
-        for row in table:
-            w.writerow([f"{x:.9g}" for x in row])
+        csv.writer(buf, lineterminator="\n").writerow(header)
+        np.savetxt(buf, table, fmt="%.9g", delimiter=",")      # as f"{x:.9g}", in C
         return buf.getvalue()
 
     def show(self, file: TextIO | None = None) -> None:

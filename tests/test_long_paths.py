@@ -5,8 +5,9 @@
   of the designed curve (nothing of robopath's deviation code);
 - the knots are chosen (more than the thesis's 9) and the result says how;
 - bad combinations are exit 2 naming the key;
-- SIGINT during a 300-knot IPOPT plan: exit 130 within a second, one line, no traceback, and
-  the result written with ``"interrupted": true`` (a feasible point, loadable), no figures.
+- SIGINT during a 600-knot IPOPT plan (300 knots now take under 2 s): exit 130 within a
+  second, one line, no traceback, and the result written with ``"interrupted": true`` (a
+  feasible point, loadable), no figures.
 """
 
 from __future__ import annotations
@@ -126,11 +127,20 @@ def _children(pid: int) -> list[int]:
     return [int(x) for x in out.split()]
 
 
+def _cpu_seconds(pid: int) -> float:
+    """User and system CPU time of a process so far [s] (Linux /proc)."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except OSError:
+        return 0.0
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
 @pytest.mark.parametrize("sig, code, word", [(signal.SIGINT, 130, "interrupted"),
                                              (signal.SIGTERM, 143, "terminated")])
 def test_signal_during_a_long_ipopt_plan(tmp_path, sig, code, word):
-    cfg = _config(tmp_path, drop_samples=False, method="ipopt", samples=300)
-    cfg.write_text(cfg.read_text().replace("samples = 9\n", "samples = 300\n"))
+    cfg = _config(tmp_path, drop_samples=False, method="ipopt", samples=600)
+    cfg.write_text(cfg.read_text().replace("samples = 9\n", "samples = 600\n"))
     out_json = tmp_path / "result.json"
     out_dir = tmp_path / "out"
     exe = [sys.executable, "-m", "robopath", "plan", str(cfg), "--json", str(out_json),
@@ -138,8 +148,12 @@ def test_signal_during_a_long_ipopt_plan(tmp_path, sig, code, word):
     env = dict(os.environ, PYTHONUNBUFFERED="1")
     proc = subprocess.Popen(exe, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env,
                             start_new_session=True)
-    time.sleep(4.0)                       # imports, the problem, the scaled start: IPOPT runs
-    assert proc.poll() is None, "the 300-knot plan ended before the signal"
+    # Imports, the problem and the scaled start take about 1.5 s of CPU time, IPOPT about 2.4 s
+    # more (43 iterations): signal at 2.5 s of the process's CPU time (robust to the load).
+    deadline = time.monotonic() + 60
+    while _cpu_seconds(proc.pid) < 2.5 and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.02)
+    assert proc.poll() is None, "the 600-knot plan ended before the signal"
     t0 = time.perf_counter()
     if sig == signal.SIGINT:
         os.killpg(proc.pid, sig)          # as Ctrl-C does: the whole process group
@@ -163,7 +177,7 @@ def test_signal_during_a_long_ipopt_plan(tmp_path, sig, code, word):
     data = json.loads(out_json.read_text(encoding="utf-8"))
     assert data["interrupted"] is True
     assert data["feasible"] is True
-    assert len(data["intervals"]) == 299
+    assert len(data["intervals"]) == 599
     assert (out_dir / "result.json").is_file() and (out_dir / "trajectory.csv").is_file()
     assert not list(out_dir.glob("*.png"))
     from robopath.output.rebuild import load_result
@@ -210,13 +224,18 @@ def test_max_deviation_needs_chosen_knots(tmp_path, capsys, replace, argv, needl
 def test_interrupt_during_knot_selection_writes_the_current_round(tmp_path):
     """SIGINT while the knots are being chosen: the result written belongs to the round that
     was running (its own knots and intervals), says the bound is not yet met, and loads."""
-    cfg = _config(tmp_path, "max_deviation = 5e-6\n")
+    cfg = _config(tmp_path, "max_deviation = 2e-6\n")
     out_json = tmp_path / "r.json"
     proc = subprocess.Popen([sys.executable, "-m", "robopath", "plan", str(cfg), "--json",
                              str(out_json), "--quiet"], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, start_new_session=True)
     try:
-        time.sleep(3.0)          # imports, the 9-knot round; the 120-knot round runs
+        # Imports and the 9-knot round take about 1.2 s of CPU time, the 183-knot round
+        # about 4 s more: signal at 2 s of the process's CPU time (robust to the load).
+        deadline = time.monotonic() + 60
+        while _cpu_seconds(proc.pid) < 2.0 and proc.poll() is None and \
+                time.monotonic() < deadline:
+            time.sleep(0.02)
         assert proc.poll() is None, "the plan ended before the signal"
         t0 = time.perf_counter()
         os.killpg(proc.pid, signal.SIGINT)

@@ -24,9 +24,13 @@ def problem():
 
 
 def test_single_starts_find_both_basins(problem):
-    # Without multi-start SLSQP ends in the upper basin from most sets (docs/optimisation.md).
+    # Without multi-start SLSQP ends in the upper basin from sets 1 and 5, in the lower one
+    # from the others (docs/optimisation.md).
     totals = [plan(problem, method="slsqp", initial=list(s)).total_time for s in SETS]
-    assert sum(abs(T - 8.6355) < 1e-3 for T in totals) >= 4
+    upper = [abs(T - 8.6355) < 1e-3 for T in totals]
+    lower = [abs(T - LOWER_BASIN) < 1e-3 for T in totals]
+    assert upper == [True, False, False, False, True, False]
+    assert lower == [not u for u in upper]
 
 
 def test_eight_starts_reach_the_lower_basin_from_every_set(problem):

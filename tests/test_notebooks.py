@@ -105,6 +105,7 @@ def snapshot():
     return {{"T": state.T, "replans": state.replans, "error": state.error,
             "binding": r.binding(), "method": r.optimizer.method, "n": len(r.intervals),
             "deviation": r.path_deviation.max, "summary": summary.value,
+            "seconds": state.seconds,
             "png": figure.value[:8].hex(), "png_size": len(figure.value),
             "view": view.value}}
 
@@ -223,6 +224,8 @@ def test_explore_notebook_replans_when_its_widgets_change(kernel_path, monkeypat
         assert snap["png"] == "89504e470d0a1a0a" and snap["png_size"] > 20000   # a PNG
         assert snap["view"] > 500_000
     assert record["samples 15"]["summary"] != first["summary"]
+    # How long each replan's rp.plan took in the kernel (a benchmark figure, not asserted).
+    print("replans [s]: " + ", ".join(f"{k} {v['seconds']:.3f}" for k, v in record.items()))
 
     # The meshcat view, rendered once in headless Chromium: the viewer loads the scene and its
     # animation lasts T.

@@ -54,10 +54,10 @@ def test_hooke_jeeves_no_worse_than_thesis(example, curve, initial, thesis_total
 
 
 # Example 2, parabolic: the problem has two local minima, T = 8.6014 s and T = 8.6355 s, with
-# infeasible intervals between them (test_two_local_minima_in_example2_parabolic). From set 2
-# SLSQP converges to the upper one, and the pattern search ends in the lower basin (8.667 s),
-# which SLSQP refines to 8.6014 s.
-TWO_BASINS = "ex2-parabolic-2.5-2.9"
+# infeasible intervals between them (test_two_local_minima_in_example2_parabolic). From set 1
+# SLSQP converges to the upper one, and the pattern search ends in the lower basin, which SLSQP
+# refines to 8.6014 s.
+TWO_BASINS = "ex2-parabolic-3-3"
 
 
 @pytest.mark.parametrize("example,curve,initial,thesis_total", CASES, ids=IDS)
@@ -80,8 +80,10 @@ def test_gradient_no_worse_than_hooke_jeeves(example, curve, initial, thesis_tot
 def test_two_local_minima_in_example2_parabolic():
     """The straight segment between the two optima leaves the feasible set: two basins."""
     problem = problem_for(2, "parabolic")
-    upper = plan(problem, method="slsqp", initial=EX2_INITIAL[1]).intervals
-    lower = plan(problem, method="hooke-jeeves+slsqp", initial=EX2_INITIAL[1]).intervals
+    upper = plan(problem, method="slsqp", initial=EX2_INITIAL[0]).intervals
+    lower = plan(problem, method="hooke-jeeves+slsqp", initial=EX2_INITIAL[0]).intervals
+    assert np.sum(upper) == pytest.approx(8.6355, abs=1e-3)
+    assert np.sum(lower) == pytest.approx(8.6014, abs=1e-3)
     ev = problem.evaluator()
     assert ev.violation(upper) == 0 and ev.violation(lower) == 0
     middle = [ev.violation((1 - a) * upper + a * lower) for a in (0.25, 0.5, 0.75)]

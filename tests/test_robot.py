@@ -531,6 +531,18 @@ def test_antiparallel_joint_axes(all_arms):
     np.testing.assert_allclose(tau, ref * [1, -1], rtol=0, atol=1e-9)
 
 
+@pytest.mark.parametrize("arm", ["scara", "twodof", "pendulum", "antiparallel"])
+def test_closed_form_forward_kinematics_equals_pinocchio(all_arms, arm):
+    """forward_kinematics of a 2R arm is the closed form; Pinocchio's frame placement, brought
+    into the plane, must agree (axis signs, link offsets, a base off the origin)."""
+    robot = all_arms[arm]
+    q, _, _ = random_states(300, seed=27)
+    q = q * 3.0
+    pin_plane = robot.geometry.to_plane(robot.tip_world(q))
+    np.testing.assert_allclose(robot.forward_kinematics(q), pin_plane, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(robot.forward_kinematics(q[5]), pin_plane[5], rtol=0, atol=1e-12)
+
+
 @pytest.mark.parametrize("arm", ["twodof", "pendulum"])
 def test_closed_form_tip_acceleration_equals_pinocchio_on_other_arms(all_arms, arm):
     robot = all_arms[arm]

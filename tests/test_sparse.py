@@ -562,8 +562,8 @@ def _plan_threads():
 
 
 def test_interrupted_ipopt_stops_at_once_with_the_best_feasible_intervals(capfd):
-    problem = problem_of(samples=200)
-    assert problem.n_intervals == 199
+    problem = problem_of(samples=800)     # a plan of several seconds (200 knots: under one)
+    assert problem.n_intervals == 799
     raised = {}
 
     def handler(signum, frame):
@@ -594,7 +594,7 @@ def test_interrupted_ipopt_stops_at_once_with_the_best_feasible_intervals(capfd)
     assert delay < 1.0
     assert not _plan_threads(), "the planning thread still runs"
     assert stopped < 2.0
-    assert best is not None and len(best) == 199
+    assert best is not None and len(best) == 799
     # Feasible intervals: the optimisers' evaluation and the independent re-check agree.
     assert problem.evaluator().violation(best) == 0.0
     assert check(problem, best).feasible
@@ -611,7 +611,7 @@ def test_interrupted_ipopt_process_exits_cleanly(tmp_path):
         from test_sparse import problem_of
         from robopath.interrupt import run_interruptible
         from robopath.planner import plan
-        problem = problem_of(samples=200)
+        problem = problem_of(samples=800)
         def handler(signum, frame):
             raise KeyboardInterrupt
         signal.signal(signal.SIGALRM, handler)

@@ -14,6 +14,7 @@ class Acceleration(ExactFamily):
     """Joint acceleration [rad/s^2, m/s^2]."""
 
     name = "acceleration"
+    time_power = 2
 
     def candidates(self, sp):
         return sp.acc, np.repeat(sp.times[:, None], sp.n_joints, axis=1)

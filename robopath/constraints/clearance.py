@@ -97,6 +97,7 @@ class Clearance(SampledFamily):
     """The least distance between the arm and the obstacles [m] (lower limit only)."""
 
     name = "clearance"
+    time_power = 0
     second_order = ("q",)           # a function of the positions only
     per_joint = False
     two_sided = True

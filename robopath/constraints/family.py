@@ -33,11 +33,17 @@ class Family:
         name: the name in configs, tables and result JSON (``"velocity"``).
         per_joint: one value per planned joint (else one scalar for the tip).
         sampled: found by sampling (torque, tip acceleration) rather than exactly.
+        time_power: stretching every interval by ``s`` divides the quantity by
+            ``s ** time_power`` (velocity 1, acceleration 2, jerk 3; 0: a stretch leaves it
+            as it is, the position); None: no such law. Torque follows it (2) only without
+            gravity: a user of it verifies the stretch it predicts
+            (:func:`robopath.optimize.slsqp.stretch_estimate`).
     """
 
     name: ClassVar[str]
     per_joint: ClassVar[bool] = True
     sampled: ClassVar[bool] = False
+    time_power: ClassVar[int | None] = None
 
     def bounds(self, limits: Limits, n_joints: int) -> tuple[np.ndarray, np.ndarray]:
         """Lower and upper limits per column [SI], -inf / +inf where unconstrained."""

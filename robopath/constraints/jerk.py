@@ -14,6 +14,7 @@ class Jerk(ExactFamily):
     """Joint jerk [rad/s^3, m/s^3]."""
 
     name = "jerk"
+    time_power = 3
 
     def candidates(self, sp):
         return sp.jerk, np.repeat(sp.times[:-1, None], sp.n_joints, axis=1)

@@ -26,6 +26,7 @@ class Position(ExactFamily):
     """Joint position [rad, m]."""
 
     name = "position"
+    time_power = 0
 
     def candidates(self, sp):
         J = sp.n_joints

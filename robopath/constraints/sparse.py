@@ -17,10 +17,15 @@ equality constraints. Every other constraint then depends on one span only, thro
   larger root (in ``s``), so that neither jumps to the other root as the span's acceleration
   changes sign;
 * **sampled families** (torque, tip acceleration, tip speed, clearance): one row per column and
-  sample of the evaluator's grid (``samples_per_span`` per span, the ends shared), at its fixed
-  fraction, so that the grid's extremes are among the rows. The evaluator's refinement between
-  the samples is not (the IPOPT method tightens the rows of a quantity whose refined extreme
-  breaks its limit: :func:`robopath.optimize.ipopt.tighten`).
+  sample of a grid (the ends of spans shared), at fixed fractions of the spans. The grid is as
+  dense in time as the evaluator's on a path of :data:`GRID_REFERENCE_SPANS` spans (its
+  ``samples_per_span`` there; at least :data:`MIN_GRID_SAMPLES` per span on long paths, whose
+  spans are short), and the evaluator's own on paths of at most that many spans and wherever
+  the clearance is constrained. On Example 1 at 65 knots, 4 samples per span instead of 16
+  gave the same T to 1e-7 in half the time. The evaluator's full grid and its refinement
+  between the samples are not rows: the result is made feasible for the evaluator, and the
+  IPOPT method tightens the rows of a quantity whose refined extreme breaks its limit
+  (:func:`robopath.optimize.ipopt.tighten`).
 
 Each row is the value of the quantity at the point ``s*`` (a fraction of the span) where its
 extreme lies, and its derivative is the partial derivative at fixed ``s*``. That is exact: at an
@@ -57,6 +62,27 @@ from .limits import limit_scale
 from .position import quadratic_roots
 
 __all__ = ["SparseTiming", "SpanState"]
+
+#: The programme samples the sampled families as densely in time as the evaluator does on a
+#: path of this many spans (the thesis's 9 knots), and at least :data:`MIN_GRID_SAMPLES` times
+#: per span (module docstring).
+GRID_REFERENCE_SPANS = 8
+MIN_GRID_SAMPLES = 4
+
+
+def grid_samples(samples_per_span: int, spans: int, dense: bool = False) -> int:
+    """Samples per span (ends included) of the programme's sampled rows.
+
+    Args:
+        samples_per_span: the evaluator's.
+        spans: the spans of the path.
+        dense: keep the evaluator's (a family whose dips between samples can be deep: the
+            clearance).
+    """
+    if dense:
+        return samples_per_span
+    return max(min(MIN_GRID_SAMPLES, samples_per_span),
+               min(samples_per_span, -(-samples_per_span * GRID_REFERENCE_SPANS // spans)))
 
 
 @dataclass
@@ -165,7 +191,8 @@ class SparseTiming:
         N = n + 2 if self.rest else n
         m = N - 1
         self.N, self.m, self.J = N, m, J
-        self.samples = ev.samples_per_span
+        self.samples = grid_samples(ev.samples_per_span, m, dense=any(
+            getattr(f, "refine_within", 0.0) > 0 for f in ev._sampled))
         self.ih = np.arange(m)
         self.iP = m + np.arange(N * J).reshape(N, J)
         self.iW = m + N * J + np.arange(N * J).reshape(N, J)
@@ -234,20 +261,21 @@ class SparseTiming:
         joint_rows = {"velocity": [("knot", inner, 0.0), ("vertex", spans, None)],
                       "position": [("root0", spans, None), ("root1", spans, None)],
                       "jerk": [("span", spans, None)]}
+        # One block per kind of row, every limited joint in it (per-row scales).
         for name, parts in joint_rows.items():
             lo, up = ev._bounds[name]
             scale = limit_scale(lo, up)
-            for j in range(J):
-                if not (np.isfinite(lo[j]) or np.isfinite(up[j])):
+            joints = np.array([j for j in range(J) if np.isfinite(lo[j]) or np.isfinite(up[j])],
+                              dtype=int)
+            for where, sp_idx, _ in parts:
+                if len(sp_idx) == 0 or len(joints) == 0:
                     continue
-                for where, sp_idx, _ in parts:
-                    r = len(sp_idx)
-                    if r == 0:
-                        continue
-                    local = np.stack([sp_idx, self.iP[sp_idx, j], self.iP[sp_idx + 1, j],
-                                      self.iW[sp_idx, j], self.iW[sp_idx + 1, j]], axis=1)
-                    add_block(name, sp_idx, np.full(r, j), local, np.full(r, lo[j] / scale[j]),
-                              np.full(r, up[j] / scale[j]), scale=scale[j], where=where)
+                span = np.tile(sp_idx, len(joints))
+                col = np.repeat(joints, len(sp_idx))
+                local = np.stack([span, self.iP[span, col], self.iP[span + 1, col],
+                                  self.iW[span, col], self.iW[span + 1, col]], axis=1)
+                add_block(name, span, col, local, lo[col] / scale[col], up[col] / scale[col],
+                          scale=scale[col], where=where)
         if self.rest:   # the virtual knots' positions are variables: bounded like positions
             lo, up = ev._bounds["position"]
             for k in (1, N - 2):
@@ -314,6 +342,7 @@ class SparseTiming:
         self.hess_colptr = np.searchsorted(self.hess_cols, np.arange(self.nx + 1))
         self._cache_key: bytes | None = None
         self._cache: tuple[np.ndarray, np.ndarray] | None = None
+        self._ycols: np.ndarray | None = None      # reduced(): the spline's free variables
         self.evaluations = 0
 
     # ------------------------------------------------------------------ variables
@@ -405,7 +434,7 @@ class SparseTiming:
         d = np.zeros((len(i), 5))
         d[:, 0] = -dw / hi ** 2
         d[:, 3], d[:, 4] = -1 / hi, 1 / hi
-        return dw / hi / s, d / s
+        return dw / hi / s, d / s[:, None]
 
     def _joint_rows(self, h, P, W, b, hessian: np.ndarray | None = None):
         """Position or velocity of one joint at its row's fraction of the span (a knot, the
@@ -464,7 +493,7 @@ class SparseTiming:
                 with np.errstate(divide="ignore", invalid="ignore"):
                     d[:, 3] += np.where(at_vertex, Fs * (-w1) / dw ** 2, 0.0)
                     d[:, 4] += np.where(at_vertex, Fs * w0 / dw ** 2, 0.0)
-            return val / b["scale"], d / b["scale"]
+            return val / b["scale"], d / b["scale"][:, None]
         H = np.zeros((r, 5, 5))
         if position:
             c0, c1 = (u ** 3 - u) / 6.0, (s ** 3 - s) / 6.0
@@ -491,22 +520,25 @@ class SparseTiming:
             corr = np.where((moving & (np.abs(Fss) > 1e-300))[:, None, None],
                             -Fps[:, :, None] * Fps[:, None, :] / np.where(
                                 np.abs(Fss) > 1e-300, Fss, 1.0)[:, None, None], 0.0)
-        H = (H + corr) / b["scale"]
+        H = (H + corr) / b["scale"][:, None, None]
         if np.any(at_vertex):
             # The position at the velocity's vertex: central differences of the exact gradient
             # (forward ones were off by 3e-6 of the largest entry: their O(step) error).
+            # All ten moved copies of the rows in one call.
             k = np.flatnonzero(at_vertex)
+            nk = len(k)
             local = [hi[k], p0[k], p1[k], w0[k], w1[k]]
-            sub = dict(b, span=None)
+            steps = [1e-6 * np.maximum(np.abs(local[t]), 1e-3 if t == 0 else 1.0)
+                     for t in range(5)]
+            moved = [np.tile(x, 10) for x in local]
             for t in range(5):
-                up = [x.copy() for x in local]
-                down = [x.copy() for x in local]
-                step = 1e-6 * np.maximum(np.abs(local[t]), 1e-3 if t == 0 else 1.0)
-                up[t] = up[t] + step
-                down[t] = down[t] - step
-                _, d_up = self._joint_local(sub, *up)
-                _, d_down = self._joint_local(sub, *down)
-                H[k, :, t] = (d_up - d_down) / (2 * step[:, None])
+                moved[t][2 * t * nk:(2 * t + 1) * nk] += steps[t]
+                moved[t][(2 * t + 1) * nk:(2 * t + 2) * nk] -= steps[t]
+            sub = dict(b, span=None, scale=np.tile(b["scale"][k], 10))
+            _, d_all = self._joint_local(sub, *moved)
+            d_all = d_all.reshape(10, nk, 5)
+            for t in range(5):
+                H[k, :, t] = (d_all[2 * t] - d_all[2 * t + 1]) / (2 * steps[t][:, None])
             H[k] = 0.5 * (H[k] + H[k].transpose(0, 2, 1))
         return H
 
@@ -533,16 +565,17 @@ class SparseTiming:
             out[c] = (cvals[:, c], d)
         return out
 
-    def _sampled_hessians(self, h, P, W) -> dict:
-        """Local Hessians (r, k, k) of every sampled column on the grid.
+    def _sampled_hessians(self, h, P, W, weights: dict) -> np.ndarray:
+        """The weighted sum of every sampled column's local Hessian on the grid, (r, k, k).
 
-        By the chain rule through the spline, ``H = Js^T H_state Js + sum_j (dc/dq_j
-        d2q_j + dc/dv_j d2v_j)``: ``Js`` is the joint state's exact Jacobian in the span's
-        variables and the second term the spline's own curvature (exact; the acceleration is
-        linear in the variables). ``H_state``, the quantity's Hessian in the joint state, is
-        forward differences of its exact derivatives along the state directions the family
-        names in ``second_order`` (torque: positions and velocities, since it is linear in the
-        accelerations), for every grid point at once.
+        ``weights[c]`` (r,) multiplies column ``c`` (its rows' multipliers over its scale). By
+        the chain rule through the spline, ``H = Js^T H_state Js + sum_j (dc/dq_j d2q_j +
+        dc/dv_j d2v_j)``: ``Js`` is the joint state's exact Jacobian in the span's variables
+        and the second term the spline's own curvature (exact; the acceleration is linear in
+        the variables). ``H_state``, the weighted quantities' Hessian in the joint state, is
+        forward differences of their weighted exact derivatives along the state directions each
+        family names in ``second_order`` (torque: positions and velocities, since it is linear
+        in the accelerations), for every grid point at once.
         """
         sp = self.grid_span
         J = self.J
@@ -557,6 +590,50 @@ class SparseTiming:
                 Js[:, blk * J + j, 0] = dstate[:, j, 0]
                 for t in range(4):
                     Js[:, blk * J + j, 1 + t * J + j] = dstate[:, j, 1 + t]
+        state = [st.q, st.v, st.a]
+        names = ("q", "v", "a")
+        Hs = np.zeros((r, 3 * J, 3 * J))
+        gw = np.zeros((r, 3 * J))                 # the weighted gradient in the state
+        col0 = 0
+        for fam in self.sampled:
+            width = fam.width(J)
+            cols = [c for c in self._sampled_columns if col0 <= c < col0 + width]
+            if not cols:
+                col0 += width
+                continue
+            wf = np.zeros((r, width))
+            for c in cols:
+                wf[:, c - col0] = weights[c]
+
+            order = getattr(fam, "second_order", names)
+            done = np.repeat(np.array([n in order for n in names]), J)
+            dirs = np.flatnonzero(done)                    # the differenced state directions
+            # The state, then one moved copy per direction, in one call.
+            moved = [np.tile(z, (1 + len(dirs), 1)) for z in state]
+            steps = []
+            for k, d in enumerate(dirs):
+                blk, j = divmod(int(d), J)
+                x = state[blk][:, j]
+                step = 1e-6 * np.maximum(np.abs(x), 1.0)
+                moved[blk][(k + 1) * r:(k + 2) * r, j] = x + step
+                steps.append(step)
+            g_all = np.concatenate(fam.derivatives(self.ev.robot, *moved, self.ev.tip_method),
+                                   axis=2).reshape(1 + len(dirs), r, width, 3 * J)
+            g_all = np.einsum("rc,krcd->krd", wf, g_all)                        # weighted
+            base = g_all[0]
+            gw += base
+            Hf = np.zeros((r, 3 * J, 3 * J))
+            for k, d in enumerate(dirs):
+                col = (g_all[k + 1] - base) / steps[k][:, None]                   # (r, 3J)
+                Hf[:, :, d] += col
+                Hf[:, d, :] += col
+                Hf[:, d, d] -= col[:, d]
+            # Entries along two differenced directions were added twice: halve them.
+            off = (done[:, None] & done[None, :]) & ~np.eye(3 * J, dtype=bool)
+            Hf[:, off] *= 0.5
+            Hs += Hf
+            col0 += width
+        H = Js.transpose(0, 2, 1) @ (Hs @ Js)
         # The spline's curvature per joint: only (h, h) and (h, other) entries.
         s_ = self.grid_s[:, None]
         u = 1.0 - s_
@@ -566,52 +643,13 @@ class SparseTiming:
         q2 = {"hh": 2 * (w0 * c0 + w1 * c1), 2: 2 * hh * c0 + 0 * w0, 3: 2 * hh * c1 + 0 * w0}
         v2 = {"hh": 2 * (p1 - p0) / hh ** 3, 0: 1 / hh ** 2 + 0 * p0, 1: -1 / hh ** 2 + 0 * p0,
               2: d0 + 0 * p0, 3: d1 + 0 * p0}
-        state = [st.q, st.v, st.a]
-        names = ("q", "v", "a")
-        out = {}
-        col0 = 0
-        for fam in self.sampled:
-            width = fam.width(J)
-            cols = [c for c in self._sampled_columns if col0 <= c < col0 + width]
-            if not cols:
-                col0 += width
-                continue
-            base = fam.derivatives(self.ev.robot, *state, self.ev.tip_method)
-            gb = np.concatenate(base, axis=2)                          # (r, width, 3J)
-            Hs = np.zeros((r, width, 3 * J, 3 * J))
-            for blk, name in enumerate(names):
-                if name not in getattr(fam, "second_order", names):
-                    continue
-                for j in range(J):
-                    x = state[blk][:, j]
-                    step = 1e-6 * np.maximum(np.abs(x), 1.0)
-                    moved = [z.copy() for z in state]
-                    moved[blk][:, j] = x + step
-                    gm = np.concatenate(fam.derivatives(self.ev.robot, *moved,
-                                                        self.ev.tip_method), axis=2)
-                    col = (gm - gb) / step[:, None, None]                   # (r, width, 3J)
-                    d = blk * J + j
-                    Hs[:, :, :, d] += col
-                    Hs[:, :, d, :] += col
-                    Hs[:, :, d, d] -= col[:, :, d]
-            # Entries along two differenced directions were added twice: halve them.
-            done = np.array([n in getattr(fam, "second_order", names) for n in names])
-            both = np.repeat(done, J)
-            twice = both[:, None] & both[None, :]
-            off = twice & ~np.eye(3 * J, dtype=bool)
-            Hs[:, :, off] *= 0.5
-            for c in cols:
-                cc = c - col0
-                H = Js.transpose(0, 2, 1) @ (Hs[:, cc] @ Js)
-                gq, gv = gb[:, cc, :J], gb[:, cc, J:2 * J]
-                H[:, 0, 0] += (gq * q2["hh"] + gv * v2["hh"]).sum(axis=1)
-                for t in range(4):
-                    val = gv * v2[t] + (gq * q2[t] if t in q2 else 0.0)
-                    H[:, 0, 1 + t * J:1 + (t + 1) * J] += val
-                    H[:, 1 + t * J:1 + (t + 1) * J, 0] += val
-                out[c] = H
-            col0 += width
-        return out
+        gq, gv = gw[:, :J], gw[:, J:2 * J]
+        H[:, 0, 0] += (gq * q2["hh"] + gv * v2["hh"]).sum(axis=1)
+        for t in range(4):
+            val = gv * v2[t] + (gq * q2[t] if t in q2 else 0.0)
+            H[:, 0, 1 + t * J:1 + (t + 1) * J] += val
+            H[:, 1 + t * J:1 + (t + 1) * J, 0] += val
+        return H
 
     def hessian(self, x: np.ndarray, lam: np.ndarray, check: bool = True) -> np.ndarray:
         """The Hessian of ``lam^T g`` (the objective is linear), upper triangle, values in the
@@ -629,6 +667,17 @@ class SparseTiming:
         sampled = None
         for b in self._blocks:
             kind = b["kind"]
+            if kind == "sampled":
+                # Every sampled block shares the grid's local variables: the first one carries
+                # the weighted sum of all of them (the others add zeros).
+                if sampled is None:
+                    weights = {bb["column"]: lam[bb["rows"]] / bb["scale"] for bb in self._blocks
+                               if bb["kind"] == "sampled"}
+                    sampled = self._sampled_hessians(h, P, W, weights)
+                    parts.append(sampled.reshape(-1)[b["hess_keep"]])
+                else:
+                    parts.append(np.zeros(len(b["hess_keep"])))
+                continue
             if kind == "spline":
                 Hl = self._spline_hessians(h, P, W)
             elif kind == "jerk":
@@ -638,13 +687,9 @@ class SparseTiming:
                 Hl[:, 0, 0] = 2 * (W[i + 1, j] - W[i, j]) / hi ** 3
                 Hl[:, 0, 3] = Hl[:, 3, 0] = 1 / hi ** 2
                 Hl[:, 0, 4] = Hl[:, 4, 0] = -1 / hi ** 2
-                Hl /= b["scale"]
+                Hl /= b["scale"][:, None, None]
             elif kind in ("position", "velocity"):
                 Hl = self._joint_rows(h, P, W, b, hessian=lam[b["rows"]])
-            else:
-                if sampled is None:
-                    sampled = self._sampled_hessians(h, P, W)
-                Hl = sampled[b["column"]] / b["scale"]
             Hl = Hl * lam[b["rows"]][:, None, None]
             parts.append(Hl.reshape(-1)[b["hess_keep"]])
         return np.bincount(self.hess_inverse, weights=np.concatenate(parts),
@@ -704,28 +749,34 @@ class SparseTiming:
 
         The spline equations define the free positions and accelerations ``y(h)``; implicit
         differentiation gives ``dy/dh = -E_y^-1 E_h``, and the rows' total derivative is
-        ``G_h + G_y dy/dh`` (the acceleration bounds on ``W`` are appended as rows).
+        ``G_h + G_y dy/dh`` (the acceleration bounds on ``W`` are appended as rows). Dense
+        algebra for the sizes SLSQP takes (the Jacobian below 4e6 entries), sparse above.
 
         Returns:
             ``(values (r,), jacobian (r, m))`` of the inequality rows, then the accelerations.
         """
         x = self.point(h)
-        g, _ = self.evaluate(x)
-        Jm = self.jacobian(x).tocsc()
-        free = np.ones(self.nx, dtype=bool)
-        free[:self.m] = False
-        free &= ~(self.lbx == self.ubx)
-        ycols = np.flatnonzero(free)
-        E = Jm[:self.n_eq]
-        G = Jm[self.n_eq:]
-        lu = splu(E[:, ycols].tocsc())
-        dy = -lu.solve(E[:, :self.m].toarray())                        # (ny, m)
-        total = G[:, :self.m].toarray() + G[:, ycols] @ dy
-        # Accelerations (bounds on W) as rows too: dW/dh.
-        wcols = self.iW.reshape(-1)
-        pos = {c: k for k, c in enumerate(ycols)}
-        dW = np.zeros((len(wcols), self.m))
-        for k, c in enumerate(wcols):
-            if c in pos:
-                dW[k] = dy[pos[c]]
-        return np.concatenate([g[self.n_eq:], x[wcols]]), np.vstack([total, dW])
+        g, vals = self.evaluate(x)
+        if self._ycols is None:
+            free = np.ones(self.nx, dtype=bool)
+            free[:self.m] = False
+            free &= ~(self.lbx == self.ubx)
+            self._ycols = np.flatnonzero(free)
+            pos = np.full(self.nx, -1)
+            pos[self._ycols] = np.arange(len(self._ycols))
+            self._wpos = pos[self.iW.reshape(-1)]
+        ycols, m, ne = self._ycols, self.m, self.n_eq
+        if self.ng * self.nx <= 4_000_000:
+            D = np.zeros((self.ng, self.nx))
+            D[self.rows, self.cols] = vals
+            dy = -np.linalg.solve(D[:ne, ycols], D[:ne, :m])                   # (ny, m)
+            total = D[ne:, :m] + D[ne:, ycols] @ dy
+        else:
+            Jm = sparse.csc_matrix((vals, self.rows, self.colptr), shape=(self.ng, self.nx))
+            E, G = Jm[:ne], Jm[ne:]
+            dy = -splu(E[:, ycols].tocsc()).solve(E[:, :m].toarray())
+            total = G[:, :m].toarray() + G[:, ycols] @ dy
+        dW = np.zeros((len(self._wpos), m))
+        has = self._wpos >= 0
+        dW[has] = dy[self._wpos[has]]
+        return np.concatenate([g[ne:], x[self.iW.reshape(-1)]]), np.vstack([total, dW])

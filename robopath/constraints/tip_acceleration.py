@@ -14,6 +14,7 @@ class TipAcceleration(SampledFamily):
     """Magnitude of the tip's linear (classical) acceleration [m/s^2]."""
 
     name = "tip_acceleration"
+    time_power = 2
     per_joint = False
     two_sided = False
 

@@ -14,6 +14,7 @@ class TipSpeed(SampledFamily):
     """Magnitude of the tip's linear velocity, ``|J(q) qdot|`` [m/s] (upper limit only)."""
 
     name = "tip_speed"
+    time_power = 1
     second_order = ("q", "v")       # no acceleration in it
     per_joint = False
     two_sided = False

@@ -12,6 +12,7 @@ class Torque(SampledFamily):
     """Joint torque [N m] (force [N] for a prismatic joint)."""
 
     name = "torque"
+    time_power = 2
 
     derivative_method = "Pinocchio's computeRNEADerivatives"
     #: RNEA is linear in the accelerations: the Hessian needs differences along q and v only.

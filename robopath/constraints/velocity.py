@@ -15,6 +15,7 @@ class Velocity(ExactFamily):
     """Joint velocity [rad/s, m/s]."""
 
     name = "velocity"
+    time_power = 1
 
     def candidates(self, sp):
         J = sp.n_joints

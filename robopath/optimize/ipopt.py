@@ -11,7 +11,8 @@ The start is the initial intervals scaled uniformly to the feasible boundary (as
 then stretched by :data:`START_PUSH` (IPOPT, an interior-point method, is slow from a point
 where constraints are active). CasADi calls back into Python for the constraint values with
 their Jacobian and for the Hessian (:class:`casadi.Callback` objects declared with their
-sparsity, passed as ``jac_g`` and ``hess_lag``), and after every iteration into
+sparsity, passed as ``jac_g`` and ``hess_lag``, writing into CasADi's buffers: building a DM
+from 30 000 values took 1-2 ms a call), and after every iteration into
 :class:`_Progress`, which records the best feasible iterate (reported for an interrupted run)
 and asks IPOPT to stop when the run is interrupted (IPOPT itself ignores SIGINT).
 
@@ -93,6 +94,18 @@ def _casadi():
     return casadi
 
 
+def _read(buffer) -> np.ndarray:
+    """A copy of a CasADi input buffer's nonzeros (CasADi reuses the buffer)."""
+    return np.frombuffer(buffer, dtype=np.float64).copy()
+
+
+def _write(buffer, values: np.ndarray) -> None:
+    """Values into a CasADi output buffer (its nonzeros, column-major), without a DM; None: an
+    output CasADi did not ask for."""
+    if buffer is not None:
+        np.frombuffer(buffer, dtype=np.float64)[:] = values
+
+
 def solve(nlp, x0: np.ndarray, max_iterations: int | None = None, best_h=None) -> dict:
     """Run IPOPT on ``nlp`` (a :class:`~robopath.constraints.sparse.SparseTiming`) from ``x0``.
 
@@ -128,9 +141,13 @@ def solve(nlp, x0: np.ndarray, max_iterations: int | None = None, best_h=None) -
         def get_sparsity_out(self, i):
             return jac_sparsity
 
-        def eval(self, arg):
-            _, vals = nlp.evaluate(np.asarray(arg[0]).reshape(-1), check=False)
-            return [ca.DM(jac_sparsity, vals)]
+        def has_eval_buffer(self) -> bool:
+            return True
+
+        def eval_buffer(self, arg, res) -> int:
+            _, vals = nlp.evaluate(_read(arg[0]), check=False)
+            _write(res[0], vals)
+            return 0
 
     class _Rows(ca.Callback):
         def __init__(self) -> None:
@@ -149,9 +166,13 @@ def solve(nlp, x0: np.ndarray, max_iterations: int | None = None, best_h=None) -
         def get_sparsity_out(self, i):
             return ca.Sparsity.dense(ng, 1)
 
-        def eval(self, arg):
-            g, _ = nlp.evaluate(np.asarray(arg[0]).reshape(-1), check=False)
-            return [g]
+        def has_eval_buffer(self) -> bool:
+            return True
+
+        def eval_buffer(self, arg, res) -> int:
+            g, _ = nlp.evaluate(_read(arg[0]), check=False)
+            _write(res[0], g)
+            return 0
 
         def has_jacobian(self) -> bool:
             return True
@@ -195,10 +216,12 @@ def solve(nlp, x0: np.ndarray, max_iterations: int | None = None, best_h=None) -
         def get_sparsity_out(self, i):
             return hess_sparsity
 
-        def eval(self, arg):
-            vals = nlp.hessian(np.asarray(arg[0]).reshape(-1), np.asarray(arg[3]).reshape(-1),
-                               check=False)
-            return [ca.DM(hess_sparsity, vals)]
+        def has_eval_buffer(self) -> bool:
+            return True
+
+        def eval_buffer(self, arg, res) -> int:
+            _write(res[0], nlp.hessian(_read(arg[0]), _read(arg[3]), check=False))
+            return 0
 
     class _JacG(ca.Callback):
         """[x, p] -> [g, jac_g_x] (CasADi's ``jac_g`` signature)."""
@@ -225,9 +248,14 @@ def solve(nlp, x0: np.ndarray, max_iterations: int | None = None, best_h=None) -
         def get_sparsity_out(self, i):
             return [ca.Sparsity.dense(ng, 1), jac_sparsity][i]
 
-        def eval(self, arg):
-            g, vals = nlp.evaluate(np.asarray(arg[0]).reshape(-1), check=False)
-            return [g, ca.DM(jac_sparsity, vals)]
+        def has_eval_buffer(self) -> bool:
+            return True
+
+        def eval_buffer(self, arg, res) -> int:
+            g, vals = nlp.evaluate(_read(arg[0]), check=False)
+            _write(res[0], g)
+            _write(res[1], vals)
+            return 0
 
     hess_cb, jac_cb = _Hessian(), _JacG()
     keep += [hess_cb, jac_cb]
@@ -329,9 +357,9 @@ def run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
 
 def _run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
     from ..constraints.sparse import SparseTiming
-    from .slsqp import scale_to_feasible
+    from .slsqp import scale_evaluated
 
-    scaled = scale_to_feasible(np.maximum(h0, lower), ev.violation)
+    scaled = scale_evaluated(ev, np.maximum(h0, lower))
     prefix = ""
     if scaled is None:
         # No uniform time scale helps (a geometric constraint: the clearance): the pattern

@@ -19,7 +19,11 @@ from scipy.optimize import minimize
 
 from ..exceptions import OptimizerError
 
-__all__ = ["GradientResult", "slsqp", "scale_to_feasible", "make_feasible"]
+__all__ = ["GradientResult", "slsqp", "scale_to_feasible", "scale_evaluated", "stretch_estimate",
+           "make_feasible", "exact_margins"]
+
+#: The trust box of the method's SLSQP rounds (:func:`slsqp`'s ``trust``).
+TRUST = 3.0
 
 
 @dataclass
@@ -45,8 +49,51 @@ class GradientResult:
     seconds: float
 
 
+def stretch_estimate(evaluation) -> float | None:
+    """The uniform stretch at which every limit of an evaluation is just met, predicted.
+
+    A stretch of every interval by ``s`` divides each quantity by ``s ** p``, its family's
+    :attr:`~robopath.constraints.family.Family.time_power` (velocity 1, acceleration and torque
+    without gravity 2, jerk 3), so each limit is met from ``s = (value / limit) ** (1 / p)``
+    on; the largest such ``s`` is the prediction. Callers verify it
+    (:func:`scale_to_feasible`): torques with gravity do not follow the law.
+
+    Args:
+        evaluation: an :class:`~robopath.constraints.values.Evaluation` of some intervals.
+
+    Returns:
+        ``s`` [-], or None where no stretch can help (a quantity a stretch leaves as it is,
+        the position or the clearance, breaks its limit), a family has no law, or nothing moves.
+    """
+    from ..constraints.family import family
+
+    s = 0.0
+    for name, v in evaluation.values.items():
+        p = family(name).time_power
+        sides = [(v.max, v.upper, 1.0)] + ([(v.min, v.lower, -1.0)] if v.min is not None else [])
+        for value, limit, sign in sides:
+            # As ``sign * value / s^p <= sign * limit``.
+            value = sign * np.asarray(value, dtype=float)
+            limit = sign * np.asarray(limit, dtype=float)
+            on = np.isfinite(limit)
+            if not np.any(on):
+                continue
+            if p is None:
+                return None
+            if p == 0:
+                if np.any(on & (value > limit + 1e-12 * np.abs(limit))):
+                    return None
+                continue
+            if np.any(on & (limit <= 0)):
+                return None          # a limit a stretch moves away from, or onto zero: no law
+            ratio = np.where(on & (value > 0), value / np.where(on, limit, 1.0), 0.0)
+            s = max(s, float(np.max(ratio)) ** (1.0 / p))
+    return s if s > 0 and np.isfinite(s) else None
+
+
 def scale_to_feasible(h: np.ndarray, violation: Callable[[np.ndarray], float],
-                      max_scale: float = 1e3, rel_tol: float = 1e-6) -> tuple[np.ndarray, float] | None:
+                      max_scale: float = 1e3, rel_tol: float = 1e-6,
+                      estimate: float | None = None) -> tuple[np.ndarray, float] | None:
     """Smallest uniform scale ``s >= 1`` at which ``s h`` is feasible, or None if none up to ``max_scale``.
 
     When ``h`` is already feasible it is shrunk instead: the smallest ``s <= 1`` that stays
@@ -57,11 +104,18 @@ def scale_to_feasible(h: np.ndarray, violation: Callable[[np.ndarray], float],
         violation: total violation of a set of intervals (0 = feasible).
         max_scale: largest scale tried [-].
         rel_tol: relative precision of ``s``.
+        estimate: a predicted ``s`` (:func:`stretch_estimate`): taken when ``s (1 + 1e-9)``
+            is feasible and ``s (1 - rel_tol)`` is not (two evaluations instead of the
+            bisection's 20 to 60), else the bisection runs.
 
     Returns:
         ``(s h, s)`` or None.
     """
     h = np.asarray(h, dtype=float)
+    if estimate is not None and 1e-3 <= estimate <= max(max_scale, 2.0):
+        top = estimate * (1 + 1e-9)
+        if violation(top * h) == 0 and violation(estimate * (1 - rel_tol) * h) > 0:
+            return top * h, top
     if violation(h) == 0:
         lo, hi = 1e-3, 1.0                     # hi feasible
         if violation(lo * h) == 0:
@@ -81,22 +135,36 @@ def scale_to_feasible(h: np.ndarray, violation: Callable[[np.ndarray], float],
     return hi * h, hi
 
 
-def _slsqp_box(margins: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, lower: np.ndarray,
-               upper: np.ndarray, max_iterations: int, tolerance: float, count: list[int]):
-    """One SciPy SLSQP run in the box [lower, upper]."""
-    cache: dict[bytes, np.ndarray] = {}
+def scale_evaluated(ev, h: np.ndarray, **kw) -> tuple[np.ndarray, float] | None:
+    """:func:`scale_to_feasible` for an evaluator, with the stretch predicted from its
+    evaluation of ``h`` (:func:`stretch_estimate`)."""
+    h = np.asarray(h, dtype=float)
+    return scale_to_feasible(h, ev.violation, estimate=stretch_estimate(ev.evaluate(h)), **kw)
 
-    def cons(x: np.ndarray) -> np.ndarray:
+
+def _slsqp_box(margins: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, lower: np.ndarray,
+               upper: np.ndarray, max_iterations: int, tolerance: float, count: list[int],
+               jacobian: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]] | None = None):
+    """One SciPy SLSQP run in the box [lower, upper]: exact derivatives from ``jacobian``
+    (values and Jacobian at once), else forward differences of ``margins``."""
+    cache: dict[bytes, tuple] = {}
+
+    def point(x: np.ndarray, with_jacobian: bool) -> tuple:
         key = x.tobytes()
-        if key not in cache:
+        if key not in cache or (with_jacobian and cache[key][1] is None):
             count[0] += 1
             cache.clear()
-            cache[key] = margins(x)
+            cache[key] = jacobian(x) if jacobian is not None else (margins(x), None)
         return cache[key]
 
+    def cons(x: np.ndarray) -> np.ndarray:
+        return point(x, jacobian is not None)[0]
+
     def cons_jac(x: np.ndarray) -> np.ndarray:
+        base, jac = point(x, jacobian is not None)
+        if jac is not None:
+            return jac
         # Forward differences with a step relative to each interval.
-        base = cons(x)
         jac = np.empty((len(base), len(x)))
         for i in range(len(x)):
             step = 1e-7 * max(1.0, abs(x[i]))
@@ -114,11 +182,50 @@ def _slsqp_box(margins: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, lowe
     )
 
 
-def slsqp(margins: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, lower: np.ndarray,
+def exact_margins(ev) -> Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]:
+    """The constraint functions of the sparse programme in the intervals alone, with their
+    exact Jacobian (:meth:`~robopath.constraints.sparse.SparseTiming.reduced`: implicit
+    differentiation of the spline equations), as margins ``>= 0`` scaled like
+    :meth:`~robopath.constraints.ConstraintEvaluator.margin_vector`'s.
+
+    The rows are the sparse programme's (the extremes of position and velocity per span, the
+    jerk per span, the knot accelerations, the sampled families on the evaluator's grid); a
+    family held inside its limit (the clearance's ``optimiser_margin``) is held once more on
+    the grid, as in ``margin_vector``.
+
+    Args:
+        ev: the optimisers' evaluator.
+
+    Returns:
+        ``h -> (margins (r,), d margins / dh (r, n))``.
+    """
+    from ..constraints.sparse import SparseTiming
+
+    nlp = SparseTiming(ev)
+    lbg = nlp.lbg[nlp.n_eq:].copy()
+    for b in nlp._blocks:
+        if b["kind"] == "sampled":
+            lbg[b["rows"] - nlp.n_eq] += getattr(b["family"], "optimiser_margin", 0.0) / b["scale"]
+    w = nlp.iW.reshape(-1)
+    lb = np.concatenate([lbg, nlp.lbx[w]])
+    ub = np.concatenate([nlp.ubg[nlp.n_eq:], nlp.ubx[w]])
+    upper = np.isfinite(ub) & (lb < ub)            # fixed accelerations (rest) are no rows
+    lower_ = np.isfinite(lb) & (lb < ub)
+
+    def both(h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        r, jac = nlp.reduced(np.asarray(h, dtype=float))
+        return (np.concatenate([ub[upper] - r[upper], r[lower_] - lb[lower_]]),
+                np.vstack([-jac[upper], jac[lower_]]))
+
+    return both
+
+
+def slsqp(margins: Callable[[np.ndarray], np.ndarray] | None, x0: np.ndarray, lower: np.ndarray,
           upper: float | np.ndarray = np.inf, max_iterations: int = 200,
           tolerance: float = 1e-9, trust: float = 1.5, rounds: int = 40,
           feasibility: float = 1e-6, prune: float | None = None,
-          prune_above: int = 2000, progress: Callable[[np.ndarray], None] | None = None
+          prune_above: int = 2000, progress: Callable[[np.ndarray], None] | None = None,
+          jacobian: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]] | None = None
           ) -> GradientResult:
     """Minimise ``sum(x)`` subject to ``margins(x) >= 0`` and ``lower <= x <= upper``.
 
@@ -147,6 +254,8 @@ def slsqp(margins: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, lower: np
         prune_above: prune only problems with more constraint functions than this (a small QP
             is cheaper whole: 9 knots have about 850).
         progress: called with each round's accepted point (an interrupted run keeps the best).
+        jacobian: ``x -> (margins(x), d margins / dx)``, exact derivatives (else forward
+            differences of ``margins``).
 
     Returns:
         The result (not yet re-checked: the planner does that).
@@ -157,6 +266,20 @@ def slsqp(margins: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, lower: np
     upper = np.broadcast_to(np.asarray(upper, dtype=float), x.shape).copy()
     x = np.clip(x, lower, upper)
     count = [0]
+    if jacobian is not None:
+        # One computation per point, shared by the rounds and their checks.
+        exact, last = jacobian, {}
+
+        def jacobian(y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            key = y.tobytes()
+            if key not in last:
+                count[0] += 1
+                last.clear()
+                last[key] = exact(y)
+            return last[key]
+
+        margins = (lambda y: jacobian(y)[0])
+        prune = None
     iterations, success, message = 0, False, "no SLSQP round was run"
     for _ in range(rounds):
         # Optionally (prune), constraints far from binding at the round's start are left out of
@@ -171,13 +294,15 @@ def slsqp(margins: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, lower: np
                 if not np.any(keep):
                     keep[np.argmin(current)] = True
                 round_margins = (lambda m, k: (lambda y: m(y)[k]))(margins, keep)
-        res = _slsqp_box(round_margins, x, np.maximum(lower, x / trust),
-                         np.minimum(upper, x * trust), max_iterations, tolerance, count)
+        box_lo, box_up = np.maximum(lower, x / trust), np.minimum(upper, x * trust)
+        res = _slsqp_box(round_margins, x, box_lo, box_up, max_iterations, tolerance,
+                         count if jacobian is None else [0], jacobian)
         iterations += int(res.nit)
         message = str(res.message)
         cand = np.asarray(res.x, dtype=float)
         worst = -float(np.min(margins(cand)))
-        count[0] += 1
+        if jacobian is None:
+            count[0] += 1
         if not np.all(np.isfinite(cand)) or worst > feasibility:
             trust = 1.0 + (trust - 1.0) / 2
             if trust < 1.0 + 1e-6:
@@ -186,7 +311,10 @@ def slsqp(margins: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, lower: np
         success = bool(res.success)
         if progress is not None and np.sum(cand) < np.sum(x):
             progress(cand)
-        if np.sum(cand) >= np.sum(x) - 1e-10:
+        # The round's optimum off the box's own (trust) faces is the problem's: no round more.
+        free = np.all(((cand > box_lo * (1 + 1e-6)) | (box_lo <= lower)) &
+                      ((cand < box_up * (1 - 1e-6)) | (box_up >= upper)))
+        if np.sum(cand) >= np.sum(x) - 1e-10 or (free and success):
             if np.sum(cand) < np.sum(x):
                 x = cand
             break
@@ -205,7 +333,8 @@ def refine(ev, start: np.ndarray, lower: np.ndarray, outcome: Outcome) -> Outcom
     SLSQP ends on the boundary of its sampled constraints: its result is made feasible for the
     optimisers' own evaluation by a uniform stretch of at most 1 %, else the start is kept.
     """
-    _check_memory(len(ev.margin_vector(start)), len(start))
+    exact = exact_margins(ev)
+    _check_memory(len(exact(start)[0]), len(start))
     from .. import interrupt
 
     interrupt.report_best(start, "slsqp")
@@ -215,7 +344,7 @@ def refine(ev, start: np.ndarray, lower: np.ndarray, outcome: Outcome) -> Outcom
         # re-checked (and stretched by a hair) before it is written.
         interrupt.report_best(x, "slsqp")
 
-    g = slsqp(ev.margin_vector, start, lower, progress=progress)
+    g = slsqp(None, start, lower, progress=progress, jacobian=exact, trust=TRUST)
     outcome.iterations = g.iterations
     outcome.evaluations = (outcome.evaluations or 0) + g.evaluations
     outcome.message = (outcome.message + "; " if outcome.message else "") + f"SLSQP: {g.message}"
@@ -234,7 +363,7 @@ def make_feasible(ev, start: np.ndarray, cand: np.ndarray) -> np.ndarray:
     """
     cand = np.asarray(cand, dtype=float)
     if not ev.evaluate(cand).feasible:
-        fixed = scale_to_feasible(cand, ev.violation, max_scale=1.01, rel_tol=1e-10)
+        fixed = scale_evaluated(ev, cand, max_scale=1.01, rel_tol=1e-10)
         if fixed is not None and fixed[1] >= 1 and ev.evaluate(fixed[0]).feasible:
             cand = fixed[0]
         else:
@@ -289,7 +418,7 @@ def _back_towards(start: np.ndarray, cand: np.ndarray, violation, steps: int = 3
 @register("slsqp", rank=1)
 def run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
     """SLSQP from the initial intervals scaled to the feasible boundary."""
-    scaled = scale_to_feasible(np.maximum(h0, lower), ev.violation)
+    scaled = scale_evaluated(ev, np.maximum(h0, lower))
     if scaled is None:
         # No uniform time scale helps (a geometric constraint: the clearance; scaling time
         # leaves the path in joint space as it is): the pattern search's starting-point

@@ -469,9 +469,17 @@ class RobotModel:
 
         Returns:
             (d,) or (k, d) [m], d = :attr:`tip_dim`.
+
+        Two revolute joints in a plane use the closed form (eq. 2.27, vectorised; it equals
+        Pinocchio's to 1e-12, tested), every other arm Pinocchio's frame placement.
         """
+        g = self.geometry
+        if g is not None and g.two_link is not None:
+            th, single = self._batch(theta)
+            out = g.two_link.point(th)
+            return out[0] if single else out
         world = self.tip_world(theta)
-        return world if self.geometry is None else self.geometry.to_plane(world)
+        return world if g is None else g.to_plane(world)
 
     def orientation(self, theta: np.ndarray) -> np.ndarray:
         """Angle of the tip frame's x axis in the plane, from e1 towards e2 [rad], unwrapped

@@ -130,6 +130,14 @@ class TwoLink:
                                  self.sign2 * (th2 - self.offset2)]))
         return float(c2), out
 
+    def point(self, theta: np.ndarray) -> np.ndarray:
+        """The point's plane coordinates at joint values ``theta`` (k, 2) [rad]: (k, 2) [m]."""
+        theta = np.asarray(theta, dtype=float).reshape(-1, 2)
+        a1 = self.offset1 + self.sign1 * theta[:, 0]
+        a2 = a1 + self.offset2 + self.sign2 * theta[:, 1]
+        return self.origin + np.stack([self.l1 * np.cos(a1) + self.l2 * np.cos(a2),
+                                       self.l1 * np.sin(a1) + self.l2 * np.sin(a2)], axis=1)
+
     @property
     def annulus(self) -> tuple[float, float]:
         """Inner and outer radius of the reachable annulus [m]."""
