@@ -45,10 +45,15 @@ def config(samples: int | None = None, **limits):
     return cfg
 
 
-def timed(cfg, method: str):
-    t0 = time.perf_counter()
-    res = plan(build_problem(cfg), method=method)
-    return time.perf_counter() - t0, res
+def timed(cfg, method: str, repeats: int = 1):
+    """A whole plan (the problem built too): the median wall time of ``repeats`` runs [s] and
+    the result."""
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        res = plan(build_problem(cfg), method=method)
+        times.append(time.perf_counter() - t0)
+    return float(np.median(times)), res
 
 
 def toppra_time(problem, grid: int = 1000, scheme: int = 1):
@@ -98,8 +103,8 @@ def main() -> None:
     # One plan first: the imports and first calls (CasADi's, SciPy's) are not the plan's cost.
     timed(config(9), "auto")
     timed(config(17), "ipopt")
-    print("1. Example 1 Bezier, Table 4 limits: wall time of a whole plan [s] and T [s] "
-          "(the process warmed up by one plan)")
+    print("1. Example 1 Bezier, Table 4 limits: wall time of a whole plan [s] (the median of 3; "
+          "the process warmed up by one plan) and T [s]")
     print(f"{'knots':>6} {'auto':>18} {'ipopt':>18} {'slsqp':>18}")
     for n in counts:
         row = []
@@ -107,7 +112,7 @@ def main() -> None:
             if method == "slsqp" and n > args.slsqp_up_to:
                 row.append(f"{'-':>18}")
                 continue
-            dt, res = timed(config(n), method)
+            dt, res = timed(config(n), method, repeats=3 if method != "slsqp" or n <= 17 else 1)
             ran = res.optimizer.method if method == "auto" else ""
             ok = "" if res.feasible else " INFEASIBLE"
             row.append(f"{dt:6.2f} s {res.total_time:8.5f}{ok}" + (f" {ran}" if ran else ""))
@@ -116,9 +121,7 @@ def main() -> None:
     print("\n2. path.max_deviation = 1e-4 m (0.1 mm), method auto")
     cfg = config()
     cfg.path.max_deviation = 1e-4
-    t0 = time.perf_counter()
-    res = plan(build_problem(cfg), method="auto")
-    dt = time.perf_counter() - t0
+    dt, res = timed(cfg, "auto", repeats=3)
     print(f"   {len(res.intervals) + 1} knots, T = {res.total_time:.5f} s, deviation "
           f"{res.path_deviation.max * 1e3:.4f} mm (rms {res.path_deviation.rms * 1e3:.4f} mm), "
           f"{dt:.2f} s; feasible {res.feasible}")
@@ -126,8 +129,11 @@ def main() -> None:
 
     print("\n3. Jerk and tip-acceleration limits removed: ours (65 knots) against TOPP-RA")
     cfg = config(65, jerk=None, tip_acceleration=None)
-    dt, res = timed(cfg, "auto")
-    T_tp, dt_tp, jerk = toppra_time(res_problem := build_problem(config(65)))
+    dt, res = timed(cfg, "auto", repeats=3)
+    res_problem = build_problem(config(65))
+    runs = [toppra_time(res_problem) for _ in range(3)]     # its median time, as for ours
+    T_tp, jerk = runs[0][0], runs[0][2]
+    dt_tp = float(np.median([r[1] for r in runs]))
     print(f"   robopath auto: T = {res.total_time:.5f} s in {dt:.2f} s ({res.optimizer.method})")
     print(f"   TOPP-RA (1000 grid points): T = {T_tp:.5f} s in {dt_tp:.3f} s")
     print(f"   T ratio {res.total_time / T_tp:.5f} ({(res.total_time / T_tp - 1) * 100:+.3f} %), "

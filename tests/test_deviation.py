@@ -74,3 +74,28 @@ def test_joint_paths_have_no_deviation():
             "limits": {"velocity": [[-50, 50], [-50, 50]]}}
     res = check(build_problem(config_from_dict(data)), 1.0)
     assert res.path_deviation is None and res.to_dict()["path_deviation"] is None
+
+
+def test_long_paths_refine_the_spans_near_the_maximum():
+    """300 knots: 16 samples per span, then 64 in the spans near the largest: the same maximum
+    as 64 everywhere and as the brute-force check; the RMS within 1e-4 relative."""
+    import robopath.deviation as deviation
+
+    cfg = load_config(CONFIGS / "example1_bezier.toml")
+    cfg.path.samples = 300
+    problem = build_problem(cfg)
+    h = problem.intervals(0.02) * np.random.default_rng(3).uniform(0.5, 2.0, 299)
+    spline = check(problem, h).spline
+    assert 299 * deviation.SAMPLES_PER_SPAN > deviation.DENSE_UP_TO       # the two passes
+    two_pass = deviation.path_deviation(problem, spline, problem.nearest())
+    dense_limit = deviation.DENSE_UP_TO
+    try:
+        deviation.DENSE_UP_TO = 10 ** 9
+        dense = deviation.path_deviation(problem, spline, problem.nearest())
+    finally:
+        deviation.DENSE_UP_TO = dense_limit
+    assert two_pass.max == dense.max and two_pass.span == dense.span
+    assert two_pass.time == dense.time
+    assert two_pass.rms == pytest.approx(dense.rms, rel=1e-4)
+    _, d = brute_force(problem, spline, per_span=200, curve_points=400001)
+    assert two_pass.max == pytest.approx(d.max(), abs=2e-7)

@@ -1584,7 +1584,8 @@ def test_signals(tmp_path, case):
         delay = 3.0
     else:
         cfg = tmp_path / "config.toml"
-        cfg.write_text(CONFIG_TEXT.replace("samples = 9", "samples = 400")
+        # SLSQP's most intervals (80): a plan of several seconds whose QP calls are short.
+        cfg.write_text(CONFIG_TEXT.replace("samples = 9", "samples = 81")
                        .replace('method = "hooke-jeeves"', 'method = "slsqp"'), encoding="utf-8")
         argv = ["plan", str(cfg), "--quiet", "--json", str(out / "r.json")]
         delay = 1.5

@@ -5,7 +5,8 @@
   of the designed curve (nothing of robopath's deviation code);
 - the knots are chosen (more than the thesis's 9) and the result says how;
 - bad combinations are exit 2 naming the key;
-- SIGINT during a 600-knot IPOPT plan (300 knots now take under 2 s): exit 130 within a
+- SIGINT during a 600-knot IPOPT plan (300 knots now take under 2 s) and a 200-knot pattern
+  search: exit 130 within a
   second, one line, no traceback, and the result written with ``"interrupted": true`` (a
   feasible point, loadable), no figures.
 """
@@ -136,11 +137,17 @@ def _cpu_seconds(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
+# (method, knots, CPU seconds at the signal). IPOPT: imports, the problem and the scaled start
+# take about 1.5 s of CPU time, IPOPT about 2.4 s more (43 iterations). The pattern search on the
+# issue's 200 knots runs for tens of seconds (its budget grows with the knots).
+LONG_PLANS = [("ipopt", 600, 2.5), ("hooke-jeeves", 200, 2.0)]
+
+
+@pytest.mark.parametrize("method, knots, cpu", LONG_PLANS, ids=[p[0] for p in LONG_PLANS])
 @pytest.mark.parametrize("sig, code, word", [(signal.SIGINT, 130, "interrupted"),
                                              (signal.SIGTERM, 143, "terminated")])
-def test_signal_during_a_long_ipopt_plan(tmp_path, sig, code, word):
-    cfg = _config(tmp_path, drop_samples=False, method="ipopt", samples=600)
-    cfg.write_text(cfg.read_text().replace("samples = 9\n", "samples = 600\n"))
+def test_signal_during_a_long_plan(tmp_path, sig, code, word, method, knots, cpu):
+    cfg = _config(tmp_path, drop_samples=False, method=method, samples=knots)
     out_json = tmp_path / "result.json"
     out_dir = tmp_path / "out"
     exe = [sys.executable, "-m", "robopath", "plan", str(cfg), "--json", str(out_json),
@@ -148,12 +155,11 @@ def test_signal_during_a_long_ipopt_plan(tmp_path, sig, code, word):
     env = dict(os.environ, PYTHONUNBUFFERED="1")
     proc = subprocess.Popen(exe, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env,
                             start_new_session=True)
-    # Imports, the problem and the scaled start take about 1.5 s of CPU time, IPOPT about 2.4 s
-    # more (43 iterations): signal at 2.5 s of the process's CPU time (robust to the load).
+    # Signal at a fixed CPU time of the process (robust to the machine's load).
     deadline = time.monotonic() + 60
-    while _cpu_seconds(proc.pid) < 2.5 and proc.poll() is None and time.monotonic() < deadline:
+    while _cpu_seconds(proc.pid) < cpu and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.02)
-    assert proc.poll() is None, "the 600-knot plan ended before the signal"
+    assert proc.poll() is None, f"the {knots}-knot plan ended before the signal"
     t0 = time.perf_counter()
     if sig == signal.SIGINT:
         os.killpg(proc.pid, sig)          # as Ctrl-C does: the whole process group
@@ -177,7 +183,7 @@ def test_signal_during_a_long_ipopt_plan(tmp_path, sig, code, word):
     data = json.loads(out_json.read_text(encoding="utf-8"))
     assert data["interrupted"] is True
     assert data["feasible"] is True
-    assert len(data["intervals"]) == 599
+    assert len(data["intervals"]) == knots - 1
     assert (out_dir / "result.json").is_file() and (out_dir / "trajectory.csv").is_file()
     assert not list(out_dir.glob("*.png"))
     from robopath.output.rebuild import load_result
@@ -253,3 +259,19 @@ def test_interrupt_during_knot_selection_writes_the_current_round(tmp_path):
     assert len(data["joint_knots_deg"]) == len(data["intervals"]) + 1
     assert any("not yet met" in n for n in data["notes"]), data["notes"]
     assert data["optimizer"]["method"] in ("slsqp", "ipopt")
+
+
+@pytest.mark.parametrize("method", ["slsqp", "hooke-jeeves+slsqp"])
+def test_slsqp_refuses_more_intervals_than_ctrl_c_can_wait_for(tmp_path, capsys, method):
+    """Beyond 80 intervals SciPy's SLSQP would hold the interpreter for seconds per QP call:
+    refused before any work (exit 2) with the alternative; 80 intervals are taken."""
+    from robopath.optimize.slsqp import MAX_INTERVALS
+
+    assert MAX_INTERVALS == 80
+    cfg = _config(tmp_path, drop_samples=False, method=method, samples=82)
+    t0 = time.perf_counter()
+    assert main(["plan", str(cfg), "--quiet"]) == 2
+    assert time.perf_counter() - t0 < 2.0
+    err = capsys.readouterr().err
+    assert f'optimizer.method = "{method}": 81 intervals' in err and "at most 80" in err, err
+    assert '"ipopt"' in err and "Traceback" not in err

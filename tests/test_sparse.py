@@ -632,3 +632,111 @@ def test_interrupted_ipopt_process_exits_cleanly(tmp_path):
     assert proc.stdout.split()[-1] == str(ROOT / "robopath" / "__init__.py")
     assert "terminate called" not in proc.stderr and "FATAL" not in proc.stderr
     assert "Traceback" not in proc.stderr, proc.stderr[-2000:]
+
+
+# ============================================================================================
+# 7. SLSQP on the programme's rows in the intervals alone, the predicted stretch, the grid
+
+def test_slsqp_with_exact_gradients_reaches_the_finite_difference_optimum():
+    """SLSQP on the reduced rows with their exact Jacobian (what the method runs) and SLSQP on
+    the evaluator's margin vector with forward differences (what it ran before) reach the
+    same T on Example 1; the exact one needs a fraction of the evaluations."""
+    from robopath.optimize.slsqp import exact_margins, scale_to_feasible, slsqp
+
+    problem = problem_of(samples=9)
+    ev = problem.evaluator()
+    start = scale_to_feasible(problem.intervals(7.0), ev.violation)[0]
+    exact = slsqp(None, start, problem.lower_bounds, jacobian=exact_margins(ev), trust=3.0)
+    fd = slsqp(ev.margin_vector, start, problem.lower_bounds, trust=3.0)
+    print(f"exact: T = {exact.fun:.10f} s, {exact.evaluations} evaluations; finite "
+          f"differences: T = {fd.fun:.10f} s, {fd.evaluations} evaluations")
+    assert exact.fun == pytest.approx(fd.fun, rel=1e-8)
+    assert exact.fun == pytest.approx(5.8549, abs=1e-4)
+    assert exact.evaluations * 5 < fd.evaluations
+    # The margins are >= 0 at the result (to SLSQP's tolerance) and one is ~0: it binds.
+    margins, jac = exact_margins(ev)(exact.x)
+    assert margins.min() > -1e-6 and margins.min() < 1e-6
+    assert jac.shape == (len(margins), problem.n_intervals)
+
+
+@pytest.mark.parametrize("boundary", ["clamped", "rest"])
+def test_exact_margins_jacobian_matches_central_differences(boundary):
+    from robopath.optimize.slsqp import exact_margins
+
+    problem = problem_of(samples=9, boundary=boundary, payload=2.5)
+    f = exact_margins(problem.evaluator())
+    h = problem.intervals(1.0) * np.random.default_rng(5).uniform(0.7, 1.4, problem.n_intervals)
+    vals, jac = f(h)
+    fd = np.zeros_like(jac)
+    for k in range(len(h)):
+        d = FD_STEP * h[k]
+        hp, hm = h.copy(), h.copy()
+        hp[k] += d
+        hm[k] -= d
+        fd[:, k] = (f(hp)[0] - f(hm)[0]) / (2 * d)
+    err = mixed_error(jac, fd)
+    print(f"exact margins, {boundary}: {err:.2e}")
+    assert err < 1e-6
+
+
+def test_predicted_stretch_is_the_feasible_boundary():
+    """Without gravity every quantity scales as a power of the stretch: the prediction is the
+    boundary itself (feasible just above, infeasible just below)."""
+    from robopath.optimize.slsqp import scale_to_feasible, stretch_estimate
+
+    problem = problem_of(samples=9, payload=2.5)
+    ev = problem.evaluator()
+    for h in (problem.intervals(7.0), problem.intervals(0.3)):
+        s = stretch_estimate(ev.evaluate(h))
+        assert s is not None
+        assert ev.violation(s * (1 + 1e-9) * h) == 0.0
+        assert ev.violation(s * (1 - 1e-7) * h) > 0.0
+        bisected = scale_to_feasible(h, ev.violation, rel_tol=1e-9)[1]
+        assert s == pytest.approx(bisected, rel=2e-9)
+
+
+def test_predicted_stretch_is_verified_where_gravity_breaks_the_law(tmp_path):
+    """A vertical 2R arm: gravity torques do not scale with the stretch, so where the torque
+    binds the prediction fails its check and the bisection's scale is returned."""
+    from robopath.optimize.slsqp import scale_evaluated, scale_to_feasible, stretch_estimate
+
+    urdf = tmp_path / "vertical.urdf"
+    urdf.write_text(chain_urdf(["0 1 0", "0 1 0"], name="vertical"), encoding="utf-8")
+    cfg = example1(samples=9)
+    cfg["robot"] = {"urdf": str(urdf), "elbow": "positive", "plane": "xz"}
+    cfg["path"]["points"] = [[0.5, 0.3], [0.45, 0.6], [0.1, 0.8], [-0.3, 0.6], [-0.5, 0.35]]
+    cfg["limits"] = {"velocity": [[-200, 200], [-150, 150]], "torque": [[-60, 60], [-30, 30]]}
+    problem = build_problem(config_from_dict(cfg))
+    ev = problem.evaluator()
+    h = problem.intervals(7.0)
+    s = stretch_estimate(ev.evaluate(h))
+    got = scale_evaluated(ev, h, rel_tol=1e-9)[1]
+    ref = scale_to_feasible(h, ev.violation, rel_tol=1e-9)[1]
+    print(f"vertical 2R: predicted {s}, found {got}, bisection {ref}")
+    assert got == pytest.approx(ref, rel=2e-9)
+    assert ev.violation(got * h) == 0.0 and ev.violation(got * (1 - 1e-8) * h) > 0.0
+
+
+def test_the_programme_grid_is_as_dense_in_time_as_an_eight_span_path():
+    from robopath.constraints.sparse import grid_samples
+
+    assert grid_samples(16, 8) == 16 and grid_samples(16, 12) == 11
+    assert grid_samples(16, 32) == 4 and grid_samples(16, 256) == 4
+    assert grid_samples(16, 256, dense=True) == 16 and grid_samples(3, 64) == 3
+    assert SparseTiming(problem_of(samples=65).evaluator()).samples == 4
+    with_obstacle = problem_of(samples=65, obstacles=[FIXTURE], clearance=0.01)
+    assert SparseTiming(with_obstacle.evaluator()).samples == 16
+
+
+def test_the_sparse_grid_reaches_the_full_grid_optimum(monkeypatch):
+    """65 knots: 4 samples per span in the programme (its default there) and the evaluator's
+    16 give the same T."""
+    import robopath.constraints.sparse as sparse_mod
+
+    problem = problem_of(samples=65)
+    coarse = plan(problem, method="ipopt")
+    monkeypatch.setattr(sparse_mod, "grid_samples", lambda s, m, dense=False: s)
+    full = plan(problem, method="ipopt")
+    print(f"65 knots: T = {coarse.total_time:.9f} s (4 per span), {full.total_time:.9f} s (16)")
+    assert coarse.feasible and full.feasible
+    assert coarse.total_time == pytest.approx(full.total_time, rel=1e-6)

@@ -1,11 +1,12 @@
 """``method = "auto"``, the default: the fastest method that reaches the best T for the problem.
 
 Measured on the thesis's paths (``benchmarks/bench_optimizers.py``, docs/optimisation.md):
-SLSQP and IPOPT reach the same T (to 1e-6 relative) wherever SLSQP finishes; SLSQP's dense QP
-is the faster below about a dozen intervals (9 knots: ~0.1 s against ~0.5 s, IPOPT's fixed
-cost being its Hessian and CasADi's set-up), IPOPT's sparse programme above it (17 knots
-already 2-3x faster, 65 knots ~25x). So ``auto`` runs SLSQP up to :data:`SLSQP_UP_TO`
-intervals and IPOPT beyond (:data:`SLSQP_UP_TO_GENERAL` for arms without the 2R closed form).
+SLSQP and IPOPT reach the same T (to 1e-6 relative) wherever SLSQP finishes; SLSQP (exact
+gradients, a dense QP) is the faster below about 16 intervals (9 knots: 0.04 s against 0.08 s,
+IPOPT's fixed cost being CasADi's set-up and its Hessian; 13 knots 0.06-0.07 s against
+0.09-0.10 s), the two are even at 17 knots, and IPOPT's sparse programme is far ahead beyond
+(65 knots: 0.3 s against 4 s). So ``auto`` runs SLSQP up to :data:`SLSQP_UP_TO` intervals and
+IPOPT beyond (:data:`SLSQP_UP_TO_GENERAL` for arms without the 2R closed form).
 The result records the method that ran (``optimizer.method``) beside the request
 (``optimizer.requested = "auto"``).
 """

@@ -41,6 +41,7 @@ import numpy as np
 from .. import interrupt as _interrupt
 from ..exceptions import OptimizerError
 from .registry import Outcome, Settings, register
+from .slsqp import MAX_INTERVALS as SLSQP_MAX_INTERVALS
 
 __all__ = ["solve", "run", "tighten"]
 
@@ -341,8 +342,8 @@ class _Progress:
 #: benchmarks/bench_optimizers.py.
 START_PUSH = (3.0, 1.5, 6.0)
 #: Where IPOPT converges from none of its starts, SLSQP refines its best point on problems of at
-#: most this many intervals (its dense QP grows as rows x n^2).
-SLSQP_FALLBACK_UP_TO = 100
+#: most this many intervals (SLSQP's own limit).
+SLSQP_FALLBACK_UP_TO = SLSQP_MAX_INTERVALS
 #: IPOPT's iteration cap from each start.
 ITERATIONS_PER_START = 300
 

@@ -371,6 +371,27 @@ def make_feasible(ev, start: np.ndarray, cand: np.ndarray) -> np.ndarray:
     return cand if cand is not None and np.sum(cand) <= np.sum(start) else start
 
 
+#: The most intervals the SLSQP methods take. SciPy's SLSQP solves its dense QP in Fortran code
+#: that holds the interpreter, so Ctrl-C waits for the call to return: on Example 1 its longest
+#: call took 0.16 s at 64 intervals, 0.67 s at 99 and 1.5 s at 129 (it grows as n^3). Beyond
+#: this, ``auto`` / ``ipopt`` reach the same T 20 to 100 times faster.
+MAX_INTERVALS = 80
+
+
+def check_size(n: int, method: str = "slsqp") -> None:
+    """Refuse an SLSQP method on more than :data:`MAX_INTERVALS` intervals (before any work).
+
+    Raises:
+        OptimizerError: naming the method, the intervals, the limit and what to use instead.
+    """
+    if n > MAX_INTERVALS:
+        raise OptimizerError(
+            f"optimizer.method = \"{method}\": {n} intervals; SLSQP takes at most "
+            f"{MAX_INTERVALS}: its dense QP would run for seconds at a time inside SciPy's "
+            "Fortran code, where Ctrl-C cannot stop it; use optimizer.method = \"auto\" or "
+            "\"ipopt\" (the same T, 20 to 100 times faster on long paths)", n)
+
+
 #: The most memory SLSQP's dense problem may take [bytes] (and at most half of the machine's).
 MEMORY_LIMIT = 4 * 2 ** 30
 
@@ -418,6 +439,7 @@ def _back_towards(start: np.ndarray, cand: np.ndarray, violation, steps: int = 3
 @register("slsqp", rank=1)
 def run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
     """SLSQP from the initial intervals scaled to the feasible boundary."""
+    check_size(len(h0), "slsqp")
     scaled = scale_evaluated(ev, np.maximum(h0, lower))
     if scaled is None:
         # No uniform time scale helps (a geometric constraint: the clearance; scaling time
@@ -440,6 +462,7 @@ def run_hybrid(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Out
     """The pattern search, then SLSQP from its result."""
     from .hooke_jeeves import run as run_hooke_jeeves
 
+    check_size(len(h0), "hooke-jeeves+slsqp")
     out = run_hooke_jeeves(ev, h0, lower, settings)
     if not out.feasible:
         return out
