@@ -2,10 +2,11 @@
 
 The spline interpolates the knots, but between them its shape depends on the intervals, so the
 tip leaves the designed curve. :func:`path_deviation` samples the timed trajectory (64 points
-per span; on long paths 16, then 64 in the spans near the largest), finds for every sample the nearest point of the designed curve (a dense polyline of
+per span; on long paths 16, then 64 in the spans near the largest distance), finds for every sample the nearest point of the designed curve (a dense polyline of
 the curve, then Newton steps on the curve's parameter with its exact derivatives) and reports
 the maximum and the RMS over time of that distance, and where the maximum is (time, span).
-With a planned orientation, the largest orientation error is reported too.
+With a planned orientation, the largest orientation error is reported too (on long paths from
+the 16 samples per span).
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ __all__ = ["PathDeviation", "path_deviation", "CurveNearest"]
 
 #: Samples per span of the deviation check.
 SAMPLES_PER_SPAN = 64
-#: On paths of more than this many samples in all (129 knots and more), the spans are sampled
+#: On paths of more than this many samples in all (from 130 clamped knots), the spans are sampled
 #: at :data:`COARSE_PER_SPAN` first (the RMS comes from these) and the spans whose coarse
 #: maximum is within :data:`REFINE_WITHIN` of the largest are sampled again at
 #: :data:`SAMPLES_PER_SPAN` for the maximum (1000 knots: 0.23 s was the whole check).

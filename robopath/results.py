@@ -338,7 +338,7 @@ class PlanResult:
         table = np.hstack(parts)
         buf = io.StringIO()
         csv.writer(buf, lineterminator="\n").writerow(header)
-        np.savetxt(buf, table, fmt="%.9g", delimiter=",")      # as f"{x:.9g}", in C
+        np.savetxt(buf, table, fmt="%.9g", delimiter=",")      # as f"{x:.9g}", row by row
         return buf.getvalue()
 
     def show(self, file: TextIO | None = None) -> None:

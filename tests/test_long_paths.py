@@ -137,10 +137,20 @@ def _cpu_seconds(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
+def _wait_cpu(proc: subprocess.Popen, seconds: float) -> None:
+    """Until the process has used ``seconds`` of CPU time (robust to the machine's load, unlike
+    a sleep), or has ended."""
+    deadline = time.monotonic() + 60
+    while _cpu_seconds(proc.pid) < seconds and proc.poll() is None and \
+            time.monotonic() < deadline:
+        time.sleep(0.02)
+
+
 # (method, knots, CPU seconds at the signal). IPOPT: imports, the problem and the scaled start
-# take about 1.5 s of CPU time, IPOPT about 2.4 s more (43 iterations). The pattern search on the
-# issue's 200 knots runs for tens of seconds (its budget grows with the knots).
-LONG_PLANS = [("ipopt", 600, 2.5), ("hooke-jeeves", 200, 2.0)]
+# take about 1.5 s of CPU time here, IPOPT about 2.4 s more (43 iterations): at 2 s the plan is
+# in IPOPT on this machine and on one 1.6 times faster. The pattern search on the issue's 200
+# knots runs for tens of seconds (its budget grows with the knots).
+LONG_PLANS = [("ipopt", 600, 2.0), ("hooke-jeeves", 200, 2.0)]
 
 
 @pytest.mark.parametrize("method, knots, cpu", LONG_PLANS, ids=[p[0] for p in LONG_PLANS])
@@ -152,13 +162,10 @@ def test_signal_during_a_long_plan(tmp_path, sig, code, word, method, knots, cpu
     out_dir = tmp_path / "out"
     exe = [sys.executable, "-m", "robopath", "plan", str(cfg), "--json", str(out_json),
            "--out", str(out_dir), "--quiet"]
-    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    env = dict(os.environ, PYTHONUNBUFFERED="1", OPENBLAS_NUM_THREADS="1")
     proc = subprocess.Popen(exe, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env,
                             start_new_session=True)
-    # Signal at a fixed CPU time of the process (robust to the machine's load).
-    deadline = time.monotonic() + 60
-    while _cpu_seconds(proc.pid) < cpu and proc.poll() is None and time.monotonic() < deadline:
-        time.sleep(0.02)
+    _wait_cpu(proc, cpu)
     assert proc.poll() is None, f"the {knots}-knot plan ended before the signal"
     t0 = time.perf_counter()
     if sig == signal.SIGINT:
@@ -237,11 +244,8 @@ def test_interrupt_during_knot_selection_writes_the_current_round(tmp_path):
                             stderr=subprocess.PIPE, start_new_session=True)
     try:
         # Imports and the 9-knot round take about 1.2 s of CPU time, the 183-knot round
-        # about 4 s more: signal at 2 s of the process's CPU time (robust to the load).
-        deadline = time.monotonic() + 60
-        while _cpu_seconds(proc.pid) < 2.0 and proc.poll() is None and \
-                time.monotonic() < deadline:
-            time.sleep(0.02)
+        # about 4 s more: signal at 2 s of the process's CPU time.
+        _wait_cpu(proc, 2.0)
         assert proc.poll() is None, "the plan ended before the signal"
         t0 = time.perf_counter()
         os.killpg(proc.pid, signal.SIGINT)
@@ -275,3 +279,11 @@ def test_slsqp_refuses_more_intervals_than_ctrl_c_can_wait_for(tmp_path, capsys,
     err = capsys.readouterr().err
     assert f'optimizer.method = "{method}": 81 intervals' in err and "at most 80" in err, err
     assert '"ipopt"' in err and "Traceback" not in err
+
+
+def test_slsqp_refusal_after_knot_selection_names_max_deviation(tmp_path, capsys):
+    cfg = _config(tmp_path, "max_deviation = 1e-5\n", method="slsqp")
+    assert main(["plan", str(cfg), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "path.max_deviation = 1e-05 m: the knots chosen for it give" in err, err
+    assert '"slsqp" takes at most 80' in err and "Traceback" not in err

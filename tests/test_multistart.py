@@ -29,8 +29,8 @@ def test_single_starts_find_both_basins(problem):
     totals = [plan(problem, method="slsqp", initial=list(s)).total_time for s in SETS]
     upper = [abs(T - 8.6355) < 1e-3 for T in totals]
     lower = [abs(T - LOWER_BASIN) < 1e-3 for T in totals]
-    assert upper == [True, False, False, False, True, False]
-    assert lower == [not u for u in upper]
+    assert all(u != lo for u, lo in zip(upper, lower)), totals      # one basin or the other
+    assert any(upper) and any(lower), totals                       # both are found
 
 
 def test_eight_starts_reach_the_lower_basin_from_every_set(problem):

@@ -713,6 +713,7 @@ def test_predicted_stretch_is_verified_where_gravity_breaks_the_law(tmp_path):
     got = scale_evaluated(ev, h, rel_tol=1e-9)[1]
     ref = scale_to_feasible(h, ev.violation, rel_tol=1e-9)[1]
     print(f"vertical 2R: predicted {s}, found {got}, bisection {ref}")
+    assert s is not None and abs(s - got) > 1e-3 * got        # the law failed here
     assert got == pytest.approx(ref, rel=2e-9)
     assert ev.violation(got * h) == 0.0 and ev.violation(got * (1 - 1e-8) * h) > 0.0
 

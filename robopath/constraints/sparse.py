@@ -64,8 +64,8 @@ from .position import quadratic_roots
 __all__ = ["SparseTiming", "SpanState"]
 
 #: The programme samples the sampled families as densely in time as the evaluator does on a
-#: path of this many spans (the thesis's 9 knots), and at least :data:`MIN_GRID_SAMPLES` times
-#: per span (module docstring).
+#: path of this many spans (the thesis's 9 clamped knots; at rest the virtual knots add two
+#: spans), and at least :data:`MIN_GRID_SAMPLES` times per span (module docstring).
 GRID_REFERENCE_SPANS = 8
 MIN_GRID_SAMPLES = 4
 
@@ -281,7 +281,7 @@ class SparseTiming:
             for k in (1, N - 2):
                 lbx[self.iP[k]] = lo
                 ubx[self.iP[k]] = up
-        # Sampled families on the evaluator's grid (samples_per_span per span, ends shared):
+        # Sampled families on the programme's grid (grid_samples per span, ends shared):
         # h_i and every joint's P_i, P_i+1, W_i, W_i+1.
         S = self.samples
         frac = np.linspace(0.0, 1.0, S)[:-1]

@@ -24,7 +24,8 @@ __all__ = ["SLSQP_UP_TO", "SLSQP_UP_TO_GENERAL", "choose", "run"]
 SLSQP_UP_TO = 12
 #: The same for other arms: IPOPT's Hessian then calls Pinocchio per sample from Python, and a
 #: review measured SLSQP faster at the same T on a UR5 joint path (14 knots: 1.3 s against
-#: 3.4 s; 25 knots: 4.8 s against 10.0 s).
+#: 3.4 s; 25 knots: 4.8 s against 10.0 s), with SLSQP's earlier finite-difference gradients
+#: (not measured again since its exact gradients).
 SLSQP_UP_TO_GENERAL = 30
 
 

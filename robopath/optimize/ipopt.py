@@ -96,7 +96,10 @@ def _casadi():
 
 
 def _read(buffer) -> np.ndarray:
-    """A copy of a CasADi input buffer's nonzeros (CasADi reuses the buffer)."""
+    """A copy of a CasADi input buffer's nonzeros (CasADi reuses the buffer); None (an input
+    CasADi did not give) reads as no values."""
+    if buffer is None:
+        return np.zeros(0)
     return np.frombuffer(buffer, dtype=np.float64).copy()
 
 

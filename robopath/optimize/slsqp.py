@@ -1,10 +1,13 @@
 """A gradient-based optimiser for the knot intervals, beside the thesis's pattern search.
 
-Minimises ``T = sum(h)`` subject to the smooth constraint functions of
-:meth:`robopath.constraints.ConstraintEvaluator.margin_vector` with SciPy's SLSQP. The start is
-first made feasible by uniform time scaling: scaling every interval by ``s`` divides velocities
+Minimises ``T = sum(h)`` with SciPy's SLSQP subject to the sparse programme's rows as functions
+of the intervals alone, with their exact Jacobian (:func:`exact_margins`; :func:`slsqp` also
+takes any margin function, with forward differences). The start is first made feasible by
+uniform time scaling: scaling every interval by ``s`` divides velocities
 by ``s``, accelerations by ``s^2`` and jerks by ``s^3`` (positions stay), so a large enough ``s``
-satisfies every kinematic limit, and (without gravity) every torque and tip limit.
+satisfies every kinematic limit, and (without gravity) every torque and tip limit; the scale is
+predicted (:func:`stretch_estimate`) and verified. The SLSQP methods take at most
+:data:`MAX_INTERVALS` intervals (Ctrl-C cannot interrupt SciPy's Fortran QP).
 """
 
 from __future__ import annotations
@@ -35,7 +38,8 @@ class GradientResult:
         fun: T there [s].
         success: SLSQP's own success flag.
         iterations: SLSQP iterations.
-        evaluations: constraint-vector evaluations (finite differences included).
+        evaluations: constraint-vector evaluations (with their Jacobian, or each finite
+            difference counted).
         message: SLSQP's message.
         seconds: wall time [s].
     """
@@ -112,7 +116,7 @@ def scale_to_feasible(h: np.ndarray, violation: Callable[[np.ndarray], float],
         ``(s h, s)`` or None.
     """
     h = np.asarray(h, dtype=float)
-    if estimate is not None and 1e-3 <= estimate <= max(max_scale, 2.0):
+    if estimate is not None and 1e-3 <= estimate and estimate * (1 + 1e-9) <= max_scale:
         top = estimate * (1 + 1e-9)
         if violation(top * h) == 0 and violation(estimate * (1 - rel_tol) * h) > 0:
             return top * h, top
@@ -121,11 +125,13 @@ def scale_to_feasible(h: np.ndarray, violation: Callable[[np.ndarray], float],
         if violation(lo * h) == 0:
             return lo * h, lo
     else:
-        lo, hi = 1.0, 2.0
+        # Doubling up to max_scale, the last step to max_scale itself (a stretch of at most
+        # 1 % is at most 1 %).
+        lo, hi = 1.0, min(2.0, max_scale)
         while violation(hi * h) > 0:
-            lo, hi = hi, hi * 2
-            if hi > max_scale:
+            if hi >= max_scale:
                 return None
+            lo, hi = hi, min(hi * 2, max_scale)
     while hi - lo > rel_tol * hi:
         mid = 0.5 * (lo + hi)
         if violation(mid * h) == 0:
@@ -183,13 +189,14 @@ def _slsqp_box(margins: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, lowe
 
 
 def exact_margins(ev) -> Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]:
-    """The constraint functions of the sparse programme in the intervals alone, with their
+    """The constraint functions of the sparse programme (its rows on its own grid,
+    :func:`~robopath.constraints.sparse.grid_samples`) in the intervals alone, with their
     exact Jacobian (:meth:`~robopath.constraints.sparse.SparseTiming.reduced`: implicit
     differentiation of the spline equations), as margins ``>= 0`` scaled like
     :meth:`~robopath.constraints.ConstraintEvaluator.margin_vector`'s.
 
     The rows are the sparse programme's (the extremes of position and velocity per span, the
-    jerk per span, the knot accelerations, the sampled families on the evaluator's grid); a
+    jerk per span, the knot accelerations, the sampled families on the programme's grid); a
     family held inside its limit (the clearance's ``optimiser_margin``) is held once more on
     the grid, as in ``margin_vector``.
 
@@ -222,7 +229,7 @@ def exact_margins(ev) -> Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]:
 
 def slsqp(margins: Callable[[np.ndarray], np.ndarray] | None, x0: np.ndarray, lower: np.ndarray,
           upper: float | np.ndarray = np.inf, max_iterations: int = 200,
-          tolerance: float = 1e-9, trust: float = 1.5, rounds: int = 40,
+          tolerance: float = 1e-9, trust: float = TRUST, rounds: int = 40,
           feasibility: float = 1e-6, prune: float | None = None,
           prune_above: int = 2000, progress: Callable[[np.ndarray], None] | None = None,
           jacobian: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]] | None = None
@@ -234,7 +241,8 @@ def slsqp(margins: Callable[[np.ndarray], np.ndarray] | None, x0: np.ndarray, lo
     then stops on "positive directional derivative for linesearch"). SLSQP is therefore run in a
     moving box ``[x/trust, x*trust]`` (a trust region): each round starts from the previous
     round's result; a round whose result breaks the constraints by more than ``feasibility``
-    halves the box instead; the rounds stop when T no longer decreases.
+    halves the box instead; the rounds stop when T no longer decreases, or when a round's
+    optimum lies off the box's own faces (the box did not bind: it is the problem's optimum).
 
     Args:
         margins: constraint functions, each >= 0 when satisfied (scaled, dimensionless).
@@ -254,8 +262,9 @@ def slsqp(margins: Callable[[np.ndarray], np.ndarray] | None, x0: np.ndarray, lo
         prune_above: prune only problems with more constraint functions than this (a small QP
             is cheaper whole: 9 knots have about 850).
         progress: called with each round's accepted point (an interrupted run keeps the best).
-        jacobian: ``x -> (margins(x), d margins / dx)``, exact derivatives (else forward
-            differences of ``margins``).
+        jacobian: ``x -> (margins(x), d margins / dx)``, exact derivatives; ``margins`` may
+            then be None, and ``prune`` is not used. Without it: forward differences of
+            ``margins``.
 
     Returns:
         The result (not yet re-checked: the planner does that).
