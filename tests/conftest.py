@@ -38,3 +38,21 @@ def make_problem(points, curve="knots", limits=None, **robot):
 @pytest.fixture(scope="session")
 def root() -> Path:
     return ROOT
+
+
+def run(capsys, *argv):
+    """``robopath`` with these arguments, in this process: (exit code, stdout, stderr)."""
+    from robopath.cli import main
+
+    code = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def one_message(err: str) -> str:
+    """Bad input gives one message line, no traceback: that line."""
+    assert "Traceback" not in err
+    lines = [ln for ln in err.strip().splitlines() if ln.strip()]
+    assert len(lines) == 1, err
+    assert lines[0].startswith("robopath: error: ")
+    return lines[0]

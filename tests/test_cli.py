@@ -10,19 +10,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from robopath.cli import main
 
-from conftest import CONFIGS, URDF, make_config
+from conftest import CONFIGS, URDF, make_config, one_message, run
 from thesis_data import EX1_POINTS, T6
 
 BEZIER = str(CONFIGS / "example1_bezier.toml")
 T6_BEZIER = ",".join(str(h) for h in T6["bezier"])
-
-
-def run(capsys, *argv):
-    code = main([str(a) for a in argv])
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 def write_toml(tmp_path: Path, text: str, name: str = "c.toml") -> Path:
@@ -49,15 +42,6 @@ def toml_from_dict(data: dict) -> str:
         lines.append(f"[{section}]")
         lines += [f"{k} = {val(v)}" for k, v in table.items()]
     return "\n".join(lines) + "\n"
-
-
-def one_message(err: str) -> str:
-    """Bad input gives one message line, no traceback."""
-    assert "Traceback" not in err
-    lines = [ln for ln in err.strip().splitlines() if ln.strip()]
-    assert len(lines) == 1, err
-    assert lines[0].startswith("robopath: error: ")
-    return lines[0]
 
 
 # ----------------------------------------------------------------------------- success paths

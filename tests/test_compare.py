@@ -26,26 +26,12 @@ from robopath.config import config_from_dict, load_config  # noqa: E402
 from robopath.exceptions import InputError  # noqa: E402
 from robopath.planner import build_problem, plan  # noqa: E402
 
-from conftest import CONFIGS, URDF  # noqa: E402
+from conftest import CONFIGS, URDF, one_message, run  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 BEZIER = CONFIGS / "example1_bezier.toml"
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 JERK_LIMIT = 60.0  # [deg/s^3], Table 4
-
-
-def run(capsys, *argv):
-    code = main([str(a) for a in argv])
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
-def one_message(err: str) -> str:
-    assert "Traceback" not in err
-    lines = [ln for ln in err.strip().splitlines() if ln.strip()]
-    assert len(lines) == 1, err
-    assert lines[0].startswith("robopath: error: ")
-    return lines[0]
 
 
 @pytest.fixture(scope="module")

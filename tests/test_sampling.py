@@ -17,14 +17,13 @@ import numpy as np
 import pytest
 from scipy.interpolate import CubicSpline
 
-from robopath.cli import main
 from robopath.config import config_from_dict, load_config
 from robopath.exceptions import ConfigError
 from robopath.planner import build_problem, check
 from robopath.sampling import MAX_ROWS, SampledTrajectory, sample, sample_times
 from robopath.spline import JointSpline
 
-from conftest import CONFIGS, URDF
+from conftest import CONFIGS, URDF, one_message, run
 
 BEZIER = CONFIGS / "example1_bezier.toml"
 # Near-optimal intervals of Example 1 (Bezier): T = 6.106 s, not a multiple of 0.004 s.
@@ -169,20 +168,6 @@ def test_the_row_limit():
 
 
 # ----------------------------------------------------------------------------- the CLI
-def run(capsys, *argv):
-    code = main([str(a) for a in argv])
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
-def one_message(err: str) -> str:
-    assert "Traceback" not in err
-    lines = [ln for ln in err.strip().splitlines() if ln.strip()]
-    assert len(lines) == 1, err
-    assert lines[0].startswith("robopath: error: ")
-    return lines[0]
-
-
 def test_plan_dt_writes_csv_and_npz_equal_to_the_result_spline(capsys, tmp_path, monkeypatch):
     import robopath.output.plots as plots
 

@@ -128,7 +128,13 @@ def solve(nlp, x0: np.ndarray, max_iterations: int | None = None, best_h=None) -
     jac_sparsity = ca.Sparsity(ng, nx, nlp.colptr.tolist(), nlp.rows.tolist())
     keep: list = []
 
-    class _Jacobian(ca.Callback):
+    class _Buffered(ca.Callback):
+        """A callback that reads and writes CasADi's buffers (``eval_buffer``), no DMs."""
+
+        def has_eval_buffer(self) -> bool:
+            return True
+
+    class _Jacobian(_Buffered):
         def __init__(self) -> None:
             ca.Callback.__init__(self)
             self.construct("robopath_jac_g", {"enable_fd": False})
@@ -145,15 +151,12 @@ def solve(nlp, x0: np.ndarray, max_iterations: int | None = None, best_h=None) -
         def get_sparsity_out(self, i):
             return jac_sparsity
 
-        def has_eval_buffer(self) -> bool:
-            return True
-
         def eval_buffer(self, arg, res) -> int:
             _, vals = nlp.evaluate(_read(arg[0]), check=False)
             _write(res[0], vals)
             return 0
 
-    class _Rows(ca.Callback):
+    class _Rows(_Buffered):
         def __init__(self) -> None:
             ca.Callback.__init__(self)
             self.construct("robopath_g", {"enable_fd": False})
@@ -169,9 +172,6 @@ def solve(nlp, x0: np.ndarray, max_iterations: int | None = None, best_h=None) -
 
         def get_sparsity_out(self, i):
             return ca.Sparsity.dense(ng, 1)
-
-        def has_eval_buffer(self) -> bool:
-            return True
 
         def eval_buffer(self, arg, res) -> int:
             g, _ = nlp.evaluate(_read(arg[0]), check=False)
@@ -193,7 +193,7 @@ def solve(nlp, x0: np.ndarray, max_iterations: int | None = None, best_h=None) -
 
     hess_sparsity = ca.Sparsity(nx, nx, nlp.hess_colptr.tolist(), nlp.hess_rows.tolist())
 
-    class _Hessian(ca.Callback):
+    class _Hessian(_Buffered):
         """[x, p, lam_f, lam_g] -> the Lagrangian's Hessian, upper triangle (CasADi's
         ``hess_lag`` signature)."""
 
@@ -220,14 +220,11 @@ def solve(nlp, x0: np.ndarray, max_iterations: int | None = None, best_h=None) -
         def get_sparsity_out(self, i):
             return hess_sparsity
 
-        def has_eval_buffer(self) -> bool:
-            return True
-
         def eval_buffer(self, arg, res) -> int:
             _write(res[0], nlp.hessian(_read(arg[0]), _read(arg[3]), check=False))
             return 0
 
-    class _JacG(ca.Callback):
+    class _JacG(_Buffered):
         """[x, p] -> [g, jac_g_x] (CasADi's ``jac_g`` signature)."""
 
         def __init__(self) -> None:
@@ -251,9 +248,6 @@ def solve(nlp, x0: np.ndarray, max_iterations: int | None = None, best_h=None) -
 
         def get_sparsity_out(self, i):
             return [ca.Sparsity.dense(ng, 1), jac_sparsity][i]
-
-        def has_eval_buffer(self) -> bool:
-            return True
 
         def eval_buffer(self, arg, res) -> int:
             g, vals = nlp.evaluate(_read(arg[0]), check=False)
