@@ -27,8 +27,8 @@ import dataclasses
 import time
 import numpy as np
 
-from .exceptions import ConfigError, OptimizerError
-from .optimize.slsqp import MAX_INTERVALS as SLSQP_MAX
+from .exceptions import ConfigError
+from .optimize.slsqp import check_size
 from .planner import Problem, build_problem, plan
 from .spline import JointSpline
 
@@ -133,12 +133,9 @@ def plan_within_deviation(problem: Problem, method: str, kwargs: dict):
         # Intervals reported from now on belong to this round's knots (an interrupted run
         # writes them with this problem).
         interrupt.begin(current, method)
-        if method in ("slsqp", "hooke-jeeves+slsqp") and current.n_intervals > SLSQP_MAX:
-            raise OptimizerError(
-                f"path.max_deviation = {bound:g} m: the knots chosen for it give "
-                f"{current.n_intervals} intervals; optimizer.method = \"{method}\" takes at "
-                f"most {SLSQP_MAX} (Ctrl-C cannot interrupt SciPy's SLSQP on more); use "
-                "optimizer.method = \"auto\" or \"ipopt\"", current.n_intervals)
+        if method in ("slsqp", "hooke-jeeves+slsqp"):
+            check_size(current.n_intervals, method,
+                       f"path.max_deviation = {bound:g} m: the knots chosen for it give")
         result = plan(current, method=method, initial=None, **kwargs)
         h = np.asarray(result.intervals, dtype=float)
         measured = result.path_deviation.max if result.path_deviation is not None else 0.0

@@ -16,11 +16,7 @@ from __future__ import annotations
 
 import html
 import json
-import os
 import re
-import shutil
-import signal
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -31,6 +27,8 @@ import pytest
 nbformat = pytest.importorskip("nbformat")
 nbclient = pytest.importorskip("nbclient")
 pytest.importorskip("ipykernel")
+
+from test_visualization import CHROMIUM, _chromium_args, _run_browsers  # noqa: E402
 
 NOTEBOOKS = Path(__file__).resolve().parent.parent / "notebooks"
 NAMES = ["01_thesis_example.ipynb", "02_your_own_arm.ipynb"]
@@ -125,12 +123,6 @@ print("RECORD" + json.dumps(record))
 """
 
 
-def _chromium() -> str | None:
-    if os.access("/usr/bin/chromium", os.X_OK):
-        return "/usr/bin/chromium"
-    return shutil.which("chromium") or shutil.which("chromium-browser")
-
-
 #: Appended to the view's page: what the meshcat viewer loaded, for --dump-dom.
 _PROBE = """<pre id="robopath-probe"></pre><script>
 (function () {
@@ -139,38 +131,6 @@ _PROBE = """<pre id="robopath-probe"></pre><script>
   document.getElementById("robopath-probe").textContent = "PROBE" + JSON.stringify(out) + "END";
 })();
 </script></body>"""
-
-
-def _headless_chromium(browser: str, jobs: list[tuple[Path, tuple[str, ...]]],
-                       timeout: float = 60.0) -> list[str]:
-    """Run headless Chromium once per (profile, arguments), in parallel, each in its own
-    session (killed at the end); their standard outputs."""
-    common = [browser, "--headless", "--no-sandbox", "--disable-gpu",
-              "--disable-background-networking", "--disable-component-update", "--disable-sync",
-              "--no-first-run", "--disable-quic", "--use-gl=swiftshader",
-              "--enable-unsafe-swiftshader", "--window-size=800,600",
-              "--virtual-time-budget=5000"]
-    procs = [subprocess.Popen(common + [f"--user-data-dir={profile}", *args],
-                              stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
-                              stdin=subprocess.DEVNULL, start_new_session=True)
-             for profile, args in jobs]
-    outs = []
-    try:
-        for proc in procs:
-            try:
-                out, _ = proc.communicate(timeout=timeout)
-            except subprocess.TimeoutExpired:
-                pytest.fail(f"headless Chromium hung for {timeout} s")
-            outs.append(out.decode("utf-8", "replace"))
-    finally:
-        for proc in procs:
-            try:
-                os.killpg(proc.pid, signal.SIGKILL)   # renderer/GPU children, if any are left
-            except ProcessLookupError:
-                pass
-            if proc.poll() is None:
-                proc.wait(timeout=10)
-    return outs
 
 
 def test_explore_notebook_replans_when_its_widgets_change(kernel_path, monkeypatch, tmp_path):
@@ -229,8 +189,7 @@ def test_explore_notebook_replans_when_its_widgets_change(kernel_path, monkeypat
 
     # The meshcat view, rendered once in headless Chromium: the viewer loads the scene and its
     # animation lasts T.
-    browser = _chromium()
-    if browser is None:
+    if CHROMIUM is None:
         pytest.skip("Chromium not installed: run .ci/install-browser.sh (the rest passed)")
     value = view_file.read_text(encoding="utf-8")
     assert value.count("<iframe srcdoc=") == 1
@@ -239,9 +198,9 @@ def test_explore_notebook_replans_when_its_widgets_change(kernel_path, monkeypat
     probe = tmp_path / "probe.html"
     probe.write_text(page.replace("</body>", _PROBE, 1), encoding="utf-8")
     shot = tmp_path / "view.png"
-    dom, _ = _headless_chromium(browser, [
-        (tmp_path / "profile-dom", ("--dump-dom", probe.as_uri())),
-        (tmp_path / "profile-shot", (f"--screenshot={shot}", probe.as_uri()))])
+    dom, _ = _run_browsers([
+        _chromium_args(tmp_path / "profile-dom", "--dump-dom", probe.as_uri()),
+        _chromium_args(tmp_path / "profile-shot", f"--screenshot={shot}", probe.as_uri())])
     m = re.search(r"PROBE(.*?)END", dom)
     assert m, "the view's script did not run in the browser"
     seen = json.loads(m.group(1))

@@ -57,7 +57,6 @@ from scipy.sparse.linalg import splu
 
 from .. import interrupt as _interrupt
 from ..spline import JointSpline
-from .family import families
 from .limits import limit_scale
 from .position import quadratic_roots
 
@@ -327,8 +326,16 @@ class SparseTiming:
         # The Hessian of the Lagrangian: upper triangle (row <= column), CSC order. Each row
         # contributes its local k x k Hessian; the ordered local pairs (a, b) whose global
         # columns satisfy col[a] <= col[b] land on entry (col[a], col[b]).
+        # Every sampled block shares the grid's local variables: the first one carries the
+        # weighted sum of all of them (:meth:`_sampled_hessians`), the others have no entries.
         hkeys = []
+        first_sampled = True
         for b in self._blocks:
+            b["in_hessian"] = b["kind"] != "sampled" or first_sampled
+            if b["kind"] == "sampled":
+                first_sampled = False
+            if not b["in_hessian"]:
+                continue
             L = b["local"]
             k = L.shape[1]
             ga = np.repeat(L, k, axis=1)                 # (r, k*k): a major
@@ -667,16 +674,13 @@ class SparseTiming:
         sampled = None
         for b in self._blocks:
             kind = b["kind"]
-            if kind == "sampled":
-                # Every sampled block shares the grid's local variables: the first one carries
-                # the weighted sum of all of them (the others add zeros).
-                if sampled is None:
-                    weights = {bb["column"]: lam[bb["rows"]] / bb["scale"] for bb in self._blocks
-                               if bb["kind"] == "sampled"}
-                    sampled = self._sampled_hessians(h, P, W, weights)
-                    parts.append(sampled.reshape(-1)[b["hess_keep"]])
-                else:
-                    parts.append(np.zeros(len(b["hess_keep"])))
+            if not b["in_hessian"]:
+                continue
+            if kind == "sampled":      # the first sampled block: all of them (__init__)
+                weights = {bb["column"]: lam[bb["rows"]] / bb["scale"] for bb in self._blocks
+                           if bb["kind"] == "sampled"}
+                sampled = self._sampled_hessians(h, P, W, weights)
+                parts.append(sampled.reshape(-1)[b["hess_keep"]])
                 continue
             if kind == "spline":
                 Hl = self._spline_hessians(h, P, W)

@@ -152,25 +152,24 @@ def _slsqp_box(margins: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, lowe
                upper: np.ndarray, max_iterations: int, tolerance: float, count: list[int],
                jacobian: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]] | None = None):
     """One SciPy SLSQP run in the box [lower, upper]: exact derivatives from ``jacobian``
-    (values and Jacobian at once), else forward differences of ``margins``."""
-    cache: dict[bytes, tuple] = {}
-
-    def point(x: np.ndarray, with_jacobian: bool) -> tuple:
-        key = x.tobytes()
-        if key not in cache or (with_jacobian and cache[key][1] is None):
-            count[0] += 1
-            cache.clear()
-            cache[key] = jacobian(x) if jacobian is not None else (margins(x), None)
-        return cache[key]
+    (values and Jacobian at once, cached and counted by :func:`slsqp`), else forward
+    differences of ``margins``."""
+    if jacobian is not None:
+        return _minimize(lambda x: jacobian(x)[0], lambda x: jacobian(x)[1], x0, lower, upper,
+                         max_iterations, tolerance)
+    cache: dict[bytes, np.ndarray] = {}
 
     def cons(x: np.ndarray) -> np.ndarray:
-        return point(x, jacobian is not None)[0]
+        key = x.tobytes()
+        if key not in cache:
+            count[0] += 1
+            cache.clear()
+            cache[key] = margins(x)
+        return cache[key]
 
     def cons_jac(x: np.ndarray) -> np.ndarray:
-        base, jac = point(x, jacobian is not None)
-        if jac is not None:
-            return jac
         # Forward differences with a step relative to each interval.
+        base = cons(x)
         jac = np.empty((len(base), len(x)))
         for i in range(len(x)):
             step = 1e-7 * max(1.0, abs(x[i]))
@@ -180,6 +179,11 @@ def _slsqp_box(margins: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, lowe
             jac[:, i] = (margins(xp) - base) / step
         return jac
 
+    return _minimize(cons, cons_jac, x0, lower, upper, max_iterations, tolerance)
+
+
+def _minimize(cons, cons_jac, x0, lower, upper, max_iterations: int, tolerance: float):
+    """SciPy's SLSQP on ``sum(x)`` in the box, with ``cons(x) >= 0`` and its Jacobian."""
     return minimize(
         lambda x: float(np.sum(x)), np.clip(x0, lower, upper), jac=lambda x: np.ones_like(x),
         method="SLSQP", bounds=list(zip(lower, upper)),
@@ -204,7 +208,7 @@ def exact_margins(ev) -> Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]:
         ev: the optimisers' evaluator.
 
     Returns:
-        ``h -> (margins (r,), d margins / dh (r, n))``.
+        ``h -> (margins (r,), d margins / dh (r, n))``, with the attribute ``rows`` (r).
     """
     from ..constraints.sparse import SparseTiming
 
@@ -224,6 +228,7 @@ def exact_margins(ev) -> Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]:
         return (np.concatenate([ub[upper] - r[upper], r[lower_] - lb[lower_]]),
                 np.vstack([-jac[upper], jac[lower_]]))
 
+    both.rows = int(np.sum(upper) + np.sum(lower_))     # the margins' count, without evaluating
     return both
 
 
@@ -304,8 +309,8 @@ def slsqp(margins: Callable[[np.ndarray], np.ndarray] | None, x0: np.ndarray, lo
                     keep[np.argmin(current)] = True
                 round_margins = (lambda m, k: (lambda y: m(y)[k]))(margins, keep)
         box_lo, box_up = np.maximum(lower, x / trust), np.minimum(upper, x * trust)
-        res = _slsqp_box(round_margins, x, box_lo, box_up, max_iterations, tolerance,
-                         count if jacobian is None else [0], jacobian)
+        res = _slsqp_box(round_margins, x, box_lo, box_up, max_iterations, tolerance, count,
+                         jacobian)
         iterations += int(res.nit)
         message = str(res.message)
         cand = np.asarray(res.x, dtype=float)
@@ -343,7 +348,7 @@ def refine(ev, start: np.ndarray, lower: np.ndarray, outcome: Outcome) -> Outcom
     optimisers' own evaluation by a uniform stretch of at most 1 %, else the start is kept.
     """
     exact = exact_margins(ev)
-    _check_memory(len(exact(start)[0]), len(start))
+    _check_memory(exact.rows, len(start))
     from .. import interrupt
 
     interrupt.report_best(start, "slsqp")
@@ -353,7 +358,7 @@ def refine(ev, start: np.ndarray, lower: np.ndarray, outcome: Outcome) -> Outcom
         # re-checked (and stretched by a hair) before it is written.
         interrupt.report_best(x, "slsqp")
 
-    g = slsqp(None, start, lower, progress=progress, jacobian=exact, trust=TRUST)
+    g = slsqp(None, start, lower, progress=progress, jacobian=exact)
     outcome.iterations = g.iterations
     outcome.evaluations = (outcome.evaluations or 0) + g.evaluations
     outcome.message = (outcome.message + "; " if outcome.message else "") + f"SLSQP: {g.message}"
@@ -387,18 +392,24 @@ def make_feasible(ev, start: np.ndarray, cand: np.ndarray) -> np.ndarray:
 MAX_INTERVALS = 80
 
 
-def check_size(n: int, method: str = "slsqp") -> None:
+def check_size(n: int, method: str = "slsqp", source: str | None = None) -> None:
     """Refuse an SLSQP method on more than :data:`MAX_INTERVALS` intervals (before any work).
+
+    Args:
+        n: the intervals.
+        method: the requested method.
+        source: what gave the intervals, the message's start (default: the method).
 
     Raises:
         OptimizerError: naming the method, the intervals, the limit and what to use instead.
     """
     if n > MAX_INTERVALS:
+        start = source if source is not None else f"optimizer.method = \"{method}\":"
         raise OptimizerError(
-            f"optimizer.method = \"{method}\": {n} intervals; SLSQP takes at most "
-            f"{MAX_INTERVALS}: its dense QP would run for seconds at a time inside SciPy's "
-            "Fortran code, where Ctrl-C cannot stop it; use optimizer.method = \"auto\" or "
-            "\"ipopt\" (the same T, 20 to 100 times faster on long paths)", n)
+            f"{start} {n} intervals; \"{method}\" takes at most {MAX_INTERVALS}: SLSQP's "
+            "dense QP would run for seconds at a time inside SciPy's Fortran code, where Ctrl-C "
+            "cannot stop it; use optimizer.method = \"auto\" or \"ipopt\" (the same T, 20 to "
+            "100 times faster on long paths)", n)
 
 
 #: The most memory SLSQP's dense problem may take [bytes] (and at most half of the machine's).
