@@ -34,6 +34,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .constraints import families, family
 from .exceptions import InputError, KinematicsError, RobopathError
 from .units import to_user, unit
 
@@ -43,7 +44,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from .results import PlanResult
 
 __all__ = ["Comparison", "compare", "require_toppra", "GRIDPOINTS", "JERK_RATE", "TOPPRA_VERSION",
-           "INSTALL_HINT", "NOT_IN_TOPPRA"]
+           "INSTALL_HINT", "TOPPRA_CONSTRAINTS", "not_in_toppra"]
 
 #: Grid intervals of the TOPP-RA problem (1001 grid points, the dense IK's samples).
 GRIDPOINTS = 1000
@@ -54,10 +55,21 @@ TOPPRA_VERSION = "0.6.10"
 #: How to install the extra (the message of a missing ``toppra``).
 INSTALL_HINT = (f".venv/bin/pip install 'robopath[compare]' (or: pip install "
                 f"toppra=={TOPPRA_VERSION})")
-#: Limits of ours that TOPP-RA has no counterpart for (listed when the config sets them).
-NOT_IN_TOPPRA = ("jerk", "tip_acceleration", "tip_speed", "clearance")
-#: Limits given to TOPP-RA.
-IN_TOPPRA = ("velocity", "acceleration", "torque")
+#: The TOPP-RA constraints robopath builds, by the name a family declares as its ``toppra``
+#: equivalent (:attr:`robopath.constraints.family.Family.toppra`); ``"path"``: held by the path
+#: itself (the joint positions).
+TOPPRA_CONSTRAINTS = ("velocity", "acceleration", "torque")
+
+
+def in_toppra() -> list[str]:
+    """The families whose limits are given to TOPP-RA, in table order."""
+    return [f.name for f in families() if f.toppra in TOPPRA_CONSTRAINTS]
+
+
+def not_in_toppra(limits: Any, robot: Any) -> list[str]:
+    """The families limited in ``limits`` that TOPP-RA has no counterpart for."""
+    return [f.name for f in families() if f.toppra is None and f.limited(limits)
+            and (not f.sampled or f.active(robot, limits))]
 
 
 def require_toppra() -> Any:
@@ -232,7 +244,7 @@ class Comparison:
             # 12 digits: the limits come back from radians without binary noise (60, not
             # 59.99999999999999), as in the result JSON.
             "jerk_limit": {"lower": user(lo, "jerk", 12), "upper": user(up, "jerk", 12)},
-            "limits_in_toppra": [k for k in IN_TOPPRA
+            "limits_in_toppra": [k for k in in_toppra()
                                  if np.any(np.isfinite(np.concatenate(self.limits[k])))],
             "limits_not_in_toppra": list(self.not_in_toppra),
             "notes": list(self.notes),
@@ -408,8 +420,9 @@ def compare(config_or_problem: "Config | Problem | str | Path", method: str | No
     problem, source = _problem(config_or_problem)
     robot, limits = problem.robot, problem.limits
     n = robot.n_joints
-    lims = {k: _pairs(limits, k, n) for k in ("velocity", "acceleration", "jerk", "torque")}
-    usable = [k for k in IN_TOPPRA if np.any(np.isfinite(np.concatenate(lims[k])))]
+    lims = {k: _pairs(limits, k, n) for k in ["jerk", *in_toppra()]}
+    usable = [k for k in in_toppra() if np.any(np.isfinite(np.concatenate(lims[k])))]
+    kinds = {family(k).toppra: k for k in usable}        # TOPP-RA's constraint -> family
     where = source or "the problem"
     if not usable:
         raise InputError(f"{where}: limits: TOPP-RA needs a velocity, acceleration or torque "
@@ -433,12 +446,13 @@ def compare(config_or_problem: "Config | Problem | str | Path", method: str | No
     path = toppra.SplineInterpolator(ss, qs)
     grid = np.linspace(ss[0], ss[-1], gridpoints + 1)
     cons = []
-    if "velocity" in usable:
-        cons.append(constraint.JointVelocityConstraint(np.column_stack(lims["velocity"])))
-    if "acceleration" in usable:
-        cons.append(constraint.JointAccelerationConstraint(np.column_stack(lims["acceleration"])))
-    if "torque" in usable:
-        lo, up = lims["torque"]
+    if "velocity" in kinds:
+        cons.append(constraint.JointVelocityConstraint(np.column_stack(lims[kinds["velocity"]])))
+    if "acceleration" in kinds:
+        cons.append(constraint.JointAccelerationConstraint(
+            np.column_stack(lims[kinds["acceleration"]])))
+    if "torque" in kinds:
+        lo, up = lims[kinds["torque"]]
         big = 1e12  # an unlimited joint's torque: far beyond any arm's
         tau = np.column_stack([np.where(np.isfinite(lo), lo, -big),
                                np.where(np.isfinite(up), up, big)])
@@ -464,10 +478,7 @@ def compare(config_or_problem: "Config | Problem | str | Path", method: str | No
     jerk = np.diff(a, axis=0) / step
 
     sp = ours.spline
-    not_in = [k for k in NOT_IN_TOPPRA if (k == "jerk" and np.any(np.isfinite(
-        np.concatenate(lims["jerk"])))) or (k != "jerk" and getattr(limits, k, None) is not None)]
-    if "clearance" in not_in and getattr(robot, "clearance_model", None) is None:
-        not_in.remove("clearance")
+    not_in = not_in_toppra(limits, robot)
     return Comparison(
         title=problem.title, config=source, joint_names=list(robot.joint_names),
         joint_units=list(robot.joint_units), ours=ours, ours_seconds=ours_seconds,

@@ -20,7 +20,7 @@ from typing import Any
 from .curves import CURVE_KINDS
 from .exceptions import ConfigError
 from .obstacles import SHAPES as OBSTACLE_SHAPES, SIZE_TEXT
-from .units import JOINT_QUANTITIES
+from .constraints.family import families as _families
 from .optimize import METHODS
 
 __all__ = ["Config", "RobotConfig", "PathConfig", "LimitsConfig", "OptimizerConfig",
@@ -34,9 +34,8 @@ CARTESIAN_CURVES = CURVE_KINDS
 #: Every ``path.curve``: the Cartesian ones and joint-space knots.
 CURVES = CARTESIAN_CURVES + ("joints",)
 ELBOWS = ("auto", "positive", "negative")
-JOINT_LIMITS = JOINT_QUANTITIES
-# Limits that must allow standing still (a trajectory starts and ends at rest).
-_SYMMETRIC_SIGN = ("velocity", "acceleration", "jerk")
+#: The ``[limits]`` entries given per planned joint (the registry's per-joint families).
+JOINT_LIMITS = tuple(f.name for f in _families() if f.limit_kind == "pairs")
 
 _KEYS: dict[str, set[str]] = {
     "": {"title", "robot", "path", "limits", "optimizer", "evaluation", "obstacles"},
@@ -44,7 +43,7 @@ _KEYS: dict[str, set[str]] = {
     "robot": {"urdf", "scara_dat", "joints", "tip", "tip_offset", "locked", "payload", "elbow",
               "plane", "gravity"},
     "path": {"curve", "points", "samples", "order", "orientation", "boundary", "max_deviation"},
-    "limits": set(JOINT_LIMITS) | {"tip_acceleration", "tip_speed", "from_urdf", "clearance"},
+    "limits": {f.name for f in _families()} | {"from_urdf"},
     "optimizer": {"method", "initial", "step", "tolerance", "acceleration", "escape",
                   "max_evaluations", "goal", "starts", "seed"},
     "evaluation": {"samples_per_span", "recheck_samples_per_span"},
@@ -118,32 +117,75 @@ MAX_TIP_OFFSET = 100.0
 MIN_DEVIATION = 1e-7
 
 
-@dataclass
 class LimitsConfig:
-    """``[limits]`` in user units; None = not constrained.
+    """``[limits]`` in user units, one entry per constraint family; None = not constrained.
 
-    Attributes:
-        position: per joint [lower, upper] or None [deg].
-        velocity: [deg/s].
-        acceleration: [deg/s^2].
-        jerk: [deg/s^3].
-        torque: [N m].
-        tip_acceleration: bound on the tip's acceleration magnitude [m/s^2].
+    The entries are the registered families' (:mod:`robopath.constraints.family`): for a
+    per-joint family (position [deg], velocity [deg/s], acceleration [deg/s^2], jerk
+    [deg/s^3], torque [N m]; m, m/s, ..., N for prismatic joints) a list of ``(lower, upper)``
+    or None per joint; for a tip family one number (tip_acceleration [m/s^2], tip_speed
+    [m/s], clearance [m]: None there means 0, no contact, when there are obstacles). Read and
+    set them as attributes (``cfg.limits.acceleration``) or items.
+
+    Args:
         from_urdf: fill position, velocity and torque limits not given here from the URDF.
-        tip_speed: bound on the tip's speed along the path [m/s].
-        clearance: the least distance between the arm and every obstacle [m] (None: 0, no
-            contact, when there are obstacles).
+        **entries: user-unit entries by family name.
+
+    Raises:
+        TypeError: a name that is no registered family.
     """
 
-    position: list[tuple[float, float] | None] | None = None
-    velocity: list[tuple[float, float] | None] | None = None
-    acceleration: list[tuple[float, float] | None] | None = None
-    jerk: list[tuple[float, float] | None] | None = None
-    torque: list[tuple[float, float] | None] | None = None
-    tip_acceleration: float | None = None
-    from_urdf: bool = False
-    clearance: float | None = None
-    tip_speed: float | None = None
+    def __init__(self, from_urdf: bool = False, **entries: Any) -> None:
+        object.__setattr__(self, "_values", {f.name: None for f in _families()})
+        self.from_urdf = from_urdf
+        for name, value in entries.items():
+            setattr(self, name, value)
+
+    def __getattr__(self, name: str) -> Any:
+        if name.startswith("_"):
+            raise AttributeError(name)
+        try:
+            return self._values[name]
+        except KeyError:
+            raise AttributeError(f"LimitsConfig has no entry {name!r}") from None
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        if name == "from_urdf":
+            object.__setattr__(self, name, value)
+        elif name in self._values:
+            self._values[name] = value
+        else:
+            raise TypeError(f"limits: no constraint family {name!r} (known: "
+                            f"{', '.join(self._values)})")
+
+    def __getitem__(self, name: str) -> Any:
+        return self._values[name]
+
+    def __iter__(self):
+        return iter(self._values)
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, LimitsConfig) and other._values == self._values and \
+            other.from_urdf == self.from_urdf
+
+    def __getstate__(self) -> dict[str, Any]:
+        return {"values": dict(self._values), "from_urdf": self.from_urdf}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        object.__setattr__(self, "_values", dict(state["values"]))
+        object.__setattr__(self, "from_urdf", state["from_urdf"])
+
+    def __repr__(self) -> str:
+        given = ", ".join(f"{k}={v!r}" for k, v in self._values.items() if v is not None)
+        return f"LimitsConfig({given}{', ' if given else ''}from_urdf={self.from_urdf})"
+
+    def items(self):
+        """``(family name, user-unit entry)`` pairs, in table order."""
+        return self._values.items()
+
+    def copy(self) -> "LimitsConfig":
+        """A copy (the entries' lists are shared: they are replaced, never changed in place)."""
+        return LimitsConfig(self.from_urdf, **self._values)
 
 
 @dataclass
@@ -219,7 +261,7 @@ class Config:
     def with_overrides(self, **changes: Any) -> "Config":
         """A copy with some fields of the sections replaced: ``with_overrides(curve="bspline")``."""
         cfg = replace(self, robot=replace(self.robot), path=replace(self.path),
-                      limits=replace(self.limits), optimizer=replace(self.optimizer),
+                      limits=self.limits.copy(), optimizer=replace(self.optimizer),
                       evaluation=replace(self.evaluation))
         for key, value in changes.items():
             for section in (cfg.path, cfg.optimizer, cfg.robot, cfg.limits, cfg.evaluation):
@@ -231,7 +273,7 @@ class Config:
         return cfg
 
 
-class _Reader:
+class ConfigReader:
     """Validation helpers that name the file and field in every message."""
 
     def __init__(self, file: Path | None) -> None:
@@ -319,7 +361,10 @@ class _Reader:
                         for j, c in enumerate(p)])
         return out
 
-    def joint_limits(self, name: str, value: Any) -> list[tuple[float, float] | None]:
+    def joint_limits(self, name: str, value: Any, must_allow_zero: bool = False
+                     ) -> list[tuple[float, float] | None]:
+        """A ``[[lower, upper], ...]`` entry, one pair (or [] for none) per planned joint;
+        ``must_allow_zero``: each range must contain 0 (the trajectory starts at rest)."""
         shape = "[[lower, upper], [lower, upper], ...] (one pair per planned joint)"
         if not isinstance(value, list) or not value:
             raise self.fail(name, f"expected {shape}, got {value!r}", value)
@@ -336,7 +381,7 @@ class _Reader:
             if lower >= upper:
                 raise self.fail(label, f"lower {lower:g} must be below upper {upper:g}", pair)
             key = name.split(".")[-1]
-            if key in _SYMMETRIC_SIGN and not (lower < 0 < upper):
+            if must_allow_zero and not (lower < 0 < upper):
                 raise self.fail(label, f"a {key} limit must allow zero (lower < 0 < upper): "
                                 f"got [{lower:g}, {upper:g}]; a zero {key} limit would forbid "
                                 "any motion", pair)
@@ -344,7 +389,7 @@ class _Reader:
         return out
 
 
-def _table(reader: _Reader, data: dict[str, Any], key: str) -> dict[str, Any]:
+def _table(reader: ConfigReader, data: dict[str, Any], key: str) -> dict[str, Any]:
     value = data.get(key, {})
     if not isinstance(value, dict):
         raise reader.fail(key, f"expected a [{key}] table, got {value!r}", value)
@@ -366,7 +411,7 @@ def config_from_dict(data: dict[str, Any], source: str | Path | None = None) -> 
         ConfigError: naming the file and field.
     """
     file = None if source is None else Path(source).resolve()
-    rd = _Reader(file)
+    rd = ConfigReader(file)
     rd.check_keys("", data)
     title = data.get("title", file.stem if file else "robopath")
     title = rd.string("title", title)
@@ -468,16 +513,9 @@ def config_from_dict(data: dict[str, Any], source: str | Path | None = None) -> 
 
     lt = _table(rd, data, "limits")
     limits = LimitsConfig()
-    for key in JOINT_LIMITS:
-        if key in lt:
-            setattr(limits, key, rd.joint_limits(f"limits.{key}", lt[key]))
-    if "tip_acceleration" in lt:
-        limits.tip_acceleration = rd.number("limits.tip_acceleration", lt["tip_acceleration"],
-                                            positive=True)
-    if "tip_speed" in lt:
-        limits.tip_speed = rd.number("limits.tip_speed", lt["tip_speed"], positive=True)
-    if "clearance" in lt:
-        limits.clearance = rd.number("limits.clearance", lt["clearance"], nonnegative=True)
+    for fam in _families():          # each family parses and validates its own entry
+        if fam.name in lt:
+            setattr(limits, fam.name, fam.parse_limit(rd, f"limits.{fam.name}", lt[fam.name]))
     if "from_urdf" in lt:
         limits.from_urdf = rd.boolean("limits.from_urdf", lt["from_urdf"])
 
@@ -523,11 +561,11 @@ def config_from_dict(data: dict[str, Any], source: str | Path | None = None) -> 
         if ev.recheck_samples_per_span > 4000:
             raise rd.fail("evaluation.recheck_samples_per_span", "at most 4000",
                           ev.recheck_samples_per_span)
-    obstacles = _obstacles(rd, data.get("obstacles", []))
+    obstacles = parse_obstacles(rd, data.get("obstacles", []))
     return Config(file, title, robot, path, limits, opt, ev, obstacles)
 
 
-def _obstacles(rd: _Reader, value: Any) -> list[dict[str, Any]]:
+def parse_obstacles(rd: ConfigReader, value: Any) -> list[dict[str, Any]]:
     """Validate ``[[obstacles]]``: shape, size [m], position [m], rpy [deg], name."""
     if not isinstance(value, list):
         raise rd.fail("obstacles", f"expected [[obstacles]] tables, got {value!r}", value)
@@ -571,10 +609,10 @@ def _obstacles(rd: _Reader, value: Any) -> list[dict[str, Any]]:
     return out
 
 
-def parse_initial(value: Any, reader: _Reader | None = None,
+def parse_initial(value: Any, reader: ConfigReader | None = None,
                   name: str = "optimizer.initial") -> float | list[float]:
     """Validate an initial-interval setting: one positive number or a list of them [s]."""
-    rd = reader or _Reader(None)
+    rd = reader or ConfigReader(None)
     if isinstance(value, list):
         if not value:
             raise rd.fail(name, "expected a number or a non-empty list of intervals [s]", value)

@@ -22,8 +22,9 @@ from typing import Sequence
 
 import numpy as np
 
-from .config import Config
-from .constraints import ConstraintEvaluator, Evaluation, Limits, interval_lower_bounds
+from .config import Config, ConfigReader
+from .constraints import (ConstraintEvaluator, Evaluation, Limits, families,
+                          interval_lower_bounds)
 from .curves import Path as CurvePath
 from .curves import make_curve
 from .exceptions import ConfigError, OptimizerError
@@ -31,7 +32,6 @@ from .optimize import METHODS, Settings, get as get_method, scale_to_feasible
 from .optimize.slsqp import stretch_estimate
 from .results import OptimizerInfo, PlanResult
 from .robot import Arm, RobotModel
-from .units import JOINT_QUANTITIES, to_si
 
 __all__ = ["Problem", "build_problem", "plan", "check", "limits_from_config",
            "interrupted_result"]
@@ -132,19 +132,13 @@ class Problem:
         return arr
 
 
-def _si_pairs(pairs, quantity: str, joint_units: Sequence[str]) -> tuple:
-    """User-unit ``[lower, upper]`` pairs (one per joint) to SI."""
-    return tuple(None if p is None else tuple(float(v) for v in to_si(np.asarray(p, dtype=float),
-                                                                       quantity, u))
-                 for p, u in zip(pairs, joint_units))
-
-
 def limits_from_config(config: Config, robot: RobotModel, scara_limits: dict | None = None
                        ) -> Limits:
     """SI limits from the config's ``[limits]`` (user units), SCARA.DAT and, if asked, the URDF.
 
-    Precedence: a ``[limits]`` entry, then SCARA.DAT's value, then (``from_urdf = true``) the
-    URDF's position/velocity/effort limits. Every joint entry has one pair per planned joint.
+    Precedence: a ``[limits]`` entry, then SCARA.DAT's value (for the families SCARA.DAT
+    gives), then (``from_urdf = true``) the URDF's position/velocity/effort limits. Every
+    per-joint entry has one pair per planned joint. Each family converts its own entry.
 
     Raises:
         ConfigError: an entry's pair count differs from the number of planned joints.
@@ -153,37 +147,29 @@ def limits_from_config(config: Config, robot: RobotModel, scara_limits: dict | N
     values: dict[str, object] = {}
     urdf = robot.urdf_limits() if lc.from_urdf else None
     n = robot.n_joints
-    for name in JOINT_QUANTITIES:
-        given = getattr(lc, name)
-        if given is None and scara_limits is not None:
+    for fam in families():
+        given = lc[fam.name]
+        if given is None and scara_limits is not None and fam.scara_dat:
             # The file's limits pass the same checks as a config's (lower < upper; velocity,
             # acceleration and jerk limits must allow zero).
-            from .config import _Reader
-
-            rd = _Reader(config.robot.scara_dat)
-            given = rd.joint_limits(f"SCARA.DAT {name} limits",
-                                    [list(p) for p in scara_limits[name]])
+            rd = ConfigReader(config.robot.scara_dat)
+            raw = scara_limits[fam.name]
+            given = fam.parse_limit(rd, f"SCARA.DAT {fam.label} limit{'s' if fam.per_joint else ''}",
+                                    [list(p) for p in raw] if fam.limit_kind == "pairs" else raw)
+        if given is not None and fam.limit_kind == "pairs" and len(given) != n:
+            raise ConfigError(
+                f"{config.source or 'config'}: limits.{fam.name}: {len(given)} pair(s) given, "
+                f"but {n} joints are planned ({', '.join(robot.joint_names)}); give one "
+                "[lower, upper] per planned joint ([] for none)", given,
+                field=f"limits.{fam.name}", file=None if config.source is None else
+                str(config.source))
         if given is not None:
-            if len(given) != n:
-                raise ConfigError(
-                    f"{config.source or 'config'}: limits.{name}: {len(given)} pair(s) given, but "
-                    f"{n} joints are planned ({', '.join(robot.joint_names)}); give one "
-                    "[lower, upper] per planned joint ([] for none)", given,
-                    field=f"limits.{name}", file=None if config.source is None else
-                    str(config.source))
-            values[name] = _si_pairs(given, name, robot.joint_units)
-        elif urdf is not None and name in urdf:
-            values[name] = tuple(urdf[name])
-        else:
-            values[name] = (None,) * n
-    tip = lc.tip_acceleration
-    if tip is None and scara_limits is not None:
-        from .config import _Reader
-
-        tip = _Reader(config.robot.scara_dat).number("SCARA.DAT tip acceleration limit",
-                                                      scara_limits["tip_acceleration"],
-                                                      positive=True)
-    return Limits(tip_acceleration=tip, clearance=lc.clearance, tip_speed=lc.tip_speed, **values)
+            values[fam.name] = fam.si_limit(given, robot.joint_units)
+        elif urdf is not None and fam.from_urdf and fam.name in urdf:
+            values[fam.name] = tuple(urdf[fam.name])
+        elif fam.limit_kind == "pairs":
+            values[fam.name] = (None,) * n
+    return Limits(**values)
 
 
 #: [m/rad]: how the angles of a per-point orientation ride along with the control points.

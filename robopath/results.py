@@ -16,10 +16,10 @@ from typing import TYPE_CHECKING, Any, TextIO
 
 import numpy as np
 
-from .constraints import CONSTRAINTS, Evaluation, limit_scale
+from .constraints import Evaluation, Limits, families, family, limit_scale
 from .deviation import path_deviation
 from .spline import JointSpline
-from .units import JOINT_QUANTITIES, csv_unit, to_user, unit
+from .units import to_user, unit
 
 if TYPE_CHECKING:  # pragma: no cover
     from .planner import Problem
@@ -202,30 +202,10 @@ class PlanResult:
                    path_deviation(problem, ev.spline, problem.nearest()))
 
     def constraint_table(self) -> dict[str, dict[str, Any]]:
-        """The contract's ``constraints`` object: extremes and limits per joint, user units."""
-        out: dict[str, dict[str, Any]] = {}
-        for name in CONSTRAINTS:
-            v = self.evaluation.values.get(name)
-            if v is None:
-                continue
-            if name in ("tip_acceleration", "tip_speed"):
-                out[name] = {"max": float(v.max[0]), "upper": _num(v.upper[0])}
-                continue
-            if name == "clearance":
-                out[name] = {"min": float(v.info.get("min", v.min[0])), "max": _num(v.max[0]),
-                             "lower": _num(v.lower[0]), "bound": _num(v.min[0])}
-                continue
-
-            def f(x: float, j: int) -> float | None:
-                # 12 significant digits: the limits come back from radians without binary noise
-                # (239.99999999999997 -> 240.0); far below any physical precision.
-                if not math.isfinite(x):
-                    return None
-                return float(f"{float(to_user(x, name, self.joint_units[j])):.12g}")
-
-            out[name] = {key: [f(x, j) for j, x in enumerate(getattr(v, key))]
-                         for key in ("min", "max", "lower", "upper")}
-        return out
+        """The contract's ``constraints`` object: extremes and limits per joint, user units
+        (each family's :meth:`~robopath.constraints.family.Family.json_entry`)."""
+        return {f.name: f.json_entry(self.evaluation.values[f.name], self.joint_units)
+                for f in families() if f.name in self.evaluation.values}
 
     def binding(self, tolerance: float = 1e-3) -> list[str]:
         """The limits the result sits on: within ``tolerance`` (0.1 %) of the limit's scale.
@@ -236,10 +216,11 @@ class PlanResult:
         """
         out = []
         for name, v in self.evaluation.values.items():
+            fam = family(name)
             scale = limit_scale(v.lower, v.upper)
             for j in range(len(v.max)):
-                who = f"{name} {self.joint_names[j]}" if len(v.max) == len(self.joint_names) \
-                    and name not in ("tip_acceleration", "tip_speed", "clearance") else name
+                who = fam.binding_name(self.joint_names[j] if fam.per_joint and
+                                       j < len(self.joint_names) else None)
                 if np.isfinite(v.upper[j]) and v.upper[j] - v.max[j] <= tolerance * scale[j]:
                     out.append(f"{who} upper")
                 if v.min is not None and np.isfinite(v.lower[j]) and \
@@ -291,9 +272,7 @@ class PlanResult:
         out["notes"] = self.notes
         if self.interrupted:   # written after Ctrl-C: the best feasible point found so far
             out["interrupted"] = True
-        out["units"] = {"time": "s", "length": "m", "angle": "deg", "velocity": "deg/s",
-                        "acceleration": "deg/s^2", "jerk": "deg/s^3", "torque": "N m",
-                        "tip_acceleration": "m/s^2", "prismatic": "m, m/s, m/s^2, m/s^3, N"}
+        out["units"] = units_table()
         return out
 
     def to_json(self) -> str:
@@ -310,31 +289,37 @@ class PlanResult:
         Returns:
             Columns: ``time`` [s], ``position``/``velocity``/``acceleration``/``jerk`` (k, J)
             [deg or m...], and with a robot ``torque`` (k, J) [N m or N], ``tip`` (k, 2 or 3)
-            [m] and ``tip_acceleration`` (k,) [m/s^2].
+            [m], ``tip_acceleration`` (k,) [m/s^2] and every other family the result
+            evaluated that has CSV columns (tip speed, power where limited).
         """
-        return sample_spline(self.spline, per_span, robot, self.joint_units)
+        return sample_spline(self.spline, per_span, robot, self.joint_units,
+                             names=list(self.evaluation.values))
 
     def to_csv(self, robot=None, per_span: int = CSV_SAMPLES_PER_SPAN) -> str:
         """The sampled trajectory as CSV text (see :meth:`sample`).
 
-        Columns: ``time_s``, ``<URDF joint name>_<quantity>_<unit>`` per joint and quantity,
-        then the tip's coordinates named by the plane's axes (``tip_x_m``, ``tip_z_m``; world
-        x, y, z for a non-planar arm) and ``tip_acceleration_m_s2``.
+        Columns: ``time_s``, ``<URDF joint name>_<quantity>_<unit>`` per joint and per-joint
+        family, then the tip's coordinates named by the plane's axes (``tip_x_m``, ``tip_z_m``;
+        world x, y, z for a non-planar arm) and ``<quantity>_<unit>`` per tip family
+        (``tip_acceleration_m_s2``).
         """
         cols = self.sample(per_span, robot)
         header = ["time_s"]
         parts = [cols["time"][:, None]]
-        for key in JOINT_QUANTITIES:
-            if key in cols:
-                header += [f"{n}_{key}_{csv_unit(key, u)}"
-                           for n, u in zip(self.joint_names, self.joint_units)]
-                parts.append(cols[key])
+        csv_families = [f for f in families() if f.name in cols]
+        for fam in csv_families:
+            if fam.per_joint:
+                header += fam.csv_columns(self.joint_names, self.joint_units)
+                parts.append(cols[fam.name])
         if "tip" in cols:
             labels = self.robot.get("plane_labels") if cols["tip"].shape[1] == 2 else None
             labels = labels or (["x", "y"] if cols["tip"].shape[1] == 2 else ["x", "y", "z"])
             header += [f"tip_{lab.replace('-', 'neg')}_m" for lab in labels]
-            header += ["tip_acceleration_m_s2"]
-            parts += [cols["tip"], cols["tip_acceleration"][:, None]]
+            parts.append(cols["tip"])
+        for fam in csv_families:
+            if not fam.per_joint:
+                header += fam.csv_columns(self.joint_names, self.joint_units)
+                parts.append(cols[fam.name][:, None])
         table = np.hstack(parts)
         buf = io.StringIO()
         csv.writer(buf, lineterminator="\n").writerow(header)
@@ -379,64 +364,69 @@ def finite_json(value: Any) -> Any:
 
 
 def sample_spline(sp: JointSpline, per_span: int, robot=None,
-                  joint_units: list[str] | None = None) -> dict[str, np.ndarray]:
-    """Columns of a sampled trajectory in user units (see :meth:`PlanResult.sample`)."""
+                  joint_units: list[str] | None = None,
+                  names: list[str] | None = None) -> dict[str, np.ndarray]:
+    """Columns of a sampled trajectory in user units (see :meth:`PlanResult.sample`).
+
+    Args:
+        sp: the joint spline.
+        per_span: samples per interval, both ends included.
+        robot: the robot model (None: the joint quantities only).
+        joint_units: ``"deg"`` or ``"m"`` per joint.
+        names: the families to sample beyond those always sampled (every family with CSV
+            columns that needs no limit to be evaluated: the joint quantities, torque, tip
+            acceleration); a family that needs the robot is sampled only with one.
+    """
     units = joint_units or (list(robot.joint_units) if robot is not None else
                             ["deg"] * sp.n_joints)
     t = sp.sample_times(per_span)
-    q, v, a = sp.state(t)
-    cols = {"time": t, "position": to_user(q, "position", units),
-            "velocity": to_user(v, "velocity", units),
-            "acceleration": to_user(a, "acceleration", units),
-            "jerk": to_user(sp(t, 3), "jerk", units)}
+    state = sp.state(t)
+    cols: dict[str, np.ndarray] = {"time": t}
+    wanted = set(names or ())
+    for fam in families():
+        if not fam.csv or (fam.name not in wanted and not _always_sampled(fam)):
+            continue
+        values = fam.sample(sp, t, state, robot)
+        if values is None:          # a sampled family without the robot
+            continue
+        cols[fam.name] = fam.to_user(values, units) if fam.per_joint else \
+            np.asarray(values)[:, 0]
     if robot is not None:
-        cols["torque"] = robot.torques(q, v, a)
-        cols["tip"] = robot.forward_kinematics(q)
-        acc = robot.tip_acceleration(q, v, a, method="closed-form")
-        cols["tip_acceleration"] = np.linalg.norm(acc, axis=1)
+        cols["tip"] = robot.forward_kinematics(state[0])
     return cols
 
 
+def _always_sampled(fam) -> bool:
+    """Reported whether or not limited: the exact families, and the sampled ones that apply
+    without a limit (torque, tip acceleration)."""
+    return not fam.sampled or fam.active(None, Limits())
+
+
+def units_table() -> dict[str, Any]:
+    """The result JSON's ``units``: time, length, angle and each family's unit (a revolute
+    joint's; ``prismatic``: the linear joints' units in table order)."""
+    out: dict[str, Any] = {"time": "s", "length": "m", "angle": "deg"}
+    for fam in families():
+        if fam.name != "position":
+            out[fam.name] = fam.unit("deg")
+    out["prismatic"] = ", ".join(fam.unit("m") for fam in families() if fam.per_joint)
+    return out
 
 
 def _user_violations(ev: Evaluation, names: list[str] | None = None,
                      joint_units: list[str] | None = None) -> list[str]:
     out = []
     for v in ev.values.values():
-        bad = [j for j in range(len(v.max)) if not np.isfinite(v.max[j]) or
+        n = len(v.max)
+        jn = names or [f"joint {j + 1}" for j in range(n)]
+        ju = joint_units or ["deg"] * n
+        bad = [j for j in range(n) if not np.isfinite(v.max[j]) or
                (v.min is not None and not np.isfinite(v.min[j]))]
         for j in bad:  # an overflow (intervals far too short): never feasible, always listed
             who = v.name if v.min is None else f"{v.name} of {(names or ['?'] * (j + 1))[j]}"
             out.append(f"{who.replace('_', ' ')}: not a finite number (the intervals are too "
                        "short or too long for the arithmetic)")
-        n = len(v.max)
-        jn = names or [f"joint {j + 1}" for j in range(n)]
-        ju = joint_units or ["deg"] * n
-        for j in range(n):
-            if v.min is None or v.name == "clearance":
-                label, u, f = v.name.replace("_", " "), unit(v.name), float
-            else:
-                label = f"{v.name} of {jn[j]}"
-                u = unit(v.name, ju[j])
-                f = (lambda x, name=v.name, uu=ju[j]: float(to_user(x, name, uu)))
-            if v.max[j] > v.upper[j]:
-                t = "" if v.t_max is None else f" at t = {v.t_max[j]:.4g} s"
-                out.append(f"{label}: max {f(v.max[j]):.6g} {u} > upper limit "
-                           f"{f(v.upper[j]):.6g} {u}{t}")
-            if v.min is not None and v.min[j] < v.lower[j]:
-                if v.name == "clearance" and "bound" in v.info and v.info.get("link"):
-                    # What the certified re-check found: a collision, an approach closer
-                    # than the limit, or only its certified bound below it.
-                    from .robot.collision import clearance_violation
-
-                    out.append(clearance_violation(v.info, float(v.lower[j])))
-                    continue
-                t = "" if v.t_min is None else f" at t = {v.t_min[j]:.4g} s"
-                what = ""
-                if v.info.get("link"):
-                    what = f" (link {v.info['link']!r} and {v.info['obstacle_label']})"
-                out.append(f"{label}: min {f(v.min[j]):.6g} {u} < lower limit "
-                           f"{f(v.lower[j]):.6g} {u}{t}{what}")
+        out += family(v.name).violation_lines(v, jn, ju)
     return out
 
 

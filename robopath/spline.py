@@ -17,8 +17,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.linalg.lapack import dgtsv
 
-__all__ = ["JointSpline", "knot_accelerations", "knot_accelerations_batch", "rest_knots",
-           "BOUNDARIES"]
+__all__ = ["JointSpline", "SplineBatch", "knot_accelerations", "knot_accelerations_batch",
+           "rest_knots", "BOUNDARIES"]
 
 #: The spline's end conditions: "clamped" (zero end velocity, the thesis's eq. 3.26) or
 #: "rest" (zero end velocity and acceleration, with two virtual knots; Lin, Chang & Luh 1983).
@@ -296,3 +296,82 @@ class JointSpline:
         frac = np.linspace(0.0, 1.0, per_span)[:-1]
         t = (self.times[:-1, None] + self.h[:, None] * frac[None, :]).reshape(-1)
         return np.concatenate([t, [self.times[-1]]])
+
+
+class SplineBatch:
+    """Many sets of intervals through the same clamped knots, for the batched checks.
+
+    The optimisers' hot path (:meth:`robopath.constraints.ConstraintEvaluator.violation_batch`)
+    solves the B tridiagonal systems of eq. 3.26 at once and lets each exact family take its
+    extremes from the knot and span quantities below (their own batched closed forms:
+    :meth:`robopath.constraints.family.ExactFamily.batch_extremes`). Each quantity is computed
+    on first use.
+
+    Args:
+        knots: joint knots, (n, J) [rad, m].
+        H: knot intervals, (B, n-1) [s].
+
+    Attributes:
+        size: B.
+        knots, H: as given.
+    """
+
+    def __init__(self, knots: np.ndarray, H: np.ndarray) -> None:
+        self.knots = np.asarray(knots, dtype=float)
+        self.H = np.atleast_2d(np.asarray(H, dtype=float))
+        self.size = self.H.shape[0]
+        self._cache: dict[str, np.ndarray] = {}
+
+    def _get(self, name: str) -> np.ndarray:
+        if name not in self._cache:
+            self._compute()
+        return self._cache[name]
+
+    def _compute(self) -> None:
+        hh = self.H[:, :, None]
+        slope = np.diff(self.knots, axis=0)[None] / hh
+        acc = knot_accelerations_batch(self.knots, self.H)       # eq. 3.26
+        a0, a1 = acc[:, :-1], acc[:, 1:]
+        da = a1 - a0
+        v0 = slope - hh * (2 * a0 + a1) / 6                      # eq. 3.29 at t_i
+        v1 = slope + hh * (a0 + 2 * a1) / 6                      # eq. 3.29 at t_i+1
+        with np.errstate(divide="ignore", invalid="ignore"):
+            vbar = np.where(a0 * a1 < 0, v0 - a0 * a0 * hh / (2 * da), v0)   # eq. 4.11
+        self._cache.update(acc=acc, jerk=da / hh, v0=v0, v1=v1, vbar=vbar)  # jerk: eq. 3.30
+
+    @property
+    def acc(self) -> np.ndarray:
+        """Knot accelerations (B, n, J)."""
+        return self._get("acc")
+
+    @property
+    def jerk(self) -> np.ndarray:
+        """Each span's jerk (B, n-1, J)."""
+        return self._get("jerk")
+
+    @property
+    def v0(self) -> np.ndarray:
+        """Each span's velocity at its start (B, n-1, J)."""
+        return self._get("v0")
+
+    @property
+    def v1(self) -> np.ndarray:
+        """Each span's velocity at its end (B, n-1, J)."""
+        return self._get("v1")
+
+    @property
+    def vbar(self) -> np.ndarray:
+        """Each span's velocity where its acceleration crosses zero, else at its start."""
+        return self._get("vbar")
+
+    def velocity_range(self) -> tuple[np.ndarray, np.ndarray]:
+        """Each span's least and largest velocity (B, n-1, J) (exact: eq. 4.11)."""
+        if "vmin" not in self._cache:
+            v0, v1, vbar = self.v0, self.v1, self.vbar
+            self._cache["vmax"] = np.maximum(np.maximum(v0, v1), vbar)
+            self._cache["vmin"] = np.minimum(np.minimum(v0, v1), vbar)
+        return self._cache["vmin"], self._cache["vmax"]
+
+    def spline(self, b: int) -> "JointSpline":
+        """The spline of the ``b``-th set of intervals."""
+        return JointSpline.fit(self.knots, self.H[b])

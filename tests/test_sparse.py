@@ -36,7 +36,7 @@ from scipy import sparse
 from conftest import CONFIGS, ROOT, URDF
 from robopath.config import config_from_dict
 from robopath.constraints.family import family
-from robopath.constraints.sparse import SparseTiming
+from robopath.optimize.programme import SparseTiming
 from robopath.interrupt import run_interruptible
 from robopath.optimize import auto
 from robopath.planner import build_problem, check, plan
@@ -87,8 +87,11 @@ HESS_STEP = 1e-5        # central differences of J^T lam
 
 def row_kinds(nlp: SparseTiming) -> np.ndarray:
     kinds = np.empty(nlp.ng, dtype=object)
-    for b in nlp._blocks:
-        kinds[b["rows"]] = b["kind"] + (":" + b["family"].name if "family" in b else "")
+    for b in nlp.blocks:
+        if b["kind"] == "exact":      # an exact family's rows: named by the family
+            kinds[b["rows"]] = b["family"].name
+        else:
+            kinds[b["rows"]] = b["kind"] + (":" + b["family"].name if "family" in b else "")
     return kinds
 
 
@@ -719,7 +722,7 @@ def test_predicted_stretch_is_verified_where_gravity_breaks_the_law(tmp_path):
 
 
 def test_the_programme_grid_is_as_dense_in_time_as_an_eight_span_path():
-    from robopath.constraints.sparse import grid_samples
+    from robopath.optimize.programme import grid_samples
 
     assert grid_samples(16, 8) == 16 and grid_samples(16, 12) == 11
     assert grid_samples(16, 32) == 4 and grid_samples(16, 256) == 4
@@ -732,7 +735,7 @@ def test_the_programme_grid_is_as_dense_in_time_as_an_eight_span_path():
 def test_the_sparse_grid_reaches_the_full_grid_optimum(monkeypatch):
     """65 knots: 4 samples per span in the programme (its default there) and the evaluator's
     16 give the same T."""
-    import robopath.constraints.sparse as sparse_mod
+    import robopath.optimize.programme as sparse_mod
 
     problem = problem_of(samples=65)
     coarse = plan(problem, method="ipopt")

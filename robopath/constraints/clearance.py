@@ -14,12 +14,12 @@ therefore not missed.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
-from ..robot.collision import Clearance
-from .family import SampledFamily, register
+from ..units import fixed
+from .family import Panel, SampledFamily, register
 from .position import Position
 from .velocity import Velocity
 
@@ -30,10 +30,6 @@ __all__ = ["Clearance", "certified_min", "OPTIMISER_MARGIN", "CERTIFY_TOLERANCE"
 OPTIMISER_MARGIN = 1e-4
 #: The certified minimum is within this of the true one [m].
 CERTIFY_TOLERANCE = 5e-5
-
-
-#: The certified result (one dataclass with the robot's distance queries).
-ClearanceResult = Clearance
 
 
 def speed_bound(model, spline) -> np.ndarray:
@@ -47,7 +43,7 @@ def speed_bound(model, spline) -> np.ndarray:
 
 
 def certified_min(model, spline, samples_per_span: int = 16, tol: float = CERTIFY_TOLERANCE,
-                  max_evaluations: int = 200000) -> ClearanceResult:
+                  max_evaluations: int = 200000):
     """The least distance over the whole trajectory, certified within ``tol`` [m].
 
     Args:
@@ -58,8 +54,11 @@ def certified_min(model, spline, samples_per_span: int = 16, tol: float = CERTIF
         max_evaluations: a cap on distance queries (the bound then stays as far as reached).
 
     Returns:
-        The least distance found, its certified lower bound, where and when.
+        The least distance found, its certified lower bound, where and when
+        (:class:`robopath.robot.collision.Clearance`).
     """
+    from ..robot.collision import Clearance as ClearanceResult   # the robot's result type
+
     t = spline.sample_times(samples_per_span)
     d_all = model.pair_distances(spline(t))
     d = d_all.min(axis=1)
@@ -97,10 +96,17 @@ class Clearance(SampledFamily):
     """The least distance between the arm and the obstacles [m] (lower limit only)."""
 
     name = "clearance"
+    order = 80
+    dimension = fixed("m")
     time_power = 0
     second_order = ("q",)           # a function of the positions only
     per_joint = False
     two_sided = True
+    limit_kind = "lower"
+    #: With obstacles and no limit given: no contact.
+    default_lower = 0.0
+    csv = False                      # a distance query per sample: reported by its minimum
+    plot = Panel("clearance.png", "clearance", 7, "clearance")
     optimiser_margin = OPTIMISER_MARGIN
     #: The gradient optimiser measures clearance margins in at least this [m] (a limit of 0 or
     #: 0.1 mm would make its feasibility test sub-nanometre).
@@ -111,13 +117,36 @@ class Clearance(SampledFamily):
     def active(self, robot, limits) -> bool:
         return getattr(robot, "clearance_model", None) is not None
 
-    def bounds(self, limits, n_joints):
-        value = 0.0 if limits.clearance is None else float(limits.clearance)
-        return np.array([value]), np.array([np.inf])
-
     def columns(self, robot, q, v, a, tip_method):
         return robot.clearance_model.distances(q)[:, None]
 
     def certified(self, evaluator, sp):
         res = certified_min(evaluator.robot.clearance_model, sp, evaluator.samples_per_span)
         return res
+
+    def json_entry(self, v, joint_units):
+        return {"min": float(v.info.get("min", v.min[0])), "max": _num(v.max[0]),
+                "lower": _num(v.lower[0]), "bound": _num(v.min[0])}
+
+    def table_rows(self, entry, v, joint_names, joint_units):
+        info = v.info if v is not None else {}
+        where = f" ({info['link']} / {info['obstacle_label']})" if info else ""
+        return [(f"clearance [m]{where}", entry["min"], None, entry["lower"], None, 4)]
+
+    def violation_lines(self, v, joint_names, joint_units):
+        if v.min[0] < v.lower[0] and "bound" in v.info and v.info.get("link"):
+            # What the certified re-check found: a collision, an approach closer than the
+            # limit, or only its certified bound below it.
+            from ..robot.collision import clearance_violation
+
+            return [clearance_violation(v.info, float(v.lower[0]))]
+        return super().violation_lines(v, joint_names, joint_units)
+
+    def violation_detail(self, v: Any) -> str:
+        if v.info.get("link"):
+            return f" (link {v.info['link']!r} and {v.info['obstacle_label']})"
+        return ""
+
+
+def _num(x: float) -> float | None:
+    return float(x) if np.isfinite(x) else None

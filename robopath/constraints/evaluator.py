@@ -11,9 +11,10 @@ finished by a parabola through the three best points. The reported extreme is wi
 the true one (tested against sampling at 4000 points per span). Every sampled local extreme
 within 2 % of the worst is refined, since an optimum puts several peaks on a limit at once.
 
-The optimisers' hot path, :meth:`ConstraintEvaluator.violation_batch`, fuses the four exact
-kinematic families into one batched pass (:meth:`ConstraintEvaluator._kinematic_excess`);
-property tests assert it agrees with the families' own candidates.
+The optimisers' hot path, :meth:`ConstraintEvaluator.violation_batch`, checks the exact
+families for many sets of intervals in one batched pass (:class:`~robopath.spline.SplineBatch`,
+each family's :meth:`~robopath.constraints.family.ExactFamily.batch_extremes`); property tests
+assert it agrees with the families' own candidates.
 
 Everything here is SI (rad, rad/s, ..., N m, m/s^2).
 """
@@ -25,8 +26,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .. import interrupt as _interrupt
-from ..spline import JointSpline, knot_accelerations_batch
-from .family import families, family
+from ..spline import JointSpline, SplineBatch
+from .family import families
 from .limits import Limits, ScaledLimits, limit_scale
 from .values import ConstraintValues, Evaluation
 
@@ -34,10 +35,6 @@ if TYPE_CHECKING:  # pragma: no cover
     from ..robot import RobotModel
 
 __all__ = ["ConstraintEvaluator"]
-
-#: The exact families the fused kinematic check covers, in its row order.
-_FUSED = ("position", "velocity", "acceleration", "jerk")
-
 
 class ConstraintEvaluator:
     """Evaluates every constraint of a trajectory through fixed joint knots.
@@ -57,6 +54,13 @@ class ConstraintEvaluator:
         certify: replace sampled extremes by certified ones where a family has them
             (clearance; the independent re-check). Otherwise such families are held
             ``optimiser_margin`` inside their limits.
+
+    Attributes:
+        exact: the exact families (every one, constrained or not).
+        sampled: the sampled families that apply to the robot and the limits.
+        bounds: ``{family: (lower, upper)}`` per column [SI] as the optimisers see them (a
+            family's ``optimiser_margin`` added unless certifying).
+        columns: where each sampled family's columns start among :meth:`dynamics`' columns.
     """
 
     def __init__(self, knots: np.ndarray, limits: Limits, robot: "RobotModel | None" = None,
@@ -76,42 +80,40 @@ class ConstraintEvaluator:
             raise ValueError(f"boundary must be 'clamped' or 'rest', got {boundary!r}")
         self.boundary = boundary
         self.n_joints = self.knots.shape[1]
-        self._exact = [f for f in families() if not f.sampled]
-        self._sampled = [f for f in families() if f.sampled and f.active(robot, limits)] \
+        self.exact = [f for f in families() if not f.sampled]
+        self.sampled = [f for f in families() if f.sampled and f.active(robot, limits)] \
             if robot is not None else []
-        self._bounds = {f.name: f.bounds(limits, self.n_joints) for f in families()}
+        self.bounds = {f.name: f.bounds(limits, self.n_joints) for f in families()}
         if not self.certify:
-            for f in self._sampled:
-                margin = getattr(f, "optimiser_margin", 0.0)
-                if margin:
-                    lo, up = self._bounds[f.name]
-                    self._bounds[f.name] = (np.where(np.isfinite(lo), lo + margin, lo), up)
+            for f in self.sampled:
+                if f.optimiser_margin:
+                    lo, up = self.bounds[f.name]
+                    self.bounds[f.name] = (np.where(np.isfinite(lo), lo + f.optimiser_margin,
+                                                    lo), up)
         self.evaluations = 0
-        # For the fast violation(): limits stacked as (4, J) for position, velocity,
-        # acceleration, jerk (the fused kinematic check), then the sampled families' columns
-        # side by side; the inverse magnitudes scale the excesses.
-        self._kin_limits = ScaledLimits(np.array([self._bounds[n][0] for n in _FUSED]),
-                                        np.array([self._bounds[n][1] for n in _FUSED]))
-        widths = [f.width(self.n_joints) for f in self._sampled]
-        self._columns = np.cumsum([0] + widths)
+        # For the fast violation(): the exact families' limits stacked as (F, J), then the
+        # sampled families' columns side by side; the inverse magnitudes scale the excesses.
+        self._kin_limits = ScaledLimits(np.array([self.bounds[f.name][0] for f in self.exact]),
+                                        np.array([self.bounds[f.name][1] for f in self.exact]))
+        #: The exact families whose batched extremes are outer bounds (position).
+        self._bound_rows = np.array([f.batch_bound for f in self.exact], dtype=bool)
+        widths = [f.width(self.n_joints) for f in self.sampled]
+        self.columns = np.cumsum([0] + widths)
         # Sampled extremes are refined when within 5 % of a limit, or within a family's
         # `refine_within` (clearance: a dip between samples can be deep) [its units].
-        self._near = np.concatenate([np.full(w, getattr(f, "refine_within", 0.0))
-                                     for f, w in zip(self._sampled, widths)] or [np.zeros(0)])
+        self._near = np.concatenate([np.full(w, f.refine_within)
+                                     for f, w in zip(self.sampled, widths)] or [np.zeros(0)])
         self._dyn_limits = ScaledLimits(
-            np.concatenate([self._bounds[f.name][0] for f in self._sampled] or [np.zeros(0)]),
-            np.concatenate([self._bounds[f.name][1] for f in self._sampled] or [np.zeros(0)]))
-        self._dq = np.diff(self.knots, axis=0)
-        self._kmax = np.maximum(self.knots[:-1], self.knots[1:])
-        self._kmin = np.minimum(self.knots[:-1], self.knots[1:])
+            np.concatenate([self.bounds[f.name][0] for f in self.sampled] or [np.zeros(0)]),
+            np.concatenate([self.bounds[f.name][1] for f in self.sampled] or [np.zeros(0)]))
 
     # ----------------------------------------------------------------- dynamics helpers
-    def _dynamics(self, spline: JointSpline, t: np.ndarray) -> np.ndarray:
+    def dynamics(self, spline: JointSpline, t: np.ndarray) -> np.ndarray:
         """The sampled families' columns side by side (torque of each joint [N m], then the
-        tip acceleration magnitude [m/s^2]), at the times ``t``."""
+        tip acceleration magnitude [m/s^2], ...), at the times ``t``."""
         q, v, a = spline.state(t)
         return np.column_stack([f.columns(self.robot, q, v, a, self.tip_method)
-                                for f in self._sampled])
+                                for f in self.sampled])
 
     def _dynamics_extremes(self, spline: JointSpline) -> tuple:
         """Sampled (and refined) extremes of the torques and the tip acceleration.
@@ -120,7 +122,7 @@ class ConstraintEvaluator:
             ``(min, max, t_min, t_max)`` per column of :meth:`_dynamics`.
         """
         t = spline.sample_times(self.samples_per_span)
-        vals = self._dynamics(spline, t)                         # (k, J + 1)
+        vals = self.dynamics(spline, t)                         # (k, J + 1)
         ncol = vals.shape[1]
         mins, maxs = vals.min(axis=0), vals.max(axis=0)
         tmin, tmax = t[vals.argmin(axis=0)], t[vals.argmax(axis=0)]
@@ -134,7 +136,7 @@ class ConstraintEvaluator:
         jobs = []
         span = np.maximum(maxs - mins, 1e-12)
         two_sided = np.concatenate([np.full(f.width(self.n_joints), f.two_sided)
-                                    for f in self._sampled])
+                                    for f in self.sampled])
         for c in range(ncol):
             signs = (1.0, -1.0) if two_sided[c] else (1.0,)   # a magnitude: max only
             for s in signs:
@@ -149,7 +151,7 @@ class ConstraintEvaluator:
         dt = float(np.max(spline.h)) / (self.samples_per_span - 1)
         offsets = np.linspace(-1.0, 1.0, 33) * dt
         grid = np.clip(np.array([t0 + offsets for _, _, t0 in jobs]), 0.0, spline.duration)
-        fine = self._dynamics(spline, grid.reshape(-1)).reshape(len(jobs), len(offsets), ncol)
+        fine = self.dynamics(spline, grid.reshape(-1)).reshape(len(jobs), len(offsets), ncol)
         for k, (c, s, _) in enumerate(jobs):
             g, f = grid[k], s * fine[k, :, c]
             i = int(np.argmax(f))
@@ -193,18 +195,18 @@ class ConstraintEvaluator:
         sp = self._fit(h)
         ev = Evaluation(h.copy(), sp)
         cols = np.arange(self.n_joints)
-        for fam in self._exact:
+        for fam in self.exact:
             cand, cand_t = fam.candidates(sp)
             imin, imax = cand.argmin(axis=0), cand.argmax(axis=0)
-            lower, upper = self._bounds[fam.name]
+            lower, upper = self.bounds[fam.name]
             ev.values[fam.name] = ConstraintValues(fam.name, cand[imin, cols], cand[imax, cols],
                                                    lower, upper, cand_t[imin, cols],
                                                    cand_t[imax, cols])
-        if self._sampled:
+        if self.sampled:
             mn, mx, tmn, tmx = self._dynamics_extremes(sp)
-            for k, fam in enumerate(self._sampled):
-                c = slice(self._columns[k], self._columns[k + 1])
-                lower, upper = self._bounds[fam.name]
+            for k, fam in enumerate(self.sampled):
+                c = slice(self.columns[k], self.columns[k + 1])
+                lower, upper = self.bounds[fam.name]
                 ev.values[fam.name] = ConstraintValues(
                     fam.name, mn[c] if fam.two_sided else None, mx[c], lower, upper,
                     tmn[c] if fam.two_sided else None, tmx[c])
@@ -218,49 +220,41 @@ class ConstraintEvaluator:
         return ev
 
     def _kinematic_excess(self, H: np.ndarray) -> np.ndarray:
-        if self.boundary == "rest":  # the knots depend on h: exact candidates, row by row
-            rows = []
-            for hb in H:
-                sp = self._fit(hb)
-                mins = np.stack([family(n).candidates(sp)[0].min(0) for n in _FUSED])
-                maxs = np.stack([family(n).candidates(sp)[0].max(0) for n in _FUSED])
-                rows.append(self._kin_limits.excess(mins, maxs))
-            return np.stack(rows)
-        return self._kinematic_excess_clamped(H)
+        """Relative excess of the exact families' limits for many sets of intervals at once.
 
-    def _kinematic_excess_clamped(self, H: np.ndarray) -> np.ndarray:
-        """Relative excess of the kinematic limits for many sets of intervals at once.
-
-        The optimisers' hot path, fused and batched: the same extremes as
-        the exact families' candidates (acceleration at the knots, jerk per span, velocity at the
-        knots and at the acceleration's zeros), for B interval vectors in one pass; their B
-        tridiagonal systems (eq. 3.26) are solved as one block-diagonal system by LAPACK.
-        Position is tested against a rigorous bound (each span stays within its knots widened
-        by max |velocity| x h); :meth:`violation_batch` computes the exact position extremes
-        where that bound reaches a limit.
+        The optimisers' hot path, batched: each family's extremes over the B interval vectors
+        from one :class:`~robopath.spline.SplineBatch` (its B tridiagonal systems, eq. 3.26,
+        solved as one block-diagonal system by LAPACK), by the family's
+        :meth:`~robopath.constraints.family.ExactFamily.batch_extremes`. A family whose batched
+        extremes are a bound (position: each span within its knots widened by max |velocity|
+        x h) has its exact extremes computed by :meth:`violation_batch` where that bound
+        reaches a limit. At rest the knots depend on ``h``: exact candidates, row by row.
 
         Args:
             H: knot intervals, (B, n-1) [s].
 
         Returns:
-            (B, 4, J) relative excesses of position (the bound), velocity, acceleration, jerk.
+            (B, F, J) relative excesses of the F exact families (in registry order).
         """
-        hh = H[:, :, None]
-        slope = self._dq[None] / hh
-        acc = knot_accelerations_batch(self.knots, H)            # eq. 3.26
-        a0, a1 = acc[:, :-1], acc[:, 1:]
-        da = a1 - a0
-        jerk = da / hh                                          # eq. 3.30
-        v0 = slope - hh * (2 * a0 + a1) / 6                     # eq. 3.29 at t_i
-        v1 = slope + hh * (a0 + 2 * a1) / 6                     # eq. 3.29 at t_i+1
-        with np.errstate(divide="ignore", invalid="ignore"):
-            vbar = np.where(a0 * a1 < 0, v0 - a0 * a0 * hh / (2 * da), v0)   # eq. 4.11
-        vmax = np.maximum(np.maximum(v0, v1), vbar)
-        vmin = np.minimum(np.minimum(v0, v1), vbar)
-        reach = np.maximum(vmax, -vmin) * hh
-        maxs = np.stack([(self._kmax + reach).max(1), vmax.max(1), acc.max(1), jerk.max(1)], 1)
-        mins = np.stack([(self._kmin - reach).min(1), vmin.min(1), acc.min(1), jerk.min(1)], 1)
-        return self._kin_limits.excess(mins, maxs)
+        if self.boundary == "rest":
+            rows = []
+            for hb in H:
+                sp = self._fit(hb)
+                cands = [f.candidates(sp)[0] for f in self.exact]
+                rows.append(self._kin_limits.excess(np.stack([c.min(0) for c in cands]),
+                                                    np.stack([c.max(0) for c in cands])))
+            return np.stack(rows)
+        batch = SplineBatch(self.knots, H)
+        ext = [f.batch_extremes(batch) for f in self.exact]
+        return self._kin_limits.excess(np.stack([e[0] for e in ext], 1),
+                                       np.stack([e[1] for e in ext], 1))
+
+    def _split(self, excess: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The excesses of the bounded families (B,) and of the others (B,)."""
+        B = len(excess)   # contiguous rows: the same sums whatever the batch size
+        bound = np.ascontiguousarray(excess[:, self._bound_rows]).reshape(B, -1).sum(axis=1)
+        others = np.ascontiguousarray(excess[:, ~self._bound_rows]).reshape(B, -1).sum(axis=1)
+        return bound, others
 
     def screen_batch(self, H: np.ndarray) -> np.ndarray:
         """The kinematic part of :meth:`violation` for many sets of intervals at once.
@@ -279,9 +273,8 @@ class ConstraintEvaluator:
         _interrupt.check()
         H = np.atleast_2d(np.asarray(H, dtype=float))
         self.evaluations += len(H)
-        excess = self._kinematic_excess(H)
-        others = excess[:, 1:].sum(axis=(1, 2))
-        out = excess[:, 0].sum(axis=1) + others
+        bound, others = self._split(self._kinematic_excess(H))
+        out = bound + others
         out[others == 0] = np.nan
         return out
 
@@ -290,26 +283,31 @@ class ConstraintEvaluator:
         _interrupt.check()
         H = np.atleast_2d(np.asarray(H, dtype=float))
         self.evaluations += len(H)
-        excess = self._kinematic_excess(H)
-        others = excess[:, 1:].sum(axis=(1, 2))
-        out = excess[:, 0].sum(axis=1) + others
+        bound, others = self._split(self._kinematic_excess(H))
+        out = bound + others
         for b in np.flatnonzero(others == 0):
             sp = None
-            if np.any(excess[b, 0] > 0):
-                # The position bound reaches a limit while everything else holds: exact
+            if bound[b] > 0:
+                # A bound (position's) reaches a limit while everything else holds: exact
                 # extremes. (When another limit is exceeded the bound's excess stands in for the
-                # position term: the point is infeasible either way.)
+                # exact term: the point is infeasible either way.)
                 sp = self._fit(H[b])
-                cand = family("position").candidates(sp)[0]
-                out[b] = float(self._kin_limits.excess(cand.min(0)[None], cand.max(0)[None],
-                                                       rows=1).sum())
+                out[b] = self._exact_excess(sp)
             if out[b] == 0 and self.robot is not None:
                 out[b] = self._dynamic_excess(sp or self._fit(H[b]))
         return out
 
+    def _exact_excess(self, sp: JointSpline) -> float:
+        """Relative excess of the bounded exact families' limits, from their candidates."""
+        rows = np.flatnonzero(self._bound_rows)
+        cands = [self.exact[i].candidates(sp)[0] for i in rows]
+        lim = ScaledLimits(self._kin_limits.raw_lower[rows], self._kin_limits.raw_upper[rows])
+        return float(lim.excess(np.stack([c.min(0) for c in cands]),
+                                np.stack([c.max(0) for c in cands])).sum())
+
     def _dynamic_excess(self, sp: JointSpline) -> float:
         """Relative excess of the torque and tip limits (sampled; refined within 5 %)."""
-        vals = self._dynamics(sp, sp.sample_times(self.samples_per_span))
+        vals = self.dynamics(sp, sp.sample_times(self.samples_per_span))
         mn, mx = vals.min(axis=0), vals.max(axis=0)
         if self.refine and self._dyn_limits.near(mn, mx, 0.05, self._near):
             mn, mx, _, _ = self._dynamics_extremes(sp)
@@ -362,17 +360,17 @@ class ConstraintEvaluator:
                 if np.isfinite(lower[j]):
                     terms.append((values[:, j] - lower[j]) / scale[j])
 
-        for fam in self._exact:
-            lower, upper = self._bounds[fam.name]
+        for fam in self.exact:
+            lower, upper = self.bounds[fam.name]
             if np.any(np.isfinite(lower)) or np.any(np.isfinite(upper)):
                 add(fam.smooth(sp), lower, upper)
-        if self._sampled:
-            dyn = self._dynamics(sp, sp.sample_times(self.samples_per_span))
-            for k, fam in enumerate(self._sampled):
-                lower, upper = self._bounds[fam.name]
+        if self.sampled:
+            dyn = self.dynamics(sp, sp.sample_times(self.samples_per_span))
+            for k, fam in enumerate(self.sampled):
+                lower, upper = self.bounds[fam.name]
                 # A family held inside its limit (clearance) is held once more on this fixed
                 # grid, which can miss the refined minimum between its samples.
-                lower = lower + getattr(fam, "optimiser_margin", 0.0)
-                add(dyn[:, self._columns[k]:self._columns[k + 1]], lower, upper,
-                    getattr(fam, "margin_scale", 0.0))
+                lower = lower + fam.optimiser_margin
+                add(dyn[:, self.columns[k]:self.columns[k + 1]], lower, upper,
+                    fam.margin_scale)
         return np.concatenate(terms) if terms else np.zeros(1)

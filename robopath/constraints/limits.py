@@ -2,61 +2,81 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Mapping
+from typing import Any, Iterator
 
 import numpy as np
 
-from ..units import JOINT_QUANTITIES
+from .family import families, family
 
-__all__ = ["Bound", "Limits", "JOINT_CONSTRAINTS", "limit_scale", "ScaledLimits",
-           "interval_lower_bounds"]
-
-#: The per-joint limit entries, in table order (the one list: :data:`robopath.units.JOINT_QUANTITIES`).
-JOINT_CONSTRAINTS = JOINT_QUANTITIES
+__all__ = ["Bound", "Limits", "limit_scale", "ScaledLimits", "interval_lower_bounds"]
 
 Bound = tuple[float, float] | None
 
 
-@dataclass(frozen=True)
-class Limits:
-    """Limits on the planned joints, SI units; ``None`` means not constrained.
+class Limits(Mapping):
+    """Limits on the planned joints, SI units, keyed by constraint family name.
 
-    Attributes:
-        position: ``(lower, upper)`` or None per joint [rad].
-        velocity: per joint [rad/s].
-        acceleration: per joint [rad/s^2].
-        jerk: per joint [rad/s^3].
-        torque: per joint [N m].
-        tip_acceleration: bound on the magnitude of the tip's linear acceleration [m/s^2].
-        tip_speed: bound on the tip's speed along the path [m/s].
-        clearance: the least distance between the arm and the obstacles [m] (used only when
-            the robot has obstacles; None there means 0, no contact).
+    Every registered family has an entry (:mod:`robopath.constraints.family`): for a per-joint
+    family (position [rad], velocity [rad/s], acceleration, jerk, torque [N m], ...) a tuple of
+    ``(lower, upper)`` or None per joint, ``()`` where none is given; for a tip family one
+    number or None (tip acceleration [m/s^2], tip speed [m/s], clearance [m]). Entries read as
+    attributes too (``limits.velocity``). Immutable: :meth:`replace` makes a changed copy.
+
+    Args:
+        **entries: SI entries by family name; the others are unconstrained.
+
+    Raises:
+        TypeError: a name that is no registered family.
+        ValueError: an entry that is not a finite ``lower < upper`` pair.
     """
 
-    position: tuple[Bound, ...] = (None, None)
-    velocity: tuple[Bound, ...] = (None, None)
-    acceleration: tuple[Bound, ...] = (None, None)
-    jerk: tuple[Bound, ...] = (None, None)
-    torque: tuple[Bound, ...] = (None, None)
-    tip_acceleration: float | None = None
-    clearance: float | None = None
-    tip_speed: float | None = None
+    def __init__(self, **entries: Any) -> None:
+        known = {f.name: f for f in families()}
+        unknown = sorted(set(entries) - set(known))
+        if unknown:
+            raise TypeError(f"Limits: no constraint family {', '.join(map(repr, unknown))} "
+                            f"(known: {', '.join(known)})")
+        values = {name: f.check_limit(entries[name]) if name in entries else f.default_limit()
+                  for name, f in known.items()}
+        object.__setattr__(self, "_values", values)
 
-    def __post_init__(self) -> None:
-        for name in JOINT_CONSTRAINTS:
-            value = getattr(self, name)
-            if value is None:
-                value = (None, None)
-            value = tuple(None if b is None else (float(b[0]), float(b[1])) for b in value)
-            for b in value:
-                if b is not None and not (np.isfinite(b[0]) and np.isfinite(b[1]) and b[0] < b[1]):
-                    raise ValueError(f"limits.{name}: {b} is not a finite [lower, upper] pair "
-                                     "with lower < upper")
-            object.__setattr__(self, name, value)
+    def __getitem__(self, name: str) -> Any:
+        return self._values[name]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._values)
+
+    def __len__(self) -> int:
+        return len(self._values)
+
+    def __getattr__(self, name: str) -> Any:
+        if name.startswith("_"):
+            raise AttributeError(name)
+        try:
+            return self._values[name]
+        except KeyError:
+            raise AttributeError(f"Limits has no entry {name!r}") from None
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        raise AttributeError("Limits is immutable: use replace()")
+
+    def __reduce__(self):
+        return (_rebuild_limits, (dict(self._values),))
+
+    def __repr__(self) -> str:
+        given = {k: v for k, v in self._values.items()
+                 if v not in ((), None) and not (isinstance(v, tuple) and
+                                                 all(b is None for b in v))}
+        return f"Limits({', '.join(f'{k}={v!r}' for k, v in given.items())})"
+
+    def replace(self, **changes: Any) -> "Limits":
+        """A copy with some entries replaced."""
+        return Limits(**{**self._values, **changes})
 
     def joint(self, name: str) -> tuple[Bound, ...]:
         """The per-joint bounds of constraint ``name``."""
-        return getattr(self, name)
+        return self._values.get(name, ())
 
     def bounds_arrays(self, name: str, n_joints: int) -> tuple[np.ndarray, np.ndarray]:
         """Lower and upper bounds of ``name`` as arrays, -inf/+inf where unconstrained.
@@ -73,6 +93,16 @@ class Limits:
         upper = np.array([np.inf if (j >= len(b) or b[j] is None) else b[j][1]
                           for j in range(n_joints)])
         return lower, upper
+
+    def family_bounds(self, name: str, n_joints: int) -> tuple[np.ndarray, np.ndarray]:
+        """The bounds of family ``name`` per column [SI] (its own shape: a pair per joint or
+        one tip bound)."""
+        return family(name).bounds(self, n_joints)
+
+
+def _rebuild_limits(values: dict[str, Any]) -> Limits:
+    known = {f.name for f in families()}
+    return Limits(**{k: v for k, v in values.items() if k in known})
 
 
 def interval_lower_bounds(knots: np.ndarray, limits: Limits, floor: float = 1e-3) -> np.ndarray:
@@ -116,6 +146,7 @@ class ScaledLimits:
 
     def __init__(self, lower: np.ndarray, upper: np.ndarray) -> None:
         scale = limit_scale(lower, upper)
+        self.raw_lower, self.raw_upper = np.asarray(lower), np.asarray(upper)
         self.lower = np.where(np.isfinite(lower), lower, -1e300)
         self.upper = np.where(np.isfinite(upper), upper, 1e300)
         self.inv_lower = np.where(np.isfinite(lower), 1 / scale, 0.0)

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .family import SampledFamily, register
+from ..units import fixed
+from .family import Panel, SampledFamily, register
 
 __all__ = ["TipAcceleration"]
 
@@ -14,13 +15,15 @@ class TipAcceleration(SampledFamily):
     """Magnitude of the tip's linear (classical) acceleration [m/s^2]."""
 
     name = "tip_acceleration"
+    order = 60
+    dimension = fixed("m/s^2")
     time_power = 2
     per_joint = False
     two_sided = False
-
-    def bounds(self, limits, n_joints):
-        tip = limits.tip_acceleration
-        return np.array([-np.inf]), np.array([np.inf if tip is None else float(tip)])
+    limit_kind = "upper"
+    scara_dat = True
+    report_method = "closed-form"
+    plot = Panel("tip_acceleration.png", "end-effector acceleration", 6, "tip acceleration")
 
     def columns(self, robot, q, v, a, tip_method):
         acc = robot.tip_acceleration(q, v, a, method=tip_method)

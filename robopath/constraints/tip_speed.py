@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .family import SampledFamily, register
+from ..units import fixed
+from .family import Panel, SampledFamily, register
 
 __all__ = ["TipSpeed"]
 
@@ -14,18 +15,18 @@ class TipSpeed(SampledFamily):
     """Magnitude of the tip's linear velocity, ``|J(q) qdot|`` [m/s] (upper limit only)."""
 
     name = "tip_speed"
+    order = 70
+    dimension = fixed("m/s")
     time_power = 1
     second_order = ("q", "v")       # no acceleration in it
     per_joint = False
     two_sided = False
+    limit_kind = "upper"
+    plot = Panel("tip_speed.png", "tip speed", 8, "tip speed")
 
     def active(self, robot, limits) -> bool:
         # Only where limited: an unlimited tip speed costs every evaluation and means nothing.
-        return limits.tip_speed is not None and hasattr(robot, "tip_velocity")
-
-    def bounds(self, limits, n_joints):
-        speed = limits.tip_speed
-        return np.array([-np.inf]), np.array([np.inf if speed is None else float(speed)])
+        return self.limited(limits) and hasattr(robot, "tip_velocity")
 
     def columns(self, robot, q, v, a, tip_method):
         return np.linalg.norm(robot.tip_velocity(q, v), axis=1)[:, None]

@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from .family import SampledFamily, register
+from ..units import effort
+from .family import Panel, SampledFamily, register
 
 __all__ = ["Torque"]
 
@@ -12,7 +13,13 @@ class Torque(SampledFamily):
     """Joint torque [N m] (force [N] for a prismatic joint)."""
 
     name = "torque"
+    order = 50
+    dimension = effort()
     time_power = 2
+    scara_dat = True
+    from_urdf = True
+    toppra = "torque"
+    plot = Panel("joint_torques.png", "torques", 5, "joint torque")
 
     derivative_method = "Pinocchio's computeRNEADerivatives"
     #: RNEA is linear in the accelerations: the Hessian needs differences along q and v only.

@@ -1,10 +1,10 @@
 """The sparse optimiser: IPOPT (as bundled by CasADi) on the banded programme of
-:mod:`robopath.constraints.sparse`, with exact first and second derivatives.
+:mod:`robopath.optimize.programme`, with exact first and second derivatives.
 
 The variables are the intervals, knot positions and knot accelerations; the spline equations
 are sparse equality constraints, so the Jacobian is banded and IPOPT's sparse linear algebra
 (MUMPS) factorises it in time linear in the knots. The Hessian of the Lagrangian is supplied
-too (:meth:`~robopath.constraints.sparse.SparseTiming.hessian`): IPOPT's limited-memory
+too (:meth:`~robopath.optimize.programme.SparseTiming.hessian`): IPOPT's limited-memory
 quasi-Newton alternative needed 14 to 350 iterations on Example 1.
 
 The start is the initial intervals scaled uniformly to the feasible boundary (as for SLSQP),
@@ -111,7 +111,7 @@ def _write(buffer, values: np.ndarray) -> None:
 
 
 def solve(nlp, x0: np.ndarray, max_iterations: int | None = None, best_h=None) -> dict:
-    """Run IPOPT on ``nlp`` (a :class:`~robopath.constraints.sparse.SparseTiming`) from ``x0``.
+    """Run IPOPT on ``nlp`` (a :class:`~robopath.optimize.programme.SparseTiming`) from ``x0``.
 
     Args:
         nlp: the sparse programme.
@@ -354,7 +354,7 @@ def run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
 
 
 def _run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
-    from ..constraints.sparse import SparseTiming
+    from .programme import SparseTiming
     from .slsqp import scale_evaluated
 
     scaled = scale_evaluated(ev, np.maximum(h0, lower))
@@ -464,7 +464,7 @@ def tighten(nlp, ev, h: np.ndarray) -> list[str]:
     g, _ = nlp.evaluate(nlp.point(h))
     values = ev.evaluate(h).values
     names = []
-    for b in nlp._blocks:
+    for b in nlp.blocks:
         if b["kind"] != "sampled":
             continue
         fam, c, rows, scale = b["family"], int(b["col"][0]), b["rows"], b["scale"]

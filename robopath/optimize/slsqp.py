@@ -194,8 +194,8 @@ def _minimize(cons, cons_jac, x0, lower, upper, max_iterations: int, tolerance: 
 
 def exact_margins(ev) -> Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]:
     """The constraint functions of the sparse programme (its rows on its own grid,
-    :func:`~robopath.constraints.sparse.grid_samples`) in the intervals alone, with their
-    exact Jacobian (:meth:`~robopath.constraints.sparse.SparseTiming.reduced`: implicit
+    :func:`~robopath.optimize.programme.grid_samples`) in the intervals alone, with their
+    exact Jacobian (:meth:`~robopath.optimize.programme.SparseTiming.reduced`: implicit
     differentiation of the spline equations), as margins ``>= 0`` scaled like
     :meth:`~robopath.constraints.ConstraintEvaluator.margin_vector`'s.
 
@@ -210,11 +210,11 @@ def exact_margins(ev) -> Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]:
     Returns:
         ``h -> (margins (r,), d margins / dh (r, n))``, with the attribute ``rows`` (r).
     """
-    from ..constraints.sparse import SparseTiming
+    from .programme import SparseTiming
 
     nlp = SparseTiming(ev)
     lbg = nlp.lbg[nlp.n_eq:].copy()
-    for b in nlp._blocks:
+    for b in nlp.blocks:
         if b["kind"] == "sampled":
             lbg[b["rows"] - nlp.n_eq] += getattr(b["family"], "optimiser_margin", 0.0) / b["scale"]
     w = nlp.iW.reshape(-1)

@@ -35,12 +35,11 @@ torques use Pinocchio's ``computeRNEADerivatives`` (central differences on model
 joints, which it refuses), the other sampled families central differences of the model in the
 joint state (:meth:`~robopath.constraints.family.SampledFamily.derivatives`).
 
-On span ``i`` at fraction ``s`` (``tau = s h_i``), with ``c0 = ((1-s)^3 - (1-s))/6`` and
-``c1 = (s^3 - s)/6``::
-
-    q(s)   = P_i (1-s) + P_i+1 s + h_i^2 (W_i c0 + W_i+1 c1)
-    q'(s)  = (P_i+1 - P_i) / h_i + h_i (W_i (1 - 3 (1-s)^2) + W_i+1 (3 s^2 - 1)) / 6
-    q''(s) = W_i (1-s) + W_i+1 s
+The spline on one span is evaluated from the span's own variables by :mod:`robopath.span`.
+Each exact family declares its rows (:meth:`~robopath.constraints.family.ExactFamily.sparse_rows`:
+position, velocity, jerk) or that its limits bound the knot accelerations (acceleration); each
+sampled family its columns and their derivatives in the joint state. The programme places and
+scales them; it names no family.
 
 ``boundary = "rest"`` adds the two virtual knots as free positions and fixes ``W`` at both ends
 to zero. Every row is divided by its limit's scale (as :meth:`ConstraintEvaluator.margin_vector`
@@ -49,18 +48,16 @@ does), so that feasibility tolerances are relative.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 from scipy import sparse
 from scipy.sparse.linalg import splu
 
 from .. import interrupt as _interrupt
+from ..constraints import limit_scale
+from ..span import SpanState, local_state, span_state
 from ..spline import JointSpline
-from .limits import limit_scale
-from .position import quadratic_roots
 
-__all__ = ["SparseTiming", "SpanState"]
+__all__ = ["SparseTiming", "SpanState", "local_state", "span_state", "grid_samples"]
 
 #: The programme samples the sampled families as densely in time as the evaluator does on a
 #: path of this many spans (the thesis's 9 clamped knots; at rest the virtual knots add two
@@ -82,89 +79,6 @@ def grid_samples(samples_per_span: int, spans: int, dense: bool = False) -> int:
         return samples_per_span
     return max(min(MIN_GRID_SAMPLES, samples_per_span),
                min(samples_per_span, -(-samples_per_span * GRID_REFERENCE_SPANS // spans)))
-
-
-@dataclass
-class SpanState:
-    """The joint state at fractions of spans, with its partial derivatives.
-
-    Every array has a leading (r,) axis of points, then the joint axis J where there is one.
-
-    Attributes:
-        span: the span of each point (r,).
-        s: the fraction of each point in its span (r,) [-].
-        q, v, a: positions, velocities, accelerations (r, J) [SI].
-        dq, dv, da: their derivatives with respect to the span's local variables
-            ``(h, P_i, P_i+1, W_i, W_i+1)``: (r, J, 5); the h column holds ``d/dh_i``.
-    """
-
-    span: np.ndarray
-    s: np.ndarray
-    q: np.ndarray
-    v: np.ndarray
-    a: np.ndarray
-    dq: np.ndarray
-    dv: np.ndarray
-    da: np.ndarray
-
-
-def local_state(hi: np.ndarray, p0: np.ndarray, p1: np.ndarray, w0: np.ndarray,
-                w1: np.ndarray, s: np.ndarray, derivatives: bool = True) -> SpanState:
-    """Evaluate the spline on one span per point, from that span's own variables.
-
-    Args:
-        hi: each point's span interval (r,) [s].
-        p0, p1: the span's knot positions at its start and end (r, J).
-        w0, w1: the span's knot accelerations (r, J).
-        s: fraction per point (r,), or (r, J) for a per-joint fraction.
-        derivatives: also compute the partial derivatives.
-
-    Returns:
-        The state (``span`` is None).
-    """
-    hh = hi[:, None]
-    ss = s if np.ndim(s) == 2 else np.asarray(s)[:, None]
-    u = 1.0 - ss
-    c0, c1 = (u ** 3 - u) / 6.0, (ss ** 3 - ss) / 6.0
-    d0, d1 = (1.0 - 3.0 * u ** 2) / 6.0, (3.0 * ss ** 2 - 1.0) / 6.0
-    bend = w0 * c0 + w1 * c1
-    slope = (p1 - p0) / hh
-    tilt = w0 * d0 + w1 * d1
-    q = p0 * u + p1 * ss + hh ** 2 * bend
-    v = slope + hh * tilt
-    a = w0 * u + w1 * ss
-    dq = dv = da = None
-    if derivatives:
-        shape = q.shape + (5,)
-        dq, dv, da = np.zeros(shape), np.zeros(shape), np.zeros(shape)
-        ones = np.ones_like(q)
-        dq[..., 0], dq[..., 1], dq[..., 2] = 2 * hh * bend, u * ones, ss * ones
-        dq[..., 3], dq[..., 4] = hh ** 2 * c0 * ones, hh ** 2 * c1 * ones
-        dv[..., 0] = -slope / hh + tilt
-        dv[..., 1], dv[..., 2] = -ones / hh, ones / hh
-        dv[..., 3], dv[..., 4] = hh * d0 * ones, hh * d1 * ones
-        da[..., 3], da[..., 4] = u * ones, ss * ones
-    return SpanState(None, np.asarray(s), q, v, a, dq, dv, da)
-
-
-def span_state(h: np.ndarray, P: np.ndarray, W: np.ndarray, span: np.ndarray, s: np.ndarray,
-               derivatives: bool = True) -> SpanState:
-    """Evaluate the spline (module docstring) at fraction ``s`` of span ``span``.
-
-    Args:
-        h: intervals (m,) [s].
-        P: knot positions (m+1, J).
-        W: knot accelerations (m+1, J).
-        span: span index per point (r,).
-        s: fraction per point (r,), or (r, J) for a per-joint fraction.
-        derivatives: also compute the partial derivatives.
-
-    Returns:
-        The state.
-    """
-    st = local_state(h[span], P[span], P[span + 1], W[span], W[span + 1], s, derivatives)
-    st.span = span
-    return st
 
 
 class SparseTiming:
@@ -191,7 +105,7 @@ class SparseTiming:
         m = N - 1
         self.N, self.m, self.J = N, m, J
         self.samples = grid_samples(ev.samples_per_span, m, dense=any(
-            getattr(f, "refine_within", 0.0) > 0 for f in ev._sampled))
+            f.refine_within > 0 for f in ev.sampled))
         self.ih = np.arange(m)
         self.iP = m + np.arange(N * J).reshape(N, J)
         self.iW = m + N * J + np.arange(N * J).reshape(N, J)
@@ -212,9 +126,12 @@ class SparseTiming:
         lbx[:m], ubx[:m] = 0.0, inf
         lbx[self.iP], ubx[self.iP] = P, P
         lbx[self.iP[free]], ubx[self.iP[free]] = -inf, inf
-        alo, aup = ev._bounds["acceleration"]
-        lbx[self.iW] = np.broadcast_to(alo, (N, J))
-        ubx[self.iW] = np.broadcast_to(aup, (N, J))
+        lbx[self.iW], ubx[self.iW] = -inf, inf
+        for fam in ev.exact:        # acceleration: its extremes are the knot values W
+            if fam.knot_bounds:
+                lo, up = ev.bounds[fam.name]
+                lbx[self.iW] = np.maximum(lbx[self.iW], np.broadcast_to(lo, (N, J)))
+                ubx[self.iW] = np.minimum(ubx[self.iW], np.broadcast_to(up, (N, J)))
         if self.rest:
             lbx[self.iW[[0, -1]]] = 0.0
             ubx[self.iW[[0, -1]]] = 0.0
@@ -224,7 +141,7 @@ class SparseTiming:
         cols: list[np.ndarray] = []
         lbg: list[np.ndarray] = []
         ubg: list[np.ndarray] = []
-        self._blocks: list[dict] = []
+        self.blocks: list[dict] = []
         count = 0
 
         def add_block(kind: str, span: np.ndarray, col: np.ndarray, local_cols: np.ndarray,
@@ -237,7 +154,7 @@ class SparseTiming:
             cols.append(local_cols.reshape(-1))
             lbg.append(lower)
             ubg.append(upper)
-            self._blocks.append(dict(kind=kind, rows=idx, span=span, col=col,
+            self.blocks.append(dict(kind=kind, rows=idx, span=span, col=col,
                                      width=local_cols.shape[1], local=local_cols, **extra))
 
         # Spline equations, knot k joint j: h_{k-1}, h_k, P_{k-1..k+1}, W_{k-1..k+1}.
@@ -251,35 +168,32 @@ class SparseTiming:
                           self.iW[kl, jj], self.iW[kk, jj], self.iW[kr, jj]], axis=1)
         add_block("spline", kk, jj, local, np.zeros(len(kk)), np.zeros(len(kk)))
         self.n_eq = count
-        # Joint rows, each on one span: h_i, P_i, P_i+1, W_i, W_i+1 of joint j, at a fraction
-        # s of the span that is fixed (a knot) or moves smoothly with the variables (the
-        # velocity's vertex, the velocity's roots, clipped to the span).
-        spans = np.arange(m)
-        inner = np.arange(1, m)                    # velocity rows at the knots 1..N-2 (the
-        #                                            ends are at rest by the spline equations)
-        joint_rows = {"velocity": [("knot", inner, 0.0), ("vertex", spans, None)],
-                      "position": [("root0", spans, None), ("root1", spans, None)],
-                      "jerk": [("span", spans, None)]}
+        # The exact families' rows, each on one span: h_i, P_i, P_i+1, W_i, W_i+1 of joint j
+        # (their fraction of the span fixed, or moving smoothly with the variables).
         # One block per kind of row, every limited joint in it (per-row scales).
-        for name, parts in joint_rows.items():
-            lo, up = ev._bounds[name]
+        spans = np.arange(m)
+        for fam in ev.exact:
+            lo, up = ev.bounds[fam.name]
             scale = limit_scale(lo, up)
             joints = np.array([j for j in range(J) if np.isfinite(lo[j]) or np.isfinite(up[j])],
                               dtype=int)
-            for where, sp_idx, _ in parts:
+            for kind in fam.sparse_rows():
+                sp_idx = spans[kind.first:]
                 if len(sp_idx) == 0 or len(joints) == 0:
                     continue
                 span = np.tile(sp_idx, len(joints))
                 col = np.repeat(joints, len(sp_idx))
                 local = np.stack([span, self.iP[span, col], self.iP[span + 1, col],
                                   self.iW[span, col], self.iW[span + 1, col]], axis=1)
-                add_block(name, span, col, local, lo[col] / scale[col], up[col] / scale[col],
-                          scale=scale[col], where=where)
+                add_block("exact", span, col, local, lo[col] / scale[col], up[col] / scale[col],
+                          scale=scale[col], rows_of=kind, family=fam)
         if self.rest:   # the virtual knots' positions are variables: bounded like positions
-            lo, up = ev._bounds["position"]
-            for k in (1, N - 2):
-                lbx[self.iP[k]] = lo
-                ubx[self.iP[k]] = up
+            for fam in ev.exact:
+                if fam.derivative_order == 0:       # the position's limits
+                    lo, up = ev.bounds[fam.name]
+                    for k in (1, N - 2):
+                        lbx[self.iP[k]] = np.maximum(lbx[self.iP[k]], lo)
+                        ubx[self.iP[k]] = np.minimum(ubx[self.iP[k]], up)
         # Sampled families on the programme's grid (grid_samples per span, ends shared):
         # h_i and every joint's P_i, P_i+1, W_i, W_i+1.
         S = self.samples
@@ -289,18 +203,18 @@ class SparseTiming:
         self.grid_span, self.grid_s = g_span, g_s
         # Only the families with a finite limit have rows (an unconstrained tip acceleration is
         # reported by the evaluator, never differentiated here).
-        self.sampled = [f for f in ev._sampled
-                        if np.any(np.isfinite(ev._bounds[f.name][0]))
-                        or np.any(np.isfinite(ev._bounds[f.name][1]))]
+        self.sampled = [f for f in ev.sampled
+                        if np.any(np.isfinite(ev.bounds[f.name][0]))
+                        or np.any(np.isfinite(ev.bounds[f.name][1]))]
         self.derivative_notes = {}
         local_all = np.concatenate([g_span[:, None], self.iP[g_span], self.iP[g_span + 1],
                                     self.iW[g_span], self.iW[g_span + 1]], axis=1)
         offset = 0
         r = len(g_span)
         for fam in self.sampled:
-            lo, up = ev._bounds[fam.name]
+            lo, up = ev.bounds[fam.name]
             width = fam.width(J)
-            scale = np.maximum(limit_scale(lo, up), getattr(fam, "margin_scale", 0.0))
+            scale = np.maximum(limit_scale(lo, up), fam.margin_scale)
             note = fam.derivative_note(ev.robot, ev.tip_method)
             self.derivative_notes[fam.name] = note
             for c in range(width):
@@ -311,7 +225,7 @@ class SparseTiming:
                           scale=scale[c], family=fam, column=offset + c)
             offset += width
         self.ng = count
-        self._sampled_columns = sorted({b["column"] for b in self._blocks
+        self._sampled_columns = sorted({b["column"] for b in self.blocks
                                         if b["kind"] == "sampled"})
         raw_rows = np.concatenate(rows).astype(np.int64)
         raw_cols = np.concatenate(cols).astype(np.int64)
@@ -330,7 +244,7 @@ class SparseTiming:
         # weighted sum of all of them (:meth:`_sampled_hessians`), the others have no entries.
         hkeys = []
         first_sampled = True
-        for b in self._blocks:
+        for b in self.blocks:
             b["in_hessian"] = b["kind"] != "sampled" or first_sampled
             if b["kind"] == "sampled":
                 first_sampled = False
@@ -385,14 +299,13 @@ class SparseTiming:
         g = np.empty(self.ng)
         jac: list[np.ndarray] = []
         dyn = None
-        for b in self._blocks:
+        for b in self.blocks:
             kind = b["kind"]
             if kind == "spline":
                 val, d = self._spline_rows(h, P, W)
-            elif kind == "jerk":
-                val, d = self._jerk_rows(h, W, b)
-            elif kind in ("position", "velocity"):
-                val, d = self._joint_rows(h, P, W, b)
+            elif kind == "exact":
+                val, d = b["rows_of"].local(*self._span_variables(h, P, W, b))
+                val, d = val / b["scale"], d / b["scale"][:, None]
             else:
                 if dyn is None:
                     dyn = self._sampled_rows(h, P, W)
@@ -433,121 +346,10 @@ class SparseTiming:
         d[:, 7] = np.where(has_r, hr, 0.0)
         return val, d
 
-    def _jerk_rows(self, h, W, b):
+    def _span_variables(self, h, P, W, b) -> tuple[np.ndarray, ...]:
+        """Each row's span variables ``(h_i, P_i, P_i+1, W_i, W_i+1)`` of its joint (r,)."""
         i, j = b["span"], b["col"]
-        hi = h[i]
-        dw = W[i + 1, j] - W[i, j]
-        s = b["scale"]
-        d = np.zeros((len(i), 5))
-        d[:, 0] = -dw / hi ** 2
-        d[:, 3], d[:, 4] = -1 / hi, 1 / hi
-        return dw / hi / s, d / s[:, None]
-
-    def _joint_rows(self, h, P, W, b, hessian: np.ndarray | None = None):
-        """Position or velocity of one joint at its row's fraction of the span (a knot, the
-        velocity's vertex, or one of its roots; the moving ones are where the quantity's
-        derivative along the span vanishes, so the derivative at fixed s is exact; where the
-        velocity has no real root the position is taken at the velocity's vertex, whose motion
-        is added by the chain rule).
-
-        With ``hessian`` (the rows' multipliers), returns the rows' local Hessians (r, 5, 5)
-        instead: the fixed-s second derivatives, and for a moving interior s the envelope's
-        term ``-F_ps F_ps^T / F_ss``.
-        """
-        i, j = b["span"], b["col"]
-        return self._joint_local(b, h[i], P[i, j], P[i + 1, j], W[i, j], W[i + 1, j], hessian)
-
-    def _joint_local(self, b, hi, p0, p1, w0, w1, hessian=None):
-        """:meth:`_joint_rows` from each row's own span variables (r,)."""
-        where = b["where"]
-        r = len(hi)
-        moving = np.zeros(r, dtype=bool)        # interior s where F_s = 0
-        at_vertex = np.zeros(r, dtype=bool)     # position at the velocity's vertex (F_s != 0)
-        dw = w0 - w1
-        with np.errstate(divide="ignore", invalid="ignore"):
-            vertex = np.where(np.abs(dw) > 1e-300, w0 / dw, 0.0)
-        if where == "knot":
-            s = np.zeros(r)
-        elif where == "vertex":                      # velocity: where the acceleration is 0
-            s = np.clip(vertex, 0.0, 1.0)
-            moving = (vertex > 0) & (vertex < 1)
-        else:                                        # position: where the velocity is 0
-            a2, a1 = -hi * dw / 2, hi * w0
-            r0, r1 = quadratic_roots(a2, a1, (p1 - p0) / hi - hi * (2 * w0 + w1) / 6)
-            # Each row follows one root continuously: the smaller (root0) or the larger
-            # (root1) fraction. quadratic_roots' own order swaps with the sign of the linear
-            # coefficient (h w0): as w0 crosses zero each row would jump to the other root.
-            both = ~(np.isnan(r0) | np.isnan(r1))
-            if where == "root0":
-                root = np.where(both, np.minimum(r0, r1), r0)
-            else:
-                root = np.where(both, np.maximum(r0, r1), r1)
-            none = np.isnan(root)
-            raw = np.where(none, vertex, root)
-            s = np.clip(raw, 0.0, 1.0)
-            inside = (raw > 0) & (raw < 1)
-            moving = inside & ~none
-            at_vertex = inside & none
-        st = local_state(hi, p0[:, None], p1[:, None], w0[:, None], w1[:, None], s)
-        position = b["kind"] == "position"
-        val = (st.q if position else st.v)[:, 0]
-        d = (st.dq if position else st.dv)[:, 0].copy()         # (r, 5)
-        u = 1.0 - s
-        if hessian is None:
-            if np.any(at_vertex):
-                # f = F(s_v(p), p): + F_s ds_v/dp, F_s = h v(s_v), s_v = w0 / (w0 - w1).
-                Fs = hi * st.v[:, 0]
-                with np.errstate(divide="ignore", invalid="ignore"):
-                    d[:, 3] += np.where(at_vertex, Fs * (-w1) / dw ** 2, 0.0)
-                    d[:, 4] += np.where(at_vertex, Fs * w0 / dw ** 2, 0.0)
-            return val / b["scale"], d / b["scale"][:, None]
-        H = np.zeros((r, 5, 5))
-        if position:
-            c0, c1 = (u ** 3 - u) / 6.0, (s ** 3 - s) / 6.0
-            H[:, 0, 0] = 2 * (w0 * c0 + w1 * c1)
-            H[:, 0, 3] = H[:, 3, 0] = 2 * hi * c0
-            H[:, 0, 4] = H[:, 4, 0] = 2 * hi * c1
-            # F_s = h v(s), F_ss = h^2 a(s); F_ps = h dv/dp (+ v for h, which is 0 at a root).
-            Fss = hi ** 2 * st.a[:, 0]
-            Fps = hi[:, None] * st.dv[:, 0]
-            Fps[:, 0] += st.v[:, 0]
-        else:
-            d0, d1 = (1.0 - 3.0 * u ** 2) / 6.0, (3.0 * s ** 2 - 1.0) / 6.0
-            H[:, 0, 0] = 2 * (p1 - p0) / hi ** 3
-            H[:, 0, 1] = H[:, 1, 0] = 1 / hi ** 2
-            H[:, 0, 2] = H[:, 2, 0] = -1 / hi ** 2
-            H[:, 0, 3] = H[:, 3, 0] = d0
-            H[:, 0, 4] = H[:, 4, 0] = d1
-            # F_s = h a(s), F_ss = h (w1 - w0); F_ps = (a(s), 0, 0, h (1-s), h s).
-            Fss = -hi * dw
-            Fps = np.zeros((r, 5))
-            Fps[:, 0] = st.a[:, 0]
-            Fps[:, 3], Fps[:, 4] = hi * u, hi * s
-        with np.errstate(divide="ignore", invalid="ignore"):
-            corr = np.where((moving & (np.abs(Fss) > 1e-300))[:, None, None],
-                            -Fps[:, :, None] * Fps[:, None, :] / np.where(
-                                np.abs(Fss) > 1e-300, Fss, 1.0)[:, None, None], 0.0)
-        H = (H + corr) / b["scale"][:, None, None]
-        if np.any(at_vertex):
-            # The position at the velocity's vertex: central differences of the exact gradient
-            # (forward ones were off by 3e-6 of the largest entry: their O(step) error).
-            # All ten moved copies of the rows in one call.
-            k = np.flatnonzero(at_vertex)
-            nk = len(k)
-            local = [hi[k], p0[k], p1[k], w0[k], w1[k]]
-            steps = [1e-6 * np.maximum(np.abs(local[t]), 1e-3 if t == 0 else 1.0)
-                     for t in range(5)]
-            moved = [np.tile(x, 10) for x in local]
-            for t in range(5):
-                moved[t][2 * t * nk:(2 * t + 1) * nk] += steps[t]
-                moved[t][(2 * t + 1) * nk:(2 * t + 2) * nk] -= steps[t]
-            sub = dict(b, span=None, scale=np.tile(b["scale"][k], 10))
-            _, d_all = self._joint_local(sub, *moved)
-            d_all = d_all.reshape(10, nk, 5)
-            for t in range(5):
-                H[k, :, t] = (d_all[2 * t] - d_all[2 * t + 1]) / (2 * steps[t][:, None])
-            H[k] = 0.5 * (H[k] + H[k].transpose(0, 2, 1))
-        return H
+        return h[i], P[i, j], P[i + 1, j], W[i, j], W[i + 1, j]
 
     def _sampled_rows(self, h, P, W) -> dict:
         """Every sampled column on the grid, with its derivatives in each grid point's span
@@ -612,7 +414,7 @@ class SparseTiming:
             for c in cols:
                 wf[:, c - col0] = weights[c]
 
-            order = getattr(fam, "second_order", names)
+            order = fam.second_order
             done = np.repeat(np.array([n in order for n in names]), J)
             dirs = np.flatnonzero(done)                    # the differenced state directions
             # The state, then one moved copy per direction, in one call.
@@ -672,28 +474,21 @@ class SparseTiming:
         lam = np.asarray(lam, dtype=float).reshape(-1)
         parts = []
         sampled = None
-        for b in self._blocks:
+        for b in self.blocks:
             kind = b["kind"]
             if not b["in_hessian"]:
                 continue
             if kind == "sampled":      # the first sampled block: all of them (__init__)
-                weights = {bb["column"]: lam[bb["rows"]] / bb["scale"] for bb in self._blocks
+                weights = {bb["column"]: lam[bb["rows"]] / bb["scale"] for bb in self.blocks
                            if bb["kind"] == "sampled"}
                 sampled = self._sampled_hessians(h, P, W, weights)
                 parts.append(sampled.reshape(-1)[b["hess_keep"]])
                 continue
             if kind == "spline":
                 Hl = self._spline_hessians(h, P, W)
-            elif kind == "jerk":
-                i, j = b["span"], b["col"]
-                hi = h[i]
-                Hl = np.zeros((len(i), 5, 5))
-                Hl[:, 0, 0] = 2 * (W[i + 1, j] - W[i, j]) / hi ** 3
-                Hl[:, 0, 3] = Hl[:, 3, 0] = 1 / hi ** 2
-                Hl[:, 0, 4] = Hl[:, 4, 0] = -1 / hi ** 2
-                Hl /= b["scale"][:, None, None]
-            elif kind in ("position", "velocity"):
-                Hl = self._joint_rows(h, P, W, b, hessian=lam[b["rows"]])
+            else:       # an exact family's rows
+                Hl = b["rows_of"].hessians(*self._span_variables(h, P, W, b))
+                Hl = Hl / b["scale"][:, None, None]
             Hl = Hl * lam[b["rows"]][:, None, None]
             parts.append(Hl.reshape(-1)[b["hess_keep"]])
         return np.bincount(self.hess_inverse, weights=np.concatenate(parts),
