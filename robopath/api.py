@@ -25,6 +25,7 @@ import numpy as np
 from . import planner as _planner
 from .config import _KEYS, Config, config_from_dict, read_config_file
 from .exceptions import ConfigError
+from .output import tables as _tables  # noqa: F401 - registers PlanResult.show's renderer
 from .planner import Problem, build_problem
 from .results import PlanResult
 

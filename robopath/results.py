@@ -3,6 +3,14 @@
 Values inside a result are SI; :meth:`PlanResult.to_dict` converts to the user's units (degrees
 for revolute joints, metres for prismatic ones, N m, m/s^2: :mod:`robopath.units`) for the JSON
 of the user contract. Writing files is :mod:`robopath.output.files`' job.
+
+A result is data: it renders nothing itself. Its conveniences for people (:meth:`PlanResult.show`
+and any later one) look up a *renderer* by name in this module's registry,
+:func:`register_renderer` / :func:`render`, and the output layer fills it: importing
+:mod:`robopath.output` (which the API :mod:`robopath.api` and the command line import) registers
+``"show"`` (:func:`robopath.output.tables.show_summary`). So this module never imports
+:mod:`robopath.output`; without it (the core alone) ``show()`` raises a
+:class:`~robopath.exceptions.RobopathError` that says what to import.
 """
 
 from __future__ import annotations
@@ -12,19 +20,21 @@ import io
 import json
 import math
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, TextIO
+from typing import TYPE_CHECKING, Any, Callable, TextIO
 
 import numpy as np
 
 from .constraints import CONSTRAINTS, Evaluation, limit_scale
 from .deviation import path_deviation
+from .exceptions import RobopathError
 from .spline import JointSpline
 from .units import JOINT_QUANTITIES, csv_unit, to_user, unit
 
 if TYPE_CHECKING:  # pragma: no cover
     from .planner import Problem
 
-__all__ = ["OptimizerInfo", "PlanResult", "CSV_SAMPLES_PER_SPAN", "SCHEMA_VERSION"]
+__all__ = ["OptimizerInfo", "PlanResult", "CSV_SAMPLES_PER_SPAN", "SCHEMA_VERSION",
+           "register_renderer", "render"]
 
 #: Rows of the trajectory CSV per knot interval (both ends included; knots are never repeated).
 CSV_SAMPLES_PER_SPAN = 50
@@ -348,19 +358,17 @@ class PlanResult:
         locked joints' holding torques.
 
         In a Jupyter kernel (and no ``file``) the table is displayed as HTML, with the text as
-        its plain form; otherwise the text is printed.
+        its plain form; otherwise the text is printed. The renderer ``"show"`` does it
+        (:func:`robopath.output.tables.show_summary`, registered by :mod:`robopath.output`).
 
         Args:
             file: a text stream to print to (default: standard output).
-        """
-        lines, header, rows = _summary(self)
-        text = "\n".join(lines + [_text_table(header, rows)])
-        if file is None and _in_jupyter_kernel():
-            from IPython.display import display
 
-            display(_Summary(text, _html_summary(lines, header, rows, self.binding())))
-            return
-        print(text, file=file)
+        Raises:
+            RobopathError: no ``"show"`` renderer is registered (neither :mod:`robopath.output`
+                nor the API :mod:`robopath.api` has been imported).
+        """
+        render("show", self, file)
 
 
 def finite_json(value: Any) -> Any:
@@ -395,8 +403,6 @@ def sample_spline(sp: JointSpline, per_span: int, robot=None,
         acc = robot.tip_acceleration(q, v, a, method="closed-form")
         cols["tip_acceleration"] = np.linalg.norm(acc, axis=1)
     return cols
-
-
 
 
 def _user_violations(ev: Evaluation, names: list[str] | None = None,
@@ -440,100 +446,34 @@ def _user_violations(ev: Evaluation, names: list[str] | None = None,
     return out
 
 
-# --------------------------------------------------------------------- PlanResult.show()
-def _fmt(x: float | None, digits: int = 3) -> str:
-    if x is None or (isinstance(x, float) and not math.isfinite(x)):
-        return "-"
-    return f"{x:.{digits}f}"
+# ------------------------------------------------------------------ renderers (the output layer)
+#: The renderers of a result, by name; the output layer registers them (module docstring).
+_RENDERERS: dict[str, Callable[..., Any]] = {}
 
 
-def _summary(result: PlanResult) -> tuple[list[str], list[str], list[list[str]]]:
-    """The summary of :meth:`PlanResult.show`: its heading lines, the table's header and rows
-    (the same as the command line's, :func:`robopath.output.tables.result_table`)."""
-    lines = [f"{result.title}: T = {result.total_time:.4f} s, "
-             f"{'feasible' if result.feasible else 'INFEASIBLE'}"]
-    opt = result.optimizer
-    if opt is not None:
-        extra = f", {opt.cycles} cycles" if opt.cycles else ""
-        lines.append(f"optimizer: {opt.method}{extra}, {opt.evaluations or 0} evaluations, "
-                     f"{opt.seconds:.3f} s")
-    lines.append("intervals [s]: " + ", ".join(f"{h:.3f}" for h in result.intervals))
-    rows = []
-    for name, c in result.constraint_table().items():
-        if name in ("tip_acceleration", "tip_speed"):
-            rows.append([f"{name.replace('_', ' ')} [{unit(name)}]", "-", _fmt(c["max"]), "-",
-                         _fmt(c["upper"])])
-            continue
-        if name == "clearance":
-            info = result.evaluation.values["clearance"].info
-            where = f" ({info['link']} / {info['obstacle_label']})" if info else ""
-            rows.append([f"clearance [m]{where}", _fmt(c["min"], 4), "-", _fmt(c["lower"], 4),
-                         "-"])
-            continue
-        for j in range(len(c["max"])):
-            rows.append([f"{name} {result.joint_names[j]} [{unit(name, result.joint_units[j])}]",
-                         _fmt(c["min"][j]), _fmt(c["max"][j]), _fmt(c["lower"][j]),
-                         _fmt(c["upper"][j])])
-    dev = result.path_deviation
-    if dev is not None:
-        rows.append([f"path deviation [mm] (max at t = {dev.time:.3f} s, span {dev.span + 1})",
-                     "-", _fmt(1e3 * dev.max, 4), "-", "-"])
-    for name, lj in result.locked_joints.items():
-        what, u = ("force", "N") if lj.get("unit") == "m" else ("torque", "N m")
-        rows.append([f"holding {what} {name} [{u}] (locked)", _fmt(lj["torque"]["min"]),
-                     _fmt(lj["torque"]["max"]), "-", "-"])
-    return lines, ["constraint", "min", "max", "lower", "upper"], rows
+def register_renderer(name: str, function: Callable[..., Any]) -> None:
+    """Register how a result is rendered as ``name`` (a later registration replaces it).
+
+    Args:
+        name: the renderer's name (``"show"``: ``function(result, file)`` prints or displays
+            the summary).
+        function: called as ``function(result, *args, **kwargs)`` by :func:`render`.
+    """
+    _RENDERERS[name] = function
 
 
-def _text_table(header: list[str], rows: list[list[str]]) -> str:
-    """Aligned columns: the first left, the others right."""
-    widths = [max(len(str(r[i])) for r in [header] + rows) for i in range(len(header))]
+def render(name: str, result: PlanResult, *args: Any, **kwargs: Any) -> Any:
+    """Render ``result`` with the renderer registered as ``name``.
 
-    def line(cells: list[str]) -> str:
-        return "  ".join(str(c).ljust(w) if i == 0 else str(c).rjust(w)
-                         for i, (c, w) in enumerate(zip(cells, widths)))
+    Returns:
+        What the renderer returns.
 
-    return "\n".join([line(header), "  ".join("-" * w for w in widths)] +
-                     [line(r) for r in rows])
-
-
-def _html_summary(lines: list[str], header: list[str], rows: list[list[str]],
-                  binding: list[str]) -> str:
-    """The summary as HTML: the heading lines, the binding limits, then the table."""
-    from html import escape
-
-    def cells(row: list[str], tag: str) -> str:
-        return "".join(f"<{tag} style='text-align:{'left' if i == 0 else 'right'}'>"
-                       f"{escape(c)}</{tag}>" for i, c in enumerate(row))
-
-    text = "<br>".join(escape(line) for line in lines + [
-        "binding: " + (", ".join(binding) if binding else "none")])
-    body = "".join(f"<tr>{cells(r, 'td')}</tr>" for r in rows)
-    return (f"<div class='robopath-summary'><p style='font-family:monospace'>{text}</p>"
-            f"<table><thead><tr>{cells(header, 'th')}</tr></thead><tbody>{body}</tbody>"
-            "</table></div>")
-
-
-class _Summary:
-    """What :meth:`PlanResult.show` displays in Jupyter: HTML, and the text as its plain form."""
-
-    def __init__(self, text: str, html: str) -> None:
-        self.text, self.html = text, html
-
-    def __repr__(self) -> str:
-        return self.text
-
-    def _repr_html_(self) -> str:
-        return self.html
-
-
-def _in_jupyter_kernel() -> bool:
-    """Whether this runs in a Jupyter kernel (ipykernel), where HTML can be displayed."""
-    import sys
-
-    if "ipykernel" not in sys.modules or "IPython" not in sys.modules:
-        return False
-    from IPython import get_ipython
-
-    shell = get_ipython()
-    return shell is not None and getattr(shell, "kernel", None) is not None
+    Raises:
+        RobopathError: no renderer ``name`` is registered (the output layer was not imported).
+    """
+    function = _RENDERERS.get(name)
+    if function is None:
+        raise RobopathError(f"no {name!r} renderer for a result is registered: import "
+                            "robopath.output (or use the API, import robopath as rp), which "
+                            "registers it", name)
+    return function(result, *args, **kwargs)

@@ -284,10 +284,10 @@ def test_show_prints_the_cli_table(slsqp, capsys):
 def test_show_displays_html_in_a_kernel(slsqp, monkeypatch):
     import IPython.display
 
-    from robopath import results
+    from robopath.output import tables
 
     shown = []
-    monkeypatch.setattr(results, "_in_jupyter_kernel", lambda: True)
+    monkeypatch.setattr(tables, "in_jupyter_kernel", lambda: True)
     monkeypatch.setattr(IPython.display, "display", shown.append)
     slsqp.show()
     (obj,) = shown
