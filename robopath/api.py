@@ -384,18 +384,10 @@ def animate(result: Any, html_path: str | Path | None = None, *, fps: float = 30
         ConfigError: a bad ``fps``; InputError: the robot cannot be rebuilt; OutputError: the
             file cannot be written.
     """
-    from .cli import MAX_FPS, MAX_FRAMES
+    from .output.frame_rate import check_frame_rate
 
     data, robot = _result_data(result)
-    if isinstance(fps, bool) or not isinstance(fps, (int, float)) or not \
-            (0 < fps <= MAX_FPS):
-        raise ConfigError(f"fps: must be > 0 and at most {MAX_FPS:g}, got {fps!r}", fps,
-                          field="fps")
-    duration = float(sum(data["intervals"]))
-    if duration * fps > MAX_FRAMES:
-        raise ConfigError(f"fps: {fps:g} frames per second over T = {duration:.4g} s make "
-                          f"{duration * fps:.0f} frames (at most {MAX_FRAMES}); lower fps", fps,
-                          field="fps")
+    check_frame_rate(fps, data["intervals"])
     from .output import animation
 
     if inline:

@@ -29,8 +29,6 @@ EXIT_OK, EXIT_INPUT, EXIT_INFEASIBLE = 0, 2, 3
 
 
 _NUMBER = re.compile(r"[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?")
-#: Animation frame rate and frame count limits (an HTML page of 20000 frames is ~40 MB).
-MAX_FPS, MAX_FRAMES = 240.0, 20000
 #: Most intervals a command line may give.
 MAX_INTERVALS = 100000
 
@@ -488,14 +486,9 @@ def _cmd_animate(args: argparse.Namespace) -> int:
     _protect_result_inputs(data)
     if args.html:
         _check_writable(None, Path(args.html))
-    if not (0 < args.fps <= MAX_FPS):
-        raise ConfigError(f"--fps: must be > 0 and at most {MAX_FPS:g}, got {args.fps}",
-                          args.fps, field="--fps")
-    duration = float(sum(data["intervals"]))
-    if duration * args.fps > MAX_FRAMES:
-        raise ConfigError(f"--fps: {args.fps:g} frames per second over T = {duration:.4g} s make "
-                          f"{duration * args.fps:.0f} frames (at most {MAX_FRAMES}); lower --fps",
-                          args.fps, field="--fps")
+    from .output.frame_rate import check_frame_rate
+
+    check_frame_rate(args.fps, data["intervals"], "--fps")
     with _naming_result(args.result):
         written = animate_result(data, html=Path(args.html) if args.html else None,
                                  fps=args.fps)
