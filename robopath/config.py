@@ -527,6 +527,22 @@ def config_from_dict(data: dict[str, Any], source: str | Path | None = None) -> 
     return Config(file, title, robot, path, limits, opt, ev, obstacles)
 
 
+def validate_obstacles(value: Any, file: str | Path | None = None) -> list[dict[str, Any]]:
+    """Validate an ``[[obstacles]]`` list as a config's (a result JSON's ``obstacles`` too).
+
+    Args:
+        value: the obstacle tables: shape, size [m], position [m], rpy [deg], name.
+        file: the file they came from, named in the messages.
+
+    Returns:
+        The obstacles, completed (``rpy`` and ``name`` default to zeros and None).
+
+    Raises:
+        ConfigError: naming the file and the field (``obstacles[1].size``).
+    """
+    return _obstacles(_Reader(None if file is None else Path(file)), value)
+
+
 def _obstacles(rd: _Reader, value: Any) -> list[dict[str, Any]]:
     """Validate ``[[obstacles]]``: shape, size [m], position [m], rpy [deg], name."""
     if not isinstance(value, list):

@@ -81,7 +81,7 @@ def test_only_robot_imports_pinocchio_coal_yourdfpy(name):
 def test_the_scan_sees_imports():
     # The checks above would pass vacuously if the scan found nothing.
     assert "pinocchio" in _imports(MODULES["robopath.robot.model"])
-    assert "matplotlib.figure" in _imports(MODULES["robopath.output.plots"])
+    assert "matplotlib.figure" in _imports(MODULES["robopath.output.canvas"])
     assert "robopath.output.files" in _imports(MODULES["robopath.cli"])
     assert len(MODULES) > 30
 

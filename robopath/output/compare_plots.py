@@ -10,14 +10,14 @@ matplotlib is imported lazily, inside the functions, and renders on an Agg canva
 
 from __future__ import annotations
 
-import io
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..units import to_user, unit
-from .files import write_atomic
+from .atomic import write_atomic
+from .canvas import new_figure, save_png
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..compare import Comparison
@@ -45,9 +45,6 @@ def plot_comparison(comparison: "Comparison", path: str | Path, dpi: int = 100) 
     Returns:
         The path written.
     """
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
     c = comparison
     units = c.joint_units
     n = len(c.joint_names)
@@ -58,8 +55,7 @@ def plot_comparison(comparison: "Comparison", path: str | Path, dpi: int = 100) 
     t_tp = c.t[::stride]
     series = {"velocity": (v_ours, c.v[::stride]), "acceleration": (a_ours, c.a[::stride])}
 
-    fig = Figure(figsize=(11.0, 2.6 * n + 0.8), layout="constrained")
-    FigureCanvasAgg(fig)
+    fig = new_figure((11.0, 2.6 * n + 0.8))
     axes = np.atleast_2d(fig.subplots(n, 2, sharex=True, squeeze=False))
     for col, name in enumerate(("velocity", "acceleration")):
         ours, theirs = series[name]
@@ -89,9 +85,7 @@ def plot_comparison(comparison: "Comparison", path: str | Path, dpi: int = 100) 
     fig.suptitle(f"{c.title}: robopath T = {c.ours_total_time:.4f} s, TOPP-RA T = "
                  f"{c.toppra_total_time:.4f} s (ratio {c.ratio:.4f}); TOPP-RA has no jerk or "
                  "tip-acceleration limit", fontsize=10)
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi)
-    return write_atomic(path, buf.getvalue())
+    return save_png(fig, path, dpi)
 
 
 def write_comparison(comparison: "Comparison", folder: str | Path,

@@ -117,10 +117,10 @@ def load_result(path: str | Path) -> dict[str, Any]:
         raise bad("clearance", "expected {min, link, obstacle, time} (m, link name, obstacle "
                   "name or index, s)")
     if data.get("obstacles") is not None:
-        from ..config import _obstacles, _Reader
+        from ..config import validate_obstacles
 
         try:
-            _obstacles(_Reader(path), data["obstacles"])
+            validate_obstacles(data["obstacles"], path)
         except ConfigError as err:
             raise ConfigError(err.message, err.value, field=err.field, file=str(path)) from None
     return data

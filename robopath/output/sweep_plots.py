@@ -11,43 +11,43 @@ matplotlib is imported inside the functions.
 
 from __future__ import annotations
 
-import io
 import re
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Sequence
+from typing import Any, Protocol, Sequence
 
 import numpy as np
 
-from .files import write_atomic
+from .canvas import new_figure, save_png
 
-if TYPE_CHECKING:  # pragma: no cover
-    from ..sweep import Sweep
-
-__all__ = ["plot_sweep"]
+__all__ = ["plot_sweep", "SweepDesign"]
 
 _POINT = re.compile(r"^path\.points\[(\d+)\]\[([01])\]$")
+#: The figures' size [inch] and resolution [dots per inch].
+_SIZE, _DPI = (9.0, 5.5), 110
 
 
-def _figure(size=(9.0, 5.5)):
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
+class SweepDesign(Protocol):
+    """What the figures read of a sweep (:class:`robopath.sweep.Sweep` is one; the sweep
+    module is above the output layer, so it is not imported here).
 
-    fig = Figure(figsize=size, layout="constrained")
-    FigureCanvasAgg(fig)
-    return fig
+    Attributes:
+        title: the sweep's title.
+        mode: ``"grid"`` or ``"zip"``.
+        axes: the swept axes, each with ``key`` (a dotted config key) and ``values``.
+        cases: the cases, each with ``values`` (one per axis) and ``data`` (its config dict).
+    """
 
-
-def _save(fig, path: Path) -> Path:
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110)
-    return write_atomic(path, buf.getvalue())
+    title: str
+    mode: str
+    axes: Sequence[Any]
+    cases: Sequence[Any]
 
 
 def _numeric(values: Sequence[Any]) -> bool:
     return all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values)
 
 
-def plot_sweep(sweep: "Sweep", rows: Sequence[dict[str, Any] | None], out: Path) -> list[Path]:
+def plot_sweep(sweep: SweepDesign, rows: Sequence[dict[str, Any] | None], out: Path) -> list[Path]:
     """Write the sweep's figures (module docstring); returns the paths written."""
     out = Path(out)
     written: list[Path] = []
@@ -59,7 +59,7 @@ def plot_sweep(sweep: "Sweep", rows: Sequence[dict[str, Any] | None], out: Path)
     title = f"{sweep.title}: {len(rows)} cases"
     if len(axes) == 1 and _numeric(axes[0].values):
         x = np.array([c.values[0] for c in sweep.cases], dtype=float)
-        fig = _figure()
+        fig = new_figure(_SIZE)
         ax = fig.subplots()
         order = np.argsort(x)
         ax.plot(x[order][ok[order]], T[order][ok[order]], "-o", color="tab:blue",
@@ -75,12 +75,12 @@ def plot_sweep(sweep: "Sweep", rows: Sequence[dict[str, Any] | None], out: Path)
         ax.grid(True, alpha=0.35)
         ax.legend()
         ax.set_title(title)
-        written.append(_save(fig, out / "sweep.png"))
+        written.append(save_png(fig, out / "sweep.png", _DPI))
     elif len(axes) == 2 and sweep.mode == "grid":
         a, b = axes
         grid = T.reshape(len(a.values), len(b.values))
         good = ok.reshape(grid.shape)
-        fig = _figure()
+        fig = new_figure(_SIZE)
         ax = fig.subplots()
         shown = np.where(good, grid, np.nan)
         im = ax.imshow(shown.T, origin="lower", aspect="auto", cmap="viridis")
@@ -97,7 +97,7 @@ def plot_sweep(sweep: "Sweep", rows: Sequence[dict[str, Any] | None], out: Path)
         ax.set_ylabel(b.key)
         fig.colorbar(im, ax=ax, label="T [s] (feasible cases; hatched: infeasible or failed)")
         ax.set_title(title)
-        written.append(_save(fig, out / "sweep.png"))
+        written.append(save_png(fig, out / "sweep.png", _DPI))
     points = {}
     for axis in axes:
         m = _POINT.match(axis.key)
@@ -121,11 +121,11 @@ def _fmt(v: Any) -> str:
     return text if len(text) <= 18 else "..." + text[-15:]
 
 
-def _workspace(sweep: "Sweep", T: np.ndarray, ok: np.ndarray, points: dict, path: Path,
+def _workspace(sweep: SweepDesign, T: np.ndarray, ok: np.ndarray, points: dict, path: Path,
                title: str) -> Path:
     """Each swept control point's positions, coloured by T, over the base path's points."""
     base_pts = np.asarray(sweep.cases[0].data["path"]["points"], dtype=float)
-    fig = _figure()
+    fig = new_figure(_SIZE)
     ax = fig.subplots()
     ax.plot(base_pts[:, 0], base_pts[:, 1], "s--", color="0.5", mfc="white",
             label="control points (first case)")
@@ -146,4 +146,4 @@ def _workspace(sweep: "Sweep", T: np.ndarray, ok: np.ndarray, points: dict, path
     ax.grid(True, alpha=0.35)
     ax.legend(fontsize=8)
     ax.set_title(title + " - workspace map")
-    return _save(fig, path)
+    return save_png(fig, path, _DPI)
