@@ -405,6 +405,8 @@ def sample_spline(sp: JointSpline, per_span: int, robot=None,
     return cols
 
 
+
+
 def _user_violations(ev: Evaluation, names: list[str] | None = None,
                      joint_units: list[str] | None = None) -> list[str]:
     out = []
