@@ -465,9 +465,9 @@ def _cmd_plot(args: argparse.Namespace) -> int:
     data = load_result(args.result)
     _protect_result_inputs(data)
     out = Path(args.out) if args.out else Path(args.result).resolve().parent
-    from .output.plots import PLOT_FILES
+    from .output.plots import plot_files
 
-    _check_writable(out, None, list(PLOT_FILES.values()))
+    _check_writable(out, None, list(plot_files().values()))
     with _naming_result(args.result):
         written = plot_result(data, out)
     for path in written:

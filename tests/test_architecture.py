@@ -214,7 +214,6 @@ KNOWN_PRIVATE_IMPORTS = {
     "robopath.api: from robopath.sweep import _PATH_KEYS",
     "robopath.compare: from robopath.planner import _orientation_knots",
     "robopath.knots: from robopath.planner import _orientation_knots",
-    "robopath.planner: from robopath.config import _Reader",
     "robopath.sweep: from robopath.config import _KEYS",
 }
 

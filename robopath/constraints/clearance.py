@@ -106,7 +106,8 @@ class Clearance(SampledFamily):
     #: With obstacles and no limit given: no contact.
     default_lower = 0.0
     csv = False                      # a distance query per sample: reported by its minimum
-    plot = Panel("clearance.png", "clearance", 7, "clearance")
+    plot = Panel("clearance.png", "clearance", 7, "clearance", overview=False,
+                 drawing="clearance")
     optimiser_margin = OPTIMISER_MARGIN
     #: The gradient optimiser measures clearance margins in at least this [m] (a limit of 0 or
     #: 0.1 mm would make its feasibility test sub-nanometre).

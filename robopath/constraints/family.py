@@ -53,12 +53,27 @@ class Panel:
         title: the quantity in the figure's title, plural (``velocities``).
         output: ROBOPATH's output number (thesis §5.6), the order of the figure set.
         axis: the axis label before the unit (``joint velocity``).
+        linear_axis: the label where every joint is prismatic (``joint force``; default:
+            ``axis``).
+        mixed_axis: the label for revolute and prismatic joints together (default: ``axis``).
+        steps: drawn as steps, one value per span (the jerk: constant on each span).
+        knots: the knot values are marked on the curve (the position).
+        overview: the family has a panel in the overview figure.
+        drawing: how output draws it: ``"joints"`` (a panel per joint), ``"tip"`` (one
+            curve), or the name of a special drawing output knows (``"clearance"``: with the
+            nearest link and obstacle).
     """
 
     file: str
     title: str
     output: int
     axis: str = ""
+    linear_axis: str = ""
+    mixed_axis: str = ""
+    steps: bool = False
+    knots: bool = False
+    overview: bool = True
+    drawing: str = ""
 
 
 @dataclass(frozen=True)

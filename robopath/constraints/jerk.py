@@ -21,7 +21,7 @@ class Jerk(ExactFamily):
     derivative_order = 3
     must_allow_zero = True
     scara_dat = True
-    plot = Panel("joint_jerks.png", "jerks", 4, "joint jerk")
+    plot = Panel("joint_jerks.png", "jerks", 4, "joint jerk", steps=True)
 
     def candidates(self, sp):
         return sp.jerk, np.repeat(sp.times[:-1, None], sp.n_joints, axis=1)

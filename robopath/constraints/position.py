@@ -35,7 +35,8 @@ class Position(ExactFamily):
     scara_dat = True
     from_urdf = True
     toppra = "path"                 # TOPP-RA follows the path: its positions are given
-    plot = Panel("joint_positions.png", "positions", 1, "joint angle")
+    plot = Panel("joint_positions.png", "positions", 1, "joint angle",
+                 linear_axis="joint position", mixed_axis="joint position", knots=True)
     #: The batched check bounds each span by its knots widened by max |velocity| x h (a
     #: rigorous bound); the exact extremes are taken where that bound reaches a limit.
     batch_bound = True

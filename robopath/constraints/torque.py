@@ -19,7 +19,7 @@ class Torque(SampledFamily):
     scara_dat = True
     from_urdf = True
     toppra = "torque"
-    plot = Panel("joint_torques.png", "torques", 5, "joint torque")
+    plot = Panel("joint_torques.png", "torques", 5, "joint torque", linear_axis="joint force")
 
     derivative_method = "Pinocchio's computeRNEADerivatives"
     #: RNEA is linear in the accelerations: the Hessian needs differences along q and v only.

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 from ..results import PlanResult
 from . import plots as _plots  # plot_result looked up at call time (tests replace it)
 from .atomic import check_targets, clear_inputs, protect_inputs, writable_target, write_atomic
-from .plots import PLOT_FILES
+from .plots import plot_files
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..sampling import SampledTrajectory
@@ -34,7 +34,7 @@ def result_file_names(plots: bool = True, sampled: bool = False) -> list[str]:
     ``sampled``, also those of :func:`write_sampled_files`)."""
     names = list(RESULT_FILES) + (list(SAMPLED_FILES) if sampled else [])
     if plots:
-        names += list(PLOT_FILES.values())
+        names += list(plot_files().values())
     return names
 
 

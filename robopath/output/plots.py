@@ -60,18 +60,21 @@ from .path_drawings import (
     plot_path,
     plot_path_3d,
 )
+from ..constraints import Limits, families
 from .quantity_panels import (
     QUANTITIES,
     knot_numbers_on_top,
     plot_clearance,
     plot_joint_quantity,
     plot_tip_acceleration,
+    plot_tip_quantity,
 )
 from .rebuild import curve_from_result, trajectory_from_result
 
 __all__ = [
     "QUANTITIES",
     "PLOT_FILES",
+    "plot_files",
     "plot_result",
     "plot_joint_quantity",
     "plot_tip_acceleration",
@@ -81,21 +84,23 @@ __all__ = [
     "draw_obstacles",
 ]
 
-#: File name of each figure written by :func:`plot_result`, in writing order.
-PLOT_FILES: dict[str, str] = {
-    "position": "joint_positions.png",
-    "velocity": "joint_velocities.png",
-    "acceleration": "joint_accelerations.png",
-    "jerk": "joint_jerks.png",
-    "torque": "joint_torques.png",
-    "tip_acceleration": "tip_acceleration.png",
-    "clearance": "clearance.png",
-    "path": "path.png",
-    "arm": "arm_top_view.png",
-    "overview": "overview.png",
-}
+
+
+def plot_files() -> dict[str, str]:
+    """The file name of each figure :func:`plot_result` can write, in writing order: every
+    constraint family's panel (in the order of ROBOPATH's outputs), then the path, the arm and
+    the overview."""
+    panels = sorted((f for f in families() if f.plot is not None),
+                    key=lambda f: (f.plot.output, f.order))
+    return {**{f.name: f.plot.file for f in panels}, "path": "path.png",
+            "arm": "arm_top_view.png", "overview": "overview.png"}
+
+
+#: :func:`plot_files` as this module loaded (the families then registered).
+PLOT_FILES: dict[str, str] = plot_files()
 
 _PER_JOINT_SIZE = (10.0, 6.0)
+_NO_LIMITS = Limits()
 
 
 # ------------------------------------------------------------------------------ plot_result
@@ -149,30 +154,27 @@ def plot_result(data: dict[str, Any], out: str | Path, robot: Any = None,
     n_joints = np.asarray(traj["position"]).shape[1]
     written: list[Path] = []
 
-    for name in ("position", "velocity", "acceleration", "jerk", "torque"):
-        if name not in traj:
-            continue
-        fig = new_figure(_PER_JOINT_SIZE if n_joints <= 2 else (10.0, 3.0 * n_joints))
-        axes = fig.subplots(n_joints, 1, sharex=True, squeeze=False)[:, 0]
-        plot_joint_quantity(axes, traj, name)
-        fig.suptitle(f"Optimum joint {QUANTITIES[name][2]} - {heading}", fontsize=12)
-        written.append(save_png(fig, out / PLOT_FILES[name], dpi))
-
-    if "clearance" in traj:
-        fig = new_figure(_PER_JOINT_SIZE)
-        ax = fig.subplots()
-        plot_clearance(ax, traj, data)
-        knot_numbers_on_top(ax, np.asarray(traj["knot_times"], dtype=float))
-        fig.suptitle(f"Clearance to the obstacles - {heading}", fontsize=12)
-        written.append(save_png(fig, out / PLOT_FILES["clearance"], dpi))
-
-    if "tip_acceleration" in traj:
-        fig = new_figure(_PER_JOINT_SIZE)
-        ax = fig.subplots()
-        plot_tip_acceleration(ax, traj)
-        knot_numbers_on_top(ax, np.asarray(traj["knot_times"], dtype=float))
-        fig.suptitle(f"Optimum end-effector acceleration - {heading}", fontsize=12)
-        written.append(save_png(fig, out / PLOT_FILES["tip_acceleration"], dpi))
+    files = plot_files()
+    panels = [f for f in families() if f.plot is not None and f.name in traj]
+    for fam in sorted(panels, key=lambda f: (f.plot.output, f.order)):
+        drawing = fam.plot.drawing or ("joints" if fam.per_joint else "tip")
+        if drawing == "joints":
+            fig = new_figure(_PER_JOINT_SIZE if n_joints <= 2 else (10.0, 3.0 * n_joints))
+            axes = fig.subplots(n_joints, 1, sharex=True, squeeze=False)[:, 0]
+            plot_joint_quantity(axes, traj, fam.name)
+            fig.suptitle(f"Optimum joint {fam.plot.title} - {heading}", fontsize=12)
+        else:
+            fig = new_figure(_PER_JOINT_SIZE)
+            ax = fig.subplots()
+            if drawing == "clearance":
+                plot_clearance(ax, traj, data)
+                title = "Clearance to the obstacles"
+            else:
+                plot_tip_quantity(ax, traj, fam.name)
+                title = f"Optimum {fam.plot.title}"
+            knot_numbers_on_top(ax, np.asarray(traj["knot_times"], dtype=float))
+            fig.suptitle(f"{title} - {heading}", fontsize=12)
+        written.append(save_png(fig, out / files[fam.name], dpi))
 
     kind = (data.get("curve") or "path").strip().lower()
     labels = tuple((data.get("robot") or {}).get("plane_labels") or ("x", "y"))
@@ -186,7 +188,7 @@ def plot_result(data: dict[str, Any], out: str | Path, robot: Any = None,
         tip_path = traj["tip"] if "tip" in traj and np.shape(traj["tip"])[1] == 3 else knots3
         plot_path_3d(ax, knots3, tip_path)
         ax.set_title(f"End-effector path (joint knots, world frame) - {heading}", fontsize=12)
-        written.append(save_png(fig, out / PLOT_FILES["path"], dpi))
+        written.append(save_png(fig, out / files["path"], dpi))
         curve = None
     else:
         curve = curve_from_result(data)
@@ -205,7 +207,7 @@ def plot_result(data: dict[str, Any], out: str | Path, robot: Any = None,
             ax.legend(loc="best", fontsize=8, framealpha=0.9)
         ax.set_title(f"End-effector path ({kind}) in the ({labels[0]}, {labels[1]}) plane - "
                      f"{heading}", fontsize=12)
-        written.append(save_png(fig, out / PLOT_FILES["path"], dpi))
+        written.append(save_png(fig, out / files["path"], dpi))
 
     arm = _arm_model(data, traj, knots) if knots3.shape[1] == 2 else None
     if arm is not None:
@@ -219,24 +221,28 @@ def plot_result(data: dict[str, Any], out: str | Path, robot: Any = None,
             legend_outside(ax)
         ax.set_title(f"The arm at the knots, ({labels[0]}, {labels[1]}) plane - {heading}",
                      fontsize=12)
-        written.append(save_png(fig, out / PLOT_FILES["arm"], dpi))
+        written.append(save_png(fig, out / files["arm"], dpi))
 
-    fig = new_figure((16.0, 9.0))
-    grid = fig.subplots(2, 3)
-    panels = ["position", "velocity", "acceleration", "jerk", "torque", "tip_acceleration"]
-    for ax, name in zip(grid.ravel(), panels):
-        if name not in traj:
-            ax.text(0.5, 0.5, f"no {name.replace('_', ' ')}\n(robot model not available)",
+    # The overview: every family with an overview panel that the trajectory has, and the
+    # always-reported ones it lacks (the robot's: torque, tip acceleration) as placeholders.
+    shown = [f for f in families() if f.plot is not None and f.plot.overview
+             and (f.name in traj or not f.sampled or f.active(None, _NO_LIMITS))]
+    fig = new_figure((16.0, 9.0) if len(shown) <= 6 else (16.0, 13.5))
+    grid = fig.subplots(max(2, -(-len(shown) // 3)), 3)
+    for ax in grid.ravel()[len(shown):]:
+        ax.set_axis_off()
+    for ax, fam in zip(grid.ravel(), shown):
+        if fam.name not in traj:
+            ax.text(0.5, 0.5, f"no {fam.label}\n(robot model not available)",
                     ha="center", va="center", transform=ax.transAxes, color="0.4")
-            ax.set_title(QUANTITIES[name][2] if name in QUANTITIES else "tip acceleration",
-                         fontsize=10)
+            ax.set_title(fam.plot.title if fam.per_joint else fam.label, fontsize=10)
             ax.set_axis_off()
-        elif name == "tip_acceleration":
-            plot_tip_acceleration(ax, traj, annotate=False)
-            ax.set_title("tip acceleration", fontsize=10)
+        elif not fam.per_joint:
+            plot_tip_quantity(ax, traj, fam.name, annotate=False)
+            ax.set_title(fam.label, fontsize=10)
             ax.legend(loc="best", fontsize=7, framealpha=0.9)
         else:
-            plot_joint_quantity(ax, traj, name)
+            plot_joint_quantity(ax, traj, fam.name)
     fig.suptitle(f"Overview - {heading}", fontsize=13)
-    written.append(save_png(fig, out / PLOT_FILES["overview"], dpi))
+    written.append(save_png(fig, out / files["overview"], dpi))
     return written

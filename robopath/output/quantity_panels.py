@@ -1,11 +1,12 @@
 """Panels of a trajectory against time: each limited quantity with its limits, the knot times
 and its extreme values (the thesis's Figs 6.3-6.5, 6.12-6.22).
 
-The joint quantities (:data:`QUANTITIES`: position, velocity, acceleration, jerk, torque) are
-drawn by :func:`plot_joint_quantity`, one subplot per joint or every joint on one Axes; the
-end-effector acceleration by :func:`plot_tip_acceleration` and the clearance to the obstacles
-by :func:`plot_clearance`. Every per-quantity choice (labels, units, limits, the jerk's exact
-steps) lives here.
+Each constraint family declares its panel (:class:`robopath.constraints.family.Panel`: its
+file, title, axis label, whether it is drawn as steps or with the knots marked) and its units;
+this module draws them. The per-joint quantities (position, velocity, acceleration, jerk,
+torque, power, ...) are drawn by :func:`plot_joint_quantity`, one subplot per joint or every
+joint on one Axes; a tip quantity (the end-effector acceleration, the tip speed) by
+:func:`plot_tip_quantity`, and the clearance to the obstacles by :func:`plot_clearance`.
 
 Limits are red dashed horizontal lines ("lower limit", "upper limit"), the knot times light
 vertical lines (numbered along the top axis). A limit far outside the curve's range (more than
@@ -22,34 +23,39 @@ from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
 
-from ..units import to_user
+from ..constraints import families, family
 from .canvas import JOINT_COLORS, KNOT_COLOR, LIMIT_COLOR, legend_outside
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes
 
-__all__ = ["QUANTITIES", "plot_joint_quantity", "plot_tip_acceleration", "plot_clearance",
-           "knot_numbers_on_top"]
+__all__ = ["QUANTITIES", "joint_quantities", "pretty_unit", "plot_joint_quantity",
+           "plot_tip_quantity", "plot_tip_acceleration", "plot_clearance", "knot_numbers_on_top"]
 
-#: Joint quantities: column name -> (axis label with unit, unit, plural title word).
-QUANTITIES: dict[str, tuple[str, str, str]] = {
-    "position": ("joint angle [deg]", "deg", "positions"),
-    "velocity": ("joint velocity [deg/s]", "deg/s", "velocities"),
-    "acceleration": ("joint acceleration [deg/s²]", "deg/s²", "accelerations"),
-    "jerk": ("joint jerk [deg/s³]", "deg/s³", "jerks"),
-    "torque": ("joint torque [N m]", "N m", "torques"),
-}
 
-_LINEAR_UNITS = {"position": "m", "velocity": "m/s", "acceleration": "m/s²", "jerk": "m/s³",
-                 "torque": "N"}
+def pretty_unit(unit: str) -> str:
+    """A unit for figures: ``deg/s^2`` -> ``deg/s²``."""
+    return unit.replace("^2", "²").replace("^3", "³").replace("^4", "⁴")
+
+
+def joint_quantities() -> dict[str, tuple[str, str, str]]:
+    """The per-joint families with a panel: name -> (axis label with the revolute unit, that
+    unit, the plural title word), in table order."""
+    out = {}
+    for fam in families():
+        if fam.per_joint and fam.plot is not None:
+            unit = pretty_unit(fam.unit("deg"))
+            out[fam.name] = (f"{fam.plot.axis} [{unit}]", unit, fam.plot.title)
+    return out
+
+
+#: The per-joint quantities with a panel when this module loaded (:func:`joint_quantities`).
+QUANTITIES: dict[str, tuple[str, str, str]] = joint_quantities()
 
 # A limit farther than this fraction of the data span beyond the data is left off the view.
 _NEAR_LIMIT = 0.6
 # Padding of the view around the data, as a fraction of the data span.
 _PAD = 0.18
-
-_TIP_LABEL = "tip acceleration [m/s²]"
-
 
 # ---------------------------------------------------------------------------------- helpers
 def _joint_color(j: int) -> str:
@@ -173,21 +179,24 @@ def _joint_unit(traj: dict[str, Any], j: int) -> str:
 
 def _quantity_label(name: str, units: Sequence[str]) -> tuple[str, str]:
     """Axis label and unit of a joint quantity for joints of the given units."""
-    ylabel, unit, _ = QUANTITIES[name]
+    fam = family(name)
+    panel = fam.plot
     kinds = set(units)
     if kinds == {"m"}:
-        unit = _LINEAR_UNITS[name]
-        ylabel = ylabel.split("[")[0].replace("angle", "position").replace("torque", "force") + \
-            f"[{unit}]"
+        unit, axis = pretty_unit(fam.unit("m")), panel.linear_axis or panel.axis
     elif kinds == {"deg", "m"}:
-        unit = f"{unit} | {_LINEAR_UNITS[name]}"
-        ylabel = ylabel.split("[")[0].replace("angle", "position") + f"[{unit}]"
-    return ylabel, unit
+        unit = f"{pretty_unit(fam.unit('deg'))} | {pretty_unit(fam.unit('m'))}"
+        axis = panel.mixed_axis or panel.axis
+    else:
+        unit, axis = pretty_unit(fam.unit("deg")), panel.axis
+    return f"{axis} [{unit}]", unit
 
 
-def _jerk_steps(traj: dict[str, Any], spline: Any, j: int) -> np.ndarray:
-    """Joint j's constant jerk per span in user units (deg/s³ or m/s³)."""
-    return to_user(np.asarray(spline.jerk, dtype=float)[:, j], "jerk", _joint_unit(traj, j))
+def _span_steps(traj: dict[str, Any], spline: Any, name: str, j: int) -> np.ndarray:
+    """Joint j's value per span of a quantity drawn as steps (the jerk), user units."""
+    fam = family(name)
+    mids = 0.5 * (spline.times[:-1] + spline.times[1:])
+    return fam.to_user(fam.sample(spline, mids, None, None)[:, j], _joint_unit(traj, j))
 
 
 def _joint_series(traj: dict[str, Any], name: str, j: int) -> tuple[np.ndarray, np.ndarray]:
@@ -197,11 +206,12 @@ def _joint_series(traj: dict[str, Any], name: str, j: int) -> tuple[np.ndarray, 
 
 def _draw_joint_curve(ax: "Axes", traj: dict[str, Any], name: str, j: int, color: str,
                       label: str) -> None:
-    """Draw one joint's curve; the jerk as exact steps when the spline is available."""
+    """Draw one joint's curve; a stepped quantity (the jerk) as exact steps when the spline is
+    available."""
     spline = traj.get("spline")
-    if name == "jerk" and spline is not None and getattr(spline, "jerk", None) is not None:
+    if family(name).plot.steps and spline is not None:
         edges = np.asarray(traj["knot_times"], dtype=float)
-        ax.stairs(_jerk_steps(traj, spline, j), edges, baseline=None,
+        ax.stairs(_span_steps(traj, spline, name, j), edges, baseline=None,
                   color=color, lw=1.8, label=label)
         return
     t, y = _joint_series(traj, name, j)
@@ -221,8 +231,8 @@ def plot_joint_quantity(axes: "Axes | Sequence[Axes]", traj: dict[str, Any], nam
         traj: a trajectory from :func:`robopath.results.trajectory_from_result` (or a dict with
             at least ``time`` and the column ``name``; ``knot_times``, ``joint_knots``,
             ``limits`` and ``spline`` are used when present).
-        name: ``position``, ``velocity``, ``acceleration``, ``jerk`` or ``torque`` (or
-            ``tip_acceleration``, which is passed to :func:`plot_tip_acceleration`).
+        name: a per-joint family with a panel (``position``, ``velocity``, ...; a tip
+            family, such as ``tip_acceleration``, is passed to :func:`plot_tip_quantity`).
         limits: draw the lower and upper limits (dashed lines labelled "lower/upper limit").
         knots: mark the knot times with light vertical lines (and the knot positions on the
             position curves); per-joint axes also number the knots along the top of the first.
@@ -235,15 +245,17 @@ def plot_joint_quantity(axes: "Axes | Sequence[Axes]", traj: dict[str, Any], nam
         KeyError: ``traj`` has no column ``name`` (for example ``torque`` without a robot).
         ValueError: ``name`` is not a joint quantity, or fewer Axes than joints.
     """
-    if name == "tip_acceleration":
+    quantities = joint_quantities()
+    fam = family(name) if name in {f.name for f in families()} else None
+    if fam is not None and not fam.per_joint and fam.plot is not None:
         ax = axes if _is_axes(axes) else list(np.ravel(np.asarray(axes, dtype=object)))[0]
-        return [plot_tip_acceleration(ax, traj, limits=limits, knots=knots, annotate=annotate)]
-    if name not in QUANTITIES:
-        raise ValueError(f"unknown quantity {name!r}; expected one of {', '.join(QUANTITIES)}")
+        return [plot_tip_quantity(ax, traj, name, limits=limits, knots=knots,
+                                  annotate=annotate)]
+    if name not in quantities:
+        raise ValueError(f"unknown quantity {name!r}; expected one of {', '.join(quantities)}")
     if name not in traj:
         raise KeyError(f"the trajectory has no {name!r} column"
-                       + (" (torques need the robot model)" if name == "torque" else ""))
-    ylabel, unit, _ = QUANTITIES[name]
+                       + (f" ({fam.label} needs the robot model)" if fam.sampled else ""))
     values = np.asarray(traj[name], dtype=float)
     n_joints = values.shape[1]
     t = np.asarray(traj["time"], dtype=float)
@@ -264,7 +276,7 @@ def plot_joint_quantity(axes: "Axes | Sequence[Axes]", traj: dict[str, Any], nam
         _draw_joint_curve(ax, traj, name, j, color, _joint_name(traj, j))
         if knots and knot_times.size:
             _knot_lines(ax, knot_times, label=True)
-            if name == "position" and "joint_knots" in traj:
+            if fam.plot.knots and "joint_knots" in traj:
                 ax.plot(knot_times, np.asarray(traj["joint_knots"], dtype=float)[:, j], "o",
                         ms=4.5, color=color, zorder=3, label="knots")
         bounds = []
@@ -281,8 +293,8 @@ def plot_joint_quantity(axes: "Axes | Sequence[Axes]", traj: dict[str, Any], nam
         ax.set_ylim(bottom, top)
         if annotate:
             spline = traj.get("spline")
-            if name == "jerk" and spline is not None and knot_times.size >= 2:
-                steps = _jerk_steps(traj, spline, j)
+            if fam.plot.steps and spline is not None and knot_times.size >= 2:
+                steps = _span_steps(traj, spline, name, j)
                 mids = 0.5 * (knot_times[:-1] + knot_times[1:])
                 _annotate_extremes(ax, mids, steps, unit, color, edges=knot_times)
             else:
@@ -344,53 +356,72 @@ def _plot_joints_combined(ax: "Axes", traj: dict[str, Any], name: str, limits: b
                 + ", ".join(f"{who} {_range_text(v)}" for who, v in off_scale.items()))
     ax.set_xlabel("time [s]")
     ax.set_ylabel(ylabel)
-    ax.set_title(QUANTITIES[name][2], fontsize=10)
+    ax.set_title(family(name).plot.title, fontsize=10)
     ax.grid(True, axis="y", alpha=0.35)
     ax.legend(loc="best", fontsize=7, framealpha=0.9)
     return ax
 
 
-def plot_tip_acceleration(ax: "Axes", traj: dict[str, Any], *, limits: bool = True,
-                          knots: bool = True, annotate: bool = True) -> "Axes":
-    """Plot the end-effector acceleration magnitude against time (Fig. 6.22).
+def plot_tip_quantity(ax: "Axes", traj: dict[str, Any], name: str, *, limits: bool = True,
+                      knots: bool = True, annotate: bool = True) -> "Axes":
+    """Plot a tip quantity against time (the end-effector acceleration magnitude: Fig. 6.22).
 
     Args:
         ax: the Axes.
-        traj: a trajectory with a ``tip_acceleration`` column (needs the robot model).
-        limits: draw the upper limit (red dashed).
+        traj: a trajectory with the column ``name`` (a sampled family: needs the robot model).
+        name: a tip family with a panel (``tip_acceleration``, ``tip_speed``).
+        limits: draw its limits (red dashed).
         knots: mark the knot times.
-        annotate: label the maximum.
+        annotate: label the maximum (and the minimum of a two-sided quantity).
 
     Returns:
         ``ax``.
 
     Raises:
-        KeyError: ``traj`` has no ``tip_acceleration`` column.
+        KeyError: ``traj`` has no column ``name``.
     """
-    if "tip_acceleration" not in traj:
-        raise KeyError("the trajectory has no 'tip_acceleration' column (it needs the robot model)")
+    fam = family(name)
+    if name not in traj:
+        raise KeyError(f"the trajectory has no {name!r} column (it needs the robot model)")
     t = np.asarray(traj["time"], dtype=float)
-    y = np.asarray(traj["tip_acceleration"], dtype=float)
+    y = np.asarray(traj[name], dtype=float)
     knot_times = np.asarray(traj.get("knot_times", []), dtype=float)
+    unit = pretty_unit(fam.unit())
     color = "tab:blue"
-    ax.plot(t, y, color=color, lw=1.8, label="|tip acceleration|")
+    ax.plot(t, y, color=color, lw=1.8, label=f"|{fam.label}|" if not fam.two_sided else
+            fam.label)
     if knots and knot_times.size:
         _knot_lines(ax, knot_times, label=True)
-    upper = _limit(traj.get("limits") or {}, "tip_acceleration", "upper", None) if limits else None
-    (bottom, top), shown = _view(0.0, float(y.max()), [] if upper is None else [upper])
-    if upper is not None:
-        off = "" if 0 in shown else " (off scale)"
-        ax.axhline(upper, color=LIMIT_COLOR, ls="--", lw=1.3,
-                   label=f"upper limit {_fmt(upper)} m/s²{off}")
-    ax.set_ylim(0.0 if float(y.min()) >= 0.0 else bottom, top)
+    bounds = []
+    if limits:
+        for key, text in (("lower", "lower limit"), ("upper", "upper limit")):
+            value = _limit(traj.get("limits") or {}, name, key, None)
+            if value is not None:
+                bounds.append((value, text))
+    low = float(y.min()) if fam.two_sided else 0.0
+    (bottom, top), shown = _view(low, float(y.max()), [b[0] for b in bounds])
+    for i, (value, text) in enumerate(bounds):
+        off = "" if i in shown else " (off scale)"
+        ax.axhline(value, color=LIMIT_COLOR, ls="--", lw=1.3,
+                   label=f"{text} {_fmt(value)} {unit}{off}")
+    ax.set_ylim(0.0 if not fam.two_sided and float(y.min()) >= 0.0 else bottom, top)
     ax.set_xlim(float(t[0]), float(t[-1]))
     if annotate:
-        _annotate_extremes(ax, t, y, "m/s²", color, kinds=("max",))
+        _annotate_extremes(ax, t, y, unit, color,
+                           kinds=("min", "max") if fam.two_sided else ("max",))
     ax.set_xlabel("time [s]")
-    ax.set_ylabel(_TIP_LABEL)
+    ax.set_ylabel(f"{fam.plot.axis} [{unit}]")
     ax.grid(True, axis="y", alpha=0.35)
     legend_outside(ax)
     return ax
+
+
+def plot_tip_acceleration(ax: "Axes", traj: dict[str, Any], *, limits: bool = True,
+                          knots: bool = True, annotate: bool = True) -> "Axes":
+    """Plot the end-effector acceleration magnitude against time (Fig. 6.22):
+    :func:`plot_tip_quantity` of ``tip_acceleration``."""
+    return plot_tip_quantity(ax, traj, "tip_acceleration", limits=limits, knots=knots,
+                             annotate=annotate)
 
 
 def plot_clearance(ax: "Axes", traj: dict[str, Any], data: dict[str, Any] | None = None, *,

@@ -17,7 +17,7 @@ from html import escape
 from typing import TYPE_CHECKING, TextIO
 
 from ..results import register_renderer
-from ..units import unit
+from ..constraints import family
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..results import PlanResult
@@ -54,21 +54,12 @@ def summary_rows(result: "PlanResult") -> tuple[list[str], list[str], list[list[
                      f"{opt.seconds:.3f} s")
     lines.append("intervals [s]: " + ", ".join(f"{h:.3f}" for h in result.intervals))
     rows = []
-    for name, c in result.constraint_table().items():
-        if name in ("tip_acceleration", "tip_speed"):
-            rows.append([f"{name.replace('_', ' ')} [{unit(name)}]", "-", _cell(c["max"]), "-",
-                         _cell(c["upper"])])
-            continue
-        if name == "clearance":
-            info = result.evaluation.values["clearance"].info
-            where = f" ({info['link']} / {info['obstacle_label']})" if info else ""
-            rows.append([f"clearance [m]{where}", _cell(c["min"], 4), "-", _cell(c["lower"], 4),
-                         "-"])
-            continue
-        for j in range(len(c["max"])):
-            rows.append([f"{name} {result.joint_names[j]} [{unit(name, result.joint_units[j])}]",
-                         _cell(c["min"][j]), _cell(c["max"][j]), _cell(c["lower"][j]),
-                         _cell(c["upper"][j])])
+    for name, entry in result.constraint_table().items():
+        fam = family(name)                     # each family's own rows (label, digits)
+        for label, low, high, lower, upper, digits in fam.table_rows(
+                entry, result.evaluation.values.get(name), result.joint_names,
+                result.joint_units):
+            rows.append([label] + [_cell(x, digits) for x in (low, high, lower, upper)])
     dev = result.path_deviation
     if dev is not None:
         rows.append([f"path deviation [mm] (max at t = {dev.time:.3f} s, span {dev.span + 1})",
