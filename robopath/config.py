@@ -24,7 +24,8 @@ from .constraints.family import families as _families
 from .optimize import METHODS
 
 __all__ = ["Config", "RobotConfig", "PathConfig", "LimitsConfig", "OptimizerConfig",
-           "EvaluationConfig", "load_config", "config_from_dict", "CURVES", "METHODS"]
+           "EvaluationConfig", "load_config", "config_from_dict", "config_keys", "CURVES",
+           "METHODS", "ConfigReader", "validate_obstacles", "parse_obstacles"]
 
 #: Bounds on sizes a user gives (beyond them robopath would only exhaust memory or the screen).
 MAX_TITLE, MAX_SAMPLES, MAX_POINTS = 200, 5000, 10000
@@ -43,11 +44,21 @@ _KEYS: dict[str, set[str]] = {
     "robot": {"urdf", "scara_dat", "joints", "tip", "tip_offset", "locked", "payload", "elbow",
               "plane", "gravity"},
     "path": {"curve", "points", "samples", "order", "orientation", "boundary", "max_deviation"},
-    "limits": {f.name for f in _families()} | {"from_urdf"},
+    "limits": {"from_urdf"},           # and every constraint family's name (config_keys)
     "optimizer": {"method", "initial", "step", "tolerance", "acceleration", "escape",
                   "max_evaluations", "goal", "starts", "seed"},
     "evaluation": {"samples_per_span", "recheck_samples_per_span"},
 }
+
+
+def config_keys(section: str) -> set[str]:
+    """The keys a config section takes (``""``: the top level); ``limits``: every registered
+    constraint family's name (:mod:`robopath.constraints.family`) and ``from_urdf``; an
+    unknown section: none."""
+    keys = set(_KEYS.get(section, ()))
+    if section == "limits":
+        keys |= {f.name for f in _families()}
+    return keys
 
 
 @dataclass
@@ -285,7 +296,7 @@ class ConfigReader:
                            file=None if self.file is None else str(self.file))
 
     def check_keys(self, section: str, table: dict[str, Any]) -> None:
-        valid = _KEYS[section]
+        valid = config_keys(section)
         for key in table:
             if key not in valid:
                 name = f"{section}.{key}" if section else key

@@ -152,7 +152,7 @@ def _tokens(key: str) -> list[str | int]:
 
 def _set(data: dict[str, Any], tokens: list[str | int], value: Any, axis: Axis) -> None:
     """Set ``data[tokens...] = value``: dict keys may be new, list indices must exist."""
-    from .config import _KEYS
+    from .config import config_keys
 
     node: Any = data
     section = ""
@@ -161,9 +161,9 @@ def _set(data: dict[str, Any], tokens: list[str | int], value: Any, axis: Axis) 
         if isinstance(tok, str):
             if not isinstance(node, dict):
                 raise ConfigError(f"{axis.label}: {tok!r} is not a table here", axis.key)
-            if k == 0 and tok not in _KEYS[""]:
+            if k == 0 and tok not in config_keys(""):
                 raise ConfigError(f"{axis.label}: unknown config section {tok!r} (valid: "
-                                  f"{', '.join(sorted(_KEYS['']))})", axis.key, field=axis.key)
+                                  f"{', '.join(sorted(config_keys('')))})", axis.key, field=axis.key)
             section = tok if k == 0 else section
             if tok not in node:
                 if isinstance(nxt, int):
@@ -181,7 +181,8 @@ def _set(data: dict[str, Any], tokens: list[str | int], value: Any, axis: Axis) 
     if isinstance(last, str):
         if not isinstance(node, dict):
             raise ConfigError(f"{axis.label}: {last!r} is not a table here", axis.key)
-        valid = _KEYS.get(section if len(tokens) > 1 else "", set())
+        section = section if len(tokens) > 1 else ""
+        valid = config_keys(section)
         if len(tokens) == 2 and last not in valid:
             raise ConfigError(f"{axis.label}: unknown key {last!r} in [{section}] (valid: "
                               f"{', '.join(sorted(valid))})", axis.key, field=axis.key)
