@@ -540,7 +540,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 def _cmd_info(args: argparse.Namespace) -> int:
     import json
 
-    from .robot import RobotModel
+    from .robot import build_robot
     from .robot.info import describe_text
 
     joints = [j.strip() for j in args.joints.split(",") if j.strip()] if args.joints else None
@@ -553,20 +553,13 @@ def _cmd_info(args: argparse.Namespace) -> int:
             raise ConfigError(f"--plane: {err}", args.plane, field="--plane") from None
     path = Path(args.urdf)
     try:
-        if path.suffix.upper() == ".DAT":
-            from .robot.scara_dat import read_scara_dat
-
-            robot = RobotModel(path, urdf_xml=read_scara_dat(path).urdf(), require_planar=False,
-                               plane=args.plane)
-        else:
-            try:
-                robot = RobotModel(path, joints=joints, require_planar=False, plane=args.plane)
-            except JointNameError:
-                if joints is not None:
-                    raise
-                # Fewer than two movable joints: show them all.
-                robot = RobotModel(path, all_joints=True, require_planar=False,
-                                   plane=args.plane)
+        try:
+            robot, _ = build_robot(path, joints=joints, require_planar=False, plane=args.plane)
+        except JointNameError:
+            if joints is not None:
+                raise
+            # Fewer than two movable joints: show them all.
+            robot, _ = build_robot(path, all_joints=True, require_planar=False, plane=args.plane)
     except RobopathError as err:  # name the options, not the config fields
         raise type(err)(err.message.replace("robot.joints", "--joints")
                         .replace("robot.plane", "--plane"), err.value) from None

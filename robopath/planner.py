@@ -30,7 +30,7 @@ from .exceptions import ConfigError, OptimizerError
 from .optimize import METHODS, Settings, get as get_method, scale_to_feasible
 from .optimize.slsqp import stretch_estimate
 from .results import OptimizerInfo, PlanResult
-from .robot import Arm, RobotModel
+from .robot import Arm, RobotModel, build_robot
 from .units import JOINT_QUANTITIES, to_si
 
 __all__ = ["Problem", "build_problem", "plan", "check", "limits_from_config",
@@ -231,19 +231,11 @@ def _robot(config: Config):
     """The robot model of a config, and its SCARA.DAT limits (or None)."""
     rc = config.robot
     joint_path = config.path.curve == "joints"
-    if rc.scara_dat is not None:
-        from .robot.scara_dat import read_scara_dat
-
-        dat = read_scara_dat(rc.scara_dat)
-        payload = rc.payload if rc.payload is not None else dat.payload  # explicit 0 wins
-        robot = RobotModel(rc.scara_dat, payload=payload, urdf_xml=dat.urdf(),
-                           tip_offset=rc.tip_offset, plane=rc.plane, gravity=rc.gravity)
-        return robot, dat.limits_dict()
-    robot = RobotModel(rc.urdf, joints=rc.joints, tip=rc.tip, locked=rc.locked,
-                       locked_units="user", payload=rc.payload or 0.0, tip_offset=rc.tip_offset,
+    return build_robot(rc.scara_dat if rc.scara_dat is not None else rc.urdf,
+                       scara_dat=rc.scara_dat is not None, joints=rc.joints, tip=rc.tip,
+                       locked=rc.locked, payload=rc.payload, tip_offset=rc.tip_offset,
                        plane=rc.plane, gravity=rc.gravity, all_joints=joint_path,
                        require_planar=not joint_path)
-    return robot, None
 
 
 def _notes(config: Config, robot: RobotModel) -> list[str]:

@@ -342,23 +342,17 @@ def robot_from_result(data: dict[str, Any]):
     desc = data.get("robot")
     if not desc:
         return None
-    from ..robot import RobotModel
+    from ..robot import build_robot
 
     urdf = _find_urdf(data, desc)
-    kwargs = dict(joints=desc.get("joints"), tip=desc.get("tip"),
-                  tip_offset=desc.get("tip_offset"), payload=desc.get("payload", 0.0),
-                  locked=desc.get("locked") or None, locked_units="user",
-                  plane=desc.get("plane"), gravity=desc.get("gravity"),
-                  require_planar=bool(desc.get("planar", True)))
     try:
-        if desc.get("scara_dat") or urdf.suffix.upper() == ".DAT":
-            from ..robot.scara_dat import read_scara_dat
-
-            robot = RobotModel(urdf, urdf_xml=read_scara_dat(urdf).urdf(),
-                               payload=kwargs["payload"], tip_offset=kwargs["tip_offset"],
-                               plane=kwargs["plane"], gravity=kwargs["gravity"])
-        else:
-            robot = RobotModel(urdf, **kwargs)
+        robot, _ = build_robot(urdf, scara_dat=True if desc.get("scara_dat") else None,
+                               joints=desc.get("joints"), tip=desc.get("tip"),
+                               tip_offset=desc.get("tip_offset"),
+                               payload=desc.get("payload", 0.0),
+                               locked=desc.get("locked") or None, plane=desc.get("plane"),
+                               gravity=desc.get("gravity"),
+                               require_planar=bool(desc.get("planar", True)))
     except RobopathError as err:  # name the result's key the robot came from
         if "robot." not in err.message:
             err.message = f"robot.urdf: {err.message}"

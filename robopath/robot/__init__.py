@@ -6,7 +6,9 @@ for any serial URDF arm (N planned joints, mimic joints, locked joints), with th
 """
 
 from .arm import Arm
-from .model import RobotModel, load_robot
+from .build import build_robot, is_scara_dat
+from .model import RobotModel, load_robot, package_dirs
 from .plane import PlanarGeometry, TwoLink
 
-__all__ = ["Arm", "RobotModel", "PlanarGeometry", "TwoLink", "load_robot"]
+__all__ = ["Arm", "RobotModel", "PlanarGeometry", "TwoLink", "build_robot", "is_scara_dat",
+           "load_robot", "package_dirs"]
