@@ -1,6 +1,6 @@
 """Light meshes for the animation: URDF mesh files decimated, cached and sent as binary arrays.
 
-Pinocchio's MeshCat visualizer embeds every mesh file as it is, once per visual that uses it: a
+A MeshCat scene that sends the mesh files as they are embeds each, once per visual that uses it: a
 COLLADA (``.dae``) file as its XML text, which the browser then parses with three.js's
 ColladaLoader. example-robot-data's ``asr_twodof`` draws seven visuals from four DAE files (15.7 MB,
 107 000 triangles): its animation page was 37 MB, and its scene took 6-8 s to appear in headless
@@ -21,9 +21,9 @@ With the ``meshes`` extra (trimesh, fast-simplification and pycollada:
 * cached on disk under :func:`cache_dir` (keyed by the file's SHA-256 and the settings), so a
   second animation of the same arm does not decimate again.
 
-The HTML page then embeds each distinct mesh once (:mod:`robopath.output.animation` gives the
-other visuals of the same file a clone of it). Without trimesh the meshes are embedded as
-Pinocchio sends them (full size) and :class:`MeshLibrary` says once how to install the extra;
+The HTML page then embeds each distinct mesh once (:mod:`robopath.output.html_page` gives the
+other visuals of the same file a clone of it). Without trimesh the mesh files are embedded as
+they are (full size) and :class:`MeshLibrary` says once how to install the extra;
 with trimesh but without fast-simplification they are converted to binary at full resolution.
 
 trimesh is imported inside the functions: importing this module is cheap.
@@ -352,10 +352,9 @@ def _color_int(rgba: Sequence[float]) -> int:
 class MeshLibrary:
     """The light meshes of one scene, and what the hook of the robot's visualizer asks for.
 
-    :meth:`meshcat_object` is the ``mesh_object`` hook of
-    :meth:`robopath.robot.RobotModel.meshcat_visualizer`: it returns the geometry and material
-    of a mesh file (loaded once per scene), or None to let Pinocchio load the file itself (trimesh
-    missing, or a file trimesh cannot read). :meth:`report` then warns, once, when meshes were
+    :meth:`meshcat_object` is what :class:`robopath.output.robot_scene.RobotDrawing` asks for
+    each mesh file: it returns the geometry and material of a mesh file (loaded once per scene),
+    or None to send the file itself (trimesh missing, or a file trimesh cannot read). :meth:`report` then warns, once, when meshes were
     sent at full size for want of the ``meshes`` extra.
 
     Args:
@@ -363,7 +362,7 @@ class MeshLibrary:
         cache: use the disk cache.
 
     Attributes:
-        files: every mesh file asked for, with its light mesh (None: left to Pinocchio).
+        files: every mesh file asked for, with its light mesh (None: the file is sent as it is).
         missing: distributions that would have made the meshes lighter.
     """
 
@@ -374,7 +373,7 @@ class MeshLibrary:
     errors: dict[str, str] = field(default_factory=dict)
 
     def light_mesh(self, path: str) -> LightMesh | None:
-        """The light mesh of a file (None: Pinocchio's own loader should send it)."""
+        """The light mesh of a file (None: the file itself should be sent)."""
         key = str(Path(path).resolve())
         if key in self.files:
             return self.files[key]
@@ -385,7 +384,7 @@ class MeshLibrary:
             try:
                 mesh = load_light_mesh(path, self.max_faces, cache=self.cache,
                                        decimate="fast-simplification" not in missing)
-            except Exception as err:  # noqa: BLE001 - any unreadable file: Pinocchio's loader
+            except Exception as err:  # noqa: BLE001 - any unreadable file: sent as it is
                 self.errors[key] = f"{type(err).__name__}: {err}"
         self.files[key] = mesh
         return mesh

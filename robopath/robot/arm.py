@@ -16,6 +16,7 @@ from typing import Any, Protocol, Sequence, runtime_checkable
 import numpy as np
 
 from .plane import PlanarGeometry
+from .visuals import VisualGeometry
 
 __all__ = ["Arm"]
 
@@ -67,9 +68,12 @@ class Arm(Protocol):
     def full_configurations(self, theta: np.ndarray) -> np.ndarray:
         """Configurations of the whole model (locked joints at their values) for drawing."""
 
-    def meshcat_visualizer(self, viewer: Any, package_dirs: Sequence[str], root: str = "robot"
-                           ) -> Any:
-        """A visualizer showing the arm in a meshcat viewer."""
+    def visuals(self, package_dirs: Sequence[str]) -> list[VisualGeometry]:
+        """The arm's visual geometry as plain data, for drawing (:mod:`robopath.robot.visuals`)."""
+
+    def visual_placements(self, visuals: Sequence[VisualGeometry],
+                          theta: np.ndarray) -> np.ndarray:
+        """The visuals' world placements for planned joint values, (k, len(visuals), 4, 4) [m]."""
 
     def forward_kinematics(self, theta: np.ndarray) -> np.ndarray:
         """Tip position, (k, 2) plane or (k, 3) world coordinates [m]."""

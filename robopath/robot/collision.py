@@ -310,7 +310,7 @@ class ClearanceModel:
 
 def attach_obstacles(robot: "RobotModel", items: Sequence[dict]) -> "ClearanceModel":
     """Build the clearance model of ``robot`` for obstacles in user units and attach it."""
-    from .model import package_dirs
+    from .visuals import package_dirs
 
     model = ClearanceModel(robot, obstacles_from_dicts(items), package_dirs(robot.urdf_path))
     robot.clearance_model = model

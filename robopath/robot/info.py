@@ -1,16 +1,66 @@
-"""``robopath info``: an arm described as text, from :meth:`RobotModel.describe`."""
+"""``robopath info``: an arm described as plain data (:meth:`Description.describe`) and as text.
+
+:class:`Description` gives :class:`~robopath.robot.model.RobotModel` its ``describe()`` (the
+JSON of ``robopath info --json``, and the robot entry of a result); :func:`describe_text` the
+readable lines.
+"""
 
 from __future__ import annotations
 
 from typing import Any
 
-from ..units import unit
+import numpy as np
 
-__all__ = ["describe_text"]
+from ..units import to_user, unit
+
+__all__ = ["Description", "describe_text"]
+
+
+class Description:
+    """The arm as plain data (a mixin of :class:`~robopath.robot.model.RobotModel`).
+
+    It uses the model's names, joints, locked joints, mimics, payload, gravity, plane
+    (``geometry``, ``planar_error``) and the URDF's raw limits (``_raw_limits``).
+    """
+
+    def describe(self) -> dict[str, Any]:
+        """The arm as plain data: joints, kinds, locked joints, mimics, plane, reach, limits."""
+        g = self.geometry
+        out: dict[str, Any] = {
+            "name": self.name, "urdf": str(self.urdf_path), "movable": list(self.movable),
+            "joints": list(self.joint_names), "joint_kinds": list(self.joint_kinds),
+            "joint_units": list(self.joint_units), "tip": self.tip_name,
+            "tip_offset": self.tip_offset, "payload": self.payload,
+            "locked": self.locked_user, "locked_mimics": list(self.locked_mimics),
+            "locked_units": self.locked_units,
+            "mimics": {m.joint: {"follows": m.directing, "multiplier": m.multiplier,
+                                 "offset": m.offset} for m in self.mimics.values()},
+            "gravity": self.gravity.tolist(), "planar": g is not None,
+        }
+        if g is None:
+            out["not_planar"] = self.planar_error
+        else:
+            out["plane"] = "".join(g.labels)
+            out["plane_axes"] = [g.e1.tolist(), g.e2.tolist()]
+            out["plane_labels"] = list(g.labels)
+            out["base"] = g.to_plane(np.zeros(3)).tolist()
+            out["joint1"] = g.origin.tolist()
+            out["reach"] = g.reach
+            if g.two_link is not None:
+                out["link_lengths"] = [g.two_link.l1, g.two_link.l2]
+        limits = {}
+        for name, u in zip(self.joint_names, self.joint_units):
+            raw = self._raw_limits.get(name, {})
+            if raw:  # user units: deg, deg/s (m, m/s for prismatic joints), N m (N)
+                limits[name] = {k: (float(to_user(v, "position" if k in ("lower", "upper") else
+                                                  "velocity", u)) if k != "effort" else v)
+                                for k, v in raw.items()}
+        out["urdf_limits"] = limits
+        return out
 
 
 def _limit_text(raw: dict[str, float], joint_unit: str) -> str:
-    """URDF limits already in user units (:meth:`RobotModel.describe`)."""
+    """URDF limits already in user units (:meth:`Description.describe`)."""
     parts = []
     if "lower" in raw or "upper" in raw:
         lo, up = raw.get("lower"), raw.get("upper")
@@ -24,7 +74,7 @@ def _limit_text(raw: dict[str, float], joint_unit: str) -> str:
 
 
 def describe_text(desc: dict[str, Any]) -> str:
-    """Readable lines for a :meth:`RobotModel.describe` dict."""
+    """Readable lines for a :meth:`Description.describe` dict."""
     lines = [f"robot {desc['name']!r} ({desc['urdf']})"]
     planned = desc["joints"]
     kinds = dict(zip(planned, desc["joint_kinds"]))
