@@ -42,7 +42,7 @@ from robopath.output import meshes
 from robopath.planner import build_problem, plan
 
 from test_visualization import (CHROMIUM, _chromium_args, _run_browsers, _websocket_scene,
-                                needs_chromium)
+                                assert_same_scene_as_pinocchio, needs_chromium)
 
 pytest.importorskip("trimesh", reason="the meshes extra: pip install 'robopath[meshes]'")
 pytest.importorskip("fast_simplification", reason="the meshes extra: pip install 'robopath[meshes]'")
@@ -261,6 +261,20 @@ def test_missing_mesh_without_collision_is_a_cylinder_to_the_child_joint(result,
     np.testing.assert_allclose(cylinder.placement.translation, [0, 0.0445, 0], atol=1e-9)
     np.testing.assert_allclose(cylinder.placement.rotation[:, 2], [0, 1, 0], atol=1e-9)
     assert isinstance(cylinder.placement, pin.SE3)
+
+
+def test_full_size_meshes_are_the_scene_pinocchio_draws(result):
+    """Without light meshes, the COLLADA files go as Pinocchio's MeshcatVisualizer sends them."""
+    robot = vis.robot_from_result(result)
+    assert_same_scene_as_pinocchio(robot, np.array([[0.4, -0.3]]))
+
+
+def test_missing_mesh_stand_ins_are_the_scene_pinocchio_draws(result, tmp_path):
+    robot = vis.robot_from_result(dict(result, robot=dict(result["robot"],
+                                                          urdf=str(_broken_urdf(tmp_path, "Link1")))))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RobopathWarning)
+        assert_same_scene_as_pinocchio(robot, np.array([[0.4, -0.3]]))
 
 
 # --------------------------------------------------------------------------- without the extra

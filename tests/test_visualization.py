@@ -122,6 +122,93 @@ def test_keyframes_place_the_arm_where_pinocchio_does(robot, scene):
         np.testing.assert_allclose(scene.configurations[:, jm.idx_q], value)
 
 
+def _robot_commands(draw) -> list[dict]:
+    """The scene commands ``draw(visualizer)`` records under robopath/robot/visuals, with the
+    random uuids left out (a serverless recorder, as for the HTML page)."""
+    import json
+
+    import meshcat
+    import umsgpack
+
+    from robopath.output.html_page import SceneRecorder
+
+    recorder = SceneRecorder()
+    draw(meshcat.Visualizer(window=recorder))
+    out = []
+    for blob in recorder.commands():
+        cmd = umsgpack.unpackb(blob)
+        if cmd["path"].startswith("/meshcat/robopath/robot/visuals"):
+            text = json.dumps(cmd, sort_keys=True, default=lambda o: bytes(o.data).hex()
+                              if hasattr(o, "data") else repr(o))
+            out.append(json.loads(re.sub(r'"[0-9a-f]{8}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{4}-'
+                                         r'[0-9a-f]{12}"', '"uuid"', text)))
+    return out
+
+
+def assert_same_scene_as_pinocchio(robot, theta, meshes=None) -> None:
+    """robopath's drawing of the arm (plain data from robot/, meshcat in output/) is the scene
+    Pinocchio's MeshcatVisualizer draws: the same nodes, objects, materials and placements."""
+    from pinocchio.visualize import MeshcatVisualizer
+
+    from robopath.output.robot_scene import RobotDrawing
+
+    dirs = vis.package_dirs(robot)
+
+    def pinocchio_scene(viewer):
+        viz = MeshcatVisualizer(robot.full_model, None, robot.visual_model(dirs))
+        viz.initViewer(viewer=viewer)
+        viz.loadViewerModel(rootNodeName="robopath/robot")
+        viz.display(robot.full_configurations(theta)[0])
+
+    def robopath_scene(viewer):
+        drawing = RobotDrawing.load(viewer, robot, dirs, root="robopath/robot", meshes=meshes)
+        drawing.place(viewer, robot.visual_placements(drawing.visuals, theta)[0])
+
+    ours, theirs = _robot_commands(robopath_scene), _robot_commands(pinocchio_scene)
+    assert [c["path"] for c in ours] == [c["path"] for c in theirs]
+    for a, b in zip(ours, theirs):
+        if a["type"] == "set_transform":
+            np.testing.assert_allclose(a["matrix"], b["matrix"], rtol=0, atol=1e-12)
+        else:
+            assert a == b
+
+
+def test_the_arm_is_the_scene_pinocchio_draws(robot, scene):
+    assert_same_scene_as_pinocchio(robot, scene.joint_angles[[5]])
+
+
+def test_scara_dat_arm_is_the_scene_pinocchio_draws():
+    from robopath.robot import build_robot
+
+    arm, _ = build_robot(ROOT / "configs" / "SCARA.DAT")
+    assert_same_scene_as_pinocchio(arm, np.array([[0.3, -1.1]]))
+
+
+def test_visual_placements_are_pinocchios(robot, scene):
+    """The plain-data visuals and their placements: what Pinocchio's geometry model gives."""
+    import pinocchio as pin
+
+    from robopath.robot import Arm
+
+    assert not hasattr(Arm, "meshcat_visualizer") and not hasattr(robot, "meshcat_visualizer")
+    geom = robot.visual_model(vis.package_dirs(robot))
+    visuals = robot.visuals(vis.package_dirs(robot))
+    assert [v.name for v in visuals] == [o.name for o in geom.geometryObjects]
+    assert {v.shape for v in visuals} <= {"box", "cylinder", "sphere", "mesh"}
+    placed = robot.visual_placements(visuals, scene.joint_angles)
+    assert placed.shape == (scene.n_frames, len(visuals), 4, 4)
+    data, gdata = robot.full_model.createData(), geom.createData()
+    for k in (0, scene.n_frames // 2, scene.n_frames - 1):
+        pin.forwardKinematics(robot.full_model, data, scene.configurations[k])
+        pin.updateGeometryPlacements(robot.full_model, data, geom, gdata)
+        for i, v in enumerate(visuals):
+            np.testing.assert_allclose(placed[k, i], gdata.oMg[i].homogeneous, atol=1e-12)
+            obj = geom.geometryObjects[i]
+            assert v.parent_joint == robot.full_model.names[obj.parentJoint]
+            np.testing.assert_allclose(v.rgba, obj.meshColor)
+            np.testing.assert_allclose(v.scale, obj.meshScale)
+
+
 def test_path_is_drawn_in_the_plane_at_tip_height(result, robot, scene):
     assert scene.path_kind == "curve"
     knots = np.asarray(result["cartesian_knots"])

@@ -3,6 +3,8 @@
 :class:`Arm` is the protocol the rest of robopath relies on; :class:`RobotModel` implements it
 for any serial URDF arm (N planned joints, mimic joints, locked joints), with the closed-form
 2R (thesis eq. 2.27-2.36) and 3R-with-orientation inverse kinematics as fast paths.
+:func:`build_robot` is the one place a robot description (a URDF or SCARA.DAT) becomes a model;
+the visual geometry is plain data (:mod:`robopath.robot.visuals`) that ``robopath.output`` draws.
 """
 
 from .arm import Arm
