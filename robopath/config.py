@@ -17,7 +17,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from .curves import CURVE_KINDS
+from .curves import CURVE_KINDS, curve_class
 from .exceptions import ConfigError
 from .obstacles import SHAPES as OBSTACLE_SHAPES, SIZE_TEXT
 from .constraints.family import families as _families
@@ -496,10 +496,11 @@ def config_from_dict(data: dict[str, Any], source: str | Path | None = None) -> 
             raise rd.fail("path.max_deviation", "give path.samples (fixed knots) or "
                           "path.max_deviation (knots chosen to hold it), not both",
                           path.max_deviation)
-        if path.curve in ("joints", "knots"):
+        if path.curve == "joints" or curve_class(path.curve).fixed_knots:
+            chosen = [k for k in CURVE_KINDS if not curve_class(k).fixed_knots]
             raise rd.fail("path.max_deviation", f"curve = \"{path.curve}\" fixes its own knots; "
-                          "max_deviation chooses knots on a bezier, bspline or parabolic curve",
-                          path.max_deviation)
+                          f"max_deviation chooses knots on a {', '.join(chosen[:-1])} or "
+                          f"{chosen[-1]} curve", path.max_deviation)
         if path.max_deviation < MIN_DEVIATION:
             raise rd.fail("path.max_deviation", f"{path.max_deviation:g} m is below "
                           f"{MIN_DEVIATION:g} m", path.max_deviation)

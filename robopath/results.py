@@ -20,7 +20,7 @@ import io
 import json
 import math
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Callable, TextIO
+from typing import Any, Callable, Protocol, TextIO
 
 import numpy as np
 
@@ -28,10 +28,27 @@ from .constraints import Evaluation, Limits, families, family, limit_scale
 from .deviation import path_deviation
 from .exceptions import RobopathError
 from .spline import JointSpline
-from .units import to_user, unit
+from .units import to_user
 
-if TYPE_CHECKING:  # pragma: no cover
-    from .planner import Problem
+
+
+class ProblemLike(Protocol):
+    """What :meth:`PlanResult.from_evaluation` reads of a problem (a
+    :class:`robopath.planner.Problem`; results sit below the planner and never import it)."""
+
+    title: str
+    robot: Any
+    config: Any
+    curve: Any
+    cartesian_knots: np.ndarray
+    joint_knots: np.ndarray
+    knot_params: np.ndarray | None
+    boundary: str
+    orientation_knots: np.ndarray | None
+    notes: list[str]
+
+    def nearest(self) -> Any:
+        """The designed curve's nearest-point finder (None for a joint path)."""
 
 __all__ = ["OptimizerInfo", "PlanResult", "CSV_SAMPLES_PER_SPAN", "SCHEMA_VERSION",
            "register_renderer", "render"]
@@ -156,7 +173,7 @@ class PlanResult:
         return self.evaluation.spline
 
     @classmethod
-    def from_evaluation(cls, problem: "Problem", ev: Evaluation,
+    def from_evaluation(cls, problem: ProblemLike, ev: Evaluation,
                         optimizer: OptimizerInfo | None) -> "PlanResult":
         """Assemble a result from a problem and its re-check."""
         r = problem.robot
@@ -173,7 +190,7 @@ class PlanResult:
             robot["all_joints"] = True
         kind = problem.curve.kind if problem.curve is not None else "joints"
         path: dict[str, Any] = {"curve": kind, "samples": len(problem.cartesian_knots)}
-        if problem.curve is not None and kind == "bspline":
+        if problem.curve is not None and problem.curve.uses_order:
             path["order"] = int(problem.curve.order)
         if problem.config is not None and problem.config.path.orientation is not None:
             path["orientation"] = problem.config.path.orientation

@@ -11,7 +11,7 @@ matplotlib is imported lazily, inside the functions, and renders on an Agg canva
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import Any
 
 import numpy as np
 
@@ -19,8 +19,6 @@ from ..units import to_user, unit
 from .atomic import write_atomic
 from .canvas import new_figure, save_png
 
-if TYPE_CHECKING:  # pragma: no cover
-    from ..compare import Comparison
 
 __all__ = ["COMPARE_FILES", "plot_comparison", "write_comparison"]
 
@@ -34,7 +32,7 @@ _MAX_POINTS = 20000
 _PER_SPAN = 50
 
 
-def plot_comparison(comparison: "Comparison", path: str | Path, dpi: int = 100) -> Path:
+def plot_comparison(comparison: Any, path: str | Path, dpi: int = 100) -> Path:
     """Draw both trajectories' joint velocities and accelerations and write the PNG.
 
     Args:
@@ -88,7 +86,7 @@ def plot_comparison(comparison: "Comparison", path: str | Path, dpi: int = 100) 
     return save_png(fig, path, dpi)
 
 
-def write_comparison(comparison: "Comparison", folder: str | Path,
+def write_comparison(comparison: Any, folder: str | Path,
                      plots: bool = True) -> list[Path]:
     """Write ``compare.png`` (unless ``plots`` is false), then ``compare.json``, into
     ``folder``, each atomically (the JSON last: a failure leaves no JSON without its figure).

@@ -16,7 +16,7 @@ import warnings
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Sequence
+from typing import Any, Sequence
 
 import numpy as np
 import pinocchio as pin
@@ -24,8 +24,6 @@ import pinocchio as pin
 from ..exceptions import RobopathWarning, URDFError
 from .urdf_file import quiet_stderr
 
-if TYPE_CHECKING:  # pragma: no cover
-    from .model import RobotModel
 
 __all__ = ["VisualGeometry", "MESH_FILE_SUFFIXES", "package_dirs", "visual_geometries",
            "visual_model", "visual_placements"]
@@ -67,7 +65,7 @@ def package_dirs(urdf: str | Path | None = None) -> list[str]:
     return [d for d in dict.fromkeys(dirs) if Path(d).is_dir()]
 
 
-def visual_model(robot: "RobotModel", package_dirs: Sequence[str]) -> Any:
+def visual_model(robot: Any, package_dirs: Sequence[str]) -> Any:
     """The URDF's visual geometry (a Pinocchio GeometryModel) on the FULL model.
 
     A visual whose mesh file cannot be found (resolved as Pinocchio does: ``package://`` and
@@ -289,7 +287,7 @@ def _shape(obj: Any) -> tuple[str, tuple[float, ...], str]:
     return "unsupported", (), type(geom).__name__
 
 
-def visual_geometries(robot: "RobotModel", package_dirs: Sequence[str]) -> list[VisualGeometry]:
+def visual_geometries(robot: Any, package_dirs: Sequence[str]) -> list[VisualGeometry]:
     """The robot's visuals as plain data, on its FULL model (locked joints included).
 
     Args:
@@ -327,7 +325,7 @@ def visual_geometries(robot: "RobotModel", package_dirs: Sequence[str]) -> list[
     return out
 
 
-def visual_placements(robot: "RobotModel", visuals: Sequence[VisualGeometry],
+def visual_placements(robot: Any, visuals: Sequence[VisualGeometry],
                       configurations: np.ndarray) -> np.ndarray:
     """World placements of the visuals, as Pinocchio's ``updateGeometryPlacements`` gives them.
 
