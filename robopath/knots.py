@@ -28,7 +28,7 @@ import time
 import numpy as np
 
 from .exceptions import ConfigError
-from .optimize.slsqp import check_size
+from .optimize.size import check_size
 from .planner import Problem, build_problem, plan
 from .spline import JointSpline
 

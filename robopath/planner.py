@@ -27,8 +27,8 @@ from .constraints import ConstraintEvaluator, Evaluation, Limits, interval_lower
 from .curves import Path as CurvePath
 from .curves import make_curve
 from .exceptions import ConfigError, OptimizerError
-from .optimize import METHODS, Settings, get as get_method, scale_to_feasible
-from .optimize.slsqp import stretch_estimate
+from .optimize import METHODS, Settings, get as get_method
+from .optimize.scaling import scale_to_feasible, stretch_estimate
 from .results import OptimizerInfo, PlanResult
 from .robot import Arm, RobotModel
 from .units import JOINT_QUANTITIES, to_si

@@ -269,7 +269,7 @@ def test_interrupt_during_knot_selection_writes_the_current_round(tmp_path):
 def test_slsqp_refuses_more_intervals_than_ctrl_c_can_wait_for(tmp_path, capsys, method):
     """Beyond 80 intervals SciPy's SLSQP would hold the interpreter for seconds per QP call:
     refused before any work (exit 2) with the alternative; 80 intervals are taken."""
-    from robopath.optimize.slsqp import MAX_INTERVALS
+    from robopath.optimize.size import MAX_INTERVALS
 
     assert MAX_INTERVALS == 80
     cfg = _config(tmp_path, drop_samples=False, method=method, samples=82)

@@ -15,7 +15,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .registry import Outcome, Settings, get, register
+from . import ipopt, slsqp
+from .registry import Outcome, register
+from .settings import Settings
 
 __all__ = ["SLSQP_UP_TO", "SLSQP_UP_TO_GENERAL", "choose", "run"]
 
@@ -36,11 +38,11 @@ def choose(n_intervals: int, closed_form: bool = True) -> str:
     return "slsqp" if n_intervals <= limit else "ipopt"
 
 
-@register("auto", rank=4)
+@register("auto")
 def run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
     """SLSQP on short paths, IPOPT on long ones (module docstring)."""
     robot = getattr(ev, "robot", None)
     name = choose(len(h0), robot is None or getattr(robot, "dynamics2r", None) is not None)
-    out = get(name)(ev, h0, lower, settings)
+    out = (slsqp.run if name == "slsqp" else ipopt.run)(ev, h0, lower, settings)
     out.extra.setdefault("ran", name)
     return out

@@ -62,8 +62,12 @@ from typing import Callable, NamedTuple
 import numpy as np
 
 from ..exceptions import OptimizerError
+from .registry import Outcome, register
+from .scaling import scale_to_feasible
+from .settings import Settings
 
-__all__ = ["HookeJeevesResult", "hooke_jeeves", "DEFAULT_STEP_FRACTION", "DEFAULT_ESCAPE_FRACTION"]
+__all__ = ["HookeJeevesResult", "hooke_jeeves", "run", "DEFAULT_STEP_FRACTION",
+           "DEFAULT_ESCAPE_FRACTION"]
 
 #: Default initial step of variable i: ``max(DEFAULT_STEP_FRACTION * |x0_i|, 10 * tolerance)``.
 DEFAULT_STEP_FRACTION = 0.1
@@ -662,11 +666,7 @@ def hooke_jeeves(objective: Callable[[np.ndarray], float], x0, *,
 
 
 # ------------------------------------------------------------------------------ the method
-from .registry import Outcome, Settings, register  # noqa: E402
-from .slsqp import scale_to_feasible  # noqa: E402
-
-
-@register("hooke-jeeves", rank=0)
+@register("hooke-jeeves")
 def run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
     """The thesis's method on a constraint evaluator: minimise ``sum(h)`` from ``h0``.
 

@@ -40,8 +40,12 @@ import numpy as np
 
 from .. import interrupt as _interrupt
 from ..exceptions import OptimizerError
-from .registry import Outcome, Settings, register
-from .slsqp import MAX_INTERVALS as SLSQP_MAX_INTERVALS
+from .hooke_jeeves import run as run_hooke_jeeves
+from .registry import Outcome, register
+from .scaling import make_feasible, scale_evaluated
+from .settings import Settings
+from .size import MAX_INTERVALS as SLSQP_MAX_INTERVALS
+from .slsqp import refine
 
 __all__ = ["solve", "run", "tighten"]
 
@@ -345,7 +349,7 @@ SLSQP_FALLBACK_UP_TO = SLSQP_MAX_INTERVALS
 ITERATIONS_PER_START = 300
 
 
-@register("ipopt", rank=3)
+@register("ipopt")
 def run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
     """IPOPT on the sparse programme, from the initial intervals scaled to the feasible
     boundary (the pattern search's starting point where no uniform scale works)."""
@@ -355,15 +359,12 @@ def run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
 
 def _run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
     from ..constraints.sparse import SparseTiming
-    from .slsqp import scale_evaluated
 
     scaled = scale_evaluated(ev, np.maximum(h0, lower))
     prefix = ""
     if scaled is None:
         # No uniform time scale helps (a geometric constraint: the clearance): the pattern
         # search's starting-point algorithm, then IPOPT from its result.
-        from .hooke_jeeves import run as run_hooke_jeeves
-
         outcome = run_hooke_jeeves(ev, h0, lower, settings)
         outcome.extra["ran"] = "hooke-jeeves+ipopt"
         if not outcome.feasible:
@@ -397,8 +398,6 @@ def _run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
     h, res = min(finished, key=lambda f: float(np.sum(f[0])))
     if not converged and len(h) <= SLSQP_FALLBACK_UP_TO:
         # IPOPT did not converge from any start: SLSQP from the best point it reached.
-        from .slsqp import refine
-
         report(h)
         again = refine(ev, h, lower, Outcome(h))
         tried.append(f"then SLSQP from the best: {again.message}")
@@ -437,11 +436,9 @@ MAX_RESOLVES = 3
 
 
 def _finish(ev, nlp, start: np.ndarray, lower: np.ndarray, res: dict) -> np.ndarray:
-    """IPOPT's result made feasible for ``ev`` (:func:`~robopath.optimize.slsqp.make_feasible`,
+    """IPOPT's result made feasible for ``ev`` (:func:`~robopath.optimize.scaling.make_feasible`,
     else the start): its final point, or where that breaks the programme's rows its best
     feasible iterate too, whichever is the better."""
-    from .slsqp import make_feasible
-
     out = make_feasible(ev, start, np.maximum(res["x"][:nlp.m], lower))
     if res["best"] is not None and nlp.violation(nlp.evaluate(res["x"])[0]) > 1e-7:
         alt = make_feasible(ev, start, np.maximum(res["best"][:nlp.m], lower))

@@ -1,8 +1,9 @@
 """The optimisers by name: each minimises T = sum(h) over the knot intervals.
 
 A method is a function ``run(evaluator, h0, lower, settings) -> Outcome`` registered under its
-name with :func:`register`; configs, the command line and the planner read the names from
-:data:`METHODS`. The evaluator is a :class:`~robopath.constraints.ConstraintEvaluator` (the
+name with :func:`register`; the names and their order are
+:data:`robopath.optimize.settings.METHODS` (configs, the command line and the planner read them
+there), and ``settings`` is a :class:`~robopath.optimize.settings.Settings`. The evaluator is a :class:`~robopath.constraints.ConstraintEvaluator` (the
 optimisers' own sampling); the planner re-checks the outcome independently.
 """
 
@@ -13,28 +14,9 @@ from typing import Callable
 
 import numpy as np
 
-__all__ = ["Settings", "Outcome", "register", "get", "method_names"]
+from .settings import METHODS
 
-
-@dataclass(frozen=True)
-class Settings:
-    """Optimiser settings (the ``[optimizer]`` table).
-
-    Attributes:
-        step: Hooke-Jeeves initial step [s] (None: a tenth of each initial interval).
-        tolerance: Hooke-Jeeves final step [s].
-        acceleration: Hooke-Jeeves pattern acceleration factor (>= 1).
-        escape: use the escape algorithm.
-        max_evaluations: evaluation budget.
-        goal: the goal on T [s] (goal programming), or None.
-    """
-
-    step: float | None = None
-    tolerance: float = 1e-3
-    acceleration: float = 1.0
-    escape: bool = True
-    max_evaluations: int = 20000
-    goal: float | None = None
+__all__ = ["Outcome", "register", "get", "method_names"]
 
 
 @dataclass
@@ -63,22 +45,26 @@ class Outcome:
 
 
 Method = Callable[..., Outcome]
-_REGISTRY: dict[str, tuple[int, Method]] = {}
+_REGISTRY: dict[str, Method] = {}
 
 
-def register(name: str, rank: int = 100) -> Callable[[Method], Method]:
-    """Decorator: register an optimiser under ``name`` (``rank`` orders :func:`method_names`)."""
+def register(name: str) -> Callable[[Method], Method]:
+    """Decorator: register an optimiser under ``name``, one of
+    :data:`~robopath.optimize.settings.METHODS` (ValueError for another)."""
+    if name not in METHODS:
+        raise ValueError(f"{name!r} is not in robopath.optimize.settings.METHODS")
+
     def deco(fn: Method) -> Method:
-        _REGISTRY[name] = (rank, fn)
+        _REGISTRY[name] = fn
         return fn
     return deco
 
 
 def get(name: str) -> Method:
     """The optimiser registered as ``name`` (KeyError if none)."""
-    return _REGISTRY[name][1]
+    return _REGISTRY[name]
 
 
 def method_names() -> tuple[str, ...]:
-    """The registered names, by rank (the thesis's method first)."""
-    return tuple(sorted(_REGISTRY, key=lambda n: (_REGISTRY[n][0], n)))
+    """The registered names, in :data:`~robopath.optimize.settings.METHODS`' order."""
+    return tuple(n for n in METHODS if n in _REGISTRY)

@@ -3,27 +3,32 @@
 Minimises ``T = sum(h)`` with SciPy's SLSQP subject to the sparse programme's rows as functions
 of the intervals alone, with their exact Jacobian (:func:`exact_margins`; :func:`slsqp` also
 takes any margin function, with forward differences). The start is first made feasible by
-uniform time scaling: scaling every interval by ``s`` divides velocities
-by ``s``, accelerations by ``s^2`` and jerks by ``s^3`` (positions stay), so a large enough ``s``
-satisfies every kinematic limit, and (without gravity) every torque and tip limit; the scale is
-predicted (:func:`stretch_estimate`) and verified. The SLSQP methods take at most
-:data:`MAX_INTERVALS` intervals (Ctrl-C cannot interrupt SciPy's Fortran QP).
+uniform time scaling (:mod:`robopath.optimize.scaling`): scaling every interval by ``s`` divides
+velocities by ``s``, accelerations by ``s^2`` and jerks by ``s^3`` (positions stay), so a large
+enough ``s`` satisfies every kinematic limit, and (without gravity) every torque and tip limit;
+the scale is predicted (:func:`~robopath.optimize.scaling.stretch_estimate`) and verified. The
+SLSQP methods take at most :data:`~robopath.optimize.size.MAX_INTERVALS` intervals (Ctrl-C
+cannot interrupt SciPy's Fortran QP; :mod:`robopath.optimize.size`). Where no uniform scale
+makes the start feasible, the pattern search's starting-point algorithm moves it first
+(:func:`robopath.optimize.hooke_jeeves.run`). SciPy's optimiser is imported on the first run.
 """
 
 from __future__ import annotations
 
-import os
 import time
 from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
-from scipy.optimize import minimize
 
-from ..exceptions import OptimizerError
+from .hooke_jeeves import run as run_hooke_jeeves
+from .registry import Outcome, register
+from .scaling import make_feasible, scale_evaluated
+from .scaling import scale_to_feasible, stretch_estimate  # noqa: F401  (re-exported from their old home)
+from .settings import Settings
+from .size import MAX_INTERVALS, check_memory, check_size  # noqa: F401  (MAX_INTERVALS re-exported)
 
-__all__ = ["GradientResult", "slsqp", "scale_to_feasible", "scale_evaluated", "stretch_estimate",
-           "make_feasible", "exact_margins"]
+__all__ = ["GradientResult", "slsqp", "exact_margins", "refine", "run"]
 
 #: The trust box of the method's SLSQP rounds (:func:`slsqp`'s ``trust``).
 TRUST = 3.0
@@ -51,101 +56,6 @@ class GradientResult:
     evaluations: int
     message: str
     seconds: float
-
-
-def stretch_estimate(evaluation) -> float | None:
-    """The uniform stretch at which every limit of an evaluation is just met, predicted.
-
-    A stretch of every interval by ``s`` divides each quantity by ``s ** p``, its family's
-    :attr:`~robopath.constraints.family.Family.time_power` (velocity 1, acceleration and torque
-    without gravity 2, jerk 3), so each limit is met from ``s = (value / limit) ** (1 / p)``
-    on; the largest such ``s`` is the prediction. Callers verify it
-    (:func:`scale_to_feasible`): torques with gravity do not follow the law.
-
-    Args:
-        evaluation: an :class:`~robopath.constraints.values.Evaluation` of some intervals.
-
-    Returns:
-        ``s`` [-], or None where no stretch can help (a quantity a stretch leaves as it is,
-        the position or the clearance, breaks its limit), a family has no law, or nothing moves.
-    """
-    from ..constraints.family import family
-
-    s = 0.0
-    for name, v in evaluation.values.items():
-        p = family(name).time_power
-        sides = [(v.max, v.upper, 1.0)] + ([(v.min, v.lower, -1.0)] if v.min is not None else [])
-        for value, limit, sign in sides:
-            # As ``sign * value / s^p <= sign * limit``.
-            value = sign * np.asarray(value, dtype=float)
-            limit = sign * np.asarray(limit, dtype=float)
-            on = np.isfinite(limit)
-            if not np.any(on):
-                continue
-            if p is None:
-                return None
-            if p == 0:
-                if np.any(on & (value > limit + 1e-12 * np.abs(limit))):
-                    return None
-                continue
-            if np.any(on & (limit <= 0)):
-                return None          # a limit a stretch moves away from, or onto zero: no law
-            ratio = np.where(on & (value > 0), value / np.where(on, limit, 1.0), 0.0)
-            s = max(s, float(np.max(ratio)) ** (1.0 / p))
-    return s if s > 0 and np.isfinite(s) else None
-
-
-def scale_to_feasible(h: np.ndarray, violation: Callable[[np.ndarray], float],
-                      max_scale: float = 1e3, rel_tol: float = 1e-6,
-                      estimate: float | None = None) -> tuple[np.ndarray, float] | None:
-    """Smallest uniform scale ``s >= 1`` at which ``s h`` is feasible, or None if none up to ``max_scale``.
-
-    When ``h`` is already feasible it is shrunk instead: the smallest ``s <= 1`` that stays
-    feasible is returned (bisection; feasibility is assumed monotone in ``s``).
-
-    Args:
-        h: knot intervals [s].
-        violation: total violation of a set of intervals (0 = feasible).
-        max_scale: largest scale tried [-].
-        rel_tol: relative precision of ``s``.
-        estimate: a predicted ``s`` (:func:`stretch_estimate`): taken when ``s (1 + 1e-9)``
-            is feasible and ``s (1 - rel_tol)`` is not (two evaluations instead of the
-            bisection's 20 to 60), else the bisection runs.
-
-    Returns:
-        ``(s h, s)`` or None.
-    """
-    h = np.asarray(h, dtype=float)
-    if estimate is not None and 1e-3 <= estimate and estimate * (1 + 1e-9) <= max_scale:
-        top = estimate * (1 + 1e-9)
-        if violation(top * h) == 0 and violation(estimate * (1 - rel_tol) * h) > 0:
-            return top * h, top
-    if violation(h) == 0:
-        lo, hi = 1e-3, 1.0                     # hi feasible
-        if violation(lo * h) == 0:
-            return lo * h, lo
-    else:
-        # Doubling up to max_scale, the last step to max_scale itself (a stretch of at most
-        # 1 % is at most 1 %).
-        lo, hi = 1.0, min(2.0, max_scale)
-        while violation(hi * h) > 0:
-            if hi >= max_scale:
-                return None
-            lo, hi = hi, min(hi * 2, max_scale)
-    while hi - lo > rel_tol * hi:
-        mid = 0.5 * (lo + hi)
-        if violation(mid * h) == 0:
-            hi = mid
-        else:
-            lo = mid
-    return hi * h, hi
-
-
-def scale_evaluated(ev, h: np.ndarray, **kw) -> tuple[np.ndarray, float] | None:
-    """:func:`scale_to_feasible` for an evaluator, with the stretch predicted from its
-    evaluation of ``h`` (:func:`stretch_estimate`)."""
-    h = np.asarray(h, dtype=float)
-    return scale_to_feasible(h, ev.violation, estimate=stretch_estimate(ev.evaluate(h)), **kw)
 
 
 def _slsqp_box(margins: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, lower: np.ndarray,
@@ -184,6 +94,8 @@ def _slsqp_box(margins: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, lowe
 
 def _minimize(cons, cons_jac, x0, lower, upper, max_iterations: int, tolerance: float):
     """SciPy's SLSQP on ``sum(x)`` in the box, with ``cons(x) >= 0`` and its Jacobian."""
+    from scipy.optimize import minimize    # here: the config and the planner load without it
+
     return minimize(
         lambda x: float(np.sum(x)), np.clip(x0, lower, upper), jac=lambda x: np.ones_like(x),
         method="SLSQP", bounds=list(zip(lower, upper)),
@@ -337,10 +249,7 @@ def slsqp(margins: Callable[[np.ndarray], np.ndarray] | None, x0: np.ndarray, lo
                           time.perf_counter() - t0)
 
 
-# ------------------------------------------------------------------------------ the methods
-from .registry import Outcome, Settings, register  # noqa: E402
-
-
+# ------------------------------------------------------------------------------ the method
 def refine(ev, start: np.ndarray, lower: np.ndarray, outcome: Outcome) -> Outcome:
     """SLSQP from a feasible ``start``; the result is made feasible for ``ev`` or dropped.
 
@@ -348,7 +257,7 @@ def refine(ev, start: np.ndarray, lower: np.ndarray, outcome: Outcome) -> Outcom
     optimisers' own evaluation by a uniform stretch of at most 1 %, else the start is kept.
     """
     exact = exact_margins(ev)
-    _check_memory(exact.rows, len(start))
+    check_memory(exact.rows, len(start))
     from .. import interrupt
 
     interrupt.report_best(start, "slsqp")
@@ -367,96 +276,7 @@ def refine(ev, start: np.ndarray, lower: np.ndarray, outcome: Outcome) -> Outcom
     return outcome
 
 
-def make_feasible(ev, start: np.ndarray, cand: np.ndarray) -> np.ndarray:
-    """A gradient method's result made feasible for ``ev``, or the feasible ``start``.
-
-    A gradient method ends on the boundary of its constraints (within its tolerances): its
-    result is stretched uniformly by at most 1 % until ``ev`` finds it feasible; where a
-    stretch cannot help (a geometric constraint), the step from ``start`` is shortened
-    instead. The start is kept if that is not better.
-    """
-    cand = np.asarray(cand, dtype=float)
-    if not ev.evaluate(cand).feasible:
-        fixed = scale_evaluated(ev, cand, max_scale=1.01, rel_tol=1e-10)
-        if fixed is not None and fixed[1] >= 1 and ev.evaluate(fixed[0]).feasible:
-            cand = fixed[0]
-        else:
-            cand = _back_towards(start, cand, lambda h: 0.0 if ev.evaluate(h).feasible else 1.0)
-    return cand if cand is not None and np.sum(cand) <= np.sum(start) else start
-
-
-#: The most intervals the SLSQP methods take. SciPy's SLSQP solves its dense QP in Fortran code
-#: that holds the interpreter, so Ctrl-C waits for the call to return: on Example 1 its longest
-#: call took 0.16 s at 64 intervals, 0.67 s at 99 and 1.5 s at 129 (it grows as n^3). Beyond
-#: this, ``auto`` / ``ipopt`` reach the same T 20 to 100 times faster.
-MAX_INTERVALS = 80
-
-
-def check_size(n: int, method: str = "slsqp", source: str | None = None) -> None:
-    """Refuse an SLSQP method on more than :data:`MAX_INTERVALS` intervals (before any work).
-
-    Args:
-        n: the intervals.
-        method: the requested method.
-        source: what gave the intervals, the message's start (default: the method).
-
-    Raises:
-        OptimizerError: naming the method, the intervals, the limit and what to use instead.
-    """
-    if n > MAX_INTERVALS:
-        start = source if source is not None else f"optimizer.method = \"{method}\":"
-        raise OptimizerError(
-            f"{start} {n} intervals; \"{method}\" takes at most {MAX_INTERVALS}: SLSQP's "
-            "dense QP would run for seconds at a time inside SciPy's Fortran code, where Ctrl-C "
-            "cannot stop it; use optimizer.method = \"auto\" or \"ipopt\" (the same T, 20 to "
-            "100 times faster on long paths)", n)
-
-
-#: The most memory SLSQP's dense problem may take [bytes] (and at most half of the machine's).
-MEMORY_LIMIT = 4 * 2 ** 30
-
-
-def _check_memory(m: int, n: int) -> None:
-    """Refuse an SLSQP problem whose dense matrices would not fit, before allocating them.
-
-    SciPy's SLSQP holds the m x n constraint Jacobian and its least-squares workspace
-    (about 2 (m + n) (n + 1) doubles) and finite-difference copies of the constraints.
-
-    Raises:
-        OptimizerError: naming the estimate, the limit and what to change.
-    """
-    need = 8 * (2 * (m + n) * (n + 1) + 4 * m)
-    try:
-        avail = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
-    except (ValueError, OSError, AttributeError):  # pragma: no cover - not on Linux
-        avail = 2 * MEMORY_LIMIT
-    limit = min(MEMORY_LIMIT, avail // 2)
-    if need > limit:
-        raise OptimizerError(
-            f"path.samples: SLSQP on {n} intervals with {m} constraint functions needs about "
-            f"{need / 2 ** 30:.1f} GiB (the limit is {limit / 2 ** 30:.1f} GiB); use fewer "
-            "samples, or optimizer.method = \"hooke-jeeves\"", n)
-
-
-def _back_towards(start: np.ndarray, cand: np.ndarray, violation, steps: int = 30
-                  ) -> np.ndarray | None:
-    """The feasible point nearest ``cand`` on the segment from the feasible ``start`` to it.
-
-    A uniform stretch cannot mend a geometric constraint (the clearance: scaling time leaves the
-    path in joint space unchanged), so the step from the start is shortened instead (bisection
-    on its length; feasibility is assumed to hold near the start).
-    """
-    lo, hi = 0.0, 1.0        # lo: feasible fraction of the step, hi: infeasible
-    for _ in range(steps):
-        mid = 0.5 * (lo + hi)
-        if violation(start + mid * (cand - start)) == 0:
-            lo = mid
-        else:
-            hi = mid
-    return start + lo * (cand - start) if lo > 0 else None
-
-
-@register("slsqp", rank=1)
+@register("slsqp")
 def run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
     """SLSQP from the initial intervals scaled to the feasible boundary."""
     check_size(len(h0), "slsqp")
@@ -465,8 +285,6 @@ def run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
         # No uniform time scale helps (a geometric constraint: the clearance; scaling time
         # leaves the path in joint space as it is): the pattern search's starting-point
         # algorithm moves the intervals one by one instead, and SLSQP refines its result.
-        from .hooke_jeeves import run as run_hooke_jeeves
-
         out = run_hooke_jeeves(ev, h0, lower, settings)
         out.message = ("no uniform time scale up to 1000x makes the start feasible; started "
                        "from the pattern search's result: " + out.message)
@@ -477,13 +295,3 @@ def run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
     return refine(ev, scaled[0], lower, Outcome(scaled[0]))
 
 
-@register("hooke-jeeves+slsqp", rank=2)
-def run_hybrid(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
-    """The pattern search, then SLSQP from its result."""
-    from .hooke_jeeves import run as run_hooke_jeeves
-
-    check_size(len(h0), "hooke-jeeves+slsqp")
-    out = run_hooke_jeeves(ev, h0, lower, settings)
-    if not out.feasible:
-        return out
-    return refine(ev, out.h, lower, out)
