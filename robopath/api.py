@@ -25,6 +25,7 @@ import numpy as np
 from . import planner as _planner
 from .config import _KEYS, Config, config_from_dict, read_config_file
 from .exceptions import ConfigError
+from .optimize.settings import OPTION_NAMES
 from .planner import Problem, build_problem
 from .results import PlanResult
 
@@ -37,8 +38,9 @@ __all__ = ["plan", "check", "problem", "plot", "animate", "sweep", "KEYWORDS"]
 _SECTION_OF: dict[str, str] = {key: section for section in ("robot", "path", "optimizer",
                                                              "evaluation")
                                for key in sorted(_KEYS[section])}
-#: The optimiser's keywords: the only ones that apply to an already built problem.
-_OPTIMIZER_KEYS = frozenset(_KEYS["optimizer"])
+#: The optimiser's keywords (the :class:`~robopath.optimize.settings.Settings` fields): the only
+#: ones that apply to an already built problem.
+_OPTIMIZER_KEYS = frozenset(OPTION_NAMES)
 #: Every keyword argument that :func:`plan`, :func:`check` and :func:`problem` take.
 KEYWORDS: frozenset[str] = frozenset(_SECTION_OF) | {"title", "limits", "obstacles"}
 

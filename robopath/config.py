@@ -13,7 +13,7 @@ from __future__ import annotations
 import difflib
 import math
 import tomllib
-from dataclasses import dataclass, field, replace
+from dataclasses import Field, dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
@@ -21,7 +21,7 @@ from .curves import CURVE_KINDS
 from .exceptions import ConfigError
 from .obstacles import SHAPES as OBSTACLE_SHAPES, SIZE_TEXT
 from .units import JOINT_QUANTITIES
-from .optimize import METHODS
+from .optimize.settings import METHODS, OPTION_NAMES, Settings
 
 __all__ = ["Config", "RobotConfig", "PathConfig", "LimitsConfig", "OptimizerConfig",
            "EvaluationConfig", "load_config", "config_from_dict", "CURVES", "METHODS"]
@@ -45,8 +45,7 @@ _KEYS: dict[str, set[str]] = {
               "plane", "gravity"},
     "path": {"curve", "points", "samples", "order", "orientation", "boundary", "max_deviation"},
     "limits": set(JOINT_LIMITS) | {"tip_acceleration", "tip_speed", "from_urdf", "clearance"},
-    "optimizer": {"method", "initial", "step", "tolerance", "acceleration", "escape",
-                  "max_evaluations", "goal", "starts", "seed"},
+    "optimizer": set(OPTION_NAMES),
     "evaluation": {"samples_per_span", "recheck_samples_per_span"},
 }
 
@@ -146,38 +145,9 @@ class LimitsConfig:
     tip_speed: float | None = None
 
 
-@dataclass
-class OptimizerConfig:
-    """``[optimizer]``.
-
-    Attributes:
-        method: auto (the default: SLSQP on short paths, IPOPT on long ones, see
-            :mod:`robopath.optimize.auto`) | hooke-jeeves (the thesis's) | slsqp | ipopt |
-            hooke-jeeves+slsqp.
-        initial: initial interval(s) [s]: one value for every interval, or one per interval.
-        step: Hooke-Jeeves initial step [s] (None: a tenth of each initial interval).
-        tolerance: Hooke-Jeeves final step [s].
-        acceleration: Hooke-Jeeves pattern acceleration factor a >= 1 (eq. 4.1).
-        escape: use the escape algorithm (§4.2.2.1).
-        max_evaluations: Hooke-Jeeves' evaluation budget (None: 20000 x max(1, intervals / 8),
-            so the thesis's 8-interval runs keep 20000 and longer paths get more).
-        goal: the goal on T for goal programming [s]: the pattern search stops improving once
-            T <= goal (None: as short as it can).
-        starts: multi-start count: the initial intervals, then starts - 1 random variations of
-            them (seeded by ``seed``); the best result is kept.
-        seed: the random seed of the extra starts.
-    """
-
-    method: str = "auto"
-    initial: float | list[float] = 7.0
-    step: float | None = None
-    tolerance: float = 1e-3
-    acceleration: float = 1.0
-    escape: bool = True
-    max_evaluations: int | None = None
-    goal: float | None = None
-    starts: int = 1
-    seed: int = 0
+#: ``[optimizer]``: the plan's options, one :class:`~robopath.optimize.settings.Settings` (its
+#: fields are the table's keys and its defaults the table's; each is read as its field says).
+OptimizerConfig = Settings
 
 
 @dataclass
@@ -483,33 +453,9 @@ def config_from_dict(data: dict[str, Any], source: str | Path | None = None) -> 
 
     ot = _table(rd, data, "optimizer")
     opt = OptimizerConfig()
-    if "method" in ot:
-        opt.method = rd.string("optimizer.method", ot["method"], METHODS)
-    if "initial" in ot:
-        opt.initial = parse_initial(ot["initial"], rd)
-    if "step" in ot:
-        opt.step = rd.number("optimizer.step", ot["step"], positive=True)
-    if "tolerance" in ot:
-        opt.tolerance = rd.number("optimizer.tolerance", ot["tolerance"], positive=True)
-    if "acceleration" in ot:
-        opt.acceleration = rd.number("optimizer.acceleration", ot["acceleration"])
-        if opt.acceleration < 1:
-            raise rd.fail("optimizer.acceleration", f"must be >= 1 (eq. 4.1), got "
-                          f"{opt.acceleration:g}", opt.acceleration)
-    if "escape" in ot:
-        opt.escape = rd.boolean("optimizer.escape", ot["escape"])
-    if "max_evaluations" in ot:
-        opt.max_evaluations = rd.integer("optimizer.max_evaluations", ot["max_evaluations"], 1)
-        if opt.max_evaluations > 10 ** 8:
-            raise rd.fail("optimizer.max_evaluations", "at most 100000000", opt.max_evaluations)
-    if "goal" in ot:
-        opt.goal = rd.number("optimizer.goal", ot["goal"], positive=True)
-    if "starts" in ot:
-        opt.starts = rd.integer("optimizer.starts", ot["starts"], 1)
-        if opt.starts > 1000:
-            raise rd.fail("optimizer.starts", "at most 1000", opt.starts)
-    if "seed" in ot:
-        opt.seed = rd.integer("optimizer.seed", ot["seed"], 0)
+    for option in fields(OptimizerConfig):
+        if option.name in ot:
+            setattr(opt, option.name, _read_option(rd, option, ot[option.name]))
 
     et = _table(rd, data, "evaluation")
     ev = EvaluationConfig()
@@ -569,6 +515,31 @@ def _obstacles(rd: _Reader, value: Any) -> list[dict[str, Any]]:
             names.add(name)
         out.append({"shape": shape, "size": size, "position": pos, "rpy": rpy, "name": name})
     return out
+
+
+def _read_option(rd: _Reader, option: Field, value: Any) -> Any:
+    """Validate an ``[optimizer]`` entry as its :class:`OptimizerConfig` field's metadata says
+    (:mod:`robopath.optimize.settings`)."""
+    name, check = f"optimizer.{option.name}", option.metadata
+    kind = check["kind"]
+    if kind == "method":
+        return rd.string(name, value, METHODS)
+    if kind == "intervals":
+        return parse_initial(value, rd, name)
+    if kind == "boolean":
+        return rd.boolean(name, value)
+    if kind == "number":
+        number = rd.number(name, value, positive=check.get("positive", False))
+        if "at_least" in check and number < check["at_least"]:
+            raise rd.fail(name, f"must be >= {check['at_least']:g} ({check['why']}), got "
+                          f"{number:g}", number)
+        return number
+    if kind == "integer":
+        whole = rd.integer(name, value, check["minimum"])
+        if "maximum" in check and whole > check["maximum"]:
+            raise rd.fail(name, f"at most {check['maximum']}", whole)
+        return whole
+    raise TypeError(f"{name}: no reader for an option of kind {kind!r}")
 
 
 def parse_initial(value: Any, reader: _Reader | None = None,

@@ -19,21 +19,34 @@ intervals). With ``path.max_deviation`` robopath chooses the knots instead:
 
 More than :data:`MAX_KNOTS` knots is refused (exit 2: the bound is too tight for the curve
 and the limits). The result's ``notes`` record the rounds and the knot count.
+
+The module sits below the planner (config -> path -> knots -> joints -> ... -> result): the
+planner asks it for the knot count, the knots' orientations (:func:`orientation_knots`) and,
+with ``path.max_deviation``, for :func:`plan_within_deviation`, to which it hands its own
+``plan_on_knots`` and ``build_problem``; this module imports neither.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 import time
+from typing import Callable
+
 import numpy as np
 
+from .config import Config
+from .curves import Path as CurvePath
+from .curves import make_curve
 from .exceptions import ConfigError
+from .optimize.settings import Settings
 from .optimize.size import check_size
-from .planner import Problem, build_problem, plan
+from .problems import Problem
+from .results import PlanResult
 from .spline import JointSpline
 
 __all__ = ["INITIAL_KNOTS", "MAX_KNOTS", "MAX_ROUNDS", "plan_within_deviation",
-           "span_deviation"]
+           "span_deviation", "orientation_knots"]
 
 #: Uniform knots of the first plan (the thesis's count).
 INITIAL_KNOTS = 9
@@ -102,13 +115,18 @@ def _split(problem: Problem, params: np.ndarray, h: np.ndarray, bad: np.ndarray
     return np.asarray(new_p), new_h
 
 
-def plan_within_deviation(problem: Problem, method: str, kwargs: dict):
+def plan_within_deviation(problem: Problem, settings: Settings,
+                          plan_on_knots: Callable[[Problem, Settings], PlanResult],
+                          build_problem: Callable[..., Problem]) -> PlanResult:
     """Plan with knots chosen to keep the tip within ``path.max_deviation`` (module docstring).
 
     Args:
         problem: the problem built from the config (its first, uniform knots).
-        method: the optimiser.
-        kwargs: the other :func:`~robopath.planner.plan` arguments.
+        settings: the plan's options (each round plans with them).
+        plan_on_knots: plans a problem on its own knots
+            (:func:`robopath.planner.plan_on_knots`).
+        build_problem: builds the problem of a config at given knot parameters
+            (:func:`robopath.planner.build_problem`).
 
     Returns:
         The :class:`~robopath.results.PlanResult` of the final knots.
@@ -119,6 +137,7 @@ def plan_within_deviation(problem: Problem, method: str, kwargs: dict):
     from . import interrupt
 
     config = problem.config
+    method = settings.method
     bound = float(config.path.max_deviation)
     nearest = problem.nearest()
     t0 = time.perf_counter()
@@ -128,15 +147,13 @@ def plan_within_deviation(problem: Problem, method: str, kwargs: dict):
     result = None
     h = None
     for round_ in range(MAX_ROUNDS):
-        current.selecting = True
-        current._nearest = nearest
         # Intervals reported from now on belong to this round's knots (an interrupted run
         # writes them with this problem).
         interrupt.begin(current, method)
         if method in ("slsqp", "hooke-jeeves+slsqp"):
             check_size(current.n_intervals, method,
                        f"path.max_deviation = {bound:g} m: the knots chosen for it give")
-        result = plan(current, method=method, initial=None, **kwargs)
+        result = plan_on_knots(current, settings)
         h = np.asarray(result.intervals, dtype=float)
         measured = result.path_deviation.max if result.path_deviation is not None else 0.0
         history.append((len(params), measured))
@@ -160,6 +177,7 @@ def plan_within_deviation(problem: Problem, method: str, kwargs: dict):
             if not np.any(bad):
                 break
         current = build_problem(config, knot_params=params)
+        current.nearest_finder = nearest     # one curve finder for every round
     note = ("path.max_deviation = %g m: knots chosen in %d plan(s): %s; %.2f s" % (
         bound, len(history), ", ".join(f"{n} knots -> {d * 1e3:.4g} mm" for n, d in history),
         time.perf_counter() - t0))
@@ -181,9 +199,59 @@ def _joint_knots(problem: Problem, config, params: np.ndarray) -> np.ndarray:
     knots = problem.curve(params)
     orientation = None
     if problem.orientation_knots is not None:
-        from .planner import _orientation_knots
-
-        orientation = _orientation_knots(config, problem.curve, params, len(knots))
+        orientation = orientation_knots(config, problem.curve, params, len(knots))
     return problem.robot.inverse_kinematics(knots, elbow=config.robot.elbow,
                                             orientation=orientation,
                                             position_limits=problem.limits.position)
+
+
+#: [m/rad]: how the angles of a per-point orientation ride along with the control points.
+_ANGLE_SCALE = 1e-7
+
+
+def orientation_knots(config: Config, curve: CurvePath, knots_param: np.ndarray | None,
+                      n_knots: int) -> np.ndarray | None:
+    """The tip's orientation at each knot [rad], unwrapped, or None (free: ``path.orientation``
+    unset or ``"free"``).
+
+    Args:
+        config: the config (its ``path.orientation``, ``curve`` and ``order``).
+        curve: the designed curve.
+        knots_param: the knots' curve parameters (None for explicit knots: their index).
+        n_knots: the number of knots.
+
+    Raises:
+        ConfigError: ``"tangent"`` where the curve has no tangent (a zero derivative).
+    """
+    pc = config.path
+    o = pc.orientation
+    if o is None or o == "free":
+        return None
+    if o == "tangent":
+        s = knots_param if knots_param is not None else np.arange(n_knots, dtype=float)
+        if pc.curve == "knots":
+            pts = np.asarray(curve.points, dtype=float)
+            d = np.gradient(pts, axis=0)
+        else:
+            d = np.asarray(curve(s, 1), dtype=float)
+        bad = np.flatnonzero(np.hypot(d[:, 0], d[:, 1]) < 1e-12)
+        if bad.size:
+            raise ConfigError(f"path.orientation = \"tangent\": the path has no tangent at knot "
+                              f"{int(bad[0]) + 1} (zero derivative)", "tangent",
+                              field="path.orientation")
+        return np.unwrap(np.arctan2(d[:, 1], d[:, 0]))
+    if isinstance(o, list):
+        angles = np.unwrap(np.radians(np.asarray(o, dtype=float)))
+        if pc.curve == "knots":
+            return angles
+        # Blended by the curve's own basis: the angle rides along as a third coordinate,
+        # scaled so small that it cannot move a parabolic blend's chords (which depend on the
+        # points' distances); Bezier and B-spline bases do not depend on the points at all.
+        eps = _ANGLE_SCALE
+        pts = np.column_stack([np.asarray(curve.points, dtype=float)[:, :2], eps * angles])
+        blended = make_curve(pc.curve, pts, order=pc.order)
+        values = np.asarray(blended(knots_param), dtype=float)
+        drift = float(np.max(np.abs(values[:, :2] - np.asarray(curve(knots_param))[:, :2])))
+        assert drift < 1e-9, drift  # the angle did not move the path
+        return values[:, 2] / eps
+    return np.full(n_knots, math.radians(float(o)))

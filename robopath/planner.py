@@ -13,123 +13,29 @@ it; one that fails otherwise is reported infeasible, never feasible.
 
 from __future__ import annotations
 
-import math
 import os
 import time
-from dataclasses import dataclass, field
+from dataclasses import replace
 from pathlib import Path
-from typing import Sequence
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
 from .config import Config
-from .constraints import ConstraintEvaluator, Evaluation, Limits, interval_lower_bounds
-from .curves import Path as CurvePath
+from .constraints import Evaluation, Limits, interval_lower_bounds
 from .curves import make_curve
-from .exceptions import ConfigError, OptimizerError
-from .optimize import METHODS, Settings, get as get_method
+from .exceptions import ConfigError
+from .knots import INITIAL_KNOTS, orientation_knots, plan_within_deviation
+from .optimize import get as get_method
 from .optimize.scaling import scale_to_feasible, stretch_estimate
+from .optimize.settings import OPTION_NAMES, Settings, check_option
+from .problems import Problem
 from .results import OptimizerInfo, PlanResult
-from .robot import Arm, RobotModel
+from .robot import RobotModel
 from .units import JOINT_QUANTITIES, to_si
 
-__all__ = ["Problem", "build_problem", "plan", "check", "limits_from_config",
-           "interrupted_result"]
-
-
-#: Intervals given by a user (initial guesses, ``check``) must lie in this range [s]: outside
-#: it the spline's arithmetic overflows (1e-300 s) or the trajectory means nothing.
-MIN_INTERVAL, MAX_INTERVAL = 1e-6, 1e6
-
-
-@dataclass
-class Problem:
-    """Everything the optimiser needs, in SI units.
-
-    Attributes:
-        title: a name for reports.
-        robot: the robot model.
-        curve: the Cartesian curve (None for a joint-space path).
-        cartesian_knots: the tip at each knot, (n, 2) plane coordinates [m] (world (n, 3) for a
-            joint path on a non-planar arm).
-        joint_knots: the joint knots, (n, J) [rad, m].
-        limits: the limits (SI).
-        lower_bounds: eq. 4.17 lower bound of each interval [s].
-        samples_per_span: torque/tip sampling of the optimisers' evaluation.
-        recheck_samples_per_span: sampling of the independent re-check.
-        config: the config it came from (None when built by hand).
-        orientation_knots: the tip's planned orientation at each knot [rad], or None.
-        notes: console notes on implicit choices (locked joints, mimics, elbow).
-        boundary: ``"clamped"`` or ``"rest"`` (two virtual knots: one more interval at each
-            end, so :attr:`n_intervals` is ``len(joint_knots) + 1``).
-        knot_params: the curve parameter of each knot (None for explicit knots or a joint path).
-    """
-
-    title: str
-    robot: Arm
-    curve: CurvePath | None
-    cartesian_knots: np.ndarray
-    joint_knots: np.ndarray
-    limits: Limits
-    lower_bounds: np.ndarray
-    samples_per_span: int = 16
-    recheck_samples_per_span: int = 64
-    config: Config | None = None
-    orientation_knots: np.ndarray | None = None
-    notes: list[str] = field(default_factory=list)
-    boundary: str = "clamped"
-    knot_params: np.ndarray | None = None
-
-    @property
-    def n_intervals(self) -> int:
-        """Number of knot intervals: n - 1, or n + 1 with the two virtual knots of "rest"."""
-        return len(self.joint_knots) - 1 + (2 if self.boundary == "rest" else 0)
-
-    def nearest(self):
-        """The designed curve's nearest-point finder (built once; None for a joint path)."""
-        if self.curve is None:
-            return None
-        if getattr(self, "_nearest", None) is None:
-            from .deviation import CurveNearest
-
-            self._nearest = CurveNearest(self.curve)
-        return self._nearest
-
-    def evaluator(self, samples_per_span: int | None = None) -> ConstraintEvaluator:
-        """The optimisers' constraint evaluation (``samples_per_span``: default the problem's)."""
-        return ConstraintEvaluator(self.joint_knots, self.limits, self.robot,
-                                   samples_per_span=samples_per_span or self.samples_per_span,
-                                   boundary=self.boundary)
-
-    def recheck_evaluator(self) -> ConstraintEvaluator:
-        """The independent re-check: finer sampling, Pinocchio frame accelerations."""
-        return ConstraintEvaluator(self.joint_knots, self.limits, self.robot,
-                                   samples_per_span=self.recheck_samples_per_span,
-                                   tip_method="pinocchio", certify=True, boundary=self.boundary)
-
-    def intervals(self, value: float | Sequence[float], field: str = "optimizer.initial"
-                  ) -> np.ndarray:
-        """Expand an interval setting (one value, or one per interval) to an array [s].
-
-        Raises:
-            ConfigError: wrong length or a value <= 0, naming ``field``.
-        """
-        arr = np.atleast_1d(np.asarray(value, dtype=float))
-        n = self.n_intervals
-        if arr.size == 1:
-            arr = np.full(n, float(arr[0]))
-        if arr.size != n:
-            raise ConfigError(f"{field}: {arr.size} intervals given, but the path has "
-                              f"{n + 1} knots, so {n} intervals are needed", arr.tolist(),
-                              field=field)
-        if not np.all(np.isfinite(arr)) or np.any(arr <= 0):
-            raise ConfigError(f"{field}: every interval must be > 0 s, got {arr.tolist()}",
-                              arr.tolist(), field=field)
-        if np.any(arr < MIN_INTERVAL) or np.any(arr > MAX_INTERVAL):
-            bad = float(arr[(arr < MIN_INTERVAL) | (arr > MAX_INTERVAL)][0])
-            raise ConfigError(f"{field}: every interval must be between {MIN_INTERVAL:g} s and "
-                              f"{MAX_INTERVAL:g} s, got {bad:g} s", bad, field=field)
-        return arr
+__all__ = ["Problem", "build_problem", "plan", "plan_on_knots", "resolve_settings", "check",
+           "limits_from_config", "interrupted_result"]
 
 
 def _si_pairs(pairs, quantity: str, joint_units: Sequence[str]) -> tuple:
@@ -186,45 +92,8 @@ def limits_from_config(config: Config, robot: RobotModel, scara_limits: dict | N
     return Limits(tip_acceleration=tip, clearance=lc.clearance, tip_speed=lc.tip_speed, **values)
 
 
-#: [m/rad]: how the angles of a per-point orientation ride along with the control points.
-_ANGLE_SCALE = 1e-7
-
-
-def _orientation_knots(config: Config, curve: CurvePath, knots_param: np.ndarray | None,
-                       n_knots: int) -> np.ndarray | None:
-    """The tip's orientation at each knot [rad], unwrapped, or None (free)."""
-    pc = config.path
-    o = pc.orientation
-    if o is None or o == "free":
-        return None
-    if o == "tangent":
-        s = knots_param if knots_param is not None else np.arange(n_knots, dtype=float)
-        if pc.curve == "knots":
-            pts = np.asarray(curve.points, dtype=float)
-            d = np.gradient(pts, axis=0)
-        else:
-            d = np.asarray(curve(s, 1), dtype=float)
-        bad = np.flatnonzero(np.hypot(d[:, 0], d[:, 1]) < 1e-12)
-        if bad.size:
-            raise ConfigError(f"path.orientation = \"tangent\": the path has no tangent at knot "
-                              f"{int(bad[0]) + 1} (zero derivative)", "tangent",
-                              field="path.orientation")
-        return np.unwrap(np.arctan2(d[:, 1], d[:, 0]))
-    if isinstance(o, list):
-        angles = np.unwrap(np.radians(np.asarray(o, dtype=float)))
-        if pc.curve == "knots":
-            return angles
-        # Blended by the curve's own basis: the angle rides along as a third coordinate,
-        # scaled so small that it cannot move a parabolic blend's chords (which depend on the
-        # points' distances); Bezier and B-spline bases do not depend on the points at all.
-        eps = _ANGLE_SCALE
-        pts = np.column_stack([np.asarray(curve.points, dtype=float)[:, :2], eps * angles])
-        blended = make_curve(pc.curve, pts, order=pc.order)
-        values = np.asarray(blended(knots_param), dtype=float)
-        drift = float(np.max(np.abs(values[:, :2] - np.asarray(curve(knots_param))[:, :2])))
-        assert drift < 1e-9, drift  # the angle did not move the path
-        return values[:, 2] / eps
-    return np.full(n_knots, math.radians(float(o)))
+#: The old name of :func:`robopath.knots.orientation_knots` (robopath.compare still imports it).
+_orientation_knots = orientation_knots
 
 
 def _robot(config: Config):
@@ -370,8 +239,6 @@ def build_problem(config: Config, knot_params: np.ndarray | None = None) -> Prob
             if knot_params is not None:
                 params = np.asarray(knot_params, dtype=float)
             else:
-                from .knots import INITIAL_KNOTS
-
                 count = pc.samples if pc.max_deviation is None else INITIAL_KNOTS
                 params = curve.knot_parameters(count)
             knots = curve(params)
@@ -379,7 +246,7 @@ def build_problem(config: Config, knot_params: np.ndarray | None = None) -> Prob
             raise ConfigError(f"{config.source or 'config'}: path.orientation: a tip orientation "
                               f"needs 3 or more planned joints; {', '.join(robot.joint_names)} "
                               "can only place the tip", pc.orientation, field="path.orientation")
-        orientation = _orientation_knots(config, curve, params, len(knots))
+        orientation = orientation_knots(config, curve, params, len(knots))
         joint_knots = robot.inverse_kinematics(knots, elbow=rc.elbow, orientation=orientation,
                                                position_limits=limits.position)
         if rc.elbow == "auto" and getattr(robot, "elbow_used", "positive") != "positive":
@@ -467,37 +334,60 @@ def plan(problem: Problem, method: str | None = None,
     Returns:
         The result, re-checked independently.
     """
-    oc = problem.config.optimizer if problem.config is not None else None
-    method = method or (oc.method if oc else "auto")
-    if method not in METHODS:
-        raise OptimizerError(f"optimizer.method: {method!r} is not one of {', '.join(METHODS)}",
-                             method)
-    if oc is not None and problem.config.path.max_deviation is not None and \
-            not getattr(problem, "selecting", False):
-        from .knots import plan_within_deviation
+    given = {name: value for name, value in locals().items() if name != "problem"}
+    settings = resolve_settings(problem, given)
+    config = problem.config
+    if config is not None and config.path.max_deviation is not None:
+        # Each round plans from the config's initial intervals (a cold start on its knots).
+        return plan_within_deviation(problem, replace(settings, initial=config.optimizer.initial),
+                                     plan_on_knots, build_problem)
+    return plan_on_knots(problem, settings)
 
-        return plan_within_deviation(problem, method, dict(
-            step=step, tolerance=tolerance, acceleration=acceleration, escape=escape,
-            max_evaluations=max_evaluations, goal=goal, starts=starts, seed=seed))
-    initial = initial if initial is not None else (oc.initial if oc else 7.0)
-    h0 = problem.intervals(initial)
-    tolerance = tolerance if tolerance is not None else (oc.tolerance if oc else 1e-3)
-    acceleration = acceleration if acceleration is not None else (oc.acceleration if oc else 1.0)
-    escape = escape if escape is not None else (oc.escape if oc else True)
-    max_evaluations = max_evaluations or (oc.max_evaluations if oc else None) or \
-        int(20000 * max(1.0, problem.n_intervals / 8))   # scaled with n; 20000 for the thesis
-    goal = goal if goal is not None else (oc.goal if oc else None)
-    # None: the Hooke-Jeeves default, a tenth of each initial interval.
-    step = step if step is not None else (oc.step if oc else None)
+
+def resolve_settings(problem: Problem, given: Mapping[str, Any]) -> Settings:
+    """The plan's options: those given (not None), else the config's, else the defaults.
+
+    Args:
+        problem: the problem (its config's ``[optimizer]`` table, if any).
+        given: the :class:`~robopath.optimize.settings.Settings` fields given, None for "not
+            given" (an explicit 0 is a value: it is used, or refused).
+
+    Returns:
+        The settings (``max_evaluations`` may still be None: :func:`plan_on_knots` scales it
+        with each problem's intervals).
+
+    Raises:
+        OptimizerError: a given value the config would refuse (``optimizer.<name>: ...``).
+    """
+    unknown = set(given) - set(OPTION_NAMES)
+    if unknown:
+        raise TypeError(f"not plan options: {', '.join(sorted(unknown))}")
+    for name, value in given.items():
+        check_option(name, value)
+    base = problem.config.optimizer if problem.config is not None else Settings()
+    return replace(base, **{name: value for name, value in given.items() if value is not None})
+
+
+def plan_on_knots(problem: Problem, settings: Settings) -> PlanResult:
+    """:func:`plan` on the problem's own knots (no knot selection), with resolved settings.
+
+    Args:
+        problem: the problem.
+        settings: the options (:func:`resolve_settings`); ``max_evaluations`` None: 20000 x
+            max(1, intervals / 8).
+
+    Returns:
+        The result, re-checked independently.
+    """
+    for option in OPTION_NAMES:
+        check_option(option, getattr(settings, option))
+    method = settings.method
+    h0 = problem.intervals(settings.initial)
     _refuse_degenerate(problem)
-    starts = starts if starts is not None else (oc.starts if oc else 1)
-    seed = seed if seed is not None else (oc.seed if oc else 0)
-    if starts > 1:
-        return _multi_start(problem, method, h0, starts, seed,
-                            dict(step=step, tolerance=tolerance, acceleration=acceleration,
-                                 escape=escape, max_evaluations=max_evaluations, goal=goal))
-    settings = Settings(step=step, tolerance=tolerance, acceleration=acceleration,
-                        escape=escape, max_evaluations=max_evaluations, goal=goal)
+    if settings.starts > 1:
+        return _multi_start(problem, settings, h0)
+    if settings.max_evaluations is None:     # scaled with n; 20000 for the thesis
+        settings = replace(settings, max_evaluations=int(20000 * max(1.0, problem.n_intervals / 8)))
     ev = problem.evaluator()
     t0 = time.perf_counter()
     out = get_method(method)(ev, h0, problem.lower_bounds, settings)
@@ -544,39 +434,40 @@ def start_points(h0: np.ndarray, starts: int, seed: int, lower: np.ndarray) -> l
     return out
 
 
-def _plan_one_start(config: Config, method: str, h: list[float], kw: dict) -> tuple:
-    """A worker: one start of a multi-start (rebuilds the problem from its config)."""
-    res = plan(build_problem(config), method=method, initial=h, starts=1, **kw)
+def _one_start(problem: Problem, settings: Settings) -> tuple:
+    """One start of a multi-start: its intervals, T (None: infeasible), evaluations, method."""
+    res = plan_on_knots(problem, settings)
     return (res.intervals.tolist(), res.total_time if res.feasible else None,
             res.optimizer.evaluations or 0 if res.optimizer else 0,
-            res.optimizer.method if res.optimizer else method)
+            res.optimizer.method if res.optimizer else settings.method)
 
 
-def _multi_start(problem: Problem, method: str, h0: np.ndarray, starts: int, seed: int,
-                 kw: dict) -> PlanResult:
+def _plan_one_start(config: Config, settings: Settings) -> tuple:
+    """A worker: one start of a multi-start (rebuilds the problem from its config)."""
+    return _one_start(build_problem(config), settings)
+
+
+def _multi_start(problem: Problem, settings: Settings, h0: np.ndarray) -> PlanResult:
     """Run every start, keep the best feasible result (re-checked); report every start's T."""
     import multiprocessing
 
     from .executor import open_executor, run_all
 
     t0 = time.perf_counter()
+    method, starts, seed = settings.method, settings.starts, settings.seed
     points = start_points(h0, starts, seed, problem.lower_bounds)
+    each = [replace(settings, initial=p.tolist(), starts=1) for p in points]
     parallel = PARALLEL_STARTS and problem.config is not None and \
         not multiprocessing.current_process().daemon
     if parallel:
-        payloads = [(problem.config, method, p.tolist(), kw) for p in points]
+        payloads = [(problem.config, one) for one in each]
         jobs = min(starts, os.cpu_count() or 1)
         found: list[tuple | None] = [None] * starts
         with open_executor("local", jobs) as executor:
             for i, out in run_all(_plan_one_start, payloads, executor):
                 found[i] = out
     else:
-        found = []
-        for p in points:
-            r = plan(problem, method=method, initial=p.tolist(), starts=1, **kw)
-            found.append((r.intervals.tolist(), r.total_time if r.feasible else None,
-                          r.optimizer.evaluations or 0 if r.optimizer else 0,
-                          r.optimizer.method if r.optimizer else method))
+        found = [_one_start(problem, one) for one in each]
     totals = [f[1] for f in found]
     feasible = [i for i, T in enumerate(totals) if T is not None]
     best = min(feasible, key=lambda i: totals[i]) if feasible else 0
@@ -605,7 +496,7 @@ def interrupted_result(problem: Problem, h: np.ndarray, method: str | None = Non
             config's method).
     """
     oc = problem.config.optimizer if problem.config is not None else None
-    requested = oc.method if oc else "auto"
+    requested = (oc or Settings()).method
     if method is None:
         from .optimize.auto import choose
 

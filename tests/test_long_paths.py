@@ -208,6 +208,12 @@ def test_max_deviation_leaves_the_problem_as_it_was(tmp_path):
     assert second.total_time == pytest.approx(first.total_time, rel=1e-12)
     assert second.to_dict()["path"]["max_deviation"] == 0.001
     assert len(second.to_dict()["path"]["knot_parameters"]) == len(second.intervals) + 1
+    # The knot selection sets no undeclared attribute on a Problem (it shares the curve's
+    # nearest-point finder through the declared field).
+    import dataclasses
+
+    assert set(vars(problem)) == {f.name for f in dataclasses.fields(problem)}
+    assert problem.nearest_finder is not None
 
 
 @pytest.mark.parametrize("argv_extra, text_extra, needle", [
