@@ -1,7 +1,9 @@
 """The pipeline: config -> path -> knots -> joints -> spline -> constraints -> optimiser -> result.
 
 :func:`build_problem` turns a validated :class:`~robopath.config.Config` into a :class:`Problem`
-(robot model, curve, Cartesian and joint knots, limits in SI, eq. 4.17 lower bounds);
+(:mod:`robopath.problems`: robot model, curve, Cartesian and joint knots, limits in SI,
+eq. 4.17 lower bounds; the knots from :mod:`robopath.knots`, which also chooses them for
+``path.max_deviation``, given :func:`plan_on_knots`);
 :func:`plan` minimises ``T = sum(h)`` with the chosen optimiser and :func:`check` evaluates given
 intervals. Both return a :class:`~robopath.results.PlanResult` whose ``feasible`` flag comes from an
 independent re-check: a new evaluation with a four times finer torque/tip sampling and Pinocchio's
@@ -387,7 +389,8 @@ def plan_on_knots(problem: Problem, settings: Settings) -> PlanResult:
     if settings.starts > 1:
         return _multi_start(problem, settings, h0)
     if settings.max_evaluations is None:     # scaled with n; 20000 for the thesis
-        settings = replace(settings, max_evaluations=int(20000 * max(1.0, problem.n_intervals / 8)))
+        budget = int(20000 * max(1.0, problem.n_intervals / 8))
+        settings = replace(settings, max_evaluations=budget)
     ev = problem.evaluator()
     t0 = time.perf_counter()
     out = get_method(method)(ev, h0, problem.lower_bounds, settings)

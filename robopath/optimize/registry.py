@@ -3,8 +3,9 @@
 A method is a function ``run(evaluator, h0, lower, settings) -> Outcome`` registered under its
 name with :func:`register`; the names and their order are
 :data:`robopath.optimize.settings.METHODS` (configs, the command line and the planner read them
-there), and ``settings`` is a :class:`~robopath.optimize.settings.Settings`. The evaluator is a :class:`~robopath.constraints.ConstraintEvaluator` (the
-optimisers' own sampling); the planner re-checks the outcome independently.
+there), and ``settings`` is a :class:`~robopath.optimize.settings.Settings`. The evaluator is a
+:class:`~robopath.constraints.ConstraintEvaluator` (the optimisers' own sampling); the planner
+re-checks the outcome independently.
 """
 
 from __future__ import annotations

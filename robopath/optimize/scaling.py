@@ -63,7 +63,7 @@ def stretch_estimate(evaluation) -> float | None:
 def scale_to_feasible(h: np.ndarray, violation: Callable[[np.ndarray], float],
                       max_scale: float = 1e3, rel_tol: float = 1e-6,
                       estimate: float | None = None) -> tuple[np.ndarray, float] | None:
-    """Smallest uniform scale ``s >= 1`` at which ``s h`` is feasible, or None if none up to ``max_scale``.
+    """The smallest uniform scale ``s >= 1`` at which ``s h`` is feasible (None up to ``max_scale``).
 
     When ``h`` is already feasible it is shrunk instead: the smallest ``s <= 1`` that stays
     feasible is returned (bisection; feasibility is assumed monotone in ``s``).

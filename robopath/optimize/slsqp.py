@@ -23,10 +23,11 @@ import numpy as np
 
 from .hooke_jeeves import run as run_hooke_jeeves
 from .registry import Outcome, register
-from .scaling import make_feasible, scale_evaluated
-from .scaling import scale_to_feasible, stretch_estimate  # noqa: F401  (re-exported from their old home)
+# scale_to_feasible, stretch_estimate and MAX_INTERVALS stay importable from here, their old home.
+from .scaling import make_feasible, scale_evaluated, scale_to_feasible  # noqa: F401
+from .scaling import stretch_estimate  # noqa: F401
 from .settings import Settings
-from .size import MAX_INTERVALS, check_memory, check_size  # noqa: F401  (MAX_INTERVALS re-exported)
+from .size import MAX_INTERVALS, check_memory, check_size  # noqa: F401
 
 __all__ = ["GradientResult", "slsqp", "exact_margins", "refine", "run"]
 
