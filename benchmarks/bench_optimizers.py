@@ -46,7 +46,7 @@ def main() -> None:
         pr = problem(n)
         ev = pr.evaluator()
         h = pr.intervals(7.0 * 8 / (n - 1))
-        from robopath.optimize.slsqp import scale_to_feasible
+        from robopath.optimize.scaling import scale_to_feasible
 
         h = scale_to_feasible(h, ev.violation)[0] * 1.2
         t_eval = best(lambda: ev.evaluate(h), 50)

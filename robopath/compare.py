@@ -353,9 +353,9 @@ def _dense_path(problem: "Problem", grid: int) -> tuple[np.ndarray, np.ndarray, 
     orientation = None
     if problem.orientation_knots is not None:
         if cfg is not None:
-            from .planner import _orientation_knots
+            from .knots import orientation_knots
 
-            orientation = _orientation_knots(cfg, curve, ss, len(ss))
+            orientation = orientation_knots(cfg, curve, ss, len(ss))
         else:
             params = problem.knot_params if problem.knot_params is not None else \
                 np.linspace(s0, s1, len(problem.orientation_knots))

@@ -212,8 +212,6 @@ def private_imports(package: Path) -> list[str]:
 KNOWN_PRIVATE_IMPORTS = {
     "robopath.api: from robopath.config import _KEYS",
     "robopath.api: from robopath.sweep import _PATH_KEYS",
-    "robopath.compare: from robopath.planner import _orientation_knots",
-    "robopath.knots: from robopath.planner import _orientation_knots",
     "robopath.sweep: from robopath.config import _KEYS",
 }
 

@@ -208,6 +208,12 @@ def test_max_deviation_leaves_the_problem_as_it_was(tmp_path):
     assert second.total_time == pytest.approx(first.total_time, rel=1e-12)
     assert second.to_dict()["path"]["max_deviation"] == 0.001
     assert len(second.to_dict()["path"]["knot_parameters"]) == len(second.intervals) + 1
+    # The knot selection sets no undeclared attribute on a Problem (it shares the curve's
+    # nearest-point finder through the declared field).
+    import dataclasses
+
+    assert set(vars(problem)) == {f.name for f in dataclasses.fields(problem)}
+    assert problem.nearest_finder is not None
 
 
 @pytest.mark.parametrize("argv_extra, text_extra, needle", [
@@ -269,7 +275,7 @@ def test_interrupt_during_knot_selection_writes_the_current_round(tmp_path):
 def test_slsqp_refuses_more_intervals_than_ctrl_c_can_wait_for(tmp_path, capsys, method):
     """Beyond 80 intervals SciPy's SLSQP would hold the interpreter for seconds per QP call:
     refused before any work (exit 2) with the alternative; 80 intervals are taken."""
-    from robopath.optimize.slsqp import MAX_INTERVALS
+    from robopath.optimize.size import MAX_INTERVALS
 
     assert MAX_INTERVALS == 80
     cfg = _config(tmp_path, drop_samples=False, method=method, samples=82)

@@ -644,7 +644,8 @@ def test_slsqp_with_exact_gradients_reaches_the_finite_difference_optimum():
     """SLSQP on the reduced rows with their exact Jacobian (what the method runs) and SLSQP on
     the evaluator's margin vector with forward differences (what it ran before) reach the
     same T on Example 1; the exact one needs a fraction of the evaluations."""
-    from robopath.optimize.slsqp import exact_margins, scale_to_feasible, slsqp
+    from robopath.optimize.scaling import scale_to_feasible
+    from robopath.optimize.slsqp import exact_margins, slsqp
 
     problem = problem_of(samples=9)
     ev = problem.evaluator()
@@ -685,7 +686,7 @@ def test_exact_margins_jacobian_matches_central_differences(boundary):
 def test_predicted_stretch_is_the_feasible_boundary():
     """Without gravity every quantity scales as a power of the stretch: the prediction is the
     boundary itself (feasible just above, infeasible just below)."""
-    from robopath.optimize.slsqp import scale_to_feasible, stretch_estimate
+    from robopath.optimize.scaling import scale_to_feasible, stretch_estimate
 
     problem = problem_of(samples=9, payload=2.5)
     ev = problem.evaluator()
@@ -701,7 +702,7 @@ def test_predicted_stretch_is_the_feasible_boundary():
 def test_predicted_stretch_is_verified_where_gravity_breaks_the_law(tmp_path):
     """A vertical 2R arm: gravity torques do not scale with the stretch, so where the torque
     binds the prediction fails its check and the bisection's scale is returned."""
-    from robopath.optimize.slsqp import scale_evaluated, scale_to_feasible, stretch_estimate
+    from robopath.optimize.scaling import scale_evaluated, scale_to_feasible, stretch_estimate
 
     urdf = tmp_path / "vertical.urdf"
     urdf.write_text(chain_urdf(["0 1 0", "0 1 0"], name="vertical"), encoding="utf-8")
