@@ -85,8 +85,10 @@ def check_option(name: str, value: Any) -> None:
     kind = check["kind"]
     why = None
     if kind == "method":
-        if value not in METHODS:
-            why = f"{value!r} is not one of {', '.join(METHODS)}"
+        from .registry import method_names      # filled when the package loaded
+
+        if value not in method_names():
+            why = f"{value!r} is not one of {', '.join(method_names())}"
     elif not isinstance(value, numbers.Real) or isinstance(value, bool):
         pass
     elif kind == "integer":
