@@ -45,7 +45,7 @@ def diagram() -> str:
         short = sorted({_short(m) for m in members[k]})
         text = ", ".join(short)
         lines.append(f'  L{k}["<b>{k} {layers.LAYER_NAMES[k]}</b><br/>{_wrap(text)}'
-                     f'<br/><i>{inside[k]} imports within</i>"]')
+                     f'<br/><i>{inside[k]} import{"" if inside[k] == 1 else "s"} within</i>"]')
     for (a, b), n in sorted(edges.items(), key=lambda e: (-e[0][0], -e[0][1])):
         lines.append(f"  L{a} -->|{n}| L{b}")
     lines.append("```")
@@ -55,7 +55,7 @@ def diagram() -> str:
 def _short(name: str) -> str:
     """``robopath.output.tables`` -> ``output/*`` for the packages, else the module's name."""
     parts = name.split(".")
-    if len(parts) > 1 and parts[1] in ("output", "optimize", "constraints", "robot"):
+    if len(parts) > 1 and parts[1] in ("output", "optimize", "constraints", "robot", "curves"):
         return f"{parts[1]}/*"
     return parts[-1] if len(parts) > 1 else "robopath"
 

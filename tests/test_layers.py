@@ -8,7 +8,8 @@ may import modules of its own layer or of any layer below it, never above:
   7   face            the package's API (``robopath``), ``__main__``, ``cli``, ``api``,
                       ``reproduce``, ``sweep``, ``compare``
   6   output          ``robopath.output.*``: files, figures, tables, the scene, the viewer
-  5   orchestration   ``knots`` (knot selection: plans again), ``planner``
+  5   orchestration   ``problems`` (a problem in SI), ``knots`` (knot selection: plans
+                      again), ``planner``
   4   contract        ``config``, ``results``, ``deviation``, ``sampling``
   3   optimisers      ``robopath.optimize.*`` (the sparse programme among them)
   2   constraints     ``robopath.constraints.*``, ``spline``, ``span``
@@ -34,7 +35,7 @@ LAYERS: dict[str, int] = {
     "robopath": 7, "robopath.__main__": 7, "robopath.cli": 7, "robopath.api": 7,
     "robopath.reproduce": 7, "robopath.sweep": 7, "robopath.compare": 7,
     "robopath.output": 6,
-    "robopath.knots": 5, "robopath.planner": 5,
+    "robopath.knots": 5, "robopath.planner": 5, "robopath.problems": 5,
     "robopath.config": 4, "robopath.results": 4, "robopath.deviation": 4,
     "robopath.sampling": 4,
     "robopath.optimize": 3,
@@ -174,3 +175,15 @@ def test_a_planted_function_level_cycle_fails(tmp_path):
     (pkg / "low" / "base.py").write_text("from typing import TYPE_CHECKING\n\n"
                                         "if TYPE_CHECKING:\n    import planted.top\n")
     assert find_cycle(import_graph(pkg)) is not None
+
+
+def test_the_architecture_diagram_is_drawn_from_these_imports():
+    import importlib.util
+
+    path = PKG.parent / "scripts" / "architecture_diagram.py"
+    spec = importlib.util.spec_from_file_location("architecture_diagram", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    assert module.current() == module.diagram(), \
+        "docs/architecture.md's diagram is stale: run scripts/architecture_diagram.py --write"
+    assert "L7 -->" in module.diagram() and "L1 -->|" in module.diagram()

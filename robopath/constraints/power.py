@@ -26,6 +26,7 @@ class Power(SampledFamily):
     """Joint mechanical power ``tau_j qdot_j`` [W], a [lower, upper] pair per joint."""
 
     name = "power"
+    order = 55                      # after torque: a per-joint quantity of the drives
     dimension = fixed("W")
     #: Without gravity torque scales as 1/s^2 and velocity as 1/s under a stretch s.
     time_power = 3
