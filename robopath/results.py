@@ -372,6 +372,13 @@ class PlanResult:
         """
         render("show", self, file)
 
+    def _repr_html_(self) -> str | None:
+        """The summary as an HTML table, for a notebook cell whose value is the result (the
+        renderer ``"html"``; None, the plain repr, where the output layer is not loaded)."""
+        if "html" not in _RENDERERS:
+            return None
+        return render("html", self)
+
 
 def finite_json(value: Any) -> Any:
     """``value`` with every NaN or infinite float (and NumPy scalar) made JSON: null or a float."""

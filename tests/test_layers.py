@@ -187,3 +187,15 @@ def test_the_architecture_diagram_is_drawn_from_these_imports():
     assert module.current() == module.diagram(), \
         "docs/architecture.md's diagram is stale: run scripts/architecture_diagram.py --write"
     assert "L7 -->" in module.diagram() and "L1 -->|" in module.diagram()
+
+
+#: The most lines a source file may have (a concept that outgrows it is split by concept).
+MAX_LINES = 700
+
+
+def test_no_source_file_over_700_lines():
+    sizes = {p.relative_to(PKG.parent).as_posix(): len(p.read_text(encoding="utf-8").splitlines())
+             for p in PKG.rglob("*.py")}
+    big = {k: v for k, v in sizes.items() if v > MAX_LINES}
+    assert not big, f"split by concept: {big}"
+    assert max(sizes.values()) > 300      # the scan read the files

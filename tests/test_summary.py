@@ -61,7 +61,7 @@ def test_the_core_registers_nothing_and_the_api_registers_show():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          timeout=120, cwd=ROOT)
     assert out.returncode == 0, out.stderr
-    assert out.stdout.splitlines() == ["[] False", "['show']"]
+    assert out.stdout.splitlines() == ["[] False", "['html', 'show']"]
 
 
 def test_html_summary_has_the_text_rows(checked):
@@ -72,3 +72,11 @@ def test_html_summary_has_the_text_rows(checked):
     assert len(result_table(checked).splitlines()) == len(lines) + 2 + len(rows)
     assert html.count("<tr>") == 1 + len(rows)
     assert "binding: " in html and "T = 8.0000 s" in html
+
+
+def test_a_result_renders_as_html_in_a_notebook_cell():
+    r = rp.plan(EXAMPLE1, method="slsqp")
+    html = r._repr_html_()
+    assert html.startswith("<div class='robopath-summary'>")
+    assert "acceleration joint2 [deg/s^2]" in html and "70.000" in html
+    assert "acceleration joint2 upper" in html          # the binding limits, as show() gives

@@ -152,3 +152,4 @@ def show_summary(result: "PlanResult", file: TextIO | None = None) -> None:
 
 
 register_renderer("show", show_summary)
+register_renderer("html", summary_html)
