@@ -20,7 +20,7 @@ from typing import Any
 from .curves import CURVE_KINDS, curve_class
 from .exceptions import ConfigError
 from .obstacles import SHAPES as OBSTACLE_SHAPES, SIZE_TEXT
-from .constraints.family import families as _families
+from .constraints.family import ByFamily, families as _families
 from .optimize import METHODS
 from .optimize.settings import OPTION_NAMES, Settings
 
@@ -128,7 +128,7 @@ MAX_TIP_OFFSET = 100.0
 MIN_DEVIATION = 1e-7
 
 
-class LimitsConfig:
+class LimitsConfig(ByFamily):
     """``[limits]`` in user units, one entry per constraint family; None = not constrained.
 
     The entries are the registered families' (:mod:`robopath.constraints.family`): for a
@@ -152,28 +152,13 @@ class LimitsConfig:
         for name, value in entries.items():
             setattr(self, name, value)
 
-    def __getattr__(self, name: str) -> Any:
-        if name.startswith("_"):
-            raise AttributeError(name)
-        try:
-            return self._values[name]
-        except KeyError:
-            raise AttributeError(f"LimitsConfig has no entry {name!r}") from None
-
     def __setattr__(self, name: str, value: Any) -> None:
         if name == "from_urdf":
             object.__setattr__(self, name, value)
         elif name in self._values:
             self._values[name] = value
         else:
-            raise TypeError(f"limits: no constraint family {name!r} (known: "
-                            f"{', '.join(self._values)})")
-
-    def __getitem__(self, name: str) -> Any:
-        return self._values[name]
-
-    def __iter__(self):
-        return iter(self._values)
+            raise self._unknown(name)
 
     def __eq__(self, other: object) -> bool:
         return isinstance(other, LimitsConfig) and other._values == self._values and \
@@ -189,10 +174,6 @@ class LimitsConfig:
     def __repr__(self) -> str:
         given = ", ".join(f"{k}={v!r}" for k, v in self._values.items() if v is not None)
         return f"LimitsConfig({given}{', ' if given else ''}from_urdf={self.from_urdf})"
-
-    def items(self):
-        """``(family name, user-unit entry)`` pairs, in table order."""
-        return self._values.items()
 
     def copy(self) -> "LimitsConfig":
         """A copy (the entries' lists are shared: they are replaced, never changed in place)."""

@@ -56,3 +56,19 @@ def one_message(err: str) -> str:
     assert len(lines) == 1, err
     assert lines[0].startswith("robopath: error: ")
     return lines[0]
+
+
+def rows_jacobian_fd(nlp, x, rows):
+    """The sparse programme's Jacobian rows ``rows`` at ``x`` (dense) and their central
+    differences (steps 1e-6 relative): ``(exact, differences)``."""
+    import numpy as np
+
+    exact = nlp.jacobian(x).toarray()[rows]
+    fd = np.zeros_like(exact)
+    for i in range(nlp.nx):
+        step = 1e-6 * max(1.0, abs(x[i]))
+        up, down = x.copy(), x.copy()
+        up[i] += step
+        down[i] -= step
+        fd[:, i] = (nlp.evaluate(up)[0][rows] - nlp.evaluate(down)[0][rows]) / (2 * step)
+    return exact, fd

@@ -19,6 +19,8 @@ from pathlib import Path
 
 import pytest
 
+from test_layers import absolute_module
+
 PKG = Path(__file__).resolve().parents[1] / "robopath"
 APPS = {"robopath.cli", "robopath.reproduce", "robopath.sweep", "robopath.__main__",
         "robopath.api"}  # the shells (the command line, the Python API)
@@ -46,12 +48,7 @@ def _imports(path: Path, top_level_only: bool = False) -> set[str]:
         if isinstance(node, ast.Import):
             out |= {a.name for a in node.names}
         elif isinstance(node, ast.ImportFrom):
-            if node.level:
-                base = package.split(".")
-                base = base[:len(base) - (node.level - 1)]
-                mod = ".".join(base + ([node.module] if node.module else []))
-            else:
-                mod = node.module or ""
+            mod = absolute_module(node, package)
             subs = {f"{mod}.{a.name}" for a in node.names} & set(_ALL)
             # "from . import position" imports the submodule, not (only) the package's names.
             out |= subs if subs else {mod}
@@ -181,12 +178,7 @@ def private_imports(package: Path) -> list[str]:
                     if a.name in names:
                         bound[a.asname or a.name] = a.name if a.asname else a.name.split(".")[0]
             elif isinstance(node, ast.ImportFrom):
-                if node.level:
-                    base = pkg.split(".")
-                    base = base[:len(base) - (node.level - 1)]
-                    mod = ".".join(base + ([node.module] if node.module else []))
-                else:
-                    mod = node.module or ""
+                mod = absolute_module(node, pkg)
                 if mod not in names:
                     continue
                 for a in node.names:

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 import robopath.output  # noqa: F401  (registers the result summary renderer)
-from conftest import CONFIGS
+from conftest import CONFIGS, rows_jacobian_fd
 from robopath.config import load_config
 from robopath.constraints import Limits, family
 from robopath.constraints.family import ExactFamily, SpanRows, register, unregister
@@ -85,14 +85,7 @@ def test_the_programme_has_its_rows_with_exact_first_derivatives(chord):
     assert blocks and sum(len(b["rows"]) for b in blocks) == 2 * problem.n_intervals
     rows = np.concatenate([b["rows"] for b in blocks])
     x = nlp.point(np.full(problem.n_intervals, 0.9))
-    J = nlp.jacobian(x).toarray()[rows]
-    fd = np.zeros_like(J)
-    for i in range(nlp.nx):
-        step = 1e-6 * max(1.0, abs(x[i]))
-        up, down = x.copy(), x.copy()
-        up[i] += step
-        down[i] -= step
-        fd[:, i] = (nlp.evaluate(up)[0][rows] - nlp.evaluate(down)[0][rows]) / (2 * step)
+    J, fd = rows_jacobian_fd(nlp, x, rows)
     np.testing.assert_allclose(J, fd, atol=1e-6)
     # The chord slope is exactly (q1 - q0) / h: each row's value, scaled by its limit.
     h, P, _ = nlp.unpack(x)

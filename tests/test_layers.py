@@ -59,6 +59,16 @@ def modules(package: Path) -> dict[str, Path]:
     return out
 
 
+def absolute_module(node: ast.ImportFrom, package: str) -> str:
+    """The module a ``from ... import`` names, made absolute from ``package`` (the importing
+    module's package)."""
+    if not node.level:
+        return node.module or ""
+    base = package.split(".")
+    base = base[:len(base) - (node.level - 1)]
+    return ".".join(base + ([node.module] if node.module else []))
+
+
 def import_graph(package: Path) -> dict[str, set[str]]:
     """Module -> the package's modules it imports, every import statement counted (module
     level, inside functions and classes, under ``if TYPE_CHECKING``)."""
@@ -71,12 +81,7 @@ def import_graph(package: Path) -> dict[str, set[str]]:
             if isinstance(node, ast.Import):
                 targets = [a.name for a in node.names]
             elif isinstance(node, ast.ImportFrom):
-                if node.level:
-                    base = pkg.split(".")
-                    base = base[:len(base) - (node.level - 1)]
-                    mod = ".".join(base + ([node.module] if node.module else []))
-                else:
-                    mod = node.module or ""
+                mod = absolute_module(node, pkg)
                 subs = [f"{mod}.{a.name}" for a in node.names if f"{mod}.{a.name}" in mods]
                 targets = subs or [mod]    # "from . import x" imports the submodule x
             else:

@@ -15,7 +15,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from conftest import CONFIGS, URDF, run
+from conftest import CONFIGS, URDF, rows_jacobian_fd, run
 import robopath.output  # noqa: F401  (registers the result summary renderer)
 from robopath.config import load_config
 from robopath.constraints import family
@@ -115,14 +115,7 @@ def test_power_rows_have_exact_derivatives(limited):
     rows = np.concatenate([b["rows"] for b in nlp.blocks
                            if b.get("family") is not None and b["family"].name == "power"])
     assert len(rows) > 0
-    J = nlp.jacobian(x).toarray()[rows]
-    fd = np.zeros_like(J)
-    for i in range(nlp.nx):
-        step = 1e-6 * max(1.0, abs(x[i]))
-        up, down = x.copy(), x.copy()
-        up[i] += step
-        down[i] -= step
-        fd[:, i] = (nlp.evaluate(up)[0][rows] - nlp.evaluate(down)[0][rows]) / (2 * step)
+    J, fd = rows_jacobian_fd(nlp, x, rows)
     assert np.max(np.abs(J - fd)) < 1e-5 * max(1.0, np.abs(fd).max())
     assert "computeRNEADerivatives" in nlp.derivative_notes["power"] or \
         "analytic" in nlp.derivative_notes["power"]

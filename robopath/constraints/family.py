@@ -23,8 +23,9 @@ the families' names and parsers from the registry without loading the pipeline.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, ClassVar, Sequence
+from typing import TYPE_CHECKING, Any, ClassVar, Iterator, Sequence
 
 import numpy as np
 
@@ -33,7 +34,7 @@ from .. import units as _units
 if TYPE_CHECKING:  # pragma: no cover
     from ..spline import JointSpline, SplineBatch
 
-__all__ = ["Family", "ExactFamily", "SampledFamily", "SpanRows", "Panel", "register",
+__all__ = ["Family", "ExactFamily", "SampledFamily", "SpanRows", "Panel", "ByFamily", "register",
            "unregister", "families", "family", "constraint_names", "LIMIT_KINDS"]
 
 _REGISTRY: dict[str, "Family"] = {}
@@ -454,6 +455,35 @@ class SampledFamily(Family):
         """A certified replacement of the sampled extremes for the re-check, or None (keep the
         refined samples)."""
         return None
+
+
+class ByFamily(Mapping):
+    """A mapping from constraint family names to entries, read as items or attributes
+    (``limits.velocity``): the base of the SI :class:`~robopath.constraints.Limits` and of the
+    config's :class:`~robopath.config.LimitsConfig`. The entries live in ``_values``."""
+
+    _values: dict[str, Any]
+
+    def __getitem__(self, name: str) -> Any:
+        return self._values[name]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._values)
+
+    def __len__(self) -> int:
+        return len(self._values)
+
+    def __getattr__(self, name: str) -> Any:
+        if name.startswith("_"):
+            raise AttributeError(name)
+        try:
+            return self._values[name]
+        except KeyError:
+            raise AttributeError(f"{type(self).__name__} has no entry {name!r}") from None
+
+    def _unknown(self, name: str) -> TypeError:
+        return TypeError(f"limits: no constraint family {name!r} (known: "
+                         f"{', '.join(f.name for f in families())})")
 
 
 def register(cls: type[Family]) -> type[Family]:

@@ -2,19 +2,18 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-from typing import Any, Iterator
+from typing import Any
 
 import numpy as np
 
-from .family import families, family
+from .family import ByFamily, families, family
 
 __all__ = ["Bound", "Limits", "limit_scale", "ScaledLimits", "interval_lower_bounds"]
 
 Bound = tuple[float, float] | None
 
 
-class Limits(Mapping):
+class Limits(ByFamily):
     """Limits on the planned joints, SI units, keyed by constraint family name.
 
     Every registered family has an entry (:mod:`robopath.constraints.family`): for a per-joint
@@ -35,31 +34,16 @@ class Limits(Mapping):
         known = {f.name: f for f in families()}
         unknown = sorted(set(entries) - set(known))
         if unknown:
-            raise TypeError(f"Limits: no constraint family {', '.join(map(repr, unknown))} "
-                            f"(known: {', '.join(known)})")
+            raise self._unknown(unknown[0])
         values = {name: f.check_limit(entries[name]) if name in entries else f.default_limit()
                   for name, f in known.items()}
         object.__setattr__(self, "_values", values)
 
-    def __getitem__(self, name: str) -> Any:
-        return self._values[name]
-
-    def __iter__(self) -> Iterator[str]:
-        return iter(self._values)
-
-    def __len__(self) -> int:
-        return len(self._values)
-
-    def __getattr__(self, name: str) -> Any:
-        if name.startswith("_"):
-            raise AttributeError(name)
-        try:
-            return self._values[name]
-        except KeyError:
-            raise AttributeError(f"Limits has no entry {name!r}") from None
-
     def __setattr__(self, name: str, value: Any) -> None:
         raise AttributeError("Limits is immutable: use replace()")
+
+    def __hash__(self) -> int:
+        return hash(tuple(self._values.items()))
 
     def __reduce__(self):
         return (_rebuild_limits, (dict(self._values),))
