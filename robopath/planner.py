@@ -479,7 +479,7 @@ def interrupted_result(problem: Problem, h: np.ndarray, method: str | None = Non
         from .optimize.auto import choose
 
         method = choose(problem.n_intervals,
-                        getattr(problem.robot, "dynamics2r", None) is not None) \
+                        problem.robot.dynamics2r is not None) \
             if requested == "auto" else requested
     try:
         initial = problem.intervals(oc.initial).tolist() if oc else np.asarray(h).tolist()

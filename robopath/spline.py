@@ -304,8 +304,7 @@ class SplineBatch:
     The optimisers' hot path (:meth:`robopath.constraints.ConstraintEvaluator.violation_batch`)
     solves the B tridiagonal systems of eq. 3.26 at once and lets each exact family take its
     extremes from the knot and span quantities below (their own batched closed forms:
-    :meth:`robopath.constraints.family.ExactFamily.batch_extremes`). Each quantity is computed
-    on first use.
+    :meth:`robopath.constraints.family.ExactFamily.batch_extremes`).
 
     Args:
         knots: joint knots, (n, J) [rad, m].
@@ -314,63 +313,36 @@ class SplineBatch:
     Attributes:
         size: B.
         knots, H: as given.
+        acc: knot accelerations (B, n, J) (eq. 3.26).
+        jerk: each span's jerk (B, n-1, J) (eq. 3.30).
+        v0, v1: each span's velocity at its start and its end (B, n-1, J) (eq. 3.29).
+        vbar: each span's velocity where its acceleration crosses zero, else at its start
+            (eq. 4.11).
     """
 
     def __init__(self, knots: np.ndarray, H: np.ndarray) -> None:
         self.knots = np.asarray(knots, dtype=float)
         self.H = np.atleast_2d(np.asarray(H, dtype=float))
         self.size = self.H.shape[0]
-        self._cache: dict[str, np.ndarray] = {}
-
-    def _get(self, name: str) -> np.ndarray:
-        if name not in self._cache:
-            self._compute()
-        return self._cache[name]
-
-    def _compute(self) -> None:
         hh = self.H[:, :, None]
         slope = np.diff(self.knots, axis=0)[None] / hh
-        acc = knot_accelerations_batch(self.knots, self.H)       # eq. 3.26
-        a0, a1 = acc[:, :-1], acc[:, 1:]
+        self.acc = knot_accelerations_batch(self.knots, self.H)
+        a0, a1 = self.acc[:, :-1], self.acc[:, 1:]
         da = a1 - a0
-        v0 = slope - hh * (2 * a0 + a1) / 6                      # eq. 3.29 at t_i
-        v1 = slope + hh * (a0 + 2 * a1) / 6                      # eq. 3.29 at t_i+1
+        self.jerk = da / hh
+        self.v0 = slope - hh * (2 * a0 + a1) / 6
+        self.v1 = slope + hh * (a0 + 2 * a1) / 6
         with np.errstate(divide="ignore", invalid="ignore"):
-            vbar = np.where(a0 * a1 < 0, v0 - a0 * a0 * hh / (2 * da), v0)   # eq. 4.11
-        self._cache.update(acc=acc, jerk=da / hh, v0=v0, v1=v1, vbar=vbar)  # jerk: eq. 3.30
-
-    @property
-    def acc(self) -> np.ndarray:
-        """Knot accelerations (B, n, J)."""
-        return self._get("acc")
-
-    @property
-    def jerk(self) -> np.ndarray:
-        """Each span's jerk (B, n-1, J)."""
-        return self._get("jerk")
-
-    @property
-    def v0(self) -> np.ndarray:
-        """Each span's velocity at its start (B, n-1, J)."""
-        return self._get("v0")
-
-    @property
-    def v1(self) -> np.ndarray:
-        """Each span's velocity at its end (B, n-1, J)."""
-        return self._get("v1")
-
-    @property
-    def vbar(self) -> np.ndarray:
-        """Each span's velocity where its acceleration crosses zero, else at its start."""
-        return self._get("vbar")
+            self.vbar = np.where(a0 * a1 < 0, self.v0 - a0 * a0 * hh / (2 * da), self.v0)
+        self._range: tuple[np.ndarray, np.ndarray] | None = None
 
     def velocity_range(self) -> tuple[np.ndarray, np.ndarray]:
         """Each span's least and largest velocity (B, n-1, J) (exact: eq. 4.11)."""
-        if "vmin" not in self._cache:
+        if self._range is None:
             v0, v1, vbar = self.v0, self.v1, self.vbar
-            self._cache["vmax"] = np.maximum(np.maximum(v0, v1), vbar)
-            self._cache["vmin"] = np.minimum(np.minimum(v0, v1), vbar)
-        return self._cache["vmin"], self._cache["vmax"]
+            self._range = (np.minimum(np.minimum(v0, v1), vbar),
+                           np.maximum(np.maximum(v0, v1), vbar))
+        return self._range
 
     def spline(self, b: int) -> "JointSpline":
         """The spline of the ``b``-th set of intervals."""

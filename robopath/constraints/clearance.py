@@ -116,7 +116,7 @@ class Clearance(SampledFamily):
     refine_within = 0.02
 
     def active(self, robot, limits) -> bool:
-        return getattr(robot, "clearance_model", None) is not None
+        return robot.clearance_model is not None
 
     def columns(self, robot, q, v, a, tip_method):
         return robot.clearance_model.distances(q)[:, None]

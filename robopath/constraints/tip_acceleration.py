@@ -30,7 +30,7 @@ class TipAcceleration(SampledFamily):
         return np.linalg.norm(acc, axis=1)[:, None]
 
     def derivative_note(self, robot, tip_method):
-        g = getattr(robot, "geometry", None)
+        g = robot.geometry
         if tip_method == "closed-form" and g is not None and g.two_link is not None:
             return "analytic (eq. 2.46)"
         return self.derivative_method

@@ -31,9 +31,9 @@ class Torque(SampledFamily):
         return robot.torques(q, v, a, method=tip_method)
 
     def derivative_note(self, robot, tip_method):
-        if tip_method == "closed-form" and getattr(robot, "dynamics2r", None) is not None:
+        if tip_method == "closed-form" and robot.dynamics2r is not None:
             return "analytic (the identified 2R closed form, verified against RNEA)"
-        if getattr(robot, "torque_derivative_method", "pinocchio") != "pinocchio":
+        if robot.torque_derivative_method != "pinocchio":
             return "central differences of RNEA (Pinocchio's derivatives refuse mimic joints)"
         return self.derivative_method
 

@@ -41,8 +41,7 @@ def choose(n_intervals: int, closed_form: bool = True) -> str:
 @register("auto", rank=50)
 def run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
     """SLSQP on short paths, IPOPT on long ones (module docstring)."""
-    robot = getattr(ev, "robot", None)
-    name = choose(len(h0), robot is None or getattr(robot, "dynamics2r", None) is not None)
+    name = choose(len(h0), ev.robot is None or ev.robot.dynamics2r is not None)
     out = (slsqp.run if name == "slsqp" else ipopt.run)(ev, h0, lower, settings)
     out.extra.setdefault("ran", name)
     return out

@@ -127,7 +127,7 @@ def exact_margins(ev) -> Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]:
     lbg = nlp.lbg[nlp.n_eq:].copy()
     for b in nlp.blocks:
         if b["kind"] == "sampled":
-            lbg[b["rows"] - nlp.n_eq] += getattr(b["family"], "optimiser_margin", 0.0) / b["scale"]
+            lbg[b["rows"] - nlp.n_eq] += b["family"].optimiser_margin / b["scale"]
     w = nlp.iW.reshape(-1)
     lb = np.concatenate([lbg, nlp.lbx[w]])
     ub = np.concatenate([nlp.ubg[nlp.n_eq:], nlp.ubx[w]])

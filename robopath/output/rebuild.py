@@ -408,7 +408,7 @@ def trajectory_from_result(data: dict[str, Any], per_span: int = CSV_SAMPLES_PER
                           f"rebuilt ({err.message})", RobopathWarning, stacklevel=2)
             robot = None
     cols = sample_spline(sp, per_span, robot, units, names=list(data.get("constraints") or {}))
-    if robot is not None and getattr(robot, "clearance_model", None) is not None:
+    if robot is not None and robot.clearance_model is not None:
         cols["clearance"] = robot.clearance_model.distances(sp(cols["time"]))
     cols["knot_times"] = sp.times
     cols["joint_knots"] = to_user(knots, "position", units)

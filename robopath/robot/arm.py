@@ -32,6 +32,10 @@ class Arm(Protocol):
         joint_units: ``"deg"`` or ``"m"`` per joint (the user units).
         geometry: the plane of a planar arm (None for a non-planar arm).
         locked: the locked joints' positions [rad, m].
+        clearance_model: the distances to the obstacles (None without obstacles).
+        dynamics2r: the identified closed-form 2R dynamics, where the arm has it (else None).
+        torque_derivative_method: how torque derivatives are taken (``"pinocchio"``, or
+            ``"finite differences"`` where Pinocchio refuses: mimic joints).
     """
 
     name: str
@@ -52,6 +56,8 @@ class Arm(Protocol):
     locked_mimics: list[str]
     followers: dict[str, Any]
     clearance_model: Any
+    dynamics2r: Any
+    torque_derivative_method: str
 
     def tip_world(self, theta: np.ndarray) -> np.ndarray:
         """The tip's world position, (k, 3) [m]."""
