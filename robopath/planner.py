@@ -239,11 +239,15 @@ def build_problem(config: Config, knot_params: np.ndarray | None = None) -> Prob
         # only (eq. 4.17 bounds a span by its own displacement, which is not known before).
         lower = np.concatenate([[1e-3, 1e-3], lower[1:-1], [1e-3, 1e-3]]) if len(lower) > 1 \
             else np.full(3, 1e-3)
-    return Problem(config.title, robot, curve, np.asarray(knots, dtype=float), joint_knots, limits,
-                   lower, config.evaluation.samples_per_span,
-                   config.evaluation.recheck_samples_per_span, config,
-                   orientation_knots=orientation, notes=notes, boundary=pc.boundary,
-                   knot_params=None if curve is None or pc.curve == "knots" else params)
+    problem = Problem(config.title, robot, curve, np.asarray(knots, dtype=float), joint_knots,
+                      limits, lower, config.evaluation.samples_per_span,
+                      config.evaluation.recheck_samples_per_span, config,
+                      orientation_knots=orientation, notes=notes, boundary=pc.boundary,
+                      knot_params=None if curve is None or pc.curve == "knots" else params)
+    # The path deviation's nearest-point finder, now rather than after an interrupt (its
+    # first build loads scipy.spatial: 0.5 s that an interrupted run's result must not wait).
+    problem.nearest()
+    return problem
 
 
 def _recheck(problem: Problem, h: np.ndarray) -> tuple[np.ndarray, Evaluation]:

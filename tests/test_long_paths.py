@@ -146,11 +146,27 @@ def _wait_cpu(proc: subprocess.Popen, seconds: float) -> None:
         time.sleep(0.02)
 
 
-# (method, knots, CPU seconds at the signal). IPOPT: imports, the problem and the scaled start
-# take about 1.5 s of CPU time here, IPOPT about 2.4 s more (43 iterations): at 2 s the plan is
-# in IPOPT on this machine and on one 1.6 times faster. The pattern search on the issue's 200
-# knots runs for tens of seconds (its budget grows with the knots).
-LONG_PLANS = [("ipopt", 600, 2.0), ("hooke-jeeves", 200, 2.0)]
+def _cpu_to_start(cfg: Path) -> float:
+    """The CPU time [s] ``robopath`` needs on this machine to read ``cfg``, build its problem
+    and evaluate one set of intervals: ``robopath check`` on it, timed as a child process.
+    A plan of the same config is in its optimiser after about this much CPU time, whatever the
+    machine's speed and load (a fixed CPU time was tuned to one machine's imports)."""
+    import resource
+
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    subprocess.run([sys.executable, "-m", "robopath", "check", str(cfg), "--intervals", "0.05"],
+                   capture_output=True, env=dict(os.environ, OPENBLAS_NUM_THREADS="1"),
+                   timeout=120)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
+
+
+# (method, knots, CPU seconds into the optimiser at the signal). IPOPT on 300 knots takes about
+# 3 s of CPU beyond the problem (5.3 s in all here, check 2.4 s): at 0.8 s it is in IPOPT; the
+# pattern search on the issue's 200 knots runs for tens of seconds, and has reported its first
+# feasible point by 3 s. Writing the interrupted
+# 300-knot result (re-check, JSON, CSV) takes about 0.7 s here: within the second.
+LONG_PLANS = [("ipopt", 300, 0.8), ("hooke-jeeves", 200, 3.0)]
 
 
 @pytest.mark.parametrize("method, knots, cpu", LONG_PLANS, ids=[p[0] for p in LONG_PLANS])
@@ -163,9 +179,10 @@ def test_signal_during_a_long_plan(tmp_path, sig, code, word, method, knots, cpu
     exe = [sys.executable, "-m", "robopath", "plan", str(cfg), "--json", str(out_json),
            "--out", str(out_dir), "--quiet"]
     env = dict(os.environ, PYTHONUNBUFFERED="1", OPENBLAS_NUM_THREADS="1")
+    start = _cpu_to_start(cfg)
     proc = subprocess.Popen(exe, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env,
                             start_new_session=True)
-    _wait_cpu(proc, cpu)
+    _wait_cpu(proc, start + cpu)
     assert proc.poll() is None, f"the {knots}-knot plan ended before the signal"
     t0 = time.perf_counter()
     if sig == signal.SIGINT:

@@ -184,8 +184,9 @@ class Dynamics:
         out = np.empty((len(th), 3))
         model, data, fid = self.model, self.data, self._fid
         fk, acc = pin.forwardKinematics, pin.getFrameClassicalAcceleration
+        Q = self._qs(th)                      # every configuration at once (nq, k)
         for i in range(len(th)):
-            fk(model, data, self._q(th[i]), v[i], a[i])
+            fk(model, data, Q[:, i], v[i], a[i])
             out[i] = acc(model, data, fid, _LWA).linear
         res = out if g is None else g.vectors_to_plane(out)
         return res[0] if single else res

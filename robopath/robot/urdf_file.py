@@ -1,8 +1,7 @@
-"""Reading a URDF file: the XML check, the raw joint limits (yourdfpy) and the mimic relations."""
+"""Reading a URDF file: the XML check, the raw joint limits and the mimic relations."""
 
 from __future__ import annotations
 
-import io
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
@@ -124,37 +123,40 @@ def _check_tree(root: ET.Element, path: Path) -> None:
 
 
 def urdf_joint_limits(source: Path | str) -> dict[str, dict[str, float]]:
-    """The ``<limit>`` of every joint as written in the URDF (SI units), read with yourdfpy.
+    """The ``<limit>`` of every joint as written in the URDF (SI units), with the attributes
+    present.
 
     Pinocchio turns URDF limits into its own defaults (e.g. infinite for a missing one), so the
-    raw values are read from the file: robopath must tell "0" from "absent".
+    raw values are read from the file: robopath must tell "0" from "absent". Read from the XML
+    itself (yourdfpy gives the same values, a test checks it on every example-robot-data URDF,
+    but importing it loads trimesh: 1.2 s, and trimesh's guarded imports swallow a Ctrl-C that
+    arrives meanwhile).
 
     Args:
         source: the URDF file, or its text (already checked to be URDF XML).
 
     Returns:
         ``{joint name: {"lower", "upper", "velocity", "effort"}}`` with the attributes present.
-    """
-    import yourdfpy
 
-    handle = io.StringIO(source) if isinstance(source, str) else str(source)
+    Raises:
+        URDFError: a ``<limit>`` attribute that is not a number.
+    """
     name = "the URDF" if isinstance(source, str) else str(source)
     try:
-        urdf = yourdfpy.URDF.load(handle, build_scene_graph=False, load_meshes=False,
-                                  load_collision_meshes=False)
-    except Exception as err:  # noqa: BLE001 - yourdfpy raises anything on a malformed element
-        raise URDFError(f"{name}: cannot read the joint limits ({type(err).__name__}: {err})",
-                        name, file=name) from None
+        root = ET.fromstring(source) if isinstance(source, str) else ET.parse(source).getroot()
+    except (ET.ParseError, OSError) as err:
+        raise URDFError(f"{name}: cannot read the joint limits ({err})", name, file=name) from None
     out: dict[str, dict[str, float]] = {}
-    for name, joint in urdf.joint_map.items():
-        if joint.limit is None:
+    for joint in root.iter("joint"):
+        limit = joint.find("limit")
+        jname = joint.get("name")
+        if limit is None or jname is None:
             continue
         try:
-            out[name] = {key: float(getattr(joint.limit, key)) for key in
-                         ("lower", "upper", "velocity", "effort")
-                         if getattr(joint.limit, key, None) is not None}
+            out[jname] = {key: float(limit.get(key)) for key in
+                          ("lower", "upper", "velocity", "effort") if limit.get(key) is not None}
         except (TypeError, ValueError):
-            raise URDFError(f"joint {name!r}: its <limit> attributes are not numbers", name
+            raise URDFError(f"joint {jname!r}: its <limit> attributes are not numbers", jname
                             ) from None
     return out
 
