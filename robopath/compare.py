@@ -349,7 +349,7 @@ def _dense_path(problem: "Problem", grid: int) -> tuple[np.ndarray, np.ndarray, 
     ss = np.linspace(s0, s1, grid + 1)
     elbow = cfg.robot.elbow if cfg is not None else "positive"
     if elbow == "auto":  # the branch the planned knots took
-        elbow = getattr(robot, "elbow_used", None) or "auto"
+        elbow = robot.elbow_used or "auto"
     orientation = None
     if problem.orientation_knots is not None:
         if cfg is not None:
@@ -361,7 +361,7 @@ def _dense_path(problem: "Problem", grid: int) -> tuple[np.ndarray, np.ndarray, 
                 np.linspace(s0, s1, len(problem.orientation_knots))
             orientation = np.interp(ss, params, problem.orientation_knots)
     t0 = time.perf_counter()
-    used = getattr(robot, "elbow_used", None)
+    used = robot.elbow_used
     try:
         qs = robot.inverse_kinematics(curve(ss), elbow=elbow,
                                       previous=np.asarray(problem.joint_knots[0], dtype=float),

@@ -168,6 +168,10 @@ class LimitsConfig(ByFamily):
         return {"values": dict(self._values), "from_urdf": self.from_urdf}
 
     def __setstate__(self, state: dict[str, Any]) -> None:
+        known = {f.name for f in _families()}
+        unknown = sorted(set(state["values"]) - known)
+        if unknown:                 # never drop a limit on the way to a worker
+            raise self._unknown(unknown[0])
         object.__setattr__(self, "_values", dict(state["values"]))
         object.__setattr__(self, "from_urdf", state["from_urdf"])
 

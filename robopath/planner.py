@@ -119,19 +119,19 @@ def _refuse_degenerate(problem: "Problem") -> None:
         ConfigError: the joints do not move (a zero-length path), or no limit bounds the time
             (no velocity, acceleration, jerk, torque or tip limit: any T > 0 is feasible).
     """
-    config, robot, limits = problem.config, problem.robot, problem.limits
+    config, limits = problem.config, problem.limits
     where = f"{config.source or 'config'}" if config is not None else "the problem"
     if np.max(np.abs(np.diff(problem.joint_knots, axis=0))) < 1e-12:
         raise ConfigError(f"{where}: path.points: the path has zero length (the joints do not "
                           "move between the knots): there is no motion to time", None,
                           field="path.points")
-    n = robot.n_joints
-    timed = any(np.any(np.isfinite(np.concatenate(limits.bounds_arrays(k, n))))
-                for k in ("velocity", "acceleration", "jerk", "torque"))
-    if not timed and limits.tip_acceleration is None and limits.tip_speed is None:
-        raise ConfigError(f"{where}: limits: no velocity, acceleration, jerk, torque or tip "
-                          "acceleration limit bounds the time, so any T > 0 would do; give at "
-                          "least one (or limits.from_urdf = true)", None, field="limits")
+    # A family bounds the time when a stretch changes it (its time_power) and it is limited.
+    timing = [f for f in families() if f.time_power]
+    if not any(f.limited(limits) for f in timing):
+        names = [f.label for f in timing]
+        raise ConfigError(f"{where}: limits: no {', '.join(names[:-1])} or {names[-1]} limit "
+                          "bounds the time, so any T > 0 would do; give at least one (or "
+                          "limits.from_urdf = true)", None, field="limits")
 
 
 def _attach_obstacles(config: Config, robot: RobotModel, joint_knots: np.ndarray,
@@ -226,7 +226,7 @@ def build_problem(config: Config, knot_params: np.ndarray | None = None) -> Prob
         orientation = orientation_knots(config, curve, params, len(knots))
         joint_knots = robot.inverse_kinematics(knots, elbow=rc.elbow, orientation=orientation,
                                                position_limits=limits.position)
-        if rc.elbow == "auto" and getattr(robot, "elbow_used", "positive") != "positive":
+        if rc.elbow == "auto" and (robot.elbow_used or "positive") != "positive":
             notes.append(f"robot.elbow = \"auto\": the positive branch does not fit the position "
                          f"limits; planning on the {robot.elbow_used} branch")
     if config.obstacles:

@@ -24,7 +24,7 @@ from typing import Any, Callable, Protocol, TextIO
 
 import numpy as np
 
-from .constraints import Evaluation, Limits, families, family, limit_scale
+from .constraints import Evaluation, families, family, limit_scale
 from .deviation import path_deviation
 from .exceptions import RobopathError
 from .spline import JointSpline
@@ -274,11 +274,11 @@ class PlanResult:
         }
         if self.orientation_knots is not None:
             out["orientation_knots_deg"] = np.degrees(self.orientation_knots).tolist()
-        cl = self.evaluation.values.get("clearance")
-        if cl is not None and cl.info:
-            out["clearance"] = {"min": cl.info["min"], "link": cl.info["link"],
-                                "obstacle": cl.info["obstacle"], "time": cl.info["time"],
-                                "bound": cl.info["bound"], "lower": _num(cl.lower[0])}
+        for fam in families():            # a family's own top-level entry (clearance)
+            v = self.evaluation.values.get(fam.name)
+            extra = fam.json_extra(v) if v is not None else None
+            if extra is not None:
+                out[fam.name] = extra
         if self.obstacles:
             out["obstacles"] = self.obstacles
         if self.path.get("boundary") == "rest":
@@ -431,7 +431,7 @@ def sample_spline(sp: JointSpline, per_span: int, robot=None,
 def _always_sampled(fam) -> bool:
     """Reported whether or not limited: the exact families, and the sampled ones that apply
     without a limit (torque, tip acceleration)."""
-    return not fam.sampled or fam.active(None, Limits())
+    return not fam.sampled or fam.reported_unlimited
 
 
 def units_table() -> dict[str, Any]:

@@ -21,7 +21,8 @@ from typing import Sequence
 
 import numpy as np
 
-__all__ = ["Dimension", "derivative", "effort", "fixed", "register_quantity", "quantities",
+__all__ = ["Dimension", "derivative", "effort", "fixed", "register_quantity",
+           "unregister_quantity", "quantities",
            "unit", "csv_unit", "to_user", "to_si", "scale", "joint_unit", "DEGREES_PER_RADIAN",
            "POSITION"]
 
@@ -87,6 +88,12 @@ _QUANTITIES: dict[str, Dimension] = {"position": POSITION}
 def register_quantity(name: str, dimension: Dimension) -> None:
     """Declare the units of quantity ``name`` (a constraint family does so when registered)."""
     _QUANTITIES[name] = dimension
+
+
+def unregister_quantity(name: str) -> None:
+    """Forget the units of quantity ``name`` (its family was removed)."""
+    if name != "position":
+        _QUANTITIES.pop(name, None)
 
 
 def quantities() -> dict[str, Dimension]:

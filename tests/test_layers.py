@@ -71,13 +71,18 @@ def absolute_module(node: ast.ImportFrom, package: str) -> str:
 
 def import_graph(package: Path) -> dict[str, set[str]]:
     """Module -> the package's modules it imports, every import statement counted (module
-    level, inside functions and classes, under ``if TYPE_CHECKING``)."""
+    level, inside functions and classes, under ``if TYPE_CHECKING``); a package that discovers
+    its modules (``pkgutil.iter_modules``: the registries of families, optimisers, curves and
+    result files) imports each of its own modules."""
     mods = modules(package)
     graph: dict[str, set[str]] = {}
     for name, path in mods.items():
         pkg = name if path.name == "__init__.py" else name.rsplit(".", 1)[0]
         found: set[str] = set()
-        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        text = path.read_text(encoding="utf-8")
+        if path.name == "__init__.py" and "pkgutil.iter_modules" in text:
+            found |= {m for m in mods if m.rpartition(".")[0] == name}
+        for node in ast.walk(ast.parse(text)):
             if isinstance(node, ast.Import):
                 targets = [a.name for a in node.names]
             elif isinstance(node, ast.ImportFrom):
@@ -156,11 +161,13 @@ def test_no_import_cycle_counting_every_import():
     assert cycle is None, "import cycle: " + " -> ".join(cycle)
 
 
-def test_the_scan_counts_lazy_and_type_checking_imports():
+def test_the_scan_counts_lazy_type_checking_and_discovered_imports():
     # The scan would pass vacuously if it missed the imports it is meant to count.
     assert "robopath.output.files" in GRAPH["robopath.cli"]          # inside functions
     assert "robopath.constraints.family" in GRAPH["robopath.config"]
     assert "robopath.spline" in GRAPH["robopath.constraints.family"]  # TYPE_CHECKING only
+    assert "robopath.constraints.power" in GRAPH["robopath.constraints"]   # discovered
+    assert "robopath.output.exports.result_json" in GRAPH["robopath.output.exports"]
 
 
 def test_a_planted_function_level_cycle_fails(tmp_path):
@@ -180,6 +187,14 @@ def test_a_planted_function_level_cycle_fails(tmp_path):
     (pkg / "low" / "base.py").write_text("from typing import TYPE_CHECKING\n\n"
                                         "if TYPE_CHECKING:\n    import planted.top\n")
     assert find_cycle(import_graph(pkg)) is not None
+    # And a plugin that imports the package which discovers it.
+    (pkg / "low" / "base.py").write_text("X = 1\n")
+    (pkg / "low" / "__init__.py").write_text(
+        "import importlib\nimport pkgutil\n\nREG = []\n\nfor m in pkgutil.iter_modules(__path__):\n"
+        "    importlib.import_module(f'.{m.name}', __name__)\n")
+    assert find_cycle(import_graph(pkg)) is None
+    (pkg / "low" / "base.py").write_text("from . import REG\n")
+    assert find_cycle(import_graph(pkg)) == ["planted.low", "planted.low.base", "planted.low"]
 
 
 def test_the_architecture_diagram_is_drawn_from_these_imports():

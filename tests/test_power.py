@@ -117,8 +117,25 @@ def test_power_rows_have_exact_derivatives(limited):
     assert len(rows) > 0
     J, fd = rows_jacobian_fd(nlp, x, rows)
     assert np.max(np.abs(J - fd)) < 1e-5 * max(1.0, np.abs(fd).max())
-    assert "computeRNEADerivatives" in nlp.derivative_notes["power"] or \
-        "analytic" in nlp.derivative_notes["power"]
+    # SCARA: the identified 2R closed form (verified against RNEA), times q-dot.
+    assert nlp.derivative_notes["power"].endswith("(times q-dot: the product rule)")
+    # The Lagrangian's Hessian on the power rows: differences of the exact Jacobian.
+    lam = np.zeros(nlp.ng)
+    lam[rows] = np.random.default_rng(1).normal(size=len(rows))
+    vals = nlp.hessian(x, lam)
+    from scipy import sparse
+
+    upper = sparse.csc_matrix((vals, (nlp.hess_rows, nlp.hess_cols)),
+                              shape=(nlp.nx, nlp.nx)).toarray()
+    H = upper + np.triu(upper, 1).T
+    Hfd = np.zeros((nlp.nx, nlp.nx))
+    for i in range(nlp.nx):
+        step = 1e-5 * max(1.0, abs(x[i]))
+        up, down = x.copy(), x.copy()
+        up[i] += step
+        down[i] -= step
+        Hfd[:, i] = (nlp.jacobian(up).T @ lam - nlp.jacobian(down).T @ lam) / (2 * step)
+    assert np.max(np.abs(H - Hfd)) < 1e-3 * max(1.0, np.abs(Hfd).max())
 
 
 def test_power_figure_and_check_command(limited, tmp_path, capsys):

@@ -80,3 +80,19 @@ def test_a_result_renders_as_html_in_a_notebook_cell():
     assert html.startswith("<div class='robopath-summary'>")
     assert "acceleration joint2 [deg/s^2]" in html and "70.000" in html
     assert "acceleration joint2 upper" in html          # the binding limits, as show() gives
+
+
+@pytest.mark.parametrize("config, golden", [
+    (EXAMPLE1, "example1_check.txt"),
+    (ROOT / "tests" / "data" / "example1_tip_speed.toml", "example1_tip_speed_check.txt")])
+def test_check_prints_the_tables_of_before_the_restructuring(config, golden, capsys):
+    """``robopath check`` on 1 s intervals, byte for byte as commit ac6ef45 printed it (the
+    files under tests/data were written by that commit): the table's rows, units, digits and
+    the violation lines come from the families now."""
+    from robopath.cli import main
+
+    assert main(["check", str(config), "--intervals", "1.0"]) == 3
+    out, err = capsys.readouterr()
+    expected = (ROOT / "tests" / "data" / golden).read_text()    # stdout and stderr, merged
+    assert out and out in expected                                # the table, whole
+    assert sorted((out + err).splitlines()) == sorted(expected.splitlines())

@@ -25,7 +25,14 @@ def yourdfpy_limits(path: Path) -> dict[str, dict[str, float]]:
 
 
 def test_there_are_urdfs_to_compare():
-    assert len(URDFS) > 20
+    readable = 0
+    for path in URDFS:
+        try:
+            yourdfpy_limits(path)
+            readable += 1
+        except Exception:  # noqa: BLE001
+            pass
+    assert len(URDFS) > 20 and readable >= len(URDFS) - 2   # nearly all are compared
 
 
 @pytest.mark.parametrize("path", URDFS, ids=[p.relative_to(SHARE).as_posix() for p in URDFS])

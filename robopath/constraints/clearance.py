@@ -106,6 +106,7 @@ class Clearance(SampledFamily):
     #: With obstacles and no limit given: no contact.
     default_lower = 0.0
     csv = False                      # a distance query per sample: reported by its minimum
+    reported_unlimited = False       # where there are obstacles (active)
     plot = Panel("clearance.png", "clearance", 7, "clearance", overview=False,
                  drawing="clearance")
     optimiser_margin = OPTIMISER_MARGIN
@@ -116,7 +117,7 @@ class Clearance(SampledFamily):
     refine_within = 0.02
 
     def active(self, robot, limits) -> bool:
-        return robot.clearance_model is not None
+        return robot is not None and robot.clearance_model is not None
 
     def columns(self, robot, q, v, a, tip_method):
         return robot.clearance_model.distances(q)[:, None]
@@ -128,6 +129,13 @@ class Clearance(SampledFamily):
     def json_entry(self, v, joint_units):
         return {"min": float(v.info.get("min", v.min[0])), "max": _num(v.max[0]),
                 "lower": _num(v.lower[0]), "bound": _num(v.min[0])}
+
+    def json_extra(self, v):
+        if not v.info:
+            return None
+        info = v.info
+        return {"min": info["min"], "link": info["link"], "obstacle": info["obstacle"],
+                "time": info["time"], "bound": info["bound"], "lower": _num(v.lower[0])}
 
     def table_rows(self, entry, v, joint_names, joint_units):
         info = v.info if v is not None else {}

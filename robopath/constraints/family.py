@@ -145,6 +145,8 @@ class Family:
             [its SI unit] (clearance: the certified re-check is exact to a tolerance only).
         margin_scale: the least scale its margins are measured in [its SI unit].
         refine_within: refine its sampled extremes within this of the limit [its SI unit].
+        reported_unlimited: evaluated and reported even where not limited (the joint
+            quantities, torque, tip acceleration); else only where limited.
     """
 
     name: ClassVar[str]
@@ -166,6 +168,7 @@ class Family:
     optimiser_margin: ClassVar[float] = 0.0
     margin_scale: ClassVar[float] = 0.0
     refine_within: ClassVar[float] = 0.0
+    reported_unlimited: ClassVar[bool] = True
 
     # ------------------------------------------------------------------ units
     def unit(self, joint_units: str = "deg", system: str = "user") -> str:
@@ -200,8 +203,8 @@ class Family:
         """A parsed ``[limits]`` entry (user units) as the SI entry of :class:`Limits`."""
         if value is None:
             return None
-        if self.limit_kind != "pairs":
-            return float(_units.to_si(float(value), self.name, "deg"))
+        if self.limit_kind != "pairs":     # a tip quantity: one unit whatever the joints
+            return float(_units.to_si(float(value), self.name, "*"))
         return tuple(None if p is None else tuple(
             float(v) for v in _units.to_si(np.asarray(p, dtype=float), self.name, u))
             for p, u in zip(value, joint_units))
@@ -267,9 +270,12 @@ class Family:
     def json_entry(self, v: Any, joint_units: Sequence[str]) -> dict[str, Any]:
         """The result JSON's ``constraints[name]`` entry from its values (user units)."""
         if not self.per_joint:
-            entry: dict[str, Any] = {"max": float(v.max[0]), "upper": _finite(v.upper[0])}
+            def u(x: float) -> float:
+                return float(self.to_user(x, "*"))
+
+            entry: dict[str, Any] = {"max": u(v.max[0]), "upper": _finite(u(v.upper[0]))}
             if self.two_sided and v.min is not None:
-                entry = {"min": float(v.min[0]), **entry, "lower": _finite(v.lower[0])}
+                entry = {"min": u(v.min[0]), **entry, "lower": _finite(u(v.lower[0]))}
             return entry
 
         def f(x: float, j: int) -> float | None:
@@ -310,8 +316,8 @@ class Family:
         n = len(v.max)
         for j in range(n):
             if not self.per_joint:
-                label, u = self.label, self.unit()
-                conv = float
+                label, u = self.label, self.unit("*")
+                conv = (lambda x: float(self.to_user(x, "*")))
             else:
                 label = f"{self.name} of {joint_names[j]}"
                 u = self.unit(joint_units[j])
@@ -329,6 +335,11 @@ class Family:
     def violation_detail(self, v: Any) -> str:
         """Words added to a violated lower limit's line (clearance: which link and obstacle)."""
         return ""
+
+    def json_extra(self, v: Any) -> dict[str, Any] | None:
+        """A top-level entry of the result JSON under the family's name beside its
+        ``constraints`` entry (clearance: the certified minimum, where and what), or None."""
+        return None
 
 
 def _finite(x: float) -> float | None:
@@ -447,9 +458,10 @@ class SampledFamily(Family):
         return out[0], out[1], out[2]
 
     def active(self, robot, limits) -> bool:
-        """Whether this family applies to ``robot`` under ``limits`` (torque and tip
-        acceleration: always, reported even where unconstrained)."""
-        return True
+        """Whether this family applies to ``robot`` under ``limits``: always where it is
+        :attr:`reported_unlimited` (torque, tip acceleration), else where limited (an
+        unlimited tip speed or power would cost every evaluation and mean nothing)."""
+        return self.reported_unlimited or self.limited(limits)
 
     def certified(self, evaluator, sp: "JointSpline"):
         """A certified replacement of the sampled extremes for the re-check, or None (keep the
@@ -499,8 +511,9 @@ def register(cls: type[Family]) -> type[Family]:
 
 
 def unregister(name: str) -> None:
-    """Remove family ``name`` from the registry (a family a test defined)."""
+    """Remove family ``name`` from the registry (a family a test defined), with its units."""
     _REGISTRY.pop(name, None)
+    _units.unregister_quantity(name)
 
 
 def families() -> list[Family]:

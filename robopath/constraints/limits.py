@@ -42,6 +42,9 @@ class Limits(ByFamily):
     def __setattr__(self, name: str, value: Any) -> None:
         raise AttributeError("Limits is immutable: use replace()")
 
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Limits) and other._values == self._values
+
     def __hash__(self) -> int:
         return hash(tuple(self._values.items()))
 
@@ -85,8 +88,9 @@ class Limits(ByFamily):
 
 
 def _rebuild_limits(values: dict[str, Any]) -> Limits:
-    known = {f.name for f in families()}
-    return Limits(**{k: v for k, v in values.items() if k in known})
+    """Unpickle: every entry, or a TypeError naming a family this process has not registered
+    (a limit is never dropped on the way to a worker)."""
+    return Limits(**values)
 
 
 def interval_lower_bounds(knots: np.ndarray, limits: Limits, floor: float = 1e-3) -> np.ndarray:

@@ -36,10 +36,8 @@ class Power(SampledFamily):
     #: cross terms with the velocities come from differencing along q and v.
     second_order = ("q", "v")
     plot = Panel("joint_power.png", "power", 9, "joint power")
-
-    def active(self, robot, limits) -> bool:
-        # Only where limited: an unlimited power costs every evaluation and means nothing.
-        return self.limited(limits)
+    #: Evaluated only where limited (it would cost every evaluation and mean nothing).
+    reported_unlimited = False
 
     def columns(self, robot, q, v, a, tip_method):
         return robot.torques(q, v, a, method=tip_method) * np.asarray(v, dtype=float)

@@ -38,7 +38,7 @@ class TipAcceleration(SampledFamily):
     def derivatives(self, robot, q, v, a, tip_method):
         # Analytic for the closed-form 2R (d|x| = x.dx / |x|), central differences otherwise.
         parts = robot.tip_acceleration_derivatives(q, v, a) if tip_method == "closed-form" \
-            and hasattr(robot, "tip_acceleration_derivatives") else None
+            else None
         if parts is None:
             return super().derivatives(robot, q, v, a, tip_method)
         acc = robot.tip_acceleration(q, v, a, method=tip_method)

@@ -23,10 +23,7 @@ class TipSpeed(SampledFamily):
     two_sided = False
     limit_kind = "upper"
     plot = Panel("tip_speed.png", "tip speed", 8, "tip speed")
-
-    def active(self, robot, limits) -> bool:
-        # Only where limited: an unlimited tip speed costs every evaluation and means nothing.
-        return self.limited(limits) and hasattr(robot, "tip_velocity")
+    reported_unlimited = False
 
     def columns(self, robot, q, v, a, tip_method):
         return np.linalg.norm(robot.tip_velocity(q, v), axis=1)[:, None]

@@ -43,6 +43,10 @@ import pkgutil
 from numpy.typing import ArrayLike
 
 from ..exceptions import CurveError
+from .bezier import BezierCurve
+from .bspline import BSplineCurve, bspline_knot_vector
+from .knots import KnotPath
+from .parabolic import ParabolicBlendCurve
 from .path import Path, curve_class, curve_kinds, register
 from .path import KINDS as _KINDS
 
@@ -56,11 +60,6 @@ for _module in sorted(m.name for m in pkgutil.iter_modules(__path__)):
 
 #: Valid values of ``kind`` for :func:`make_curve` (the ``path.curve`` config field).
 CURVE_KINDS: tuple[str, ...] = curve_kinds()
-
-from .bezier import BezierCurve  # noqa: E402  (after the registry: re-exported names)
-from .bspline import BSplineCurve, bspline_knot_vector  # noqa: E402
-from .knots import KnotPath  # noqa: E402
-from .parabolic import ParabolicBlendCurve  # noqa: E402
 
 
 def make_curve(kind: str, points: ArrayLike, order: int = 4) -> Path:

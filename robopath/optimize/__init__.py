@@ -15,8 +15,11 @@ modules, lowest first: :mod:`~robopath.optimize.settings`, :mod:`~robopath.optim
 import importlib
 import pkgutil
 
+from .hooke_jeeves import HookeJeevesResult, hooke_jeeves
 from .registry import Outcome, get, method_names
+from .scaling import scale_to_feasible, stretch_estimate
 from .settings import Settings
+from .slsqp import GradientResult, slsqp
 
 #: The modules of this package that hold no optimiser (the programme loads SciPy's sparse
 #: algebra: the methods that use it import it when they run).
@@ -29,10 +32,6 @@ for _module in sorted(m.name for m in pkgutil.iter_modules(__path__)):
 #: Every optimiser's name, by rank (the thesis's method first; ``auto``, the default, runs
 #: SLSQP on short paths and IPOPT on long ones).
 METHODS: tuple[str, ...] = method_names()
-
-from .hooke_jeeves import HookeJeevesResult, hooke_jeeves  # noqa: E402  (re-exported names)
-from .scaling import scale_to_feasible, stretch_estimate  # noqa: E402
-from .slsqp import GradientResult, slsqp  # noqa: E402
 
 __all__ = ["hooke_jeeves", "HookeJeevesResult", "slsqp", "GradientResult", "scale_to_feasible",
            "stretch_estimate", "METHODS", "Settings", "Outcome", "get", "method_names"]

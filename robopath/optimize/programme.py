@@ -54,6 +54,7 @@ from scipy.sparse.linalg import splu
 
 from .. import interrupt as _interrupt
 from ..constraints import limit_scale
+from ..exceptions import OptimizerError
 from ..span import SpanState, local_state, span_state
 from ..spline import JointSpline
 
@@ -177,6 +178,10 @@ class SparseTiming:
             scale = limit_scale(lo, up)
             joints = np.array([j for j in range(J) if np.isfinite(lo[j]) or np.isfinite(up[j])],
                               dtype=int)
+            if len(joints) and not fam.sparse_rows() and not fam.knot_bounds:
+                raise OptimizerError(f"limits.{fam.name}: the {fam.label} family declares no "
+                                     "rows for the sparse programme (SpanRows), so SLSQP and "
+                                     "IPOPT cannot hold it; use hooke-jeeves", fam.name)
             for kind in fam.sparse_rows():
                 sp_idx = spans[kind.first:]
                 if len(sp_idx) == 0 or len(joints) == 0:

@@ -60,7 +60,7 @@ from .path_drawings import (
     plot_path,
     plot_path_3d,
 )
-from ..constraints import Limits, families
+from ..constraints import families
 from .quantity_panels import (
     QUANTITIES,
     knot_numbers_on_top,
@@ -100,7 +100,6 @@ def plot_files() -> dict[str, str]:
 PLOT_FILES: dict[str, str] = plot_files()
 
 _PER_JOINT_SIZE = (10.0, 6.0)
-_NO_LIMITS = Limits()
 
 
 # ------------------------------------------------------------------------------ plot_result
@@ -226,7 +225,7 @@ def plot_result(data: dict[str, Any], out: str | Path, robot: Any = None,
     # The overview: every family with an overview panel that the trajectory has, and the
     # always-reported ones it lacks (the robot's: torque, tip acceleration) as placeholders.
     shown = [f for f in families() if f.plot is not None and f.plot.overview
-             and (f.name in traj or not f.sampled or f.active(None, _NO_LIMITS))]
+             and (f.name in traj or f.reported_unlimited)]
     fig = new_figure((16.0, 9.0) if len(shown) <= 6 else (16.0, 13.5))
     grid = fig.subplots(max(2, -(-len(shown) // 3)), 3)
     for ax in grid.ravel()[len(shown):]:

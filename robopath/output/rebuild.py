@@ -400,11 +400,11 @@ def trajectory_from_result(data: dict[str, Any], per_span: int = CSV_SAMPLES_PER
         except ConfigError as err:
             if err.field in ("joint_names", "joint_units"):  # the file contradicts itself
                 raise
-            warnings.warn(f"torques and tip acceleration left out: the result's robot cannot be "
+            warnings.warn(f"{_robot_quantities(data)} left out: the result's robot cannot be "
                           f"rebuilt ({err.message})", RobopathWarning, stacklevel=2)
             robot = None
         except RobopathError as err:  # plots still work without torques: say why they are missing
-            warnings.warn(f"torques and tip acceleration left out: the result's robot cannot be "
+            warnings.warn(f"{_robot_quantities(data)} left out: the result's robot cannot be "
                           f"rebuilt ({err.message})", RobopathWarning, stacklevel=2)
             robot = None
     cols = sample_spline(sp, per_span, robot, units, names=list(data.get("constraints") or {}))
@@ -418,6 +418,15 @@ def trajectory_from_result(data: dict[str, Any], per_span: int = CSV_SAMPLES_PER
     cols["robot"] = robot
     cols["spline"] = sp
     return cols
+
+
+def _robot_quantities(data: dict[str, Any]) -> str:
+    """The quantities of a result that need its robot: its sampled families (and the tip)."""
+    from ..constraints import families
+
+    names = [f.label for f in families() if f.sampled and f.csv and
+             (f.reported_unlimited or f.name in (data.get("constraints") or {}))]
+    return ", ".join(names + ["the tip's path"])
 
 
 def curve_from_result(data: dict[str, Any]):

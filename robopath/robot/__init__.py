@@ -1,4 +1,4 @@
-"""Robot models (thesis ch. 2): the only package that imports Pinocchio, coal and yourdfpy.
+"""Robot models (thesis ch. 2): the only package that imports Pinocchio and coal.
 
 :class:`Arm` is the protocol the rest of robopath relies on; :class:`RobotModel` implements it
 for any serial URDF arm (N planned joints, mimic joints, locked joints), with the closed-form

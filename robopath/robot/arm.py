@@ -36,6 +36,7 @@ class Arm(Protocol):
         dynamics2r: the identified closed-form 2R dynamics, where the arm has it (else None).
         torque_derivative_method: how torque derivatives are taken (``"pinocchio"``, or
             ``"finite differences"`` where Pinocchio refuses: mimic joints).
+        elbow_used: the IK branch the last knots were solved on (None before any).
     """
 
     name: str
@@ -58,6 +59,7 @@ class Arm(Protocol):
     clearance_model: Any
     dynamics2r: Any
     torque_derivative_method: str
+    elbow_used: str | None
 
     def tip_world(self, theta: np.ndarray) -> np.ndarray:
         """The tip's world position, (k, 3) [m]."""
@@ -96,6 +98,20 @@ class Arm(Protocol):
     def torques(self, theta: np.ndarray, dtheta: np.ndarray, ddtheta: np.ndarray,
                 method: str = "pinocchio") -> np.ndarray:
         """Joint torques (k, N) [N m, N], gravity included."""
+
+    def torque_derivatives(self, theta: np.ndarray, dtheta: np.ndarray, ddtheta: np.ndarray,
+                           method: str = "pinocchio"
+                           ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The torques' derivatives in the joint positions, velocities, accelerations, each
+        (k, N, N)."""
+
+    def tip_velocity(self, theta: np.ndarray, dtheta: np.ndarray) -> np.ndarray:
+        """The tip's linear velocity, (k, d) [m/s]."""
+
+    def tip_acceleration_derivatives(self, theta: np.ndarray, dtheta: np.ndarray,
+                                     ddtheta: np.ndarray
+                                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """The closed-form tip acceleration's derivatives, or None where there is none."""
 
     def tip_acceleration(self, theta: np.ndarray, dtheta: np.ndarray, ddtheta: np.ndarray,
                          method: str = "pinocchio") -> np.ndarray:

@@ -289,6 +289,7 @@ class RobotModel(InverseKinematics, Dynamics, JointLimits, Description):
         self.planar_error: str | None = None
         #: The obstacles' clearance model (set by the planner when a config has obstacles).
         self.clearance_model = None
+        self.elbow_used: str | None = None      # the IK branch the last knots took
         self.geometry: PlanarGeometry | None = self._planar_geometry(plane)
         #: The identified closed-form dynamics of a planar 2R arm (the optimisers' fast path,
         #: :mod:`robopath.robot.dynamics2r`), or None where it does not reproduce RNEA.

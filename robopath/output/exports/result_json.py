@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from ...results import PlanResult, finite_json
-from . import register
+from .registry import register
 
 __all__ = ["portable_json"]
 

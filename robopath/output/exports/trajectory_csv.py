@@ -6,7 +6,7 @@ from pathlib import Path
 from typing import Any
 
 from ...results import PlanResult
-from . import register
+from .registry import register
 
 __all__ = ["trajectory_csv"]
 
