@@ -15,9 +15,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import ipopt, slsqp
+from .ipopt import run as run_ipopt
 from .registry import Outcome, register
 from .settings import Settings
+from .slsqp import run as run_slsqp
 
 __all__ = ["SLSQP_UP_TO", "SLSQP_UP_TO_GENERAL", "choose", "run"]
 
@@ -42,6 +43,6 @@ def choose(n_intervals: int, closed_form: bool = True) -> str:
 def run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
     """SLSQP on short paths, IPOPT on long ones (module docstring)."""
     name = choose(len(h0), ev.robot is None or ev.robot.dynamics2r is not None)
-    out = (slsqp.run if name == "slsqp" else ipopt.run)(ev, h0, lower, settings)
+    out = (run_slsqp if name == "slsqp" else run_ipopt)(ev, h0, lower, settings)
     out.extra.setdefault("ran", name)
     return out
