@@ -262,13 +262,14 @@ def test_interrupt_during_knot_selection_writes_the_current_round(tmp_path):
     was running (its own knots and intervals), says the bound is not yet met, and loads."""
     cfg = _config(tmp_path, "max_deviation = 2e-6\n")
     out_json = tmp_path / "r.json"
+    start = _cpu_to_start(cfg)          # check refuses max_deviation: the imports and the config
     proc = subprocess.Popen([sys.executable, "-m", "robopath", "plan", str(cfg), "--json",
                              str(out_json), "--quiet"], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, start_new_session=True)
     try:
-        # Imports and the 9-knot round take about 1.2 s of CPU time, the 183-knot round
-        # about 4 s more: signal at 2 s of the process's CPU time.
-        _wait_cpu(proc, 2.0)
+        # The 9-knot round takes about 0.4 s of CPU time beyond that, the 183-knot round
+        # about 4 s more: signal 1.5 s in, inside the second round.
+        _wait_cpu(proc, start + 1.5)
         assert proc.poll() is None, "the plan ended before the signal"
         t0 = time.perf_counter()
         os.killpg(proc.pid, signal.SIGINT)
