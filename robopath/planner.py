@@ -61,8 +61,9 @@ def limits_from_config(config: Config, robot: RobotModel, scara_limits: dict | N
             # acceleration and jerk limits must allow zero).
             rd = ConfigReader(config.robot.scara_dat)
             raw = scara_limits[fam.name]
-            given = fam.parse_limit(rd, f"SCARA.DAT {fam.label} limit{'s' if fam.per_joint else ''}",
-                                    [list(p) for p in raw] if fam.limit_kind == "pairs" else raw)
+            what = f"SCARA.DAT {fam.label} limit{'s' if fam.per_joint else ''}"
+            given = fam.parse_limit(rd, what, [list(p) for p in raw]
+                                    if fam.limit_kind == "pairs" else raw)
         if given is not None and fam.limit_kind == "pairs" and len(given) != n:
             raise ConfigError(
                 f"{config.source or 'config'}: limits.{fam.name}: {len(given)} pair(s) given, "

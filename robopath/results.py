@@ -30,8 +30,6 @@ from .exceptions import RobopathError
 from .spline import JointSpline
 from .units import to_user
 
-
-
 class ProblemLike(Protocol):
     """What :meth:`PlanResult.from_evaluation` reads of a problem (a
     :class:`robopath.planner.Problem`; results sit below the planner and never import it)."""
@@ -49,6 +47,7 @@ class ProblemLike(Protocol):
 
     def nearest(self) -> Any:
         """The designed curve's nearest-point finder (None for a joint path)."""
+
 
 __all__ = ["OptimizerInfo", "PlanResult", "CSV_SAMPLES_PER_SPAN", "SCHEMA_VERSION",
            "register_renderer", "render"]
@@ -104,11 +103,6 @@ class OptimizerInfo:
                 out[key] = value
         out["message"] = self.message
         return out
-
-
-def _num(x: float) -> float | None:
-    x = float(x)
-    return x if math.isfinite(x) else None
 
 
 @dataclass
@@ -416,7 +410,7 @@ def sample_spline(sp: JointSpline, per_span: int, robot=None,
     cols: dict[str, np.ndarray] = {"time": t}
     wanted = set(names or ())
     for fam in families():
-        if not fam.csv or (fam.name not in wanted and not _always_sampled(fam)):
+        if not fam.csv or (fam.name not in wanted and not fam.reported_unlimited):
             continue
         values = fam.sample(sp, t, state, robot)
         if values is None:          # a sampled family without the robot
@@ -426,12 +420,6 @@ def sample_spline(sp: JointSpline, per_span: int, robot=None,
     if robot is not None:
         cols["tip"] = robot.forward_kinematics(state[0])
     return cols
-
-
-def _always_sampled(fam) -> bool:
-    """Reported whether or not limited: the exact families, and the sampled ones that apply
-    without a limit (torque, tip acceleration)."""
-    return not fam.sampled or fam.reported_unlimited
 
 
 def units_table() -> dict[str, Any]:

@@ -162,8 +162,9 @@ def _set(data: dict[str, Any], tokens: list[str | int], value: Any, axis: Axis) 
             if not isinstance(node, dict):
                 raise ConfigError(f"{axis.label}: {tok!r} is not a table here", axis.key)
             if k == 0 and tok not in config_keys(""):
+                valid = ", ".join(sorted(config_keys("")))
                 raise ConfigError(f"{axis.label}: unknown config section {tok!r} (valid: "
-                                  f"{', '.join(sorted(config_keys('')))})", axis.key, field=axis.key)
+                                  f"{valid})", axis.key, field=axis.key)
             section = tok if k == 0 else section
             if tok not in node:
                 if isinstance(nxt, int):

@@ -1,4 +1,4 @@
-"""Constraints on a joint trajectory (thesis §4.3): one module per family, a registry, the evaluator.
+"""Constraints on a joint trajectory (thesis §4.3): a module per family, a registry, the evaluator.
 
 Every module of this package other than the machinery below is a constraint family: a
 :class:`~robopath.constraints.family.Family` subclass decorated with

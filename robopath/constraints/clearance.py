@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from ..units import fixed
-from .family import Panel, SampledFamily, register
+from .family import Panel, SampledFamily, finite_or_none, register
 from .position import Position
 from .velocity import Velocity
 
@@ -127,15 +127,15 @@ class Clearance(SampledFamily):
         return res
 
     def json_entry(self, v, joint_units):
-        return {"min": float(v.info.get("min", v.min[0])), "max": _num(v.max[0]),
-                "lower": _num(v.lower[0]), "bound": _num(v.min[0])}
+        return {"min": float(v.info.get("min", v.min[0])), "max": finite_or_none(v.max[0]),
+                "lower": finite_or_none(v.lower[0]), "bound": finite_or_none(v.min[0])}
 
     def json_extra(self, v):
         if not v.info:
             return None
         info = v.info
         return {"min": info["min"], "link": info["link"], "obstacle": info["obstacle"],
-                "time": info["time"], "bound": info["bound"], "lower": _num(v.lower[0])}
+                "time": info["time"], "bound": info["bound"], "lower": finite_or_none(v.lower[0])}
 
     def table_rows(self, entry, v, joint_names, joint_units):
         info = v.info if v is not None else {}
@@ -155,7 +155,3 @@ class Clearance(SampledFamily):
         if v.info.get("link"):
             return f" (link {v.info['link']!r} and {v.info['obstacle_label']})"
         return ""
-
-
-def _num(x: float) -> float | None:
-    return float(x) if np.isfinite(x) else None

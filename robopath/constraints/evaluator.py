@@ -95,8 +95,12 @@ class ConstraintEvaluator:
         # sampled families' columns side by side; the inverse magnitudes scale the excesses.
         self._kin_limits = ScaledLimits(np.array([self.bounds[f.name][0] for f in self.exact]),
                                         np.array([self.bounds[f.name][1] for f in self.exact]))
-        #: The exact families whose batched extremes are outer bounds (position).
+        #: The exact families whose batched extremes are outer bounds (position), and their
+        #: limits for the exact check where a bound reaches one.
         self._bound_rows = np.array([f.batch_bound for f in self.exact], dtype=bool)
+        rows = np.flatnonzero(self._bound_rows)
+        self._bound_limits = ScaledLimits(self._kin_limits.raw_lower[rows],
+                                          self._kin_limits.raw_upper[rows])
         widths = [f.width(self.n_joints) for f in self.sampled]
         self.columns = np.cumsum([0] + widths)
         # Sampled extremes are refined when within 5 % of a limit, or within a family's
@@ -299,11 +303,9 @@ class ConstraintEvaluator:
 
     def _exact_excess(self, sp: JointSpline) -> float:
         """Relative excess of the bounded exact families' limits, from their candidates."""
-        rows = np.flatnonzero(self._bound_rows)
-        cands = [self.exact[i].candidates(sp)[0] for i in rows]
-        lim = ScaledLimits(self._kin_limits.raw_lower[rows], self._kin_limits.raw_upper[rows])
-        return float(lim.excess(np.stack([c.min(0) for c in cands]),
-                                np.stack([c.max(0) for c in cands])).sum())
+        cands = [self.exact[i].candidates(sp)[0] for i in np.flatnonzero(self._bound_rows)]
+        return float(self._bound_limits.excess(np.stack([c.min(0) for c in cands]),
+                                               np.stack([c.max(0) for c in cands])).sum())
 
     def _dynamic_excess(self, sp: JointSpline) -> float:
         """Relative excess of the torque and tip limits (sampled; refined within 5 %)."""

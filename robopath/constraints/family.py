@@ -35,7 +35,8 @@ if TYPE_CHECKING:  # pragma: no cover
     from ..spline import JointSpline, SplineBatch
 
 __all__ = ["Family", "ExactFamily", "SampledFamily", "SpanRows", "Panel", "ByFamily", "register",
-           "unregister", "families", "family", "constraint_names", "LIMIT_KINDS"]
+           "unregister", "families", "family", "constraint_names", "finite_or_none",
+           "LIMIT_KINDS"]
 
 _REGISTRY: dict[str, "Family"] = {}
 
@@ -233,7 +234,7 @@ class Family:
 
     def bounds(self, limits: Any, n_joints: int) -> tuple[np.ndarray, np.ndarray]:
         """Lower and upper limits per column [SI], -inf / +inf where unconstrained."""
-        value = limits.get(self.name) if hasattr(limits, "get") else None
+        value = limits.get(self.name)
         if self.limit_kind == "pairs":
             return limits.bounds_arrays(self.name, n_joints)
         if self.limit_kind == "upper":
@@ -243,7 +244,7 @@ class Family:
 
     def limited(self, limits: Any) -> bool:
         """Whether ``limits`` constrain this family (a ``lower`` entry always is)."""
-        value = limits.get(self.name) if hasattr(limits, "get") else None
+        value = limits.get(self.name)
         if self.limit_kind == "pairs":
             return value is not None and any(b is not None for b in value)
         return value is not None or self.default_lower is not None
@@ -273,9 +274,11 @@ class Family:
             def u(x: float) -> float:
                 return float(self.to_user(x, "*"))
 
-            entry: dict[str, Any] = {"max": u(v.max[0]), "upper": _finite(u(v.upper[0]))}
+            entry: dict[str, Any] = {"max": u(v.max[0]),
+                                     "upper": finite_or_none(u(v.upper[0]))}
             if self.two_sided and v.min is not None:
-                entry = {"min": u(v.min[0]), **entry, "lower": _finite(u(v.lower[0]))}
+                entry = {"min": u(v.min[0]), **entry,
+                         "lower": finite_or_none(u(v.lower[0]))}
             return entry
 
         def f(x: float, j: int) -> float | None:
@@ -342,7 +345,8 @@ class Family:
         return None
 
 
-def _finite(x: float) -> float | None:
+def finite_or_none(x: float) -> float | None:
+    """``x`` as a float, or None where it is not finite (JSON's null for an absent limit)."""
     return float(x) if math.isfinite(x) else None
 
 

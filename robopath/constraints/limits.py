@@ -81,11 +81,6 @@ class Limits(ByFamily):
                           for j in range(n_joints)])
         return lower, upper
 
-    def family_bounds(self, name: str, n_joints: int) -> tuple[np.ndarray, np.ndarray]:
-        """The bounds of family ``name`` per column [SI] (its own shape: a pair per joint or
-        one tip bound)."""
-        return family(name).bounds(self, n_joints)
-
 
 def _rebuild_limits(values: dict[str, Any]) -> Limits:
     """Unpickle: every entry, or a TypeError naming a family this process has not registered

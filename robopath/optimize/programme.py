@@ -178,11 +178,12 @@ class SparseTiming:
             scale = limit_scale(lo, up)
             joints = np.array([j for j in range(J) if np.isfinite(lo[j]) or np.isfinite(up[j])],
                               dtype=int)
-            if len(joints) and not fam.sparse_rows() and not fam.knot_bounds:
+            kinds = fam.sparse_rows()
+            if len(joints) and not kinds and not fam.knot_bounds:
                 raise OptimizerError(f"limits.{fam.name}: the {fam.label} family declares no "
                                      "rows for the sparse programme (SpanRows), so SLSQP and "
                                      "IPOPT cannot hold it; use hooke-jeeves", fam.name)
-            for kind in fam.sparse_rows():
+            for kind in kinds:
                 sp_idx = spans[kind.first:]
                 if len(sp_idx) == 0 or len(joints) == 0:
                     continue
