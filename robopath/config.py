@@ -25,7 +25,8 @@ from .optimize import METHODS
 from .optimize.settings import OPTION_NAMES, Settings
 
 __all__ = ["Config", "RobotConfig", "PathConfig", "LimitsConfig", "OptimizerConfig",
-           "EvaluationConfig", "load_config", "config_from_dict", "config_keys", "CURVES",
+           "EvaluationConfig", "load_config", "config_from_dict", "config_keys",
+           "fixed_knots_refusal", "CURVES",
            "METHODS", "ConfigReader", "validate_obstacles", "parse_obstacles"]
 
 #: Bounds on sizes a user gives (beyond them robopath would only exhaust memory or the screen).
@@ -49,6 +50,16 @@ _KEYS: dict[str, set[str]] = {
     "optimizer": set(OPTION_NAMES),
     "evaluation": {"samples_per_span", "recheck_samples_per_span"},
 }
+
+
+def fixed_knots_refusal(curve: str) -> str | None:
+    """Why ``path.max_deviation`` cannot choose the knots of ``curve`` (a joint path, or a kind
+    whose points are its knots), or None where it can."""
+    if curve != "joints" and not curve_class(curve).fixed_knots:
+        return None
+    chosen = [k for k in CURVE_KINDS if not curve_class(k).fixed_knots]
+    return (f"curve = \"{curve}\" fixes its own knots; max_deviation chooses knots on a "
+            f"{', '.join(chosen[:-1])} or {chosen[-1]} curve")
 
 
 def config_keys(section: str) -> set[str]:
@@ -452,11 +463,9 @@ def config_from_dict(data: dict[str, Any], source: str | Path | None = None) -> 
             raise rd.fail("path.max_deviation", "give path.samples (fixed knots) or "
                           "path.max_deviation (knots chosen to hold it), not both",
                           path.max_deviation)
-        if path.curve == "joints" or curve_class(path.curve).fixed_knots:
-            chosen = [k for k in CURVE_KINDS if not curve_class(k).fixed_knots]
-            raise rd.fail("path.max_deviation", f"curve = \"{path.curve}\" fixes its own knots; "
-                          f"max_deviation chooses knots on a {', '.join(chosen[:-1])} or "
-                          f"{chosen[-1]} curve", path.max_deviation)
+        refusal = fixed_knots_refusal(path.curve)
+        if refusal:
+            raise rd.fail("path.max_deviation", refusal, path.max_deviation)
         if path.max_deviation < MIN_DEVIATION:
             raise rd.fail("path.max_deviation", f"{path.max_deviation:g} m is below "
                           f"{MIN_DEVIATION:g} m", path.max_deviation)

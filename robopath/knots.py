@@ -229,7 +229,7 @@ def orientation_knots(config: Config, curve: CurvePath, knots_param: np.ndarray 
         return None
     if o == "tangent":
         s = knots_param if knots_param is not None else np.arange(n_knots, dtype=float)
-        if pc.curve == "knots":
+        if curve.fixed_knots:
             pts = np.asarray(curve.points, dtype=float)
             d = np.gradient(pts, axis=0)
         else:
@@ -242,7 +242,7 @@ def orientation_knots(config: Config, curve: CurvePath, knots_param: np.ndarray 
         return np.unwrap(np.arctan2(d[:, 1], d[:, 0]))
     if isinstance(o, list):
         angles = np.unwrap(np.radians(np.asarray(o, dtype=float)))
-        if pc.curve == "knots":
+        if curve.fixed_knots:
             return angles
         # Blended by the curve's own basis: the angle rides along as a third coordinate,
         # scaled so small that it cannot move a parabolic blend's chords (which depend on the

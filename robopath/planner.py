@@ -23,7 +23,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from .config import Config, ConfigReader
+from .config import Config, ConfigReader, fixed_knots_refusal
 from .constraints import Evaluation, Limits, families, interval_lower_bounds
 from .curves import make_curve
 from .exceptions import ConfigError
@@ -160,10 +160,9 @@ def _check_knot_selection(config: Config) -> None:
     if pc.max_deviation is None:
         return
     where = f"{config.source or 'config'}: path.max_deviation"
-    if pc.curve in ("knots", "joints"):
-        raise ConfigError(f"{where}: curve = \"{pc.curve}\" fixes its own knots; max_deviation "
-                          "chooses knots on a bezier, bspline or parabolic curve",
-                          pc.max_deviation, field="path.max_deviation")
+    refusal = fixed_knots_refusal(pc.curve)
+    if refusal:
+        raise ConfigError(f"{where}: {refusal}", pc.max_deviation, field="path.max_deviation")
     oc = config.optimizer
     if oc.starts > 1:
         raise ConfigError(f"{where}: with optimizer.starts = {oc.starts}: each start would choose "
@@ -244,7 +243,7 @@ def build_problem(config: Config, knot_params: np.ndarray | None = None) -> Prob
                       limits, lower, config.evaluation.samples_per_span,
                       config.evaluation.recheck_samples_per_span, config,
                       orientation_knots=orientation, notes=notes, boundary=pc.boundary,
-                      knot_params=None if curve is None or pc.curve == "knots" else params)
+                      knot_params=None if curve is None or curve.fixed_knots else params)
     # The path deviation's nearest-point finder, now rather than after an interrupt (its
     # first build loads scipy.spatial: 0.5 s that an interrupted run's result must not wait).
     problem.nearest()
