@@ -1,19 +1,26 @@
 # robopath: these commands do all the set-up on a fresh machine (Python >= 3.11 and git):
-#   make demo   # create .venv, install robopath, run the thesis reproduction on the bundled configs
+#   make demo   # create .venv, install robopath (its base dependencies only), run the thesis
+#               # reproduction on the bundled configs: tables, JSON/CSV and out/reproduce/index.html
 #   make test   # create .venv, install robopath with its test extras, run the test suite
 #   make notebook  # also install the notebook extra (JupyterLab, ipywidgets), open JupyterLab on notebooks/
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
+BASE_STAMP := $(VENV)/.robopath-base-installed
 STAMP  := $(VENV)/.robopath-installed
 NOTEBOOK_STAMP := $(VENV)/.robopath-notebook-installed
 OUT    ?= out/reproduce
 
 .PHONY: demo test bench clean readme notebook
 
-$(STAMP): pyproject.toml
+# The demo needs robopath's own dependencies only; the tests add the test extra.
+$(BASE_STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e .
+	touch $(BASE_STAMP)
+
+$(STAMP): $(BASE_STAMP)
 	$(BIN)/python -m pip install --quiet -e '.[test]'
 	touch $(STAMP)
 
@@ -26,7 +33,7 @@ $(NOTEBOOK_STAMP): $(STAMP)
 notebook: $(NOTEBOOK_STAMP)
 	OPENBLAS_NUM_THREADS=1 $(BIN)/jupyter lab notebooks $(if $(filter 0,$(shell id -u)),--allow-root)
 
-demo: $(STAMP)
+demo: $(BASE_STAMP)
 	$(BIN)/robopath reproduce --out $(OUT)
 
 test: $(STAMP)
@@ -40,6 +47,8 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_clearance.py
 	$(BIN)/python benchmarks/bench_sweep.py
 	$(BIN)/python benchmarks/bench_long_paths.py
+	$(BIN)/python benchmarks/bench_figures.py
+	$(BIN)/python benchmarks/bench_startup.py
 
 clean:
 	rm -rf $(VENV) out build *.egg-info

@@ -22,6 +22,7 @@ from typing import Iterator, Sequence
 from . import __version__
 from .config import CURVES, METHODS
 from .exceptions import ConfigError, InputError, JointNameError, OutputError, RobopathError
+from .interrupt import exit_code, leave, stop_line, terminate_as_interrupt
 
 __all__ = ["build_parser", "main"]
 
@@ -83,6 +84,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="initial interval(s) [s]: one for all, or one per interval")
     p.add_argument("--out", metavar="DIR",
                    help="write result.json, trajectory.csv and PNG plots to this folder")
+    p.add_argument("--figures", choices=("none", "overview", "all"), default="all",
+                   help="with --out: all nine PNG figures (default), the overview, or none")
     p.add_argument("--quiet", action="store_true", help="print nothing but errors")
     p.add_argument("--dt", metavar="SECONDS",
                    help="also write the trajectory sampled every SECONDS (and at T) into the "
@@ -92,8 +95,12 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Check given knot intervals against every constraint. "
                                    "Exit 0: every constraint holds; 3: one is violated.")
     c.add_argument("config", metavar="CONFIG", help="TOML config file")
-    c.add_argument("--intervals", required=True, metavar="H1,H2,...",
-                   help="the knot intervals [s]")
+    given = c.add_mutually_exclusive_group(required=True)
+    given.add_argument("--intervals", metavar="H1,H2,...",
+                       help="the knot intervals [s] (as plan prints them: every digit)")
+    given.add_argument("--intervals-from", metavar="RESULT.json",
+                       help="the intervals of a result JSON (plan's or check's) on this "
+                            "config's knots")
     common(c)
     c.add_argument("--quiet", action="store_true", help="print nothing but errors")
 
@@ -101,7 +108,11 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Run the thesis's Example 1 (3 curves x 3 initial guesses) "
                                    "and Example 2 (3 curves x 6 initial sets) with Hooke-Jeeves "
                                    "and SLSQP, and print them beside the thesis's tables.")
-    r.add_argument("--out", metavar="DIR", help="write every result JSON, CSV and plot here")
+    r.add_argument("--out", metavar="DIR",
+                   help="write every result JSON and CSV, the figures and a browsable "
+                        "index.html here")
+    r.add_argument("--figures", choices=("none", "overview", "all"), default="overview",
+                   help="with --out: each case's overview figure (default), all nine, or none")
     r.add_argument("--json", metavar="FILE", help="write one summary JSON here")
     r.add_argument("--quiet", action="store_true", help="no progress display, no tables")
     r.add_argument("--jobs", type=int, default=0, metavar="N",
@@ -277,10 +288,12 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     _check_writable(out, json_file, names)  # again: the config named its URDF, an input too
     if args.initial:  # name the option, not the config field, in a length error
         problem.intervals(_floats(args.initial, "--initial"), field="--initial")
-    from .interrupt import run_interruptible
+    from .interrupt import StopToken, run_interruptible
 
+    token = StopToken()      # what the plan is doing, for the progress display
     try:
-        result = run_interruptible(lambda: plan(problem))
+        with _plan_progress(args.quiet, token):
+            result = run_interruptible(lambda: plan(problem), token=token)
     except KeyboardInterrupt as err:
         _write_interrupted(err, problem, out, json_file)
         raise
@@ -289,7 +302,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         from .sampling import sample
 
         sampled = sample(result, dt, field="--dt")
-    write_result_files(result, out, problem.robot, json_file)
+    write_result_files(result, out, problem.robot, json_file, plots=args.figures != "none",
+                       figures={"overview"} if args.figures == "overview" else None)
     if sampled is not None:
         from .output.files import write_sampled_files
 
@@ -377,14 +391,61 @@ def _write_interrupted(err: KeyboardInterrupt, problem, out: Path | None,
                          f"written to {where} with \"interrupted\": true")
 
 
+def _result_intervals(path: str, problem) -> list[float]:
+    """The intervals of the result JSON ``path`` (``check --intervals-from``), refused unless
+    the result's knots are the problem's: the same Cartesian knots to 1e-9 of the path's size
+    (a result of another config, or of knots chosen by ``path.max_deviation``, times other
+    knots)."""
+    import numpy as np
+
+    from .output.files import protect_inputs
+    from .output.rebuild import load_result
+
+    protect_inputs(path)
+    data = load_result(path)
+    try:
+        h = np.asarray(data["intervals"], dtype=float).reshape(-1)
+        theirs = np.asarray(data["cartesian_knots"], dtype=float)
+    except (TypeError, ValueError):
+        raise ConfigError(f"{path}: intervals: not a list of numbers", None,
+                          field="intervals", file=path) from None
+    if not (h.size and np.all(np.isfinite(h)) and np.all(h > 0)):
+        raise ConfigError(f"{path}: intervals: every interval must be a finite number > 0 s",
+                          None, field="intervals", file=path)
+    ours = np.asarray(problem.cartesian_knots, dtype=float)
+    if theirs.shape != ours.shape:
+        raise ConfigError(f"--intervals-from: {path} times {len(theirs)} knots, this config has "
+                          f"{len(ours)}", len(theirs), field="--intervals-from", file=path)
+    scale = max(1.0, float(np.max(np.abs(ours))) if ours.size else 1.0)
+    gap = float(np.max(np.abs(theirs - ours))) if ours.size else 0.0
+    if gap > 1e-9 * scale:
+        raise ConfigError(f"--intervals-from: {path} times other knots than this config's "
+                          f"(they differ by up to {gap:.3g}); check it with the config it was "
+                          "planned from", gap, field="--intervals-from", file=path)
+    return [float(x) for x in h]
+
+
+def _plan_progress(quiet: bool, token) -> contextlib.AbstractContextManager:
+    """A long plan's progress on stderr (:mod:`robopath.progress`): after a second, a live
+    status line on a terminal; on a pipe a line every heartbeat interval. Nothing if
+    ``quiet``."""
+    if quiet:
+        return contextlib.nullcontext()
+    from .progress import Progress
+
+    return Progress("plan", status=token.status)
+
+
 def _cmd_check(args: argparse.Namespace) -> int:
     from .output.files import write_result_files
     from .planner import check
 
     json_file = Path(args.json) if args.json else None
     _check_writable(None, json_file)
-    intervals = _floats(args.intervals, "--intervals")
+    intervals = _floats(args.intervals, "--intervals") if args.intervals else None
     problem = _problem(args)
+    if intervals is None:
+        intervals = _result_intervals(args.intervals_from, problem)
     if problem.config is not None and problem.config.path.max_deviation is not None:
         raise ConfigError(f"{problem.config.source or 'config'}: path.max_deviation: the knots "
                           "are chosen while planning, so this config has no fixed knots to check "
@@ -412,7 +473,8 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else None
     json_file = Path(args.json) if args.json else None
     md = Path(args.markdown) if args.markdown else None
-    _check_writable(out, json_file, ("summary.json", "tables.txt", "INTERRUPTED.txt"))
+    _check_writable(out, json_file, ("summary.json", "tables.txt", "INTERRUPTED.txt",
+                                     "index.html"))
     if out is not None:
         names = result_file_names()
         for case in CASES:
@@ -420,7 +482,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     if md:
         _check_writable(None, md)
     to_stdout = "-" in (str(json_file), str(md))  # the tables then go to stderr
-    report = reproduce(out=out, quiet=args.quiet, jobs=args.jobs or None,
+    report = reproduce(out=out, quiet=args.quiet, jobs=args.jobs or None, figures=args.figures,
                        print_fn=(lambda text: print(text, file=sys.stderr)) if to_stdout
                        else print)
     for target, text in ((json_file, report.to_json), (md, report.markdown)):
@@ -597,7 +659,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.print_help()
         return EXIT_OK
     debug = getattr(args, "debug", False)
-    previous = _terminate_as_interrupt()
+    previous = terminate_as_interrupt()
     from . import planner
     from .output.files import clear_inputs
 
@@ -617,57 +679,14 @@ def main(argv: Sequence[str] | None = None) -> int:
             traceback.print_exc()
         print(f"robopath: error: {one_line(err.message)}", file=sys.stderr)
         return EXIT_INPUT
-    except Terminated as err:
+    except KeyboardInterrupt as err:   # Ctrl-C, or SIGTERM (Terminated): 130 or 143
         note = getattr(err, "robopath_note", None)
-        print("robopath: terminated (SIGTERM)" + (f"; {note}" if note else ""), file=sys.stderr)
-        return _leave(143, argv is None)
-    except KeyboardInterrupt as err:
-        note = getattr(err, "robopath_note", None)
-        print("robopath: interrupted" + (f"; {note}" if note else ""), file=sys.stderr)
-        return _leave(130, argv is None)
+        print(stop_line(err) + (f"; {note}" if note else ""), file=sys.stderr)
+        return leave(exit_code(err), argv is None)
     finally:
         planner.PARALLEL_STARTS = parallel_before   # main(argv) from Python leaves it as it was
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
-
-
-def _leave(code: int, process: bool) -> int:
-    """The exit code of an interrupted command; run as the ``robopath`` process (``process``)
-    after an in-process optimisation, the process ends here, without the interpreter's
-    shutdown.
-
-    Every output is complete (written atomically) and every worker process stopped by now. The
-    shutdown would destroy what an interrupted optimiser left behind in native code in no
-    particular order: a plan's worker thread still inside IPOPT or Fortran, or CasADi's
-    callbacks into Python, whose destruction then aborts the process (SIGABRT, "exception not
-    rethrown") instead of exiting with ``code``.
-    """
-    from . import interrupt
-
-    # Only after an in-process optimisation: a command whose work ran in worker processes
-    # (reproduce, sweep) shuts down normally, so multiprocessing cleans up after itself.
-    if process and interrupt.STARTED:
-        sys.stdout.flush()
-        sys.stderr.flush()
-        os._exit(code)
-    return code
-
-
-class Terminated(KeyboardInterrupt):
-    """SIGTERM, raised like Ctrl-C so the same clean-up runs (workers stopped, files intact)."""
-
-
-def _terminate_as_interrupt():
-    """Turn SIGTERM into :class:`Terminated` (main thread only); returns the previous handler."""
-    import threading
-
-    if threading.current_thread() is not threading.main_thread():
-        return None
-
-    def handler(signum, frame):  # noqa: ARG001
-        raise Terminated()
-
-    return signal.signal(signal.SIGTERM, handler)
 
 
 if __name__ == "__main__":  # pragma: no cover

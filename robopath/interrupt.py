@@ -1,4 +1,5 @@
-"""Stopping a running optimisation from another thread, within a fraction of a second.
+"""Stopping a running optimisation from another thread, within a fraction of a second, and
+what it is doing meanwhile.
 
 A long optimisation (SLSQP on thousands of knots spends seconds inside Fortran, where Python's
 Ctrl-C handler cannot run) is run in a worker thread by :func:`run_interruptible`; the main
@@ -13,13 +14,41 @@ import threading
 import time
 from typing import Any, Callable
 
-__all__ = ["Stopped", "check", "run_interruptible", "report_best", "begin", "StopToken"]
+__all__ = ["Stopped", "Terminated", "check", "run_interruptible", "report_best", "begin",
+           "doing", "StopToken", "EXIT_INTERRUPTED", "EXIT_TERMINATED", "exit_code",
+           "stop_line", "terminate_as_interrupt", "leave"]
 
 _local = threading.local()
 
 #: Whether :func:`run_interruptible` has run in this process (the command line then ends an
-#: interrupted process without the interpreter's shutdown: see ``robopath.cli._leave``).
+#: interrupted process without the interpreter's shutdown: see :func:`leave`).
 STARTED = False
+
+
+#: The exit code after Ctrl-C (128 + SIGINT).
+EXIT_INTERRUPTED = 130
+#: The exit code after SIGTERM (128 + SIGTERM).
+EXIT_TERMINATED = 143
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised like Ctrl-C so the same clean-up runs (workers stopped, files intact).
+
+    The command line's SIGTERM handler raises it; every ``except KeyboardInterrupt`` that
+    stops work cleanly therefore stops it on SIGTERM too, and :func:`exit_code` tells the two
+    apart when the process exits (143, not Ctrl-C's 130).
+    """
+
+
+def exit_code(err: BaseException) -> int:
+    """The exit code of a process stopped by ``err``: 143 after SIGTERM, else 130."""
+    return EXIT_TERMINATED if isinstance(err, Terminated) else EXIT_INTERRUPTED
+
+
+def stop_line(err: BaseException) -> str:
+    """robopath's one line on stderr for a stopped command (without the note)."""
+    return "robopath: terminated (SIGTERM)" if isinstance(err, Terminated) else \
+        "robopath: interrupted"
 
 
 class Stopped(Exception):
@@ -27,13 +56,19 @@ class Stopped(Exception):
 
 
 class StopToken(threading.Event):
-    """A run's stop request, and the best feasible intervals its optimiser has reported.
+    """A run's stop request, the best feasible intervals its optimiser has reported, and what
+    it is doing (read by the command line's progress display from the main thread).
 
     Attributes:
         best: the intervals of least total time reported by :func:`report_best` [s], or None.
         problem: the problem those intervals belong to (set by :func:`begin`; None: the
             caller's own).
         method: the optimiser that reported them.
+        stage: what the run is doing, e.g. ``"knot selection round 2"`` (:func:`doing`).
+        running: the optimiser running now (:func:`doing`).
+        knots: the knots of the problem being optimised (:func:`doing`).
+        evaluations: constraint evaluations so far (counted by :func:`check`).
+        best_time: the best feasible total time reported so far [s], or None.
     """
 
     def __init__(self) -> None:
@@ -41,6 +76,42 @@ class StopToken(threading.Event):
         self.best = None
         self.problem = None
         self.method = None
+        self.stage: str | None = None
+        self.running: str | None = None
+        self.knots: int | None = None
+        self.evaluations = 0
+        self.best_time: float | None = None
+
+    def status(self) -> str:
+        """What the run is doing, on one line (empty before it reported anything)."""
+        parts = [p for p in (self.stage, self.running) if p]
+        if self.knots:
+            parts.append(f"{self.knots} knots")
+        if self.evaluations:
+            parts.append(f"{self.evaluations} evaluations")
+        if self.best_time is not None:
+            parts.append(f"best T = {self.best_time:.4f} s")
+        return ", ".join(parts)
+
+
+def doing(stage: str | None = None, method: str | None = None,
+          knots: int | None = None) -> None:
+    """Say what this thread's run is doing now (for the progress display; ignored outside
+    :func:`run_interruptible`). Only the fields given change.
+
+    Args:
+        stage: the stage, e.g. ``"knot selection round 2"``.
+        method: the optimiser starting now.
+        knots: the knots of the problem it optimises.
+    """
+    token = getattr(_local, "token", None)
+    if token is not None:
+        if stage is not None:
+            token.stage = stage
+        if method is not None:
+            token.running = method
+        if knots is not None:
+            token.knots = int(knots)
 
 
 def begin(problem, method: str | None = None) -> None:
@@ -50,6 +121,7 @@ def begin(problem, method: str | None = None) -> None:
     token = getattr(_local, "token", None)
     if token is not None:
         token.best, token.problem, token.method = None, problem, method
+        token.best_time = None
 
 
 def report_best(h, method: str | None = None) -> None:
@@ -69,18 +141,27 @@ def report_best(h, method: str | None = None) -> None:
             return              # another problem's intervals (begin() was not called)
         if token.best is None or float(np.sum(h)) <= float(np.sum(token.best)):
             token.best = h
+            token.best_time = float(np.sum(h))
             if method is not None:
                 token.method = method
 
 
-def check() -> None:
-    """Raise :class:`Stopped` if this thread's run has been asked to stop (cheap)."""
+def check(evaluations: int = 0) -> None:
+    """Raise :class:`Stopped` if this thread's run has been asked to stop (cheap).
+
+    Args:
+        evaluations: constraint evaluations the caller is about to make (counted for the
+            progress display).
+    """
     token = getattr(_local, "token", None)
-    if token is not None and token.is_set():
-        raise Stopped()
+    if token is not None:
+        token.evaluations += evaluations
+        if token.is_set():
+            raise Stopped()
 
 
-def run_interruptible(fn: Callable[[], Any], grace: float = 0.25) -> Any:
+def run_interruptible(fn: Callable[[], Any], grace: float = 0.25,
+                      token: StopToken | None = None) -> Any:
     """Run ``fn()`` in a worker thread; a KeyboardInterrupt here stops it and propagates.
 
     An interrupt propagates with the attribute ``robopath_best``: the best feasible intervals
@@ -89,10 +170,12 @@ def run_interruptible(fn: Callable[[], Any], grace: float = 0.25) -> Any:
     Args:
         fn: the work (its exceptions propagate here).
         grace: how long to wait for the worker to stop after an interrupt [s].
+        token: the run's token (default: a new one); a progress display given it reads
+            :meth:`StopToken.status` while the work runs.
     """
     global STARTED
     STARTED = True
-    token = StopToken()
+    token = StopToken() if token is None else token
     box: dict[str, Any] = {}
 
     # The worker says it is done with a plain flag, not an Event: Event.wait interrupted by
@@ -130,3 +213,40 @@ def run_interruptible(fn: Callable[[], Any], grace: float = 0.25) -> Any:
     if "error" in box:
         raise box["error"]
     return box["result"]
+
+
+def terminate_as_interrupt() -> Any:
+    """Turn SIGTERM into :class:`Terminated` (main thread only); returns the previous handler
+    (None off the main thread, where no handler can be installed)."""
+    import signal
+
+    if threading.current_thread() is not threading.main_thread():
+        return None
+
+    def handler(signum, frame):  # noqa: ARG001
+        raise Terminated()
+
+    return signal.signal(signal.SIGTERM, handler)
+
+
+def leave(code: int, process: bool) -> int:
+    """The exit code of an interrupted command; run as the ``robopath`` process (``process``)
+    after an in-process optimisation, the process ends here, without the interpreter's
+    shutdown.
+
+    Every output is complete (written atomically) and every worker process stopped by now. The
+    shutdown would destroy what an interrupted optimiser left behind in native code in no
+    particular order: a plan's worker thread still inside IPOPT or Fortran, or CasADi's
+    callbacks into Python, whose destruction then aborts the process (SIGABRT, "exception not
+    rethrown") instead of exiting with ``code``.
+    """
+    import os
+    import sys
+
+    # Only after an in-process optimisation: a command whose work ran in worker processes
+    # (reproduce, sweep) shuts down normally, so multiprocessing cleans up after itself.
+    if process and STARTED:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    return code

@@ -150,6 +150,7 @@ def plan_within_deviation(problem: Problem, settings: Settings,
         # Intervals reported from now on belong to this round's knots (an interrupted run
         # writes them with this problem).
         interrupt.begin(current, method)
+        interrupt.doing(stage=f"knot selection round {round_ + 1}")
         if method in ("slsqp", "hooke-jeeves+slsqp"):
             check_size(current.n_intervals, method,
                        f"path.max_deviation = {bound:g} m: the knots chosen for it give")

@@ -26,7 +26,7 @@ import numpy as np
 from .data import config_path, thesis_tables_path
 from .output.tables import format_table
 
-__all__ = ["Case", "Report", "reproduce", "thesis_tables", "CASES"]
+__all__ = ["Case", "Report", "reproduce", "thesis_tables", "CASES", "FIGURES"]
 
 CURVES = ("bezier", "bspline", "parabolic")
 CURVE_NAMES = {"bezier": "Bezier", "bspline": "B-spline (k=4)", "parabolic": "Parabolic"}
@@ -101,7 +101,11 @@ def _problem(example: int, curve: str):
     return _PROBLEMS[name]
 
 
-def _run(case: Case, out: str | None, plots: bool) -> dict[str, Any]:
+#: ``figures`` of :func:`reproduce`: none, each case's overview, or all nine.
+FIGURES = ("none", "overview", "all")
+
+
+def _run(case: Case, out: str | None, figures: str) -> dict[str, Any]:
     """Worker: plan one case; write its files; return its result dict."""
     from .planner import plan
 
@@ -110,7 +114,9 @@ def _run(case: Case, out: str | None, plots: bool) -> dict[str, Any]:
     if out:
         from .output.files import write_result_files
 
-        write_result_files(result, Path(out) / case.key, problem.robot, plots=plots)
+        write_result_files(result, Path(out) / case.key, problem.robot,
+                           plots=figures != "none",
+                           figures={"overview"} if figures == "overview" else None)
     return result.to_dict()
 
 
@@ -216,8 +222,8 @@ class Report:
                              f"{max(abs(oj[0] - tj[0]), abs(oj[1] - tj[1])):.2f}"])
         return header, rows
 
-    def text(self) -> str:
-        """Every table as plain text."""
+    def tables(self) -> list[tuple[str, list[str], list[list[str]]]]:
+        """Every table: (title, header, rows), in the thesis's order."""
         parts = [
             ("Tables 2 and 3 (Example 1): Cartesian knots and joint angles. Parabolic: our "
              "eq. 3.1-3.10 knots; knots 4 and 6 differ from the printed ones (docs/curves.md), "
@@ -232,13 +238,43 @@ class Report:
             ("Tables 10-12 (Example 2): total traveling time [s] for the six initial sets.",
              self.table_totals(2)),
         ]
-        out = []
-        for title, (header, rows) in parts:
-            out += [title, format_table(header, rows), ""]
+        return [(title, header, rows) for title, (header, rows) in parts]
+
+    def verdict(self) -> str:
+        """The last line: how many optimisations, how long, whether all are feasible."""
         feas = "every result feasible (independent re-check)" if self.all_feasible else \
             "SOME RESULTS INFEASIBLE"
-        out.append(f"{len(self.results)} optimisations in {self.seconds:.1f} s; {feas}.")
+        return f"{len(self.results)} optimisations in {self.seconds:.1f} s; {feas}."
+
+    def text(self) -> str:
+        """Every table as plain text."""
+        out = []
+        for title, header, rows in self.tables():
+            out += [title, format_table(header, rows), ""]
+        out.append(self.verdict())
         return "\n".join(out)
+
+    def index_html(self, folder: Path) -> str:
+        """The browsable report of ``reproduce --out`` (``index.html`` in ``folder``): the
+        tables beside the thesis's, and per case its T beside the thesis's, its overview
+        figure and links to its files (those present in ``folder``)."""
+        from .output.report_page import CaseEntry, report_page
+
+        entries = []
+        for c in self.cases:
+            r = self.results.get(c.key)
+            if r is None:
+                continue
+            files = sorted(p.name for p in (folder / c.key).iterdir()) \
+                if (folder / c.key).is_dir() else []
+            entries.append(CaseEntry(
+                key=c.key, title=f"Example {c.example}, {CURVE_NAMES[c.curve]}, {c.start}, "
+                f"{c.method}", total=float(r["total_time"]), reference=c.thesis_total,
+                feasible=bool(r["feasible"]), files=files))
+        return report_page("robopath reproduce: the thesis's Examples 1 and 2",
+                           "Y. Yildirim (1989), Optimization of Polynomial Trajectories for "
+                           "Robotic Manipulators: our results beside the thesis's tables.",
+                           self.tables(), entries, self.verdict())
 
     def markdown(self) -> str:
         """The totals comparison as Markdown tables (generated for the README)."""
@@ -292,51 +328,52 @@ def _knots() -> dict[str, dict[str, Any]]:
 
 
 def reproduce(out: Path | None = None, quiet: bool = False, jobs: int | None = None,
-              plots: bool = True, print_fn=print) -> Report:
+              figures: str = "overview", print_fn=print) -> Report:
     """Run the reproduction.
 
     Args:
-        out: folder for every result JSON, CSV and plot (one sub-folder per case), plus
-            ``summary.json`` and ``tables.txt``.
+        out: folder for every result JSON and CSV (one sub-folder per case), the figures,
+            ``summary.json``, ``tables.txt`` and the browsable ``index.html``.
         quiet: no progress display and no tables.
         jobs: worker processes (default: one per core).
-        plots: write the plots when ``out`` is given.
+        figures: with ``out``: ``"overview"`` (each case's overview figure, the default),
+            ``"all"`` (its nine figures) or ``"none"``.
         print_fn: where the tables go.
 
     Returns:
         The report.
+
+    Raises:
+        ConfigError: ``figures`` is not one of :data:`FIGURES`.
     """
+    if figures not in FIGURES:
+        from .exceptions import ConfigError
+
+        raise ConfigError(f"--figures: {figures!r} is not one of {', '.join(FIGURES)}",
+                          figures, field="--figures")
     t0 = time.perf_counter()
     cases = list(CASES)
     jobs = jobs or os.cpu_count() or 1  # the same machinery as robopath sweep
     results: dict[str, dict[str, Any]] = {}
 
-    def wants_plots(c: Case) -> bool:
-        return plots and out is not None
-
     progress = None
-    if not quiet:
-        from rich.console import Console
-        from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+    if not quiet:   # on stderr: stdout may carry the summary JSON (--json -)
+        from .progress import Progress
 
-        # on stderr: stdout may carry the summary JSON (--json -)
-        progress = Progress(TextColumn("{task.description}"), BarColumn(),
-                            TextColumn("{task.completed}/{task.total}"), TimeElapsedColumn(),
-                            transient=True, console=Console(stderr=True))
+        progress = Progress("reproduce", total=len(cases))
         progress.start()
-        task = progress.add_task("optimising", total=len(cases))
     from .executor import open_executor, run_all
 
     # The slow pattern searches first, so the workers finish together.
     ordered = sorted(cases, key=lambda c: c.method != "hooke-jeeves") if jobs > 1 else cases
-    payloads = [(c, str(out) if out else None, wants_plots(c)) for c in ordered]
+    payloads = [(c, str(out) if out else None, figures) for c in ordered]
     try:
         with open_executor("local", jobs) as executor:
             for i, res in run_all(_run, payloads, executor):
                 c = ordered[i]
                 results[c.key] = res
                 if progress:
-                    progress.update(task, advance=1, description=c.key)
+                    progress.advance(c.key)
     except KeyboardInterrupt:
         if out is not None:  # what a reader (and a re-run) sees: the summary is missing
             from .output.files import write_atomic
@@ -349,7 +386,10 @@ def reproduce(out: Path | None = None, quiet: bool = False, jobs: int | None = N
         raise
     finally:
         if progress:
-            progress.stop()
+            done = len(results)
+            progress.stop(f"{done} of {len(cases)} cases in "
+                          f"{time.perf_counter() - t0:.1f} s" if done < len(cases) else
+                          f"{done} cases in {time.perf_counter() - t0:.1f} s")
     report = Report(results, cases, time.perf_counter() - t0, _knots())
     if out is not None:
         from .output.files import write_atomic
@@ -357,6 +397,9 @@ def reproduce(out: Path | None = None, quiet: bool = False, jobs: int | None = N
         (Path(out) / "INTERRUPTED.txt").unlink(missing_ok=True)
         write_atomic(Path(out) / "summary.json", report.to_json())
         write_atomic(Path(out) / "tables.txt", report.text() + "\n")
+        write_atomic(Path(out) / "index.html", report.index_html(Path(out)))
     if not quiet:
         print_fn(report.text())
+        if out is not None:
+            print_fn(f"report: {Path(out) / 'index.html'}")
     return report

@@ -47,6 +47,7 @@ from typing import Any, Callable
 import numpy as np
 
 from .exceptions import ConfigError, RobopathError
+from .interrupt import Terminated
 
 __all__ = ["Axis", "Sweep", "SweepCase", "SweepReport", "load_sweep", "run_sweep", "run_case",
            "COLUMNS"]
@@ -478,16 +479,12 @@ def run_sweep(sweep: Sweep, out: Path, engine: str = "local", address: str | Non
                 rows[i] = row
                 continue
         todo.append(i)
-    progress = task = None
-    if not quiet and todo:
-        from rich.progress import (BarColumn, Progress, TextColumn, TimeElapsedColumn,
-                                   TimeRemainingColumn)
+    progress = None
+    if not quiet and todo:   # on stderr (robopath.progress), as reproduce's
+        from .progress import Progress
 
-        progress = Progress(TextColumn("sweep"), BarColumn(), TextColumn("{task.completed}/"
-                            "{task.total}"), TimeElapsedColumn(), TextColumn("ETA"),
-                            TimeRemainingColumn(), transient=True)
+        progress = Progress("sweep", total=len(todo))
         progress.start()
-        task = progress.add_task("sweep", total=len(todo))
     interrupted = False
     terminated, lost = False, None
     last_table = time.perf_counter()
@@ -508,19 +505,21 @@ def run_sweep(sweep: Sweep, out: Path, engine: str = "local", address: str | Non
                 if on_row is not None:
                     on_row(i, row)
                 if progress is not None:
-                    progress.update(task, advance=1)
+                    progress.advance(case.id)
                 if time.perf_counter() - last_table > 2.0:
                     _write_tables(sweep, rows, out)
                     last_table = time.perf_counter()
     except KeyboardInterrupt as err:
         interrupted = True
-        terminated = type(err).__name__ == "Terminated"   # SIGTERM (robopath.cli)
+        terminated = isinstance(err, Terminated)   # SIGTERM (robopath.cli)
     except BrokenExecutor as err:  # a worker process died: keep every finished row
         interrupted = True
         lost = f"a worker process was lost ({type(err).__name__})"
     finally:
         if progress is not None:
-            progress.stop()
+            ran = sum(1 for i in todo if rows[i] is not None)
+            progress.stop(f"{ran} of {len(todo)} cases in {time.perf_counter() - t0:.1f} s"
+                          + (" (stopped)" if interrupted else ""))
     files = _write_tables(sweep, rows, out)
     if not interrupted:
         try:

@@ -72,3 +72,174 @@ def rows_jacobian_fd(nlp, x, rows):
         down[i] -= step
         fd[:, i] = (nlp.evaluate(up)[0][rows] - nlp.evaluate(down)[0][rows]) / (2 * step)
     return exact, fd
+
+
+# ----------------------------------------------------------------- robopath in a subprocess
+#: The heartbeat interval the subprocess tests ask for [s]: a plan's progress line on a pipe
+#: then says within a tenth of a second that the optimiser runs (robopath.progress).
+TEST_HEARTBEAT = 0.1
+#: A stopped command's CPU time after the signal [s] (the brief: stop within a second).
+STOP_CPU_SECONDS = 1.0
+#: Its wall time after the signal [s]: the CPU bound's second, stretched by a loaded machine
+#: (two CPU-bound processes beside the suite give a process about 2/3 of a core).
+STOP_WALL_SECONDS = 3.0
+
+
+def _cpu_of(pid: int) -> float:
+    """User + system CPU time of a live process so far [s] (Linux /proc; 0 if gone)."""
+    import os
+
+    try:
+        with open(f"/proc/{pid}/stat", encoding="ascii") as fh:
+            fields = fh.read().rsplit(")", 1)[1].split()
+    except OSError:
+        return 0.0
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+class Running:
+    """A ``robopath`` command in its own session, its stderr and stdout read as they come.
+
+    The tests wait for the state they need (a progress line saying the optimiser runs, the
+    robopath handlers installed) instead of a wall-clock delay, and time a stop by the CPU time
+    the process used after the signal (``os.wait4``'s resource usage), which a loaded machine
+    does not inflate, beside a generous wall-clock bound.
+    """
+
+    def __init__(self, argv, cwd=None, env=None, heartbeat: float | None = TEST_HEARTBEAT):
+        import os
+        import subprocess
+        import sys
+        import threading
+
+        full = dict(os.environ, PYTHONUNBUFFERED="1", OPENBLAS_NUM_THREADS="1")
+        if heartbeat is not None:
+            full["ROBOPATH_PROGRESS_INTERVAL"] = str(heartbeat)
+        full.update(env or {})
+        self.argv = [str(a) for a in argv]
+        self.proc = subprocess.Popen([sys.executable, "-m", "robopath", *self.argv], cwd=cwd,
+                                     env=full, stdin=subprocess.DEVNULL,
+                                     stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                     start_new_session=True)
+        self.err_lines: list[str] = []
+        self.out_chunks: list[bytes] = []
+        self.code: int | None = None
+        self.cpu_after_signal: float | None = None
+        self.wall_after_signal: float | None = None
+        self._cpu_at_signal = 0.0
+        self._t_signal = 0.0
+        self._readers = [threading.Thread(target=self._read_err, daemon=True),
+                         threading.Thread(target=self._read_out, daemon=True)]
+        for t in self._readers:
+            t.start()
+
+    def _read_err(self) -> None:
+        for raw in iter(self.proc.stderr.readline, b""):
+            self.err_lines.append(raw.decode("utf-8", "replace").rstrip("\n"))
+
+    def _read_out(self) -> None:
+        for chunk in iter(lambda: self.proc.stdout.read(65536), b""):
+            self.out_chunks.append(chunk)
+
+    @property
+    def stderr(self) -> str:
+        return "\n".join(self.err_lines)
+
+    @property
+    def stdout(self) -> str:
+        return b"".join(self.out_chunks).decode("utf-8", "replace")
+
+    def wait_for(self, pattern: str, timeout: float = 120.0) -> str:
+        """The first stderr line matching the regular expression ``pattern``; fails if the
+        process ends first or ``timeout`` passes."""
+        import re
+        import time
+
+        import pytest
+
+        rx = re.compile(pattern)
+        deadline = time.monotonic() + timeout
+        seen = 0
+        while time.monotonic() < deadline:
+            lines = list(self.err_lines)
+            for line in lines[seen:]:
+                if rx.search(line):
+                    return line
+            seen = len(lines)
+            if self.proc.poll() is not None:
+                time.sleep(0.1)           # the reader's last lines
+                for line in self.err_lines[seen:]:
+                    if rx.search(line):
+                        return line
+                pytest.fail(f"{self.argv} ended (exit {self.proc.returncode}) before a line "
+                            f"matching {pattern!r}; stderr:\n{self.stderr[-3000:]}")
+            time.sleep(0.02)
+        self.kill()
+        pytest.fail(f"{self.argv}: no line matching {pattern!r} in {timeout} s; stderr:\n"
+                    f"{self.stderr[-3000:]}")
+
+    def signal(self, sig, group: bool = False) -> None:
+        """Send ``sig`` to the process (``group``: to its process group, as Ctrl-C does)."""
+        import os
+        import time
+
+        self._cpu_at_signal = _cpu_of(self.proc.pid)
+        self._t_signal = time.monotonic()
+        if group:
+            os.killpg(self.proc.pid, sig)
+        else:
+            self.proc.send_signal(sig)
+
+    def finish(self, timeout: float = STOP_WALL_SECONDS) -> int:
+        """Wait for the exit (at most ``timeout`` s: then kill and fail) and return the exit
+        code as a shell reports it (128 + N after signal N's default action)."""
+        import os
+        import time
+
+        import pytest
+
+        deadline = time.monotonic() + timeout
+        while True:
+            # Ended, but not reaped (WNOWAIT): its own CPU time is still in /proc (a zombie's),
+            # without its worker processes' (wait4's usage would add theirs).
+            info = os.waitid(os.P_PID, self.proc.pid, os.WEXITED | os.WNOHANG | os.WNOWAIT)
+            if info is not None:
+                break
+            if time.monotonic() > deadline:
+                self.kill()
+                pytest.fail(f"{self.argv}: still running {timeout} s after the signal; "
+                            f"stderr:\n{self.stderr[-3000:]}")
+            time.sleep(0.005)
+        now = time.monotonic()
+        cpu = _cpu_of(self.proc.pid)
+        code = self.proc.wait()
+        self.code = 128 - code if code < 0 else code
+        if self._t_signal:
+            self.wall_after_signal = now - self._t_signal
+            self.cpu_after_signal = cpu - self._cpu_at_signal
+        for t in self._readers:
+            t.join(timeout=2.0)
+        return self.code
+
+    def kill(self) -> None:
+        import contextlib
+        import os
+        import signal
+
+        with contextlib.suppress(OSError):
+            os.killpg(self.proc.pid, signal.SIGKILL)
+
+    def assert_stopped_in_time(self) -> None:
+        """The stop took at most :data:`STOP_CPU_SECONDS` of the process's CPU after the
+        signal, and at most :data:`STOP_WALL_SECONDS` of wall time (:meth:`finish`)."""
+        assert self.cpu_after_signal is not None
+        assert self.cpu_after_signal <= STOP_CPU_SECONDS, \
+            (f"{self.argv}: {self.cpu_after_signal:.2f} s of CPU after the signal "
+             f"({self.wall_after_signal:.2f} s wall)")
+        assert self.wall_after_signal <= STOP_WALL_SECONDS
+
+    def message_lines(self) -> list[str]:
+        """stderr's lines other than the progress display's (``robopath: <command>: ...``)."""
+        command = self.argv[0]
+        return [ln for ln in self.err_lines if ln.strip() and
+                not ln.startswith(f"robopath: {command}: ")]

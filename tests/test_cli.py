@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 import os
 import stat
 from pathlib import Path
@@ -422,3 +423,101 @@ def test_reproduce_json_dash_writes_the_summary_to_stdout(capsys, tmp_path, monk
     assert all(c["feasible"] for c in data["cases"])
     assert "TABLES" in err and "TABLES" not in out
     assert not (tmp_path / "-").exists()
+
+
+BUNDLED = sorted(p.name for p in (Path(__file__).resolve().parent.parent / "configs")
+                 .glob("*.toml"))
+
+
+@pytest.mark.parametrize("method", ["hooke-jeeves", "slsqp"])
+@pytest.mark.parametrize("name", BUNDLED)
+def test_printed_intervals_paste_back_into_check(capsys, tmp_path, name, method):
+    """The intervals plan prints, pasted into ``check --intervals``, check the very trajectory
+    planned: feasible (exit 0) for every bundled config and both optimisers; so does
+    ``check --intervals-from`` the plan's result JSON."""
+    root = Path(__file__).resolve().parent.parent
+    text = (root / "configs" / name).read_text(encoding="utf-8")
+    if method == "hooke-jeeves":
+        # A pattern search of 2000 evaluations (its full runs take 3-6 s each): its printed
+        # best point is what is pasted back, however long it searched.
+        assert "\n[optimizer]\n" in text
+        text = text.replace("\n[optimizer]\n", "\n[optimizer]\nmax_evaluations = 2000\n")
+    (tmp_path / "configs").mkdir()
+    shutil.copytree(root / "urdf", tmp_path / "urdf")
+    if (root / "configs" / "SCARA.DAT").exists():
+        shutil.copy(root / "configs" / "SCARA.DAT", tmp_path / "configs")
+    cfg = tmp_path / "configs" / name
+    cfg.write_text(text, encoding="utf-8")
+    result = tmp_path / "r.json"
+    code, out, err = run(capsys, "plan", cfg, "--optimizer", method, "--json", result)
+    assert code == 0, err
+    line = next(ln for ln in out.splitlines() if ln.startswith("intervals [s]: "))
+    printed = line.split(": ", 1)[1]
+    assert " " not in printed                              # one shell word
+    planned = json.loads(result.read_text())["intervals"]
+    assert [float(x) for x in printed.split(",")] == planned   # every digit
+    code, out, err = run(capsys, "check", cfg, "--intervals", printed, "--quiet")
+    assert code == 0, err
+    code, out, err = run(capsys, "check", cfg, "--intervals-from", result)
+    assert code == 0, err
+    assert "feasible" in out.splitlines()[0] and "INFEASIBLE" not in out
+
+
+def test_intervals_from_refuses_another_configs_result(capsys, tmp_path):
+    root = Path(__file__).resolve().parent.parent / "configs"
+    result = tmp_path / "r.json"
+    assert run(capsys, "check", root / "example1_bezier.toml", "--intervals", "1",
+               "--json", result, "--quiet")[0] == 3
+    code, out, err = run(capsys, "check", root / "example2_bezier.toml", "--intervals-from",
+                         result)
+    assert code == 2
+    line = one_message(err)
+    assert "--intervals-from" in line and "other knots" in line and str(result) in line
+    code, out, err = run(capsys, "check", root / "example1_bezier.toml", "--intervals-from",
+                         tmp_path / "missing.json")
+    assert code == 2 and "missing.json" in one_message(err)
+    code, out, err = run(capsys, "check", root / "example1_bezier.toml", "--intervals", "1",
+                         "--intervals-from", result)
+    assert code == 2 and "not allowed with" in err
+
+
+def test_reproduce_out_writes_a_browsable_report(capsys, tmp_path, monkeypatch):
+    """reproduce --out: every case's JSON, CSV and overview figure (not the nine: --figures
+    all asks for them), summary.json, tables.txt and index.html, whose tables and case rows
+    hold the run's numbers and link every case's files; the path is printed."""
+    import robopath.reproduce as rep
+
+    cases = [c for c in rep.CASES if c.example == 1 and c.curve == "bezier" and
+             c.method == "slsqp"][:2]
+    monkeypatch.setattr(rep, "CASES", cases)
+    # the thesis's tables need every case: one small table stands in for them here
+    monkeypatch.setattr(rep.Report, "tables", lambda self: [
+        ("Totals", ["case", "T [s]"], [[k, f"{r['total_time']:.3f}"]
+                                       for k, r in self.results.items()])])
+    out = tmp_path / "rep"
+    code, stdout, err = run(capsys, "reproduce", "--out", out, "--jobs", "1")
+    assert code == 0, err
+    assert f"report: {out / 'index.html'}" in stdout
+    page = (out / "index.html").read_text(encoding="utf-8")
+    for c in cases:
+        folder = out / c.key
+        names = sorted(p.name for p in folder.iterdir())
+        assert names == ["overview.png", "result.json", "trajectory.csv"], names
+        total = json.loads((folder / "result.json").read_text())["total_time"]
+        assert f"<td>{total:.3f}</td>" in page                       # table and case row
+        assert f"<td>{c.thesis_total:.3f}</td>" in page
+        assert f"<td>{total - c.thesis_total:+.3f}</td>" in page
+        for name in names:
+            assert f'href="{c.key}/{name}"' in page
+        assert f'<img src="{c.key}/overview.png"' in page
+        assert (folder / "overview.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert {p.name for p in out.iterdir()} == {c.key for c in cases} | {
+        "summary.json", "tables.txt", "index.html"}
+    # --figures all: the nine; none: no figure
+    code, stdout, err = run(capsys, "reproduce", "--out", tmp_path / "all", "--jobs", "1",
+                            "--figures", "all", "--quiet")
+    assert code == 0, err
+    assert len(list((tmp_path / "all" / cases[0].key).glob("*.png"))) == 9
+    code, stdout, err = run(capsys, "reproduce", "--out", tmp_path / "none", "--jobs", "1",
+                            "--figures", "none", "--quiet")
+    assert code == 0 and not list((tmp_path / "none").glob("*/*.png"))

@@ -51,10 +51,11 @@ fails the case too. Every command runs once in the test process first (``warm_im
 that the forks start with robopath's lazily imported modules loaded: a case then costs its own
 work (a typical check about 25 ms, 1-90 ms in all) instead of 0.3-0.5 s of imports each time.
 
-Cost, measured on this 2-core machine: all 2038 generated cases (the default,
-``ROBOPATH_FUZZ_SCALE=1``) and the parametrised ones, 81 tests, in 115-122 s (the file before the
-warm-up: 20 % of the cases, 408, in 84 s). ``ROBOPATH_FUZZ_SCALE=0.2`` runs a fifth of the
-generated cases (39 s), ``ROBOPATH_FUZZ_SCALE=5`` five times as many.
+Cost, measured on this 2-core machine: all 2038 generated cases (``ROBOPATH_FUZZ_SCALE=1``) and
+the parametrised ones, 81 tests, in 115-122 s idle, 237 s beside other work. The suite's
+default, ``ROBOPATH_FUZZ_SCALE=0.5``, runs half of every group's generated cases (the same
+first half on every run: derandomized), which keeps the whole suite within its 10 minutes;
+``ROBOPATH_FUZZ_SCALE=1`` runs the table's counts, ``ROBOPATH_FUZZ_SCALE=5`` five times as many.
 A failing assertion shows the argv and the mutated input (as a diff against the shipped file).
 """
 
@@ -116,7 +117,7 @@ WATCHDOG_S = 30.0    # one in-process command longer than this is a hang
 
 #: The share of the generated cases run: 1 (the default) runs all 2038 (about 95 s of the
 #: file's 115-122 s on this machine's 2 cores), 0.2 a fifth, 5 five times as many.
-FUZZ_SCALE = float(os.environ.get("ROBOPATH_FUZZ_SCALE", "1"))
+FUZZ_SCALE = float(os.environ.get("ROBOPATH_FUZZ_SCALE", "0.5"))
 
 
 def _settings(n: int, slow: bool = False):
@@ -1575,41 +1576,35 @@ def _kill_tree(proc: subprocess.Popen, children: list[psutil.Process]) -> None:
     ("reproduce", signal.SIGTERM, "pid"), ("plan", signal.SIGINT, "group"),
     ("plan", signal.SIGTERM, "pid")], ids=lambda c: f"{c[0]}-{c[1].name}-{c[2]}")
 def test_signals(tmp_path, case):
-    """SIGINT / SIGTERM mid-run: exit 130 / 143 within 1.5 s, one line, no traceback, no
-    child left, no half-written file."""
+    """SIGINT / SIGTERM mid-run: exit 130 / 143 within a second of CPU (conftest.Running),
+    one line besides the progress lines, no traceback, no child left, no half-written file.
+
+    The signal is sent once the work is seen running (a progress line on the pipe: the
+    handlers are installed and the optimiser or the workers run), not after a fixed delay
+    (on a loaded machine the start-up alone took longer than the old 1.5 s)."""
+    from conftest import Running
+
     command, sig, target = case
     out = tmp_path / "out"
     if command == "reproduce":
-        argv = ["reproduce", "--quiet"]
-        delay = 3.0
+        argv = ["reproduce"]
+        # a second into the work: the worker processes have started
+        running = r"^robopath: reproduce: .*, [1-9][0-9]*\.[0-9] s elapsed"
     else:
         cfg = tmp_path / "config.toml"
         # SLSQP's most intervals (80): a plan of several seconds whose QP calls are short.
         cfg.write_text(CONFIG_TEXT.replace("samples = 9", "samples = 81")
                        .replace('method = "hooke-jeeves"', 'method = "slsqp"'), encoding="utf-8")
-        argv = ["plan", str(cfg), "--quiet", "--json", str(out / "r.json")]
-        delay = 1.5
-    env = dict(os.environ, PYTHONUNBUFFERED="1")
-    proc = subprocess.Popen([sys.executable, "-m", "robopath", *argv], cwd=tmp_path, env=env,
-                            stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, start_new_session=True)
+        argv = ["plan", str(cfg), "--json", str(out / "r.json")]
+        running = r"^robopath: plan: slsqp, 81 knots"
+    run = Running(argv, cwd=tmp_path)
     children: list[psutil.Process] = []
     try:
-        time.sleep(delay)
-        assert proc.poll() is None, f"{argv} finished before the signal (code {proc.returncode})"
+        run.wait_for(running)
         with contextlib.suppress(psutil.Error):
-            children = psutil.Process(proc.pid).children(recursive=True)
-        t0 = time.monotonic()
-        if target == "group":
-            os.killpg(proc.pid, sig)
-        else:
-            proc.send_signal(sig)
-        try:
-            stdout, stderr = proc.communicate(timeout=1.5)
-        except subprocess.TimeoutExpired:
-            pytest.fail(f"{argv}: still running 1.5 s after {sig.name} (to the {target}); "
-                        f"children {[c.pid for c in children]}")
-        elapsed = time.monotonic() - t0
+            children = psutil.Process(run.proc.pid).children(recursive=True)
+        run.signal(sig, group=target == "group")
+        run.finish()
         left = []
         deadline = time.monotonic() + 0.5
         while True:
@@ -1621,16 +1616,18 @@ def test_signals(tmp_path, case):
             if not left or time.monotonic() > deadline:
                 break
             time.sleep(0.05)
-        err = stderr.decode("utf-8", "replace")
-        info = (f"\n--- argv {argv}, {sig.name} to the {target} after {delay} s, exit "
-                f"{proc.returncode} after {elapsed:.2f} s\n--- stderr:\n{err[-3000:]}")
-        assert TRACEBACK not in err and TRACEBACK not in stdout.decode("utf-8", "replace"), \
-            f"traceback printed{info}"
+        err = run.stderr
+        info = (f"\n--- argv {argv}, {sig.name} to the {target}, exit {run.code} after "
+                f"{run.wall_after_signal:.2f} s ({run.cpu_after_signal:.2f} s CPU)\n"
+                f"--- stderr:\n{err[-3000:]}")
+        assert TRACEBACK not in err and TRACEBACK not in run.stdout, f"traceback printed{info}"
         expected = 130 if sig == signal.SIGINT else 143
-        assert proc.returncode == expected, \
-            f"exit code {proc.returncode}, expected {expected}{info}"
-        lines = [ln for ln in err.splitlines() if ln.strip()]
+        assert run.code == expected, f"exit code {run.code}, expected {expected}{info}"
+        lines = run.message_lines()
         assert len(lines) == 1, f"expected a one-line message on stderr, got {len(lines)}{info}"
+        assert lines[0].startswith("robopath: interrupted" if sig == signal.SIGINT else
+                                   "robopath: terminated (SIGTERM)"), info
+        run.assert_stopped_in_time()
         assert not left, f"child processes left after exit: {left}{info}"
         problems = scan_folder(tmp_path)
         assert not problems, "\n".join(problems) + info
@@ -1640,4 +1637,69 @@ def test_signals(tmp_path, case):
             assert data.get("interrupted") is True, \
                 f"a result written after {sig.name} lacks interrupted: true{info}"
     finally:
-        _kill_tree(proc, children)
+        _kill_tree(run.proc, children)
+
+
+def test_sigterm_from_the_first_instant_to_the_plan_never_exits_130(tmp_path):
+    """SIGTERM at delays from 0 to the optimiser's start: either the signal's default action
+    ends the process (before robopath's handler exists: exit 143 as a shell reports -15) or
+    robopath exits 143 with its one line; never 130, never a traceback."""
+    from conftest import Running
+
+    cfg = tmp_path / "config.toml"
+    cfg.write_text(CONFIG_TEXT.replace("samples = 9", "samples = 81")
+                   .replace('method = "hooke-jeeves"', 'method = "slsqp"'), encoding="utf-8")
+    argv = ["plan", str(cfg), "--json", str(tmp_path / "r.json")]
+    # How long the start-up takes here (to the optimiser's first progress line), then
+    # delays spread over it.
+    probe = Running(argv, cwd=tmp_path)
+    t0 = time.monotonic()
+    try:
+        probe.wait_for(r"^robopath: plan: slsqp")
+        startup = time.monotonic() - t0
+    finally:
+        probe.kill()
+        probe.proc.wait()
+    codes = {}
+    for fraction in (0.0, 0.05, 0.15, 0.3, 0.45, 0.6, 0.75, 0.9, 1.05):
+        run = Running(argv, cwd=tmp_path)
+        try:
+            time.sleep(fraction * startup)
+            run.signal(signal.SIGTERM)
+            code = run.finish(timeout=10.0)
+        finally:
+            run.kill()
+        codes[round(fraction * startup, 2)] = code
+        assert TRACEBACK not in run.stderr, f"traceback at {fraction * startup:.2f} s:\n" \
+                                            f"{run.stderr[-3000:]}"
+        assert code == 143, f"exit {code} at {fraction * startup:.2f} s:\n{run.stderr[-2000:]}"
+        lines = run.message_lines()
+        assert lines in ([], ["robopath: terminated (SIGTERM)"]) or \
+            (len(lines) == 1 and lines[0].startswith("robopath: terminated (SIGTERM)")), lines
+    print(f"SIGTERM delays [s] -> exit codes: {codes} (start-up {startup:.2f} s)")
+
+
+@pytest.mark.parametrize("argv", [["info", str(URDF), "--json"],
+                                  ["plan", "CFG", "--optimizer", "slsqp"]],
+                         ids=["info-json", "plan-table"])
+def test_a_closed_pipe_ends_quietly(tmp_path, argv):
+    """``robopath ... | head -1``: the reader closes the pipe after one line; the command ends
+    with 141 (128 + SIGPIPE) or 0 and writes nothing on stderr (no BrokenPipeError)."""
+    cfg = tmp_path / "config.toml"
+    cfg.write_text(CONFIG_TEXT, encoding="utf-8")
+    argv = [str(cfg) if a == "CFG" else a for a in argv]
+    proc = subprocess.Popen([sys.executable, "-m", "robopath", *argv], cwd=tmp_path,
+                            stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, env=dict(os.environ, PYTHONUNBUFFERED="1"))
+    first = proc.stdout.readline()
+    proc.stdout.close()                      # as head does after its line
+    try:
+        err = proc.stderr.read().decode("utf-8", "replace")
+        code = proc.wait(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert first.strip(), "the command printed nothing"
+    assert code in (0, 141), (code, err)
+    lines = [ln for ln in err.splitlines() if ln.strip() and "robopath: note:" not in ln]
+    assert lines == [], err

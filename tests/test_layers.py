@@ -42,7 +42,7 @@ LAYERS: dict[str, int] = {
     "robopath.constraints": 2, "robopath.spline": 2, "robopath.span": 2,
     "robopath.robot": 1, "robopath.curves": 1, "robopath.obstacles": 1,
     "robopath.exceptions": 0, "robopath.units": 0, "robopath.interrupt": 0,
-    "robopath.executor": 0, "robopath.data": 0,
+    "robopath.executor": 0, "robopath.data": 0, "robopath.progress": 0,
 }
 LAYER_NAMES = ("base", "model", "constraints", "optimisers", "contract", "orchestration",
                "output", "face")

@@ -14,10 +14,8 @@
 from __future__ import annotations
 
 import json
-import os
 import signal
 import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -128,80 +126,35 @@ def _children(pid: int) -> list[int]:
     return [int(x) for x in out.split()]
 
 
-def _cpu_seconds(pid: int) -> float:
-    """User and system CPU time of a process so far [s] (Linux /proc)."""
-    try:
-        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
-    except OSError:
-        return 0.0
-    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+# (method, knots): the signal is sent once the plan's progress line shows this method on
+# these knots with a feasible point reported (its best T), whatever the machine's speed and
+# load. Writing the interrupted 300-knot result (re-check, JSON, CSV) takes about 0.7 s here.
+LONG_PLANS = [("ipopt", 300), ("hooke-jeeves", 200)]
 
 
-def _wait_cpu(proc: subprocess.Popen, seconds: float) -> None:
-    """Until the process has used ``seconds`` of CPU time (robust to the machine's load, unlike
-    a sleep), or has ended."""
-    deadline = time.monotonic() + 60
-    while _cpu_seconds(proc.pid) < seconds and proc.poll() is None and \
-            time.monotonic() < deadline:
-        time.sleep(0.02)
-
-
-def _cpu_to_start(cfg: Path) -> float:
-    """The CPU time [s] ``robopath`` needs on this machine to read ``cfg``, build its problem
-    and evaluate one set of intervals: ``robopath check`` on it, timed as a child process.
-    A plan of the same config is in its optimiser after about this much CPU time, whatever the
-    machine's speed and load (a fixed CPU time was tuned to one machine's imports)."""
-    import resource
-
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    subprocess.run([sys.executable, "-m", "robopath", "check", str(cfg), "--intervals", "0.05"],
-                   capture_output=True, env=dict(os.environ, OPENBLAS_NUM_THREADS="1"),
-                   timeout=120)
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
-
-
-# (method, knots, CPU seconds into the optimiser at the signal). IPOPT on 300 knots takes about
-# 3 s of CPU beyond the problem (5.3 s in all here, check 2.4 s): at 0.8 s it is in IPOPT; the
-# pattern search on the issue's 200 knots runs for tens of seconds, and has reported its first
-# feasible point by 3 s. Writing the interrupted
-# 300-knot result (re-check, JSON, CSV) takes about 0.7 s here: within the second.
-LONG_PLANS = [("ipopt", 300, 0.8), ("hooke-jeeves", 200, 3.0)]
-
-
-@pytest.mark.parametrize("method, knots, cpu", LONG_PLANS, ids=[p[0] for p in LONG_PLANS])
+@pytest.mark.parametrize("method, knots", LONG_PLANS, ids=[p[0] for p in LONG_PLANS])
 @pytest.mark.parametrize("sig, code, word", [(signal.SIGINT, 130, "interrupted"),
                                              (signal.SIGTERM, 143, "terminated")])
-def test_signal_during_a_long_plan(tmp_path, sig, code, word, method, knots, cpu):
+def test_signal_during_a_long_plan(tmp_path, sig, code, word, method, knots):
+    from conftest import Running
+
     cfg = _config(tmp_path, drop_samples=False, method=method, samples=knots)
     out_json = tmp_path / "result.json"
     out_dir = tmp_path / "out"
-    exe = [sys.executable, "-m", "robopath", "plan", str(cfg), "--json", str(out_json),
-           "--out", str(out_dir), "--quiet"]
-    env = dict(os.environ, PYTHONUNBUFFERED="1", OPENBLAS_NUM_THREADS="1")
-    start = _cpu_to_start(cfg)
-    proc = subprocess.Popen(exe, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env,
-                            start_new_session=True)
-    _wait_cpu(proc, start + cpu)
-    assert proc.poll() is None, f"the {knots}-knot plan ended before the signal"
-    t0 = time.perf_counter()
-    if sig == signal.SIGINT:
-        os.killpg(proc.pid, sig)          # as Ctrl-C does: the whole process group
-    else:
-        proc.send_signal(sig)
+    run = Running(["plan", str(cfg), "--json", str(out_json), "--out", str(out_dir)])
     try:
-        _, err = proc.communicate(timeout=5)
+        run.wait_for(rf"^robopath: plan: {method}, {knots} knots, .*best T = ")
+        # as Ctrl-C does: the whole process group
+        run.signal(sig, group=sig == signal.SIGINT)
+        assert run.finish() == code, run.stderr
     finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
-    delay = time.perf_counter() - t0
-    err = err.decode("utf-8", "replace")
-    assert proc.returncode == code, (proc.returncode, err)
-    assert delay < 1.0, f"stopped after {delay:.2f} s"
+        run.kill()
+    err = run.stderr
+    run.assert_stopped_in_time()
     assert "Traceback" not in err
-    lines = [ln for ln in err.splitlines() if ln.strip()]
+    lines = run.message_lines()
     assert len(lines) == 1 and word in lines[0], lines
-    assert _children(proc.pid) == []
+    assert _children(run.proc.pid) == []
     # The best feasible point so far, re-checked, written with "interrupted": true, no figures.
     assert "interrupted\": true" in lines[0]
     data = json.loads(out_json.read_text(encoding="utf-8"))
@@ -260,31 +213,27 @@ def test_max_deviation_needs_chosen_knots(tmp_path, capsys, replace, argv, needl
 def test_interrupt_during_knot_selection_writes_the_current_round(tmp_path):
     """SIGINT while the knots are being chosen: the result written belongs to the round that
     was running (its own knots and intervals), says the bound is not yet met, and loads."""
+    from conftest import Running
+
     cfg = _config(tmp_path, "max_deviation = 2e-6\n")
     out_json = tmp_path / "r.json"
-    start = _cpu_to_start(cfg)          # check refuses max_deviation: the imports and the config
-    proc = subprocess.Popen([sys.executable, "-m", "robopath", "plan", str(cfg), "--json",
-                             str(out_json), "--quiet"], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, start_new_session=True)
+    run = Running(["plan", str(cfg), "--json", str(out_json)])
     try:
-        # The 9-knot round takes about 0.4 s of CPU time beyond that, the 183-knot round
-        # about 4 s more: signal 1.5 s in, inside the second round.
-        _wait_cpu(proc, start + 1.5)
-        assert proc.poll() is None, "the plan ended before the signal"
-        t0 = time.perf_counter()
-        os.killpg(proc.pid, signal.SIGINT)
-        _, err = proc.communicate(timeout=5)
+        # the second round, once it has a feasible point (its progress line says so)
+        run.wait_for(r"^robopath: plan: knot selection round 2, .*best T = ")
+        run.signal(signal.SIGINT, group=True)
+        code = run.finish()
     finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
-    assert time.perf_counter() - t0 < 1.0
-    err = err.decode()
-    assert proc.returncode == 130 and "Traceback" not in err, err
+        run.kill()
+    run.assert_stopped_in_time()
+    err = run.stderr
+    assert code == 130 and "Traceback" not in err, err
     from robopath.output.rebuild import load_result
 
     data = load_result(out_json)
     assert data["interrupted"] is True
     assert len(data["joint_knots_deg"]) == len(data["intervals"]) + 1
+    assert len(data["intervals"]) > 8            # the second round's knots, not the first's
     assert any("not yet met" in n for n in data["notes"]), data["notes"]
     assert data["optimizer"]["method"] in ("slsqp", "ipopt")
 

@@ -60,16 +60,26 @@ def test_hooke_jeeves_no_worse_than_thesis(example, curve, initial, thesis_total
 TWO_BASINS = "ex2-parabolic-3-3"
 
 
+# The hybrid (a pattern search again, then SLSQP) on every Example 1 case and on each curve's
+# first and third Example 2 sets (the two-basin case among them); the other Example 2 sets
+# check SLSQP against the pattern search alone (the hybrid repeats the whole search: about
+# 2.5 s a case).
+HYBRID = {i for i in IDS if i.startswith("ex1-")} | {IDS[9 + 6 * c + k] for c in range(3)
+                                                     for k in (0, 2)}
+
+
 @pytest.mark.parametrize("example,curve,initial,thesis_total", CASES, ids=IDS)
 def test_gradient_no_worse_than_hooke_jeeves(example, curve, initial, thesis_total, request):
     hj = hooke_jeeves_result(example, curve, initial)
     grad = plan(problem_for(example, curve), method="slsqp", initial=initial)
     assert grad.feasible, grad.violations
     assert grad.total_time <= thesis_total
+    assert grad.total_time <= hj.total_time + 1e-9
+    if request.node.callspec.id not in HYBRID:
+        return
     refined = plan(problem_for(example, curve), method="hooke-jeeves+slsqp", initial=initial)
     assert refined.feasible
     assert refined.total_time <= hj.total_time + 1e-9
-    assert grad.total_time <= hj.total_time + 1e-9
     if TWO_BASINS in request.node.name:
         assert grad.total_time == pytest.approx(8.6355, abs=1e-3)
         assert refined.total_time == pytest.approx(8.6014, abs=1e-3)

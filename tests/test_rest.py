@@ -78,6 +78,11 @@ def test_rest_with_hooke_jeeves_and_the_interval_count(tmp_path, capsys):
     cfg = cfg.replace('urdf = "../urdf/scara.urdf"',
                       f'urdf = "{CONFIGS.parent / "urdf" / "scara.urdf"}"')
     cfg = cfg.replace("[path]", '[path]\nboundary = "rest"')
+    # The pattern search on the rest problem's 10 intervals runs for about 50 s to its end; a
+    # budget of 3000 evaluations keeps its best feasible point (the rest boundary's handling,
+    # not the search's length, is tested here).
+    assert "[optimizer]" in cfg
+    cfg = cfg.replace("[optimizer]", "[optimizer]\nmax_evaluations = 3000")
     path = tmp_path / "rest.toml"
     path.write_text(cfg)
     assert main(["check", str(path), "--intervals", ",".join(["1"] * 8)]) == 2
@@ -86,3 +91,6 @@ def test_rest_with_hooke_jeeves_and_the_interval_count(tmp_path, capsys):
     assert main(["plan", str(path), "--json", str(out), "--quiet"]) == 0
     data = json.loads(out.read_text())
     assert data["path"]["boundary"] == "rest" and data["feasible"]
+    assert len(data["intervals"]) == 10 and data["optimizer"]["method"] == "hooke-jeeves"
+    # (the pattern search checks its budget between moves: 5135 evaluations were measured)
+    assert data["optimizer"]["evaluations"] <= 2 * 3000

@@ -597,10 +597,7 @@ def test_dask_sweep_stops_within_a_second_quietly(tmp_path, sig):
     """Ctrl-C (SIGINT to the whole process group, as a terminal sends it) once the local Dask
     cluster runs: exit 130 within 1 s (it took 1.8 s, with tracebacks from every worker), the
     one line, no traceback from the workers, no process left, the finished rows kept."""
-    import os
     import signal
-    import subprocess
-    import sys
 
     psutil = pytest.importorskip("psutil")
     pytest.importorskip("distributed")
@@ -608,29 +605,27 @@ def test_dask_sweep_stops_within_a_second_quietly(tmp_path, sig):
     sweep_file = write_sweep(tmp_path, 'base = "base.toml"\n[[axis]]\nkey = "robot.payload"\n'
                              "range = [0.0, 50.0, 0.5]\n")
     out = tmp_path / "out"
-    proc = subprocess.Popen([sys.executable, "-m", "robopath", "sweep", str(sweep_file),
-                             "--engine", "dask", "--jobs", "2", "--out", str(out), "--quiet"],
-                            stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, start_new_session=True)
+    from conftest import Running
+
+    run = Running(["sweep", sweep_file, "--engine", "dask", "--jobs", "2", "--out", out,
+                   "--quiet"])
     children = []
     try:
-        deadline = time.monotonic() + 30
+        deadline = time.monotonic() + 60
         while not list(out.glob("cases/*/row.json")):   # the cluster is up and planning
-            assert proc.poll() is None, proc.communicate()
-            assert time.monotonic() < deadline, "no row after 30 s"
+            assert run.proc.poll() is None, run.stderr
+            assert time.monotonic() < deadline, "no row after 60 s"
             time.sleep(0.05)
-        children = psutil.Process(proc.pid).children(recursive=True)
+        children = psutil.Process(run.proc.pid).children(recursive=True)
         assert len(children) >= 2          # the two workers (and the fork server)
-        t0 = time.monotonic()
-        if sig == "SIGINT":
-            os.killpg(proc.pid, signal.SIGINT)
-        else:
-            proc.send_signal(signal.SIGTERM)
-        _, err = proc.communicate(timeout=5)
-        elapsed = time.monotonic() - t0
-        err = err.decode()
-        assert proc.returncode == (130 if sig == "SIGINT" else 143), err
-        assert elapsed < 1.0, f"{elapsed:.2f} s to stop"
+        run.signal(signal.SIGINT if sig == "SIGINT" else signal.SIGTERM,
+                   group=sig == "SIGINT")
+        code = run.finish()
+        err = run.stderr
+        assert code == (130 if sig == "SIGINT" else 143), err
+        # Within a second of robopath's CPU, and of wall time on an idle machine (measured
+        # 0.5-0.65 s; a loaded one stretches the wall time: conftest.STOP_WALL_SECONDS).
+        run.assert_stopped_in_time()
         lines = [ln for ln in err.splitlines() if ln.strip()]
         assert len(lines) == 1 and lines[0].startswith("robopath: "), err
         assert "of 101 cases finished; run the same command again" in lines[0]
@@ -644,6 +639,4 @@ def test_dask_sweep_stops_within_a_second_quietly(tmp_path, sig):
         for c in children:
             if c.is_running():
                 c.kill()
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait(5)
+        run.kill()

@@ -193,7 +193,7 @@ class ConstraintEvaluator:
             The evaluation (every registered family, constrained or not; the sampled ones
             only when a robot is given).
         """
-        _interrupt.check()
+        _interrupt.check(1)
         self.evaluations += 1
         h = np.asarray(h, dtype=float)
         sp = self._fit(h)
@@ -274,8 +274,8 @@ class ConstraintEvaluator:
         Returns:
             (B,) violations or NaN.
         """
-        _interrupt.check()
         H = np.atleast_2d(np.asarray(H, dtype=float))
+        _interrupt.check(len(H))
         self.evaluations += len(H)
         bound, others = self._split(self._kinematic_excess(H))
         out = bound + others
@@ -284,8 +284,8 @@ class ConstraintEvaluator:
 
     def violation_batch(self, H: np.ndarray) -> np.ndarray:
         """:meth:`violation` of many sets of intervals at once (B, n-1) -> (B,)."""
-        _interrupt.check()
         H = np.atleast_2d(np.asarray(H, dtype=float))
+        _interrupt.check(len(H))
         self.evaluations += len(H)
         bound, others = self._split(self._kinematic_excess(H))
         out = bound + others

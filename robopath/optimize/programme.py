@@ -299,7 +299,7 @@ class SparseTiming:
         if key == self._cache_key and self._cache is not None:
             return self._cache
         if check:
-            _interrupt.check()
+            _interrupt.check(1)
         self.evaluations += 1
         h, P, W = self.unpack(x)
         g = np.empty(self.ng)

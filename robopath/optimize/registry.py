@@ -11,10 +11,13 @@ re-checks the outcome independently.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
+
+from .. import interrupt as _interrupt
 
 
 __all__ = ["Outcome", "register", "get", "method_names"]
@@ -56,8 +59,14 @@ def register(name: str, rank: int = 100) -> Callable[[Method], Method]:
     _RANKS[name] = rank
 
     def deco(fn: Method) -> Method:
-        _REGISTRY[name] = fn
-        return fn
+        @functools.wraps(fn)
+        def run(evaluator, *args, **kwargs) -> Outcome:
+            # The progress display says which method runs (the hybrid's, auto's, in turn).
+            _interrupt.doing(method=name, knots=len(evaluator.knots))
+            return fn(evaluator, *args, **kwargs)
+
+        _REGISTRY[name] = run
+        return run
     return deco
 
 

@@ -260,6 +260,7 @@ def refine(ev, start: np.ndarray, lower: np.ndarray, outcome: Outcome) -> Outcom
     from .. import interrupt
 
     interrupt.report_best(start, "slsqp")
+    interrupt.doing(method="slsqp")
 
     def progress(x: np.ndarray) -> None:
         # A round's point holds the sampled margins to 1e-6; the interrupted result is

@@ -8,7 +8,7 @@ target, so an interrupted run never leaves a half-written file.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Collection
 
 from ..results import PlanResult
 from . import plots as _plots  # plot_result looked up at call time (tests replace it)
@@ -41,7 +41,8 @@ def result_file_names(plots: bool = True, sampled: bool = False) -> list[str]:
 
 
 def write_result_files(result: PlanResult, folder: Path | None = None, robot=None,
-                       json_file: Path | None = None, plots: bool = True) -> list[Path]:
+                       json_file: Path | None = None, plots: bool = True,
+                       figures: Collection[str] | None = None) -> list[Path]:
     """Write a result's files: every file of :mod:`robopath.output.exports` (``result.json``,
     ``trajectory.csv``, ...) and the PNG figures into ``folder``, then the result JSON to
     ``json_file`` (last, so a failure before it leaves no
@@ -53,6 +54,8 @@ def write_result_files(result: PlanResult, folder: Path | None = None, robot=Non
         robot: the robot model, for the CSV's torques and tip columns and the figures.
         json_file: a separate result JSON (None: none).
         plots: write the figures into ``folder``.
+        figures: which figures (keys of :func:`robopath.output.plots.plot_files`; None:
+            all).
 
     Returns:
         The paths written.
@@ -64,7 +67,8 @@ def write_result_files(result: PlanResult, folder: Path | None = None, robot=Non
             target = folder / file.name
             written.append(write_atomic(target, file.write(result, target, robot)))
         if plots:
-            written += _plots.plot_result(result.to_dict(), folder, robot=robot)
+            written += _plots.plot_result(result.to_dict(), folder, robot=robot,
+                                          figures=figures)
     if json_file is not None:
         if str(json_file) == "-":
             import sys

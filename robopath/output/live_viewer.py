@@ -13,6 +13,7 @@ import time
 import webbrowser
 from typing import TYPE_CHECKING, Any, Callable
 
+from ..interrupt import Terminated
 from .meshcat_server import MeshcatServer, close_visualizer
 from .scene import DEFAULT_FPS, build_scene
 
@@ -29,7 +30,8 @@ def serve_result(data: dict[str, Any], fps: float = DEFAULT_FPS, robot: "RobotMo
 
     Starts a :class:`MeshcatServer` (loopback only), draws the scene, prints the viewer's URL and
     replays the animation every ``T + pause`` seconds. Ctrl-C (KeyboardInterrupt) ends it
-    quietly; on any exit the server's process group is terminated.
+    quietly (SIGTERM propagates: the command exits 143); on any exit the server's process group
+    is terminated.
 
     Args:
         data: a result JSON.
@@ -72,7 +74,9 @@ def serve_result(data: dict[str, Any], fps: float = DEFAULT_FPS, robot: "RobotMo
             if duration is not None:
                 wait = min(wait, duration - (now - start))
             time.sleep(max(0.0, min(wait, 0.25)))
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as err:
+        if isinstance(err, Terminated):
+            raise               # SIGTERM: the command line exits 143
         print("robopath: stopped", flush=True)
     finally:
         if vis is not None:

@@ -52,7 +52,10 @@ def summary_rows(result: "PlanResult") -> tuple[list[str], list[str], list[list[
         extra = f", {opt.cycles} cycles" if opt.cycles else ""
         lines.append(f"optimizer: {opt.method}{extra}, {opt.evaluations or 0} evaluations, "
                      f"{opt.seconds:.3f} s")
-    lines.append("intervals [s]: " + ", ".join(f"{h:.3f}" for h in result.intervals))
+    # Every digit (the shortest text that reads back as the same float), comma-separated
+    # without spaces: the line's value pastes into ``robopath check --intervals`` as one word
+    # and checks the very trajectory planned (rounded intervals may exceed a limit they hold).
+    lines.append("intervals [s]: " + ",".join(repr(float(h)) for h in result.intervals))
     rows = []
     for name, entry in result.constraint_table().items():
         fam = family(name)                     # each family's own rows (label, digits)
