@@ -163,7 +163,8 @@ def build_parser() -> argparse.ArgumentParser:
                                      "which locked, the arm's plane and its axes, the base's and "
                                      "joint 1's positions in the plane, the reach and the URDF's "
                                      "limits (user units).")
-    inf.add_argument("urdf", metavar="URDF")
+    inf.add_argument("urdf", metavar="URDF", help='a URDF file, or an example-robot-data robot '
+                     'by name, "erd:NAME" ("erd:" lists the names)')
     inf.add_argument("--joints", metavar="J1,J2,...", help="the joints to plan (default: the "
                      "first two movable joints)")
     inf.add_argument("--plane", metavar="AXES", help="the arm's plane, e.g. xz (default: automatic)")
@@ -533,9 +534,12 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 def _cmd_info(args: argparse.Namespace) -> int:
     import json
 
-    from .robot import build_robot
+    from .robot import build_robot, erd
     from .robot.info import describe_text
 
+    if args.urdf == erd.PREFIX:  # the names of example-robot-data's robots
+        print(erd.listing(as_json=args.json))
+        return EXIT_OK
     joints = [j.strip() for j in args.joints.split(",") if j.strip()] if args.joints else None
     if args.plane:
         from .robot.plane import parse_plane
@@ -544,7 +548,7 @@ def _cmd_info(args: argparse.Namespace) -> int:
             parse_plane(args.plane)
         except ValueError as err:
             raise ConfigError(f"--plane: {err}", args.plane, field="--plane") from None
-    path = Path(args.urdf)
+    path = erd.resolve(args.urdf, "URDF") if erd.is_erd(args.urdf) else Path(args.urdf)
     try:
         try:
             robot, _ = build_robot(path, joints=joints, require_planar=False, plane=args.plane)

@@ -23,6 +23,7 @@ from .obstacles import SHAPES as OBSTACLE_SHAPES, SIZE_TEXT
 from .constraints.family import ByFamily, families as _families
 from .optimize import METHODS
 from .optimize.settings import OPTION_NAMES, Settings
+from .robot import erd
 
 __all__ = ["Config", "RobotConfig", "PathConfig", "LimitsConfig", "OptimizerConfig",
            "EvaluationConfig", "load_config", "config_from_dict", "config_keys",
@@ -77,7 +78,8 @@ class RobotConfig:
     """``[robot]``: the arm.
 
     Attributes:
-        urdf: URDF file (absolute, resolved against the config's folder).
+        urdf: URDF file (absolute, resolved against the config's folder; for "erd:NAME",
+            example-robot-data's file of that robot: :mod:`robopath.robot.erd`).
         scara_dat: the thesis's data file instead of a URDF (absolute).
         joints: the planned joints, root to tip; None: every movable joint for
             ``curve = "joints"``, else the first two movable joints.
@@ -398,8 +400,9 @@ def config_from_dict(data: dict[str, Any], source: str | Path | None = None) -> 
 
     rt = _table(rd, data, "robot")
     robot = RobotConfig()
-    if "urdf" in rt:
-        robot.urdf = rd.file_path("robot.urdf", rt["urdf"])
+    if "urdf" in rt:  # a path, or an example-robot-data robot by name ("erd:NAME")
+        robot.urdf = erd.resolve(rt["urdf"], "robot.urdf", rd.file) if erd.is_erd(rt["urdf"]) \
+            else rd.file_path("robot.urdf", rt["urdf"])
     if "scara_dat" in rt:
         robot.scara_dat = rd.file_path("robot.scara_dat", rt["scara_dat"])
     if robot.urdf is None and robot.scara_dat is None:

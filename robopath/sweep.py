@@ -17,7 +17,8 @@ A sweep file (TOML)::
     random = {low = 0.7, high = 0.9, count = 4, seed = 1}
 
 A whole value may be swept too (``key = "robot.urdf"`` with other URDFs, paths relative to the
-sweep file; ``key = "path.curve"`` with curve names). Every case is validated before any runs
+sweep file, or example-robot-data's robots by name, ``"erd:NAME"``; ``key = "path.curve"``
+with curve names). Every case is validated before any runs
 (a bad key, an empty axis or a value of the wrong type is exit 2 naming the axis).
 
 Each case is identified by its resolved config (a hash of it, with absolute paths): its result
@@ -47,6 +48,7 @@ from typing import Any, Callable
 import numpy as np
 
 from .exceptions import ConfigError, RobopathError
+from .robot import erd
 
 __all__ = ["Axis", "Sweep", "SweepCase", "SweepReport", "load_sweep", "run_sweep", "run_case",
            "COLUMNS"]
@@ -252,7 +254,9 @@ def _absolute(data: dict[str, Any], folder: Path) -> None:
     robot = data.get("robot")
     if isinstance(robot, dict):
         for key in ("urdf", "scara_dat"):
-            if isinstance(robot.get(key), str) and not Path(robot[key]).is_absolute():
+            if key == "urdf" and erd.is_erd(robot.get(key)):  # example-robot-data's file
+                robot[key] = str(erd.resolve(robot[key]))
+            elif isinstance(robot.get(key), str) and not Path(robot[key]).is_absolute():
                 robot[key] = str((folder / robot[key]).resolve())
 
 
@@ -340,8 +344,12 @@ def load_sweep(path: str | Path, max_cases: int = 100000) -> Sweep:
         except ValueError as err:
             raise fail(f"axis {i + 1} ({key})", f"not a config key ({err})") from None
         if key in _PATH_KEYS:
-            values = tuple(str((path.parent / v).resolve()) if isinstance(v, str) else v
-                           for v in values)
+            try:
+                values = tuple(str(erd.resolve(v, key)) if key == "robot.urdf" and erd.is_erd(v)
+                               else str((path.parent / v).resolve()) if isinstance(v, str) else v
+                               for v in values)
+            except ConfigError as err:  # an unknown example-robot-data robot
+                raise fail(f"axis {i + 1} ({key})", err.message) from None
         axes.append(Axis(key, values, i))
     if mode == "zip" and len({len(a.values) for a in axes}) > 1:
         sizes = ", ".join(f"{a.label}: {len(a.values)}" for a in axes)

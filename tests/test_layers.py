@@ -40,7 +40,7 @@ LAYERS: dict[str, int] = {
     "robopath.sampling": 4,
     "robopath.optimize": 3,
     "robopath.constraints": 2, "robopath.spline": 2, "robopath.span": 2,
-    "robopath.robot": 1, "robopath.curves": 1, "robopath.obstacles": 1,
+    "robopath.robot": 1, "robopath.robot.erd": 1, "robopath.curves": 1, "robopath.obstacles": 1,
     "robopath.exceptions": 0, "robopath.units": 0, "robopath.interrupt": 0,
     "robopath.executor": 0, "robopath.data": 0,
 }
