@@ -15,7 +15,8 @@ from thesis_data import EX1_POINTS, LIMITS
 
 
 def test_shipped_configs_load_and_build():
-    for path in sorted(CONFIGS.glob("*.toml")):
+    sweeps = {"study.toml"}  # a sweep file (docs/sweep.md), not a config: tests/test_docs_blocks.py
+    for path in sorted(p for p in CONFIGS.glob("*.toml") if p.name not in sweeps):
         problem = build_problem(load_config(path))
         assert len(problem.joint_knots) == 9, path
         assert problem.limits.tip_acceleration == pytest.approx(19.62)
