@@ -32,8 +32,8 @@ ROOT = Path(__file__).resolve().parent.parent
 README = ROOT / "README.md"
 TABLE = ROOT / "docs" / "thesis_comparison.md"
 
-EXAMPLE = re.compile(r"(<!-- worked-example:begin -->\n```sh\n)(.*?)(```\n<!-- worked-example:end -->)",
-                     re.S)
+EXAMPLE = re.compile(r"(<!-- worked-example:begin -->\n```sh\n)(.*?)"
+                     r"(```\n<!-- worked-example:end -->)", re.S)
 THESIS = re.compile(r"<!-- reproduce:begin -->.*?<!-- reproduce:end -->", re.S)
 
 #: The timings in generated text (each replaced by "<t> s" when comparing).

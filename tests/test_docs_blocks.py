@@ -195,8 +195,11 @@ def run_block(block: Block, work: Path, env: dict[str, str]) -> Outcome:
 def _repo_files() -> set[str]:
     """The repository's files outside the ignored folders (to see that nothing was left)."""
     ignored = {".git", ".venv", "__pycache__", ".pytest_cache", ".hypothesis", "out", "build"}
-    return {str(p.relative_to(ROOT)) for p in ROOT.rglob("*")
-            if not ignored & set(p.relative_to(ROOT).parts)}
+    found = set()
+    for folder, dirs, files in os.walk(ROOT):
+        dirs[:] = [d for d in dirs if d not in ignored]   # not walked at all
+        found |= {os.path.relpath(os.path.join(folder, f), ROOT) for f in files}
+    return found
 
 
 @pytest.fixture(scope="module")
