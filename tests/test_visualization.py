@@ -412,6 +412,39 @@ def test_live_server_stops_on_ctrl_c(result, robot):
     assert _gone(seen["pid"])
 
 
+def test_sigterm_ends_the_live_viewer_with_143(result, tmp_path):
+    """``robopath animate RESULT`` (the live viewer) on SIGTERM: exit 143 with robopath's
+    line (Ctrl-C's quiet "stopped" and exit 0 are for a person at the terminal), no
+    traceback, the meshcat server's process group gone."""
+    import json
+
+    import psutil
+
+    path = tmp_path / "r.json"
+    path.write_text(json.dumps(result), encoding="utf-8")
+    proc = subprocess.Popen([sys.executable, "-m", "robopath", "animate", str(path)],
+                            stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, start_new_session=True,
+                            env=dict(os.environ, PYTHONUNBUFFERED="1"))
+    try:
+        lines = []                        # robopath's line comes once the scene is loaded
+        while not any("the animation plays at http://127.0.0.1:" in ln for ln in lines):
+            lines.append(proc.stdout.readline().decode())
+            assert lines[-1] and len(lines) < 20, lines
+        servers = [c.pid for c in psutil.Process(proc.pid).children(recursive=True)]
+        assert servers
+        proc.send_signal(signal.SIGTERM)
+        out, err = proc.communicate(timeout=10)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    err = err.decode()
+    assert proc.returncode == 143, err
+    assert "Traceback" not in err
+    assert [ln for ln in err.splitlines() if ln.strip()] == ["robopath: terminated (SIGTERM)"]
+    assert all(_gone(pid) for pid in servers)
+
+
 def test_server_stop_is_idempotent_and_kills_the_group():
     server = vis.MeshcatServer().start()
     pid = server.pid
