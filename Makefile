@@ -36,9 +36,11 @@ notebook: $(NOTEBOOK_STAMP)
 demo: $(BASE_STAMP)
 	$(BIN)/robopath reproduce --out $(OUT)
 
+# Two test workers on two cores (pytest-xdist), a file per worker at a time (its module
+# fixtures are computed once): the suite in about half the time of one process.
 test: $(STAMP)
 	bash .ci/install-browser.sh
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n auto --dist loadfile
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_robot.py

@@ -80,9 +80,11 @@ def rows_jacobian_fd(nlp, x, rows):
 TEST_HEARTBEAT = 0.1
 #: A stopped command's CPU time after the signal [s] (the brief: stop within a second).
 STOP_CPU_SECONDS = 1.0
-#: Its wall time after the signal [s]: the CPU bound's second, stretched by a loaded machine
-#: (two CPU-bound processes beside the suite give a process about 2/3 of a core).
-STOP_WALL_SECONDS = 3.0
+#: Its wall time after the signal [s]: a hang's bound, not the speed's (that is the CPU
+#: bound's). A loaded machine stretches the wall time of a second's work several times: two
+#: test workers and two CPU-bound processes share 2 cores, and a test's own subprocesses add
+#: to them (measured: 0.5 s of CPU took 0.57 s idle and over 3 s in such a run).
+STOP_WALL_SECONDS = 10.0
 
 
 def _cpu_of(pid: int) -> float:

@@ -426,7 +426,7 @@ def test_reproduce_json_dash_writes_the_summary_to_stdout(capsys, tmp_path, monk
 
 
 BUNDLED = sorted(p.name for p in (Path(__file__).resolve().parent.parent / "configs")
-                 .glob("*.toml"))
+                 .glob("*.toml") if p.name != "study.toml")     # study.toml: a sweep file
 
 
 @pytest.mark.parametrize("method", ["hooke-jeeves", "slsqp"])

@@ -128,8 +128,10 @@ def _children(pid: int) -> list[int]:
 
 # (method, knots): the signal is sent once the plan's progress line shows this method on
 # these knots with a feasible point reported (its best T), whatever the machine's speed and
-# load. Writing the interrupted 300-knot result (re-check, JSON, CSV) takes about 0.7 s here.
-LONG_PLANS = [("ipopt", 300), ("hooke-jeeves", 200)]
+# load. Writing the interrupted 300-knot result (re-check, JSON, CSV) takes 0.73-0.77 s of CPU
+# here, idle or beside two CPU-bound processes, and up to 1.01 s in a suite run with two test
+# workers beside other work; 250 knots keep a margin under the second.
+LONG_PLANS = [("ipopt", 250), ("hooke-jeeves", 200)]
 
 
 @pytest.mark.parametrize("method, knots", LONG_PLANS, ids=[p[0] for p in LONG_PLANS])
