@@ -137,10 +137,10 @@ def test_vertical_arm_plots_name_x_and_z(arm_files, tmp_path):
     plot_arm(ax, problem.robot, result["joint_knots_deg"], result["cartesian_knots"],
              axis_labels=("x", "z"))
     assert (ax.get_xlabel(), ax.get_ylabel()) == ("x [m]", "z [m]")
-    # The arm's drawn tips are the knots (FK in the xz plane).
-    tips = [line.get_xydata()[-1] for line in ax.get_lines()
-            if line.get_label() == "arm at the knots (dark = first)"]
-    np.testing.assert_allclose(tips[0], result["cartesian_knots"][0], atol=1e-12)
+    # The arm's drawn tips are the knots (FK in the xz plane); the poses are one collection.
+    (poses,) = [c for c in ax.collections if c.get_label() == "arm at the knots (dark = first)"]
+    tips = [pose[-1] for pose in poses.get_segments()]
+    np.testing.assert_allclose(tips, result["cartesian_knots"], atol=1e-12)
 
 
 def test_info_on_one_joint_and_in_user_units(arm_files, capsys):

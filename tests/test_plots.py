@@ -173,6 +173,7 @@ def test_plot_joint_quantity_errors(traj):
 
 
 def test_path_and_arm_helpers(data, problem, traj):
+    from matplotlib.collections import LineCollection
     from matplotlib.figure import Figure
 
     from robopath.curves import make_curve
@@ -189,8 +190,196 @@ def test_path_and_arm_helpers(data, problem, traj):
     assert ax1.get_aspect() == 1.0
 
     assert plot_arm(ax2, problem.robot, traj["joint_knots"], data["cartesian_knots"]) is ax2
-    # Each arm pose ends on its Cartesian knot.
-    poses = [line for line in ax2.get_lines() if len(line.get_xdata()) == 3]
-    assert len(poses) == len(data["cartesian_knots"])
-    tips = np.array([[line.get_xdata()[-1], line.get_ydata()[-1]] for line in poses])
+    # Each arm pose (a segment of the poses' collection, base - elbow - tip) ends on its
+    # Cartesian knot.
+    (poses,) = [c for c in ax2.collections if isinstance(c, LineCollection)]
+    segments = poses.get_segments()
+    assert len(segments) == len(data["cartesian_knots"])
+    assert all(len(seg) == 3 for seg in segments)
+    tips = np.array([seg[-1] for seg in segments])
     np.testing.assert_allclose(tips, np.asarray(data["cartesian_knots"]), atol=1e-6)
+
+
+# --------------------------------------------------------------- fast figures, long paths
+LONG = 300  # knots of the long path
+
+
+@pytest.fixture(scope="module")
+def long_result():
+    """Example 1's curve with 300 knots at uniform intervals (``check``: a valid result)."""
+    from robopath.config import load_config
+    from robopath.planner import build_problem, check
+
+    cfg = load_config(CONFIG)
+    cfg.path.samples = LONG
+    problem = build_problem(cfg)
+    return check(problem, np.full(LONG - 1, 7.0 / (LONG - 1))).to_dict(), problem
+
+
+@pytest.fixture
+def captured(monkeypatch):
+    """plot_result in this process only, each figure kept (by file name) with the number of
+    times it was drawn while saved."""
+    from matplotlib.figure import Figure
+
+    from robopath.output import canvas, plots
+
+    monkeypatch.setattr(canvas, "PROCESSES", 1)
+    figures: dict[str, tuple[Figure, int]] = {}
+    draws = [0]
+    draw = Figure.draw
+
+    def counted(self, renderer):
+        draws[0] += 1
+        return draw(self, renderer)
+
+    def save(fig, path, dpi):
+        before = draws[0]
+        written = canvas.save_png(fig, path, dpi)
+        figures[written.name] = (fig, draws[0] - before)
+        return written
+
+    monkeypatch.setattr(Figure, "draw", counted)
+    monkeypatch.setattr(plots, "save_png", save)
+    return figures
+
+
+def _knot_numbers(ax) -> list[int]:
+    """The knot numbers written on an Axes (texts that are whole numbers)."""
+    return sorted(int(t.get_text()) for t in ax.texts if t.get_text().isdigit())
+
+
+def test_every_figure_is_drawn_once(data, problem, tmp_path, captured):
+    from robopath.output.plots import plot_result
+
+    paths = plot_result(data, tmp_path, robot=problem.robot, dpi=40)
+    assert {p.name for p in paths} == ALL_FILES
+    assert {name: n for name, (_, n) in captured.items()} == {name: 1 for name in ALL_FILES}
+    for fig, _ in captured.values():
+        assert fig.get_layout_engine() is None  # no layout engine to run at drawing time
+
+
+def test_long_path_figures_collect_their_knots(long_result, tmp_path, captured):
+    """300 knots: the knot lines are one collection per Axes, at most 30 knots are numbered
+    (the first and the last among them), the arm's poses are one collection."""
+    from matplotlib.collections import LineCollection
+
+    from robopath.output.canvas import MAX_KNOT_LABELS
+    from robopath.output.plots import plot_result
+
+    data, problem = long_result
+    paths = plot_result(data, tmp_path, robot=problem.robot, dpi=40,
+                        figures={"velocity", "path", "arm", "overview"})
+    assert sorted(p.name for p in paths) == ["arm_top_view.png", "joint_velocities.png",
+                                             "overview.png", "path.png"]
+    assert {name: n for name, (_, n) in captured.items()} == {p.name: 1 for p in paths}
+    times = np.asarray(data["intervals"], dtype=float).cumsum()
+    fig, _ = captured["joint_velocities.png"]
+    top, bottom = fig.axes
+    for ax in (top, bottom):
+        lines = [c for c in ax.collections if c.get_label().endswith("knot times")]
+        assert len(lines) == 1
+        x = lines[0].get_paths()[0].vertices[:, 0]
+        np.testing.assert_allclose(np.unique(x[np.isfinite(x)])[1:], times, rtol=1e-9)
+        # A few dozen artists per Axes, not several per knot.
+        assert len(ax.get_children()) < 60, len(ax.get_children())
+    numbers = _knot_numbers(top)
+    assert 10 <= len(numbers) <= MAX_KNOT_LABELS and numbers[0] == 1 and numbers[-1] == LONG
+    assert len(set(np.diff(numbers[1:-1]))) == 1  # evenly spaced
+    assert not _knot_numbers(bottom)
+
+    (path_ax,) = captured["path.png"][0].axes
+    numbers = _knot_numbers(path_ax)
+    assert len(numbers) <= MAX_KNOT_LABELS and numbers[0] == 1 and numbers[-1] == LONG
+    (arm_ax,) = captured["arm_top_view.png"][0].axes
+    (poses,) = [c for c in arm_ax.collections if isinstance(c, LineCollection)
+                and "arm" in c.get_label()]
+    tips = np.array([seg[-1] for seg in poses.get_segments()])
+    np.testing.assert_allclose(tips, np.asarray(data["cartesian_knots"])[:, :2], atol=1e-6)
+    assert len(arm_ax.get_children()) < 60
+    numbers = _knot_numbers(arm_ax)
+    assert len(numbers) <= MAX_KNOT_LABELS and numbers[0] == 1 and numbers[-1] == LONG
+    for ax in captured["overview.png"][0].axes:
+        assert len(ax.get_children()) < 60
+
+
+def test_knot_label_indices():
+    from robopath.output.canvas import knot_label_indices
+
+    np.testing.assert_array_equal(knot_label_indices(9), np.arange(9))
+    np.testing.assert_array_equal(knot_label_indices(30), np.arange(30))
+    for n in (31, 100, 257, 1025, 10_001):
+        idx = knot_label_indices(n)
+        assert len(idx) <= 30 and idx[0] == 0 and idx[-1] == n - 1
+        numbers = idx + 1
+        steps = set(np.diff(numbers[1:-1]))
+        assert len(steps) == 1 and numbers[1] % steps.pop() == 0  # multiples of one step
+    np.testing.assert_array_equal(knot_label_indices(1025)[:3] + 1, [1, 50, 100])
+
+
+def test_figures_keyword_writes_only_those(data, problem, tmp_path):
+    from robopath.exceptions import InputError
+    from robopath.output.plots import plot_files, plot_result
+
+    paths = plot_result(data, tmp_path / "one", robot=problem.robot, dpi=40,
+                        figures={"overview"})
+    assert paths == [tmp_path / "one" / "overview.png"]
+    assert [f.name for f in (tmp_path / "one").iterdir()] == ["overview.png"]
+    _assert_png_not_blank(paths[0])
+
+    two = plot_result(data, tmp_path / "two", robot=problem.robot, dpi=40,
+                      figures=["path", "velocity"])
+    assert [p.name for p in two] == ["joint_velocities.png", "path.png"]  # plot_files' order
+    assert sorted(f.name for f in (tmp_path / "two").iterdir()) == ["joint_velocities.png",
+                                                                    "path.png"]
+
+    with pytest.raises(InputError) as err:
+        plot_result(data, tmp_path / "bad", figures={"overview", "snap"})
+    assert "'snap'" in str(err.value) and err.value.value == "snap"
+    assert all(name in str(err.value) for name in plot_files())
+    assert not (tmp_path / "bad").exists()
+
+
+def test_two_processes_draw_the_same_files(data, problem, tmp_path, monkeypatch):
+    """The figures drawn in two processes are the bytes drawn in one."""
+    from robopath.output import canvas
+    from robopath.output.plots import plot_result
+
+    if not canvas.can_fork():
+        pytest.skip("no second process here (not Linux, other threads, or one CPU)")
+    two = plot_result(data, tmp_path / "two", robot=problem.robot, dpi=40)
+    monkeypatch.setattr(canvas, "PROCESSES", 1)
+    one = plot_result(data, tmp_path / "one", robot=problem.robot, dpi=40)
+    assert [p.name for p in two] == [p.name for p in one] and len(one) == len(ALL_FILES)
+    for a, b in zip(one, two):
+        assert a.read_bytes() == b.read_bytes(), a.name
+
+
+def test_draw_files_runs_a_share_in_another_process(tmp_path):
+    import os
+
+    from robopath.exceptions import InputError
+    from robopath.output import canvas
+
+    if not canvas.can_fork():
+        pytest.skip("no second process here (not Linux, other threads, or one CPU)")
+
+    def job(name):
+        def run():
+            path = tmp_path / f"{name}.txt"
+            path.write_text(str(os.getpid()))
+            return path
+        return run
+
+    paths = canvas.draw_files([(1.0, job("a")), (1.0, job("b")), (3.0, job("c"))])
+    assert [p.name for p in paths] == ["a.txt", "b.txt", "c.txt"]
+    pids = {p.name: int(p.read_text()) for p in paths}
+    assert pids["c.txt"] == os.getpid()  # the last run here, the first in the copy
+    assert pids["a.txt"] == pids["b.txt"] != os.getpid()
+
+    def failing():
+        raise InputError("no such figure", "snap")
+
+    with pytest.raises(InputError, match="no such figure") as err:
+        canvas.draw_files([(1.0, failing), (1.0, job("d")), (3.0, job("e"))])
+    assert err.value.value == "snap"

@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
 
-from .canvas import legend_outside
+from .canvas import knot_label_indices, legend_outside
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes
@@ -106,7 +106,8 @@ def plot_path(ax: "Axes", control_points: Any, knots: Any,
             :func:`robopath.curves.make_curve` (``"bezier"``, ``"parabolic"``; ``"bspline"``
             uses order 4), or None / ``"knots"`` for the polyline through the knots.
         samples: points of the dense curve.
-        number_knots: write the knot numbers next to the knots.
+        number_knots: write the knot numbers next to the knots (on a long path only some:
+            :func:`~robopath.output.canvas.knot_label_indices`).
         axis_labels: the names of the plane's axes (``("x", "z")`` for an arm in the xz plane).
 
     Returns:
@@ -128,7 +129,9 @@ def plot_path(ax: "Axes", control_points: Any, knots: Any,
     ax.plot(kn[:, 0], kn[:, 1], "o", color="tab:orange", mec="black", mew=0.6, ms=6,
             label="knots", zorder=4)
     if number_knots:
-        for i, ((x, y), (dx, dy)) in enumerate(zip(kn, _knot_label_offsets(kn))):
+        offsets = _knot_label_offsets(kn)
+        for i in knot_label_indices(len(kn)):
+            (x, y), (dx, dy) = kn[i], offsets[i]
             ax.annotate(str(i + 1), (x, y), xytext=(dx, dy), textcoords="offset points",
                         ha="center", va="center", fontsize=10, fontweight="bold",
                         color="black", zorder=5,
@@ -143,7 +146,8 @@ def plot_path(ax: "Axes", control_points: Any, knots: Any,
 
 
 def plot_path_3d(ax: Any, knots: Any, tip_path: Any) -> Any:
-    """The tip's path of a non-planar arm in 3-D (world frame), with its numbered knots.
+    """The tip's path of a non-planar arm in 3-D (world frame), with its numbered knots (on a
+    long path only some: :func:`~robopath.output.canvas.knot_label_indices`).
 
     Args:
         ax: a 3-D Axes (``projection="3d"``).
@@ -158,7 +162,8 @@ def plot_path_3d(ax: Any, knots: Any, tip_path: Any) -> Any:
     ax.plot(pp[:, 0], pp[:, 1], pp[:, 2], color="tab:blue", lw=2.0, label="tip path")
     ax.scatter(kn[:, 0], kn[:, 1], kn[:, 2], color="tab:orange", edgecolor="black", s=30,
                label="knots", depthshade=False)
-    for i, (x, y, z) in enumerate(kn):
+    for i in knot_label_indices(len(kn)):
+        x, y, z = kn[i]
         ax.text(x, y, z, f" {i + 1}", fontsize=9, fontweight="bold")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
@@ -205,7 +210,10 @@ def plot_arm(ax: "Axes", robot: Any, joint_knots_deg: Any, cartesian_knots: Any 
     """Top view of the arm at every knot, over its path (Figs 6.2 and 6.23).
 
     Each pose is drawn as the polyline through the planned joints to the tip, coloured from the
-    first knot (dark) to the last (yellow) and numbered at the tip.
+    first knot (dark) to the last (yellow) and numbered at the tip (on a long path only some
+    tips: :func:`~robopath.output.canvas.knot_label_indices`). The poses are one
+    :class:`~matplotlib.collections.LineCollection` (its segments are the poses, in knot
+    order), the inner joints one scatter.
 
     Args:
         ax: the Axes (set to equal aspect).
@@ -215,7 +223,7 @@ def plot_arm(ax: "Axes", robot: Any, joint_knots_deg: Any, cartesian_knots: Any 
         joint_knots_deg: joint values at the knots, (n, J) [deg; m for prismatic joints].
         cartesian_knots: the Cartesian knots, (n, 2) [m], drawn as dots (optional).
         path_points: the path densely sampled, (k, 2) [m], drawn underneath (optional).
-        number_knots: write the knot number next to each tip.
+        number_knots: write the knot numbers next to the tips.
         axis_labels: the names of the plane's axes.
         joint_units: "deg" or "m" per joint (default: all degrees).
 
@@ -223,6 +231,7 @@ def plot_arm(ax: "Axes", robot: Any, joint_knots_deg: Any, cartesian_knots: Any 
         ``ax``.
     """
     from matplotlib import colormaps
+    from matplotlib.collections import LineCollection
 
     vals = np.asarray(joint_knots_deg, dtype=float)
     units = list(joint_units) if joint_units else ["deg"] * vals.shape[1]
@@ -234,7 +243,7 @@ def plot_arm(ax: "Axes", robot: Any, joint_knots_deg: Any, cartesian_knots: Any 
     inner = chain[:, 1:-1]
     n = len(theta)
     cmap = colormaps["viridis"]
-    colors = [cmap(0.9 * i / max(n - 1, 1)) for i in range(n)]
+    colors = cmap(0.9 * np.arange(n) / max(n - 1, 1))
     if path_points is not None:
         pp = np.asarray(path_points, dtype=float)[:, :2]
         ax.plot(pp[:, 0], pp[:, 1], color="0.6", lw=3.0, alpha=0.6, zorder=1, label="path")
@@ -242,14 +251,18 @@ def plot_arm(ax: "Axes", robot: Any, joint_knots_deg: Any, cartesian_knots: Any 
         ck = np.asarray(cartesian_knots, dtype=float)[:, :2]
         ax.plot(ck[:, 0], ck[:, 1], "o", color="tab:orange", mec="black", mew=0.5, ms=5,
                 zorder=4, label="knots")
-    for i in range(n):
-        ax.plot(chain[i, :, 0], chain[i, :, 1], "-", color=colors[i], lw=1.8, alpha=0.9,
-                zorder=2, label="arm at the knots (dark = first)" if i == 0 else None)
-        ax.plot(inner[i, :, 0], inner[i, :, 1], "o", ms=4.5, mfc="white", mec=colors[i],
-                mew=1.2, zorder=3, label="joints 2.." if i == 0 else None)
+    # Every pose in one collection, every inner joint in one scatter: two artists whatever n.
+    ax.add_collection(LineCollection(chain, colors=colors, linewidths=1.8, alpha=0.9, zorder=2,
+                                     label="arm at the knots (dark = first)"),
+                      autolim=True)
+    ax.autoscale_view()
+    if inner.shape[1]:
+        ax.scatter(inner[:, :, 0].ravel(), inner[:, :, 1].ravel(), s=4.5 ** 2, marker="o",
+                   facecolors="white", edgecolors=np.repeat(colors, inner.shape[1], axis=0),
+                   linewidths=1.2, zorder=3, label="joints 2..")
     if number_knots:
         reach = max(float(np.max(np.hypot(*(tip - base).T))), 1e-9)
-        for i in range(n):
+        for i in knot_label_indices(n):
             d = tip[i] - base
             norm = float(np.hypot(*d))
             u = d / norm if norm > 1e-9 * reach else np.array([0.0, 1.0])

@@ -16,8 +16,9 @@ PNG files:
 ===========================  =====================================================================
 
 The per-joint figures draw the limits as red dashed horizontal lines ("lower limit",
-"upper limit"), the knot times as light vertical lines (numbered along the top axis) and annotate
-the extreme values. A limit far outside the curve's range (more than 60 % of the data span beyond
+"upper limit"), the knot times as light vertical lines (numbered along the top axis; on a long
+path at most 30 of them, evenly spaced, the first and the last always) and annotate the extreme
+values. A limit far outside the curve's range (more than 60 % of the data span beyond
 it, such as a 20 N m torque limit for a 0.8 N m torque) is still drawn but left off the visible
 range so the curve stays readable; its legend entry then says "(off scale)".
 
@@ -38,18 +39,25 @@ draw on given matplotlib Axes, for composing figures in notebooks::
 
 matplotlib is imported lazily, inside the functions: importing this module does not import it.
 :func:`plot_result` renders on :class:`matplotlib.figure.Figure` objects with the Agg canvas, so
-it never touches pyplot or the global backend (safe in notebooks and without a display).
+it never touches pyplot or the global backend (safe in notebooks and without a display). Each
+figure is laid out once from its measured decorations and drawn once; the knot lines are one
+collection per Axes and the arm's poses one, whatever the number of knots; on Linux the set
+is split between this process and a forked copy of it when that is safe
+(:func:`robopath.output.canvas.draw_files`).
 """
 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, Callable, Collection
 
 import numpy as np
 
+from ..exceptions import InputError
+from ..results import CSV_SAMPLES_PER_SPAN
 from .canvas import JOINT_COLORS, KNOT_COLOR, LIMIT_COLOR  # noqa: F401 - importable from here
-from .canvas import legend_outside, new_figure, save_png
+from .canvas import (draw_files, drawing_style, fit_layout, legend_outside, new_figure,
+                     save_png)
 from .path_drawings import (
     Geometry2R,
     arm_points,
@@ -71,6 +79,9 @@ from .quantity_panels import (
 )
 from .rebuild import curve_from_result, trajectory_from_result
 
+if TYPE_CHECKING:  # pragma: no cover
+    from matplotlib.figure import Figure
+
 __all__ = [
     "QUANTITIES",
     "PLOT_FILES",
@@ -83,7 +94,6 @@ __all__ = [
     "plot_clearance",
     "draw_obstacles",
 ]
-
 
 
 def plot_files() -> dict[str, str]:
@@ -100,6 +110,10 @@ def plot_files() -> dict[str, str]:
 PLOT_FILES: dict[str, str] = plot_files()
 
 _PER_JOINT_SIZE = (10.0, 6.0)
+# The figures sample the trajectory as the CSV does (CSV_SAMPLES_PER_SPAN per span), but at
+# about this many instants at most on a long path (20 per span at 1025 knots: a figure is
+# 1200 pixels wide), and never fewer than _LEAST_PER_SPAN per span.
+_MOST_SAMPLES, _LEAST_PER_SPAN = 20_000, 16
 
 
 # ------------------------------------------------------------------------------ plot_result
@@ -122,126 +136,229 @@ def _arm_model(data: dict[str, Any], traj: dict[str, Any], knots: np.ndarray) ->
     return None
 
 
-def plot_result(data: dict[str, Any], out: str | Path, robot: Any = None,
-                dpi: int = 120) -> list[Path]:
+def _chosen(figures: Collection[str] | None) -> set[str] | None:
+    """The figures asked for, checked against :func:`plot_files` (None: every one)."""
+    if figures is None:
+        return None
+    names = {figures} if isinstance(figures, str) else set(figures)
+    files = plot_files()
+    unknown = sorted(str(name) for name in names - set(files))
+    if unknown:
+        raise InputError(f"unknown figure {', '.join(map(repr, unknown))}; the figures are "
+                         f"{', '.join(files)}", unknown[0])
+    return names
+
+
+def plot_result(data: dict[str, Any], out: str | Path, robot: Any = None, dpi: int = 120,
+                figures: Collection[str] | None = None) -> list[Path]:
     """Write the figures of a result as PNG files (see the module docstring for the list).
 
     Torque and tip-acceleration figures need the robot model (``robot``, or rebuilt from the
     result's ``robot`` entry); without it they are not written. The arm's top view needs the
     robot or, failing that, the result's ``robot.link_lengths`` (used only when they reproduce
-    the knots); without either it is not written. Every file is written atomically.
+    the knots); without either it is not written. Every file is written atomically, each
+    figure drawn once (its layout measured once, no layout engine); on a long path the knot
+    lines are one artist per Axes, at most :data:`~robopath.output.canvas.MAX_KNOT_LABELS`
+    knots are numbered and the curves are sampled at about 20 000 instants (50 per interval,
+    as in the CSV, up to 400 intervals; at least 16).
 
     Args:
         data: a result JSON, as loaded by :func:`robopath.results.load_result`.
         out: the output folder (created if missing).
         robot: the :class:`robopath.robot.RobotModel`, if already loaded.
-        dpi: resolution of the PNG files.
+        dpi: resolution of the PNG files [dots per inch].
+        figures: the figures to write, keys of :func:`plot_files` (``{"overview"}`` for the
+            one-glance figure alone); None: every one.
 
     Returns:
-        The paths written, in the order of :data:`PLOT_FILES`.
+        The paths written, in the order of :data:`PLOT_FILES` (a figure asked for but not
+        drawable, such as the torques without a robot, is not written).
 
     Raises:
+        InputError: ``figures`` names a figure that :func:`plot_files` does not list.
         OutputError: the folder cannot be created or written.
         KeyError: ``data`` lacks ``intervals``, ``joint_knots_deg`` or ``cartesian_knots``.
     """
-    out = Path(out)
-    traj = trajectory_from_result(data, robot=robot)
+    chosen = _chosen(figures)
+    spans = max(len(data["intervals"]), 1)
+    traj = trajectory_from_result(data, robot=robot, per_span=min(
+        CSV_SAMPLES_PER_SPAN, max(_LEAST_PER_SPAN, -(-_MOST_SAMPLES // spans))))
+    with drawing_style():
+        return _write_figures(data, traj, Path(out), dpi,
+                              (lambda name: True) if chosen is None else chosen.__contains__)
+
+
+def _write_figures(data: dict[str, Any], traj: dict[str, Any], out: Path, dpi: int,
+                   wanted: Callable[[str], bool]) -> list[Path]:
+    """Draw and write the figures ``wanted`` accepts (by :func:`plot_files` key), each job
+    weighted by its cost for :func:`~robopath.output.canvas.draw_files` (two processes): about
+    the seconds each took at 9 knots, 120 dpi."""
     title = str(data.get("title") or "robopath result")
     total = float(data.get("total_time", np.sum(np.asarray(data["intervals"], dtype=float))))
     heading = f"{title}: T = {total:.4f} s"
-    knots = np.asarray(traj["cartesian_knots"], dtype=float)[:, :2]
-    n_joints = np.asarray(traj["position"]).shape[1]
-    written: list[Path] = []
-
     files = plot_files()
-    panels = [f for f in families() if f.plot is not None and f.name in traj]
-    for fam in sorted(panels, key=lambda f: (f.plot.output, f.order)):
-        drawing = fam.plot.drawing or ("joints" if fam.per_joint else "tip")
-        if drawing == "joints":
-            fig = new_figure(_PER_JOINT_SIZE if n_joints <= 2 else (10.0, 3.0 * n_joints))
-            axes = fig.subplots(n_joints, 1, sharex=True, squeeze=False)[:, 0]
-            plot_joint_quantity(axes, traj, fam.name)
-            fig.suptitle(f"Optimum joint {fam.plot.title} - {heading}", fontsize=12)
-        else:
-            fig = new_figure(_PER_JOINT_SIZE)
-            ax = fig.subplots()
-            if drawing == "clearance":
-                plot_clearance(ax, traj, data)
-                title = "Clearance to the obstacles"
-            else:
-                plot_tip_quantity(ax, traj, fam.name)
-                title = f"Optimum {fam.plot.title}"
-            knot_numbers_on_top(ax, np.asarray(traj["knot_times"], dtype=float))
-            fig.suptitle(f"{title} - {heading}", fontsize=12)
-        written.append(save_png(fig, out / files[fam.name], dpi))
+    n_joints = np.asarray(traj["position"]).shape[1]
+    jobs: list[tuple[float, Callable[[], Path]]] = []
+    sheets: dict[Any, Any] = {}  # the per-joint figure, reused (_joint_sheet)
 
-    kind = (data.get("curve") or "path").strip().lower()
-    labels = tuple((data.get("robot") or {}).get("plane_labels") or ("x", "y"))
-    obstacles = data.get("obstacles") or []
-    axes_world = (data.get("robot") or {}).get("plane_axes")
+    def job(weight: float, name: str, draw: Callable[[], "Figure"]) -> None:
+        jobs.append((weight, lambda: save_png(draw(), out / files[name], dpi)))
+
+    panels = [f for f in families() if f.plot is not None and f.name in traj and wanted(f.name)]
+    for fam in sorted(panels, key=lambda f: (f.plot.output, f.order)):
+        per_joint = (fam.plot.drawing or ("joints" if fam.per_joint else "tip")) == "joints"
+        job(0.3 + 0.075 * n_joints if per_joint else 0.35, fam.name,
+            lambda fam=fam: _panel_figure(fam, traj, data, heading, dpi, sheets))
     knots3 = np.asarray(traj["cartesian_knots"], dtype=float)
-    fig = new_figure(_PER_JOINT_SIZE)
+    planar = knots3.shape[1] == 2
+    curve = curve_from_result(data) if planar and (wanted("path") or wanted("arm")) else None
+    if wanted("path"):
+        job(0.5, "path", lambda: _path_figure(data, traj, curve, heading, dpi))
+    arm = _arm_model(data, traj, knots3[:, :2]) if planar and wanted("arm") else None
+    if arm is not None:
+        job(0.4, "arm", lambda: _arm_figure(data, traj, arm, curve, heading, dpi))
+    if wanted("overview"):
+        job(0.25 * len(_overview_families(traj)), "overview",
+            lambda: _overview_figure(traj, heading, dpi))
+    return draw_files(jobs)
+
+
+def _panel_figure(fam: Any, traj: dict[str, Any], data: dict[str, Any], heading: str,
+                  dpi: int, sheets: dict[Any, Any]) -> "Figure":
+    """One family's figure: a subplot per joint (on the figure of :func:`_joint_sheet`), or
+    the tip quantity or the clearance."""
+    drawing = fam.plot.drawing or ("joints" if fam.per_joint else "tip")
+    n_joints = np.asarray(traj["position"]).shape[1]
+    if drawing == "joints":
+        fig, axes = _joint_sheet(sheets, n_joints, dpi)
+        plot_joint_quantity(axes[:, 0], traj, fam.name)
+        header = fig.suptitle(f"Optimum joint {fam.plot.title} - {heading}", fontsize=12)
+    else:
+        fig = new_figure(_PER_JOINT_SIZE, dpi, layout=None)
+        axes = fig.subplots(squeeze=False)
+        ax = axes[0, 0]
+        if drawing == "clearance":
+            plot_clearance(ax, traj, data)
+            title = "Clearance to the obstacles"
+        else:
+            plot_tip_quantity(ax, traj, fam.name)
+            title = f"Optimum {fam.plot.title}"
+        knot_numbers_on_top(ax, np.asarray(traj["knot_times"], dtype=float))
+        header = fig.suptitle(f"{title} - {heading}", fontsize=12)
+    fit_layout(fig, axes, header)
+    return fig
+
+
+def _joint_sheet(sheets: dict[Any, Any], n_joints: int, dpi: int) -> tuple["Figure", Any]:
+    """The Figure and its (n_joints, 1) Axes for a per-joint quantity, emptied.
+
+    Made once per :func:`plot_result` (per process) and emptied of what the last quantity
+    drew for the next: its Axes, their ticks and the tick labels' text layouts are kept, a
+    third of such a figure's time.
+    """
+    if n_joints not in sheets:
+        fig = new_figure(_PER_JOINT_SIZE if n_joints <= 2 else (10.0, 3.0 * n_joints), dpi,
+                         layout=None)
+        sheets[n_joints] = fig, fig.subplots(n_joints, 1, sharex=True, squeeze=False)
+        return sheets[n_joints]
+    fig, axes = sheets[n_joints]
+    for ax in axes.ravel():
+        for artist in [*ax.lines, *ax.collections, *ax.patches, *ax.texts, *ax.images]:
+            artist.remove()
+        if ax.get_legend() is not None:
+            ax.get_legend().remove()
+        for loc in ("left", "center", "right"):
+            ax.set_title("", loc=loc)
+        ax.set_xlabel("")
+        ax.set_ylabel("")
+    return fig, axes
+
+
+def _path_figure(data: dict[str, Any], traj: dict[str, Any], curve: Any, heading: str,
+                 dpi: int) -> "Figure":
+    """The Cartesian path: the curve, its control polygon, the numbered knots, the timed
+    tip's deviation and the obstacles (a non-planar arm's tip path in 3-D)."""
+    knots3 = np.asarray(traj["cartesian_knots"], dtype=float)
+    fig = new_figure(_PER_JOINT_SIZE, dpi, layout=None)
     if knots3.shape[1] == 3:
-        # A joint path on a non-planar arm: the tip's path in 3-D.
         ax = fig.add_subplot(projection="3d")
         tip_path = traj["tip"] if "tip" in traj and np.shape(traj["tip"])[1] == 3 else knots3
         plot_path_3d(ax, knots3, tip_path)
         ax.set_title(f"End-effector path (joint knots, world frame) - {heading}", fontsize=12)
-        written.append(save_png(fig, out / files["path"], dpi))
-        curve = None
-    else:
-        curve = curve_from_result(data)
-        ctrl = data.get("control_points") or []
-        if kind in ("knots", "joints"):
-            ctrl = []  # the "control points" are the knots themselves
-        ax = fig.subplots()
-        if kind == "joints" and "tip" in traj:
-            curve_pts = np.asarray(traj["tip"], dtype=float)
-            ax.plot(curve_pts[:, 0], curve_pts[:, 1], color="0.6", lw=1.0, zorder=1,
-                    label="tip along the trajectory")
-        plot_path(ax, ctrl, knots, curve, axis_labels=labels)
-        draw_deviation(ax, data, traj)
-        if obstacles and axes_world is not None:
-            draw_obstacles(ax, obstacles, *axes_world)
-            ax.legend(loc="best", fontsize=8, framealpha=0.9)
-        ax.set_title(f"End-effector path ({kind}) in the ({labels[0]}, {labels[1]}) plane - "
-                     f"{heading}", fontsize=12)
-        written.append(save_png(fig, out / files["path"], dpi))
+        return fig
+    kind = (data.get("curve") or "path").strip().lower()
+    labels = tuple((data.get("robot") or {}).get("plane_labels") or ("x", "y"))
+    obstacles = data.get("obstacles") or []
+    axes_world = (data.get("robot") or {}).get("plane_axes")
+    ctrl = data.get("control_points") or []
+    if kind in ("knots", "joints"):
+        ctrl = []  # the "control points" are the knots themselves
+    axes = fig.subplots(squeeze=False)
+    ax = axes[0, 0]
+    if kind == "joints" and "tip" in traj:
+        curve_pts = np.asarray(traj["tip"], dtype=float)
+        ax.plot(curve_pts[:, 0], curve_pts[:, 1], color="0.6", lw=1.0, zorder=1,
+                label="tip along the trajectory")
+    plot_path(ax, ctrl, knots3, curve, axis_labels=labels)
+    draw_deviation(ax, data, traj)
+    if obstacles and axes_world is not None:
+        draw_obstacles(ax, obstacles, *axes_world)
+        ax.legend(loc="best", fontsize=8, framealpha=0.9)
+    ax.set_title(f"End-effector path ({kind}) in the ({labels[0]}, {labels[1]}) plane - "
+                 f"{heading}", fontsize=12, y=1.0)
+    fit_layout(fig, axes)
+    return fig
 
-    arm = _arm_model(data, traj, knots) if knots3.shape[1] == 2 else None
-    if arm is not None:
-        fig = new_figure(_PER_JOINT_SIZE)
-        ax = fig.subplots()
-        dense = curve_points(curve, np.zeros((0, 2)), knots, 400)
-        plot_arm(ax, arm, traj["joint_knots"], knots, path_points=dense, axis_labels=labels,
-                 joint_units=traj.get("joint_units"))
-        if obstacles and axes_world is not None:
-            draw_obstacles(ax, obstacles, *axes_world)
-            legend_outside(ax)
-        ax.set_title(f"The arm at the knots, ({labels[0]}, {labels[1]}) plane - {heading}",
-                     fontsize=12)
-        written.append(save_png(fig, out / files["arm"], dpi))
 
-    # The overview: every family with an overview panel that the trajectory has, and the
-    # always-reported ones it lacks (the robot's: torque, tip acceleration) as placeholders.
-    shown = [f for f in families() if f.plot is not None and f.plot.overview
-             and (f.name in traj or f.reported_unlimited)]
-    fig = new_figure((16.0, 9.0) if len(shown) <= 6 else (16.0, 13.5))
-    grid = fig.subplots(max(2, -(-len(shown) // 3)), 3)
+def _arm_figure(data: dict[str, Any], traj: dict[str, Any], arm: Any, curve: Any,
+                heading: str, dpi: int) -> "Figure":
+    """The arm drawn at every knot over the path, with the obstacles."""
+    knots = np.asarray(traj["cartesian_knots"], dtype=float)[:, :2]
+    labels = tuple((data.get("robot") or {}).get("plane_labels") or ("x", "y"))
+    obstacles = data.get("obstacles") or []
+    axes_world = (data.get("robot") or {}).get("plane_axes")
+    fig = new_figure(_PER_JOINT_SIZE, dpi, layout=None)
+    axes = fig.subplots(squeeze=False)
+    ax = axes[0, 0]
+    dense = curve_points(curve, np.zeros((0, 2)), knots, 400)
+    plot_arm(ax, arm, traj["joint_knots"], knots, path_points=dense, axis_labels=labels,
+             joint_units=traj.get("joint_units"))
+    if obstacles and axes_world is not None:
+        draw_obstacles(ax, obstacles, *axes_world)
+        legend_outside(ax)
+    ax.set_title(f"The arm at the knots, ({labels[0]}, {labels[1]}) plane - {heading}",
+                 fontsize=12, y=1.0)
+    fit_layout(fig, axes)
+    return fig
+
+
+def _overview_families(traj: dict[str, Any]) -> list[Any]:
+    """The overview's panels: every family with an overview panel that the trajectory has,
+    and the always-reported ones it lacks (drawn as placeholders)."""
+    return [f for f in families() if f.plot is not None and f.plot.overview
+            and (f.name in traj or f.reported_unlimited)]
+
+
+def _overview_figure(traj: dict[str, Any], heading: str, dpi: int) -> "Figure":
+    """Every family with an overview panel that the trajectory has, and the always-reported
+    ones it lacks (the robot's: torque, tip acceleration) as placeholders, in a grid."""
+    shown = _overview_families(traj)
+    fig = new_figure((16.0, 9.0) if len(shown) <= 6 else (16.0, 13.5), dpi, layout=None)
+    grid = fig.subplots(max(2, -(-len(shown) // 3)), 3, squeeze=False)
     for ax in grid.ravel()[len(shown):]:
         ax.set_axis_off()
     for ax, fam in zip(grid.ravel(), shown):
         if fam.name not in traj:
             ax.text(0.5, 0.5, f"no {fam.label}\n(robot model not available)",
                     ha="center", va="center", transform=ax.transAxes, color="0.4")
-            ax.set_title(fam.plot.title if fam.per_joint else fam.label, fontsize=10)
+            ax.set_title(fam.plot.title if fam.per_joint else fam.label, fontsize=10, y=1.0)
             ax.set_axis_off()
         elif not fam.per_joint:
             plot_tip_quantity(ax, traj, fam.name, annotate=False)
-            ax.set_title(fam.label, fontsize=10)
+            ax.set_title(fam.label, fontsize=10, y=1.0)
             ax.legend(loc="best", fontsize=7, framealpha=0.9)
         else:
             plot_joint_quantity(ax, traj, fam.name)
-    fig.suptitle(f"Overview - {heading}", fontsize=13)
-    written.append(save_png(fig, out / files["overview"], dpi))
-    return written
+    header = fig.suptitle(f"Overview - {heading}", fontsize=13)
+    fit_layout(fig, grid, header)
+    return fig

@@ -13,7 +13,8 @@ vertical lines (numbered along the top axis). A limit far outside the curve's ra
 60 % of the data span beyond it) is still drawn but left off the visible range so the curve
 stays readable; its legend entry then says "(off scale)".
 
-This module never imports matplotlib: it draws on the caller's Axes.
+It draws on the caller's Axes; matplotlib is imported inside the functions that need its
+classes (importing this module does not import it).
 """
 
 from __future__ import annotations
@@ -24,13 +25,15 @@ from typing import TYPE_CHECKING, Any, Sequence
 import numpy as np
 
 from ..constraints import families, family
-from .canvas import JOINT_COLORS, KNOT_COLOR, LIMIT_COLOR, legend_outside
+from .canvas import (JOINT_COLORS, KNOT_COLOR, LIMIT_COLOR, knot_label_indices, legend_outside,
+                     mark_above)
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes
 
 __all__ = ["QUANTITIES", "joint_quantities", "pretty_unit", "plot_joint_quantity",
-           "plot_tip_quantity", "plot_tip_acceleration", "plot_clearance", "knot_numbers_on_top"]
+           "plot_tip_quantity", "plot_tip_acceleration", "plot_clearance", "knot_numbers_on_top",
+           "KNOT_AXIS_HEIGHT"]
 
 
 def pretty_unit(unit: str) -> str:
@@ -56,6 +59,15 @@ QUANTITIES: dict[str, tuple[str, str, str]] = joint_quantities()
 _NEAR_LIMIT = 0.6
 # Padding of the view around the data, as a fraction of the data span.
 _PAD = 0.18
+# The knot numbers' font size, tick length, tick-to-number and number-to-"knot" gaps
+# [points], and their colour.
+_KNOT_FONT, _KNOT_TICK, _KNOT_TICK_PAD, _KNOT_LABEL_PAD = 8.0, 3.0, 2.0, 1.0
+_KNOT_INK = "0.35"
+#: The height the knot numbers along the top of an axes take (:func:`knot_numbers_on_top`):
+#: the ticks, the numbers, the word "knot" and their gaps [points].
+KNOT_AXIS_HEIGHT = _KNOT_TICK + _KNOT_TICK_PAD + 2 * 1.2 * _KNOT_FONT + _KNOT_LABEL_PAD
+# The gap between an axes' top (or its knot numbers) and its title [points].
+_TITLE_PAD = 6.0
 
 # ---------------------------------------------------------------------------------- helpers
 def _joint_color(j: int) -> str:
@@ -118,19 +130,46 @@ def _view(lo: float, hi: float, limits: Sequence[float]) -> tuple[tuple[float, f
 
 
 def _knot_lines(ax: "Axes", knot_times: np.ndarray, label: bool) -> None:
-    """Light vertical lines at the knot times."""
-    for i, t in enumerate(knot_times):
-        ax.axvline(float(t), color=KNOT_COLOR, lw=0.9, alpha=0.6, zorder=0,
-                   label="knot times" if (label and i == 0) else None)
+    """Light vertical lines at the knot times, spanning the axes' height: one
+    :class:`~matplotlib.collections.LineCollection` holding one path (the lines separated by
+    NaN), whatever the number of knots, snapped to the pixels as single lines are (matplotlib
+    leaves a path of over 1024 vertices unsnapped, and unsnapped it draws a third slower)."""
+    from matplotlib.collections import LineCollection
+
+    t = np.asarray(knot_times, dtype=float)
+    x = np.repeat(t, 3)
+    y = np.tile([0.0, 1.0, np.nan], len(t))  # x: data, y: axes fraction (bottom to top)
+    ax.add_collection(LineCollection([np.column_stack([x, y])],
+                                     transform=ax.get_xaxis_transform(), colors=KNOT_COLOR,
+                                     linewidths=0.9, alpha=0.6, zorder=0, snap=True,
+                                     label="knot times" if label else "_knot times"),
+                      autolim=False)
 
 
 def knot_numbers_on_top(ax: "Axes", knot_times: np.ndarray) -> None:
-    """Number the knots (1, 2, ...) on a secondary x axis along the top of ``ax``."""
-    sec = ax.secondary_xaxis("top")
-    sec.set_xticks([float(t) for t in knot_times],
-                   labels=[str(i + 1) for i in range(len(knot_times))])
-    sec.tick_params(labelsize=8, colors="0.35", length=3)
-    sec.set_xlabel("knot", fontsize=8, color="0.35", labelpad=2)
+    """Number the knots (1, 2, ...) along the top of ``ax``, over short ticks, under the word
+    "knot"; on a long path only some of them (at most
+    :data:`~robopath.output.canvas.MAX_KNOT_LABELS`, evenly spaced, the first and the last
+    always: :func:`~robopath.output.canvas.knot_label_indices`).
+
+    The numbers are texts at the knot times (x in data, y at the axes' top), the ticks one
+    marker line: a few artists, not a secondary axis. They take :data:`KNOT_AXIS_HEIGHT`
+    above the axes: a title above them needs that much more padding.
+    """
+    times = np.asarray(knot_times, dtype=float)
+    shown = knot_label_indices(len(times))
+    where = ax.get_xaxis_transform()  # x: data, y: axes fraction
+    ax.plot(times[shown], np.ones(len(shown)), transform=where, ls="none", marker=2,
+            ms=_KNOT_TICK, mew=0.8, color=_KNOT_INK, clip_on=False, label="_knot ticks")
+    for i in shown:
+        ax.annotate(str(i + 1), (float(times[i]), 1.0), xycoords=where,
+                    xytext=(0.0, _KNOT_TICK + _KNOT_TICK_PAD), textcoords="offset points",
+                    ha="center", va="bottom", fontsize=_KNOT_FONT, color=_KNOT_INK)
+    mark_above(ax.annotate(
+        "knot", (0.5, 1.0), xycoords="axes fraction",
+        xytext=(0.0, _KNOT_TICK + _KNOT_TICK_PAD + 1.2 * _KNOT_FONT + _KNOT_LABEL_PAD),
+        textcoords="offset points", ha="center", va="bottom", fontsize=_KNOT_FONT,
+        color=_KNOT_INK))
 
 
 def _annotate_extremes(ax: "Axes", t: np.ndarray, y: np.ndarray, unit: str, color: str,
@@ -301,7 +340,9 @@ def plot_joint_quantity(axes: "Axes | Sequence[Axes]", traj: dict[str, Any], nam
                 _annotate_extremes(ax, t, y, unit, color)
         ax.set_xlim(float(t[0]), float(t[-1]))
         ax.set_ylabel(ylabel)
-        ax.set_title(_joint_name(traj, j), fontsize=10, loc="left")
+        numbered = j == 0 and knots and knot_times.size
+        ax.set_title(_joint_name(traj, j), fontsize=10, loc="left", y=1.0,
+                     pad=_TITLE_PAD + (KNOT_AXIS_HEIGHT if numbered else 0.0))
         ax.grid(True, axis="y", alpha=0.35)
         legend_outside(ax)
     if knots and knot_times.size:
@@ -356,7 +397,7 @@ def _plot_joints_combined(ax: "Axes", traj: dict[str, Any], name: str, limits: b
                 + ", ".join(f"{who} {_range_text(v)}" for who, v in off_scale.items()))
     ax.set_xlabel("time [s]")
     ax.set_ylabel(ylabel)
-    ax.set_title(family(name).plot.title, fontsize=10)
+    ax.set_title(family(name).plot.title, fontsize=10, y=1.0, pad=_TITLE_PAD)
     ax.grid(True, axis="y", alpha=0.35)
     ax.legend(loc="best", fontsize=7, framealpha=0.9)
     return ax
