@@ -192,12 +192,14 @@ def _write_figures(data: dict[str, Any], traj: dict[str, Any], out: Path, dpi: i
                    wanted: Callable[[str], bool]) -> list[Path]:
     """Draw and write the figures ``wanted`` accepts (by :func:`plot_files` key), each job
     weighted by its cost for :func:`~robopath.output.canvas.draw_files` (two processes): about
-    the seconds each took at 9 knots, 120 dpi."""
+    the seconds each took at 120 dpi, 9 knots, and their growth with the knots (``k``, in
+    thousands: the knot lines, the poses)."""
     title = str(data.get("title") or "robopath result")
     total = float(data.get("total_time", np.sum(np.asarray(data["intervals"], dtype=float))))
     heading = f"{title}: T = {total:.4f} s"
     files = plot_files()
     n_joints = np.asarray(traj["position"]).shape[1]
+    k = len(traj["knot_times"]) / 1000.0
     jobs: list[tuple[float, Callable[[], Path]]] = []
     sheets: dict[Any, Any] = {}  # the per-joint figure, reused (_joint_sheet)
 
@@ -207,18 +209,18 @@ def _write_figures(data: dict[str, Any], traj: dict[str, Any], out: Path, dpi: i
     panels = [f for f in families() if f.plot is not None and f.name in traj and wanted(f.name)]
     for fam in sorted(panels, key=lambda f: (f.plot.output, f.order)):
         per_joint = (fam.plot.drawing or ("joints" if fam.per_joint else "tip")) == "joints"
-        job(0.3 + 0.075 * n_joints if per_joint else 0.35, fam.name,
+        job(0.3 + 0.075 * n_joints if per_joint else 0.35 + 0.25 * k, fam.name,
             lambda fam=fam: _panel_figure(fam, traj, data, heading, dpi, sheets))
     knots3 = np.asarray(traj["cartesian_knots"], dtype=float)
     planar = knots3.shape[1] == 2
     curve = curve_from_result(data) if planar and (wanted("path") or wanted("arm")) else None
     if wanted("path"):
-        job(0.5, "path", lambda: _path_figure(data, traj, curve, heading, dpi))
+        job(0.5 + 0.15 * k, "path", lambda: _path_figure(data, traj, curve, heading, dpi))
     arm = _arm_model(data, traj, knots3[:, :2]) if planar and wanted("arm") else None
     if arm is not None:
-        job(0.4, "arm", lambda: _arm_figure(data, traj, arm, curve, heading, dpi))
+        job(0.4 + 0.4 * k, "arm", lambda: _arm_figure(data, traj, arm, curve, heading, dpi))
     if wanted("overview"):
-        job(0.25 * len(_overview_families(traj)), "overview",
+        job(0.25 * len(_overview_families(traj)) * (1.0 + 0.3 * k), "overview",
             lambda: _overview_figure(traj, heading, dpi))
     return draw_files(jobs)
 
