@@ -20,6 +20,7 @@ def entry() -> None:
         from .cli import main
 
         code = main()
+        sys.stdout.flush()   # here, not in the interpreter's exit: a reader gone is caught
     except KeyboardInterrupt as err:
         from .interrupt import exit_code, stop_line
 

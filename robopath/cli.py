@@ -22,7 +22,8 @@ from typing import Iterator, Sequence
 from . import __version__
 from .config import CURVES, METHODS
 from .exceptions import ConfigError, InputError, JointNameError, OutputError, RobopathError
-from .interrupt import exit_code, leave, stop_line, terminate_as_interrupt
+from .interrupt import (EXIT_INTERRUPTED, EXIT_TERMINATED, exit_code, leave, stop_line,
+                        terminate_as_interrupt)
 
 __all__ = ["build_parser", "main"]
 
@@ -285,6 +286,10 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     dt = _sample_period(args.dt, out) if args.dt is not None else None
     names = result_file_names(sampled=dt is not None)
     _check_writable(out, json_file, names)
+    if out is not None and args.figures != "none":
+        from .output.canvas import figure_processes
+
+        figure_processes()      # ROBOPATH_FIGURE_PROCESSES refused before the work, not after
     problem = _problem(args)
     _check_writable(out, json_file, names)  # again: the config named its URDF, an input too
     if args.initial:  # name the option, not the config field, in a length error
@@ -392,40 +397,6 @@ def _write_interrupted(err: KeyboardInterrupt, problem, out: Path | None,
                          f"written to {where} with \"interrupted\": true")
 
 
-def _result_intervals(path: str, problem) -> list[float]:
-    """The intervals of the result JSON ``path`` (``check --intervals-from``), refused unless
-    the result's knots are the problem's: the same Cartesian knots to 1e-9 of the path's size
-    (a result of another config, or of knots chosen by ``path.max_deviation``, times other
-    knots)."""
-    import numpy as np
-
-    from .output.files import protect_inputs
-    from .output.rebuild import load_result
-
-    protect_inputs(path)
-    data = load_result(path)
-    try:
-        h = np.asarray(data["intervals"], dtype=float).reshape(-1)
-        theirs = np.asarray(data["cartesian_knots"], dtype=float)
-    except (TypeError, ValueError):
-        raise ConfigError(f"{path}: intervals: not a list of numbers", None,
-                          field="intervals", file=path) from None
-    if not (h.size and np.all(np.isfinite(h)) and np.all(h > 0)):
-        raise ConfigError(f"{path}: intervals: every interval must be a finite number > 0 s",
-                          None, field="intervals", file=path)
-    ours = np.asarray(problem.cartesian_knots, dtype=float)
-    if theirs.shape != ours.shape:
-        raise ConfigError(f"--intervals-from: {path} times {len(theirs)} knots, this config has "
-                          f"{len(ours)}", len(theirs), field="--intervals-from", file=path)
-    scale = max(1.0, float(np.max(np.abs(ours))) if ours.size else 1.0)
-    gap = float(np.max(np.abs(theirs - ours))) if ours.size else 0.0
-    if gap > 1e-9 * scale:
-        raise ConfigError(f"--intervals-from: {path} times other knots than this config's "
-                          f"(they differ by up to {gap:.3g}); check it with the config it was "
-                          "planned from", gap, field="--intervals-from", file=path)
-    return [float(x) for x in h]
-
-
 def _plan_progress(quiet: bool, token) -> contextlib.AbstractContextManager:
     """A long plan's progress on stderr (:mod:`robopath.progress`): after a second, a live
     status line on a terminal; on a pipe a line every heartbeat interval. Nothing if
@@ -443,16 +414,20 @@ def _cmd_check(args: argparse.Namespace) -> int:
 
     json_file = Path(args.json) if args.json else None
     _check_writable(None, json_file)
-    intervals = _floats(args.intervals, "--intervals") if args.intervals else None
+    intervals = _floats(args.intervals, "--intervals") if args.intervals is not None else None
     problem = _problem(args)
-    if intervals is None:
-        intervals = _result_intervals(args.intervals_from, problem)
     if problem.config is not None and problem.config.path.max_deviation is not None:
         raise ConfigError(f"{problem.config.source or 'config'}: path.max_deviation: the knots "
                           "are chosen while planning, so this config has no fixed knots to check "
                           "intervals on; plan it (its result holds the chosen knots), or give "
                           "path.samples", problem.config.path.max_deviation,
                           field="path.max_deviation")
+    if intervals is None:     # after the refusal above: a max_deviation result's knots differ
+        from .output.files import protect_inputs
+        from .output.rebuild import result_intervals
+
+        protect_inputs(args.intervals_from)
+        intervals = result_intervals(args.intervals_from, problem.cartesian_knots)
     _check_writable(None, json_file)
     result = check(problem, intervals)
     write_result_files(result, None, problem.robot, json_file, plots=False)
@@ -589,7 +564,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         why = report.lost or ("terminated (SIGTERM)" if report.terminated else "interrupted")
         print(f"robopath: {why}: {len(rows)} of {len(sweep.cases)} cases finished; "
               "run the same command again to finish the rest", file=sys.stderr)
-        return EXIT_INPUT if report.lost else (143 if report.terminated else 130)
+        return EXIT_INPUT if report.lost else (EXIT_TERMINATED if report.terminated else
+                                               EXIT_INTERRUPTED)
     return EXIT_OK
 
 

@@ -246,7 +246,10 @@ def leave(code: int, process: bool) -> int:
     # Only after an in-process optimisation: a command whose work ran in worker processes
     # (reproduce, sweep) shuts down normally, so multiprocessing cleans up after itself.
     if process and STARTED:
-        sys.stdout.flush()
-        sys.stderr.flush()
+        for stream in (sys.stdout, sys.stderr):
+            try:
+                stream.flush()
+            except (OSError, ValueError):   # a reader gone (a closed pipe): the code stands
+                pass
         os._exit(code)
     return code

@@ -35,7 +35,10 @@ PLAN_DELAY = 1.0
 
 
 def heartbeat_interval() -> float:
-    """The heartbeat interval [s]: ``ROBOPATH_PROGRESS_INTERVAL`` if set, else 10.
+    """The heartbeat interval of a progress display that starts now.
+
+    Returns:
+        ``ROBOPATH_PROGRESS_INTERVAL`` if set, else 10 [s].
 
     Raises:
         ConfigError: the variable is set but is not a number in [0.05, 3600] (names it).
@@ -54,7 +57,14 @@ def heartbeat_interval() -> float:
 
 
 def duration_text(seconds: float) -> str:
-    """``12.3 s``, ``4 min 05 s`` or ``2 h 03 min``."""
+    """A duration as a person says it.
+
+    Args:
+        seconds: the duration [s] (NaN: unknown).
+
+    Returns:
+        ``12.3 s``, ``4 min 05 s``, ``2 h 03 min`` or ``?``.
+    """
     if not math.isfinite(seconds):
         return "?"
     if seconds < 60:
@@ -130,17 +140,21 @@ class Progress:
     def stop(self, summary: str | None = None) -> None:
         """Stop the display; ``summary`` (if given) is printed as the last line, which stays."""
         self._stop.set()
-        if self._thread is not None and self._thread is not threading.current_thread():
-            self._thread.join(timeout=1.0)
-        with self._lock:
-            if self._rich is not None:
-                try:
-                    self._rich.stop()
-                except Exception:  # noqa: BLE001 - a display must never fail the work
-                    pass
-                self._rich = None
-            if summary:
-                self._write(f"robopath: {self.label}: {summary}")
+        try:
+            if self._thread is not None and self._thread is not threading.current_thread():
+                self._thread.join(timeout=1.0)
+        finally:      # a second Ctrl-C in the join: the live display still ends
+            with self._lock:
+                if self._rich is not None:
+                    rich, self._rich = self._rich, None
+                    try:
+                        rich.stop()
+                    except Exception:  # noqa: BLE001 - a display must never fail the work
+                        pass
+                    finally:
+                        rich.console.show_cursor(True)
+                if summary:
+                    self._write(f"robopath: {self.label}: {summary}")
 
     # --------------------------------------------------------------------- the work's calls
     def advance(self, name: str = "") -> None:
@@ -196,12 +210,14 @@ class Progress:
             columns = [TextColumn("{task.description}"), BarColumn(),
                        TextColumn("{task.completed}/{task.total}"), TimeElapsedColumn(),
                        TextColumn("ETA"), TimeRemainingColumn()]
-        # A plan's status line goes (its table follows); a count's bar stays.
-        self._rich = RichProgress(*columns, console=console, transient=self.total is None,
-                                  redirect_stdout=False, redirect_stderr=False)
-        self._task = self._rich.add_task(self._description(), total=self.total,
-                                         completed=self.done)
-        self._rich.start()
+        # A plan's status line goes (its table follows); a count's bar stays. Lines written
+        # to stderr meanwhile (warnings) are printed above the live line, not into it.
+        rich = RichProgress(*columns, console=console, transient=self.total is None,
+                            redirect_stdout=False, redirect_stderr=True)
+        self._task = rich.add_task(self._description(), total=self.total,
+                                   completed=self.done)
+        rich.start()
+        self._rich = rich
 
     def _run(self) -> None:
         while not self._stop.wait(0.1 if self.live else min(0.25, self.interval / 4)):

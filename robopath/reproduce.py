@@ -129,12 +129,14 @@ class Report:
         cases: the cases, in order.
         seconds: wall time [s].
         knots: per example and curve: our Cartesian knots and joint angles.
+        written: the names of the files this run wrote into each case's folder (with ``out``).
     """
 
     results: dict[str, dict[str, Any]]
     cases: list[Case]
     seconds: float
     knots: dict[str, dict[str, Any]] = field(default_factory=dict)
+    written: frozenset[str] = frozenset()
 
     @property
     def all_feasible(self) -> bool:
@@ -265,8 +267,9 @@ class Report:
             r = self.results.get(c.key)
             if r is None:
                 continue
-            files = sorted(p.name for p in (folder / c.key).iterdir()) \
-                if (folder / c.key).is_dir() else []
+            # this run's files only (an earlier run's --figures all may have left others)
+            files = sorted(p.name for p in (folder / c.key).iterdir()
+                           if p.name in self.written) if (folder / c.key).is_dir() else []
             entries.append(CaseEntry(
                 key=c.key, title=f"Example {c.example}, {CURVE_NAMES[c.curve]}, {c.start}, "
                 f"{c.method}", total=float(r["total_time"]), reference=c.thesis_total,
@@ -349,8 +352,8 @@ def reproduce(out: Path | None = None, quiet: bool = False, jobs: int | None = N
     if figures not in FIGURES:
         from .exceptions import ConfigError
 
-        raise ConfigError(f"--figures: {figures!r} is not one of {', '.join(FIGURES)}",
-                          figures, field="--figures")
+        raise ConfigError(f"figures: {figures!r} is not one of {', '.join(FIGURES)}",
+                          figures, field="figures")
     t0 = time.perf_counter()
     cases = list(CASES)
     jobs = jobs or os.cpu_count() or 1  # the same machinery as robopath sweep
@@ -381,8 +384,9 @@ def reproduce(out: Path | None = None, quiet: bool = False, jobs: int | None = N
             done = sorted(results)
             write_atomic(Path(out) / "INTERRUPTED.txt",
                          f"robopath reproduce was interrupted after {len(done)} of "
-                         f"{len(cases)} cases; no summary.json or tables.txt were written. "
-                         f"Finished case folders:\n" + "".join(f"{k}\n" for k in done))
+                         f"{len(cases)} cases; this run wrote no summary.json, tables.txt "
+                         f"or index.html (any there are an earlier run's). Finished case "
+                         f"folders:\n" + "".join(f"{k}\n" for k in done))
         raise
     finally:
         if progress:
@@ -390,7 +394,15 @@ def reproduce(out: Path | None = None, quiet: bool = False, jobs: int | None = N
             progress.stop(f"{done} of {len(cases)} cases in "
                           f"{time.perf_counter() - t0:.1f} s" if done < len(cases) else
                           f"{done} cases in {time.perf_counter() - t0:.1f} s")
-    report = Report(results, cases, time.perf_counter() - t0, _knots())
+    written: frozenset[str] = frozenset()
+    if out is not None:
+        from .output.files import result_file_names
+        from .output.plots import plot_files
+
+        figures_written = {"none": [], "overview": [plot_files()["overview"]],
+                           "all": list(plot_files().values())}[figures]
+        written = frozenset(result_file_names(plots=False)) | frozenset(figures_written)
+    report = Report(results, cases, time.perf_counter() - t0, _knots(), written)
     if out is not None:
         from .output.files import write_atomic
 

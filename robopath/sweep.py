@@ -519,7 +519,7 @@ def run_sweep(sweep: Sweep, out: Path, engine: str = "local", address: str | Non
                     last_table = time.perf_counter()
     except KeyboardInterrupt as err:
         interrupted = True
-        terminated = isinstance(err, Terminated)   # SIGTERM (robopath.cli)
+        terminated = isinstance(err, Terminated)   # SIGTERM (robopath.interrupt)
     except BrokenExecutor as err:  # a worker process died: keep every finished row
         interrupted = True
         lost = f"a worker process was lost ({type(err).__name__})"

@@ -41,11 +41,17 @@ TIMINGS = (re.compile(r"(\d+ evaluations?, )\d+(?:\.\d+)? s"),
            re.compile(r"(optimisations in )\d+(?:\.\d+)? s"))
 
 
+INTERVALS = re.compile(r"(?m)^(intervals \[s\]: )(\S+)$")
+
+
 def normalise(text: str) -> str:
-    """The text with its run times replaced by ``<t> s`` (nothing else changed)."""
+    """The text with its run times replaced by ``<t> s`` and the printed intervals cut to 6
+    significant digits (their last digits depend on the machine's floating-point kernels;
+    the README shows every digit of the run that wrote it)."""
     for pattern in TIMINGS:
         text = pattern.sub(r"\g<1><t> s", text)
-    return text
+    return INTERVALS.sub(lambda m: m.group(1) + ",".join(
+        f"{float(x):.6g}" for x in m.group(2).split(",")), text)
 
 
 def example_block(readme: str) -> tuple[str, str]:

@@ -479,6 +479,15 @@ def test_intervals_from_refuses_another_configs_result(capsys, tmp_path):
     code, out, err = run(capsys, "check", root / "example1_bezier.toml", "--intervals", "1",
                          "--intervals-from", result)
     assert code == 2 and "not allowed with" in err
+    # A config whose knots are chosen while planning: the refusal says so (not "other knots")
+    text = (root / "example1_bezier.toml").read_text().replace(
+        'urdf = "../urdf/scara.urdf"', f'urdf = "{URDF.as_posix()}"').replace(
+        "[path]", "[path]\nmax_deviation = 0.001")
+    chosen = tmp_path / "chosen.toml"
+    chosen.write_text(text)
+    code, out, err = run(capsys, "check", chosen, "--intervals-from", result)
+    line = one_message(err)
+    assert code == 2 and "path.max_deviation" in line and "other knots" not in line
 
 
 def test_reproduce_out_writes_a_browsable_report(capsys, tmp_path, monkeypatch):

@@ -1688,18 +1688,23 @@ def test_a_closed_pipe_ends_quietly(tmp_path, argv):
     cfg = tmp_path / "config.toml"
     cfg.write_text(CONFIG_TEXT, encoding="utf-8")
     argv = [str(cfg) if a == "CFG" else a for a in argv]
-    proc = subprocess.Popen([sys.executable, "-m", "robopath", *argv], cwd=tmp_path,
-                            stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, env=dict(os.environ, PYTHONUNBUFFERED="1"))
-    first = proc.stdout.readline()
-    proc.stdout.close()                      # as head does after its line
-    try:
-        err = proc.stderr.read().decode("utf-8", "replace")
-        code = proc.wait(timeout=60)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-    assert first.strip(), "the command printed nothing"
-    assert code in (0, 141), (code, err)
-    lines = [ln for ln in err.splitlines() if ln.strip() and "robopath: note:" not in ln]
-    assert lines == [], err
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}
+    for unbuffered in (True, False):
+        # Unbuffered, the reader goes after one line (head -1); buffered, the whole output
+        # waits for the exit's flush and the reader has gone before it (| true).
+        proc = subprocess.Popen([sys.executable, "-m", "robopath", *argv], cwd=tmp_path,
+                                stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE,
+                                env=dict(env, PYTHONUNBUFFERED="1") if unbuffered else env)
+        first = proc.stdout.readline() if unbuffered else b"-"
+        proc.stdout.close()                      # as head does after its line
+        try:
+            err = proc.stderr.read().decode("utf-8", "replace")
+            code = proc.wait(timeout=60)
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+        assert first.strip(), "the command printed nothing"
+        assert code in (0, 141), (unbuffered, code, err)
+        lines = [ln for ln in err.splitlines() if ln.strip() and "robopath: note:" not in ln]
+        assert lines == [], (unbuffered, err)

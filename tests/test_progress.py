@@ -77,8 +77,10 @@ def test_durations_read_as_a_person_would_say_them():
 @pytest.mark.parametrize("value", ["0", "-1", "abc", "nan", "1e9"])
 def test_a_bad_heartbeat_interval_is_refused_naming_the_variable(monkeypatch, capsys,
                                                                  tmp_path, value):
+    from robopath.exceptions import ConfigError
+
     monkeypatch.setenv(ENV, value)
-    with pytest.raises(Exception) as info:
+    with pytest.raises(ConfigError) as info:
         heartbeat_interval()
     assert ENV in str(info.value) and value in str(info.value)
     cfg = tmp_path / "c.toml"
@@ -109,7 +111,7 @@ def test_a_long_plan_says_what_it_does_on_a_pipe(tmp_path):
     job = Running(["plan", str(cfg), "--json", str(tmp_path / "r.json")], heartbeat=0.2)
     try:
         pattern = (r"^robopath: plan: hooke-jeeves, 65 knots, (\d+) evaluations, "
-                   r"best T = (\d+\.\d+) s, (\d+\.\d) s elapsed$")
+                   r"best T = (\d+\.\d+) s, (\d+\.\d) s elapsed$")   # within its first minute
         job.wait_for(pattern)
         deadline = time.monotonic() + 60
         while time.monotonic() < deadline:
@@ -122,25 +124,32 @@ def test_a_long_plan_says_what_it_does_on_a_pipe(tmp_path):
         assert job.finish() == 130
     finally:
         job.kill()
+    assert len(found) >= 4, job.stderr
     evaluations = [int(m.group(1)) for m in found]
     best = [float(m.group(2)) for m in found]
     elapsed = [float(m.group(3)) for m in found]
     assert evaluations == sorted(evaluations) and evaluations[-1] > evaluations[0]
     assert best == sorted(best, reverse=True)
     gaps = [b - a for a, b in zip(elapsed, elapsed[1:])]
-    assert all(0.15 <= g <= 1.5 for g in gaps), gaps       # about every 0.2 s
+    # about every 0.2 s (a loaded machine may delay a line, never bring one early)
+    assert all(0.15 <= g <= 5.0 for g in gaps), gaps
+    assert sorted(gaps)[len(gaps) // 2] <= 1.0, gaps
     assert job.message_lines()[-1].startswith("robopath: interrupted")
 
 
 def test_quiet_silences_the_progress(tmp_path):
     cfg = _long_config(tmp_path, samples=41, method="slsqp")
-    job = Running(["plan", str(cfg), "--quiet"], heartbeat=0.05)
-    try:
-        code = job.finish(timeout=120)
-    finally:
-        job.kill()
-    assert code == 0, job.stderr
-    assert not [ln for ln in job.err_lines if ln.startswith("robopath: plan:")], job.stderr
+    lines = {}
+    for quiet in (False, True):      # the same plan without --quiet shows its progress
+        job = Running(["plan", str(cfg), *(["--quiet"] if quiet else [])], heartbeat=0.05)
+        try:
+            code = job.finish(timeout=120)
+        finally:
+            job.kill()
+        assert code == 0, job.stderr
+        lines[quiet] = [ln for ln in job.err_lines if ln.startswith("robopath: plan:")]
+    assert lines[False], "no progress line without --quiet: the test shows nothing"
+    assert lines[True] == []
 
 
 def test_a_sweep_prints_a_line_per_case_and_a_summary_on_a_pipe(tmp_path):

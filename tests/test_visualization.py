@@ -474,8 +474,11 @@ def _chromium_args(profile: Path, *extra: str) -> list[str]:
             "--virtual-time-budget=5000", *extra]
 
 
-def _run_browsers(jobs: list[list[str]], timeout: float = 60.0) -> list[str]:
-    """Run the Chromium command lines in parallel; kill each one's process group at the end."""
+def _run_browsers(jobs: list[list[str]], timeout: float = 240.0) -> list[str]:
+    """Run the Chromium command lines in parallel; kill each one's process group at the end.
+
+    The timeout is a hang's: a page that renders in 5-15 s idle took over 60 s with two test
+    workers and two CPU-bound processes sharing the 2 cores."""
     procs = [subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
                               stdin=subprocess.DEVNULL, start_new_session=True) for cmd in jobs]
     outs = []

@@ -345,15 +345,29 @@ PROCESSES = 2
 _ENV = "ROBOPATH_FIGURE_PROCESSES"
 # The copy's start in job weights (about seconds): its first figure copies the pages it writes.
 _FORK_COST = 0.2
-# Seconds a figure process has to end after it is asked to stop, before it is killed.
-_STOP_GRACE = 5.0
+# Seconds a figure process has to end after it is asked to stop (it stops at its next Python
+# instruction: a figure's draw, about 0.1 s), before it is killed.
+_STOP_GRACE = 0.5
 
 
 def figure_processes() -> int:
-    """How many processes :func:`draw_files` may use: :data:`PROCESSES`, or the environment
-    variable ``ROBOPATH_FIGURE_PROCESSES`` when it holds a whole number."""
+    """How many processes :func:`draw_files` may use.
+
+    Returns:
+        :data:`PROCESSES`, or the environment variable ``ROBOPATH_FIGURE_PROCESSES`` (1 or 2).
+
+    Raises:
+        ConfigError: the variable is set to something else (names it).
+    """
     value = os.environ.get(_ENV, "").strip()
-    return int(value) if value.isdigit() else int(PROCESSES)
+    if not value:
+        return int(PROCESSES)
+    if value not in ("1", "2"):
+        from ..exceptions import ConfigError
+
+        raise ConfigError(f"environment variable {_ENV}: {value!r} is not 1 or 2 (the "
+                          "processes that draw a result's figures)", value, field=_ENV)
+    return int(value)
 
 
 def can_fork() -> bool:
@@ -367,6 +381,11 @@ def can_fork() -> bool:
             not hasattr(os, "fork"):
         return False
     if threading.active_count() != 1 or multiprocessing.parent_process() is not None:
+        return False
+    try:    # every thread of the process, Python's or not (pytest-xdist's, a library's)
+        if len(os.listdir("/proc/self/task")) != 1:
+            return False
+    except OSError:
         return False
     return len(os.sched_getaffinity(0)) >= 2
 
@@ -401,23 +420,39 @@ def draw_files(jobs: Sequence[tuple[float, Callable[[], Path]]]) -> list[Path]:
     """
     if len(jobs) < 3 or not can_fork():
         return [job() for _, job in jobs]
+    import signal
+
     mine, theirs = _split([w for w, _ in jobs])
     parent = os.getpid()
     sys.stdout.flush()
     sys.stderr.flush()
-    read_fd, write_fd = os.pipe()
+    try:
+        read_fd, write_fd = os.pipe()
+    except OSError:                       # no descriptors left: draw them all here
+        return [job() for _, job in jobs]
+    # Ctrl-C and SIGTERM are held while the process forks: the copy installs its own handlers
+    # before it takes them (a signal then never runs the caller's handlers in the copy), the
+    # caller gets a held one as soon as the fork is over.
+    held = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
     # Frozen, the objects so far are never scanned by the copy's garbage collector, whose
     # first full pass would otherwise write to (and so copy) nearly every page it shares.
     gc.freeze()
     try:
         pid = os.fork()
+    except OSError:                       # no memory for a copy: draw them all here
+        pid = -1
     finally:
         if os.getpid() == parent:
             gc.unfreeze()
     if pid == 0:  # pragma: no cover - the copy (its coverage is not collected)
         os.close(read_fd)
-        _child([jobs[i][1] for i in theirs], write_fd)
+        _child([jobs[i][1] for i in theirs], write_fd, held)
     os.close(write_fd)
+    if pid < 0:
+        os.close(read_fd)
+        signal.pthread_sigmask(signal.SIG_SETMASK, held)
+        return [job() for _, job in jobs]
+    signal.pthread_sigmask(signal.SIG_SETMASK, held)
     paths: dict[int, Path] = {}
     try:
         for i in mine:
@@ -437,9 +472,12 @@ def draw_files(jobs: Sequence[tuple[float, Callable[[], Path]]]) -> list[Path]:
     return [paths[i] for i in range(len(jobs))]
 
 
-def _child(jobs: Sequence[Callable[[], Path]], write_fd: int) -> None:  # pragma: no cover
+def _child(jobs: Sequence[Callable[[], Path]], write_fd: int,
+           held: Any) -> None:  # pragma: no cover
     """The forked copy: run ``jobs``, write the report to ``write_fd`` and end the process
-    (never returning into the caller's frames)."""
+    (never returning into the caller's frames). It ends when its parent does (Linux's
+    parent-death signal) and takes Ctrl-C and SIGTERM, held at the fork (``held``: the
+    signal mask before), only once its own handlers are installed."""
     import pickle
     import signal
 
@@ -453,6 +491,8 @@ def _child(jobs: Sequence[Callable[[], Path]], write_fd: int) -> None:  # pragma
     try:
         signal.signal(signal.SIGTERM, interrupted)
         signal.signal(signal.SIGINT, interrupted)
+        _die_with_parent()
+        signal.pthread_sigmask(signal.SIG_SETMASK, held)
         try:
             report: tuple[str, Any] = ("ok", [str(job()) for job in jobs])
         except BaseException as err:  # noqa: BLE001 - handed to the parent
@@ -491,8 +531,22 @@ def _report(read_fd: int, pid: int) -> tuple[str, Any] | None:
         return None
 
 
+def _die_with_parent() -> None:  # pragma: no cover - in the copy
+    """Linux: this process gets SIGKILL when its parent ends (``PR_SET_PDEATHSIG``), so a
+    figure copy never outlives robopath; elsewhere nothing."""
+    import ctypes
+    import signal
+
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, int(signal.SIGKILL), 0, 0, 0)     # 1: PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+
+
 def _stop(pid: int) -> None:
-    """Ask the copy to stop, wait for it (killing it after a grace period)."""
+    """Ask the copy to stop, wait for it (killing it after a grace period); it is reaped on
+    every way out, a second Ctrl-C included."""
     import signal
     import time
 
@@ -503,7 +557,12 @@ def _stop(pid: int) -> None:
             if os.waitpid(pid, os.WNOHANG)[0]:
                 return
             time.sleep(0.01)
-        os.kill(pid, signal.SIGKILL)
-        os.waitpid(pid, 0)
     except (ChildProcessError, ProcessLookupError):
-        pass
+        return
+    finally:
+        try:
+            if not os.waitpid(pid, os.WNOHANG)[0]:
+                os.kill(pid, signal.SIGKILL)
+                os.waitpid(pid, 0)
+        except (ChildProcessError, ProcessLookupError):
+            pass

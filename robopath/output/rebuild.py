@@ -15,7 +15,7 @@ from ..units import to_si, to_user
 from ..spline import JointSpline
 
 __all__ = ["load_result", "robot_from_result", "trajectory_from_result", "curve_from_result",
-           "result_joints"]
+           "result_joints", "result_intervals"]
 
 #: Largest magnitude of a joint knot [deg or m], a Cartesian knot or a control point [m] in a
 #: result file (beyond it the file is not a trajectory of an arm, and the figures overflow).
@@ -464,3 +464,47 @@ def curve_from_result(data: dict[str, Any]):
         if got.shape == knots.shape and np.max(np.abs(got - knots)) <= 1e-6 * scale:
             return curve
     return None
+
+
+def result_intervals(path: str | Path, knots: np.ndarray) -> list[float]:
+    """The intervals of the result JSON ``path`` (``check --intervals-from``), refused unless
+    the result's knots are ``knots``: the same Cartesian knots to 1e-9 of the path's size (a
+    result of another config, or of knots chosen by ``path.max_deviation``, times other
+    knots).
+
+    Args:
+        path: the result JSON.
+        knots: the Cartesian knots of the problem to check, (n, 2 or 3) [m].
+
+    Returns:
+        The intervals [s].
+
+    Raises:
+        ConfigError: not a result, its intervals not positive numbers, or other knots (names
+            the file and ``--intervals-from``).
+    """
+    path = str(path)
+    data = load_result(path)
+    try:
+        h = np.asarray(data["intervals"], dtype=float).reshape(-1)
+        theirs = np.asarray(data["cartesian_knots"], dtype=float)
+    except (TypeError, ValueError):
+        raise ConfigError(f"{path}: intervals: not a list of numbers", None,
+                          field="intervals", file=path) from None
+    if not (h.size and np.all(np.isfinite(h)) and np.all(h > 0)):
+        raise ConfigError(f"{path}: intervals: every interval must be a finite number > 0 s",
+                          None, field="intervals", file=path)
+    ours = np.asarray(knots, dtype=float)
+    if theirs.shape != ours.shape:
+        what = (f"{len(theirs)} knots, this config has {len(ours)}" if len(theirs) != len(ours)
+                else f"knots of {theirs.shape[1:] or 'no'} coordinates, this config's have "
+                     f"{ours.shape[1:]}")
+        raise ConfigError(f"--intervals-from: {path} times {what}", len(theirs),
+                          field="--intervals-from", file=path)
+    scale = max(1.0, float(np.max(np.abs(ours))) if ours.size else 1.0)
+    gap = float(np.max(np.abs(theirs - ours))) if ours.size else 0.0
+    if gap > 1e-9 * scale:
+        raise ConfigError(f"--intervals-from: {path} times other knots than this config's "
+                          f"(they differ by up to {gap:.3g}); check it with the config it was "
+                          "planned from", gap, field="--intervals-from", file=path)
+    return [float(x) for x in h]
