@@ -355,31 +355,58 @@ def test_two_processes_draw_the_same_files(data, problem, tmp_path, monkeypatch)
         assert a.read_bytes() == b.read_bytes(), a.name
 
 
+_FORK_SCRIPT = """
+import os, sys
+from pathlib import Path
+
+import pytest
+
+from robopath.exceptions import InputError
+from robopath.output import canvas
+
+tmp_path = Path(sys.argv[1])
+assert canvas.can_fork(), "a one-thread process on this machine may fork"
+
+
+def job(name):
+    def run():
+        path = tmp_path / f"{name}.txt"
+        path.write_text(str(os.getpid()))
+        return path
+    return run
+
+
+paths = canvas.draw_files([(1.0, job("a")), (1.0, job("b")), (3.0, job("c"))])
+assert [p.name for p in paths] == ["a.txt", "b.txt", "c.txt"]
+pids = {p.name: int(p.read_text()) for p in paths}
+assert pids["c.txt"] == os.getpid()  # the last run here, the first in the copy
+assert pids["a.txt"] == pids["b.txt"] != os.getpid()
+
+
+def failing():
+    raise InputError("no such figure", "snap")
+
+
+with pytest.raises(InputError, match="no such figure") as err:
+    canvas.draw_files([(1.0, failing), (1.0, job("d")), (3.0, job("e"))])
+assert err.value.value == "snap"
+print("forked-ok")
+"""
+
+
 def test_draw_files_runs_a_share_in_another_process(tmp_path):
+    """In a process of one thread (a subprocess: a test worker of pytest-xdist has others,
+    where robopath never forks), two of three jobs run in a forked copy; a job's error in the
+    copy is raised here."""
     import os
+    import subprocess
+    import sys
 
-    from robopath.exceptions import InputError
-    from robopath.output import canvas
-
-    if not canvas.can_fork():
-        pytest.skip("no second process here (not Linux, other threads, or one CPU)")
-
-    def job(name):
-        def run():
-            path = tmp_path / f"{name}.txt"
-            path.write_text(str(os.getpid()))
-            return path
-        return run
-
-    paths = canvas.draw_files([(1.0, job("a")), (1.0, job("b")), (3.0, job("c"))])
-    assert [p.name for p in paths] == ["a.txt", "b.txt", "c.txt"]
-    pids = {p.name: int(p.read_text()) for p in paths}
-    assert pids["c.txt"] == os.getpid()  # the last run here, the first in the copy
-    assert pids["a.txt"] == pids["b.txt"] != os.getpid()
-
-    def failing():
-        raise InputError("no such figure", "snap")
-
-    with pytest.raises(InputError, match="no such figure") as err:
-        canvas.draw_files([(1.0, failing), (1.0, job("d")), (3.0, job("e"))])
-    assert err.value.value == "snap"
+    if not sys.platform.startswith("linux") or len(os.sched_getaffinity(0)) < 2:
+        pytest.skip("no second process here (not Linux, or one CPU)")
+    script = tmp_path / "fork_check.py"
+    script.write_text(_FORK_SCRIPT, encoding="utf-8")
+    env = {k: v for k, v in os.environ.items() if k != "ROBOPATH_FIGURE_PROCESSES"}
+    done = subprocess.run([sys.executable, str(script), str(tmp_path)], capture_output=True,
+                          text=True, timeout=120, env=env)
+    assert done.returncode == 0 and "forked-ok" in done.stdout, done.stderr[-3000:]
