@@ -68,7 +68,6 @@ class StopToken(threading.Event):
         running: the optimiser running now (:func:`doing`).
         knots: the knots of the problem being optimised (:func:`doing`).
         evaluations: constraint evaluations so far (counted by :func:`check`).
-        best_time: the best feasible total time reported so far [s], or None.
     """
 
     def __init__(self) -> None:
@@ -80,7 +79,6 @@ class StopToken(threading.Event):
         self.running: str | None = None
         self.knots: int | None = None
         self.evaluations = 0
-        self.best_time: float | None = None
 
     def status(self) -> str:
         """What the run is doing, on one line (empty before it reported anything)."""
@@ -89,8 +87,9 @@ class StopToken(threading.Event):
             parts.append(f"{self.knots} knots")
         if self.evaluations:
             parts.append(f"{self.evaluations} evaluations")
-        if self.best_time is not None:
-            parts.append(f"best T = {self.best_time:.4f} s")
+        best = self.best               # one read: the optimiser's thread may replace it
+        if best is not None:
+            parts.append(f"best T = {float(best.sum()):.4f} s")
         return ", ".join(parts)
 
 
@@ -121,7 +120,6 @@ def begin(problem, method: str | None = None) -> None:
     token = getattr(_local, "token", None)
     if token is not None:
         token.best, token.problem, token.method = None, problem, method
-        token.best_time = None
 
 
 def report_best(h, method: str | None = None) -> None:
@@ -141,7 +139,6 @@ def report_best(h, method: str | None = None) -> None:
             return              # another problem's intervals (begin() was not called)
         if token.best is None or float(np.sum(h)) <= float(np.sum(token.best)):
             token.best = h
-            token.best_time = float(np.sum(h))
             if method is not None:
                 token.method = method
 
