@@ -53,22 +53,55 @@ class PathDeviation:
         return out
 
 
+#: Query batches of at most this many points find their nearest polyline point by brute force
+#: (one matrix product per chunk); larger ones by a KD tree (``scipy.spatial``, whose import
+#: alone costs a short plan 0.3 s).
+BRUTE_FORCE_QUERIES = 2048
+
+
 class CurveNearest:
-    """Nearest points of a curve: a dense polyline, refined by Newton steps in the parameter."""
+    """Nearest points of a curve: a dense polyline, refined by Newton steps in the parameter.
 
-    def __init__(self, curve, samples: int = 4001) -> None:
-        from scipy.spatial import cKDTree
+    Args:
+        curve: the designed curve.
+        samples: points of the polyline.
+        queries: the largest batch of points expected per :meth:`distance` call; above
+            :data:`BRUTE_FORCE_QUERIES` the KD tree is built now (else on first need).
+    """
 
+    def __init__(self, curve, samples: int = 4001, queries: int | None = None) -> None:
         self.curve = curve
         s0, s1 = curve.path_interval
         self.s = np.linspace(s0, s1, samples)
         self.points = np.asarray(curve(self.s), dtype=float)[:, :2]
-        self.tree = cKDTree(self.points)
+        self._sq = np.einsum("ij,ij->i", self.points, self.points)
+        self._tree = None
+        if queries is not None and queries > BRUTE_FORCE_QUERIES:
+            self.tree()
+
+    def tree(self):
+        """The polyline's KD tree (built once)."""
+        if self._tree is None:
+            from scipy.spatial import cKDTree
+
+            self._tree = cKDTree(self.points)
+        return self._tree
+
+    def nearest_index(self, p: np.ndarray) -> np.ndarray:
+        """The index of each point's nearest polyline point, (k,) for (k, 2) points."""
+        if len(p) > BRUTE_FORCE_QUERIES:
+            return self.tree().query(p)[1]
+        idx = np.empty(len(p), dtype=int)
+        for a in range(0, len(p), 256):
+            chunk = p[a:a + 256]
+            d2 = self._sq[None, :] - 2.0 * (chunk @ self.points.T)   # |p|^2 is common to a row
+            idx[a:a + 256] = np.argmin(d2, axis=1)
+        return idx
 
     def distance(self, p: np.ndarray) -> np.ndarray:
         """Distance of each point (k, 2) to the curve [m]."""
         p = np.atleast_2d(np.asarray(p, dtype=float))
-        _, idx = self.tree.query(p)
+        idx = self.nearest_index(p)
         s = self.s[idx]
         s0, s1 = self.curve.path_interval
         for _ in range(4):  # Newton on d/ds |c(s) - p|^2 / 2 = (c - p) . c' = 0

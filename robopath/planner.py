@@ -244,8 +244,8 @@ def build_problem(config: Config, knot_params: np.ndarray | None = None) -> Prob
                       config.evaluation.recheck_samples_per_span, config,
                       orientation_knots=orientation, notes=notes, boundary=pc.boundary,
                       knot_params=None if curve is None or curve.fixed_knots else params)
-    # The path deviation's nearest-point finder, now rather than after an interrupt (its
-    # first build loads scipy.spatial: 0.5 s that an interrupted run's result must not wait).
+    # The path deviation's nearest-point finder, now rather than after an interrupt (on a long
+    # path its KD tree loads scipy.spatial: 0.3 s that an interrupted run's result must not wait).
     problem.nearest()
     return problem
 

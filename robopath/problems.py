@@ -80,9 +80,10 @@ class Problem:
         if self.curve is None:
             return None
         if self.nearest_finder is None:
-            from .deviation import CurveNearest
+            from .deviation import SAMPLES_PER_SPAN, CurveNearest
 
-            self.nearest_finder = CurveNearest(self.curve)
+            self.nearest_finder = CurveNearest(self.curve,
+                                               queries=self.n_intervals * SAMPLES_PER_SPAN)
         return self.nearest_finder
 
     def evaluator(self, samples_per_span: int | None = None) -> ConstraintEvaluator:

@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import json
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -99,3 +102,36 @@ def test_long_paths_refine_the_spans_near_the_maximum():
     assert two_pass.rms == pytest.approx(dense.rms, rel=1e-4)
     _, d = brute_force(problem, spline, per_span=200, curve_points=400001)
     assert two_pass.max == pytest.approx(d.max(), abs=2e-7)
+
+
+def test_brute_force_nearest_points_are_the_kd_trees():
+    """Small batches find their nearest polyline point by brute force, large ones by the KD
+    tree: the same indices (and distances) on scattered points around the curve."""
+    from robopath import deviation
+    from robopath.deviation import CurveNearest
+
+    problem = build_problem(load_config(CONFIGS / "example1_bspline.toml"))
+    finder = CurveNearest(problem.curve)
+    rng = np.random.default_rng(7)
+    on_curve = finder.points[rng.integers(0, len(finder.points), 3000)]
+    p = on_curve + rng.normal(scale=0.05, size=on_curve.shape)
+    brute = np.concatenate([finder.nearest_index(p[a:a + 1000]) for a in range(0, 3000, 1000)])
+    tree = finder.nearest_index(p)               # 3000 > BRUTE_FORCE_QUERIES: the tree
+    assert len(p) > deviation.BRUTE_FORCE_QUERIES >= 1000
+    assert finder._tree is not None
+    # The same point, or a tie to 1e-12 m.
+    d_brute = np.linalg.norm(finder.points[brute] - p, axis=1)
+    d_tree = np.linalg.norm(finder.points[tree] - p, axis=1)
+    np.testing.assert_allclose(d_brute, d_tree, rtol=0, atol=1e-12)
+    assert np.mean(brute == tree) > 0.999
+
+
+def test_a_short_check_does_not_load_scipy_spatial():
+    """Example 1 (9 knots) is checked and its deviation reported without the KD tree (whose
+    import, 0.3 s, a short ``robopath check`` does not pay; SLSQP's scipy.optimize loads it)."""
+    code = ("import sys; from robopath import api; r = api.check('"
+            + str(CONFIGS / "example1_bezier.toml") + "', [1.0] * 8); "
+            "print(r.path_deviation.max > 0, 'scipy.spatial' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True, env=dict(os.environ, OPENBLAS_NUM_THREADS="1"))
+    assert out.stdout.strip().splitlines()[-1] == "True False"
