@@ -216,6 +216,7 @@ def plan(source: Any = None, /, *,
          acceleration: float | None = None, escape: bool | None = None,
          max_evaluations: int | None = None, goal: float | None = None,
          starts: int | None = None, seed: int | None = None,
+         time_limit: float | None = None,
          samples_per_span: int | None = None,
          recheck_samples_per_span: int | None = None) -> PlanResult:
     """Plan a minimum-time trajectory: ``rp.plan("my.toml")`` or ``rp.plan(urdf=..., points=...)``.
@@ -274,6 +275,8 @@ def plan(source: Any = None, /, *,
         goal: the goal on T [s] (goal programming).
         starts: the number of starts (multi-start).
         seed: the random seed of the extra starts.
+        time_limit: the optimisation's wall-time budget [s] (``optimizer.time_limit``): the
+            best feasible point found by then, with ``optimizer.status = "budget"``.
         samples_per_span: torque/tip sampling per interval of the optimiser's evaluation.
         recheck_samples_per_span: sampling per interval of the independent re-check.
 

@@ -260,10 +260,20 @@ def _print_notes(problem, quiet: bool, result=None) -> None:
 
 
 def _summary(result, to_stderr: bool = False) -> None:
-    """A short human summary of a plan/check result (on stderr when stdout carries JSON)."""
+    """A short human summary of a plan/check result (on stderr when stdout carries JSON; the
+    optimiser's warning is :func:`_warn_status`'s)."""
     from .output.tables import result_table
 
-    print(safe_text(result_table(result)), file=sys.stderr if to_stderr else sys.stdout)
+    print(safe_text(result_table(result, warning=False)),
+          file=sys.stderr if to_stderr else sys.stdout)
+
+
+def _warn_status(result) -> None:
+    """The optimiser's one warning line on stderr, for a status other than converged (also
+    with --quiet: the result is not what it would be)."""
+    warning = result.optimizer.warning() if result.optimizer is not None else None
+    if warning:
+        print(f"robopath: warning: {one_line(warning)}", file=sys.stderr)
 
 
 def one_line(text: str) -> str:
@@ -315,6 +325,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
         write_sampled_files(sampled, out)
     _print_notes(problem, args.quiet, result)
+    _warn_status(result)
     if not args.quiet:
         _summary(result, to_stderr=str(args.json) == "-")
     return _infeasible_exit(result)

@@ -14,7 +14,7 @@ import threading
 import time
 from typing import Any, Callable
 
-__all__ = ["Stopped", "Terminated", "check", "run_interruptible", "report_best", "begin",
+__all__ = ["Stopped", "TimeLimitReached", "time_limit", "Terminated", "check", "run_interruptible", "report_best", "begin",
            "doing", "StopToken", "EXIT_INTERRUPTED", "EXIT_TERMINATED", "exit_code",
            "stop_line", "terminate_as_interrupt", "leave"]
 
@@ -53,6 +53,68 @@ def stop_line(err: BaseException) -> str:
 
 class Stopped(Exception):
     """The run was asked to stop (Ctrl-C or SIGTERM in the thread that started it)."""
+
+
+class TimeLimitReached(Stopped):
+    """``optimizer.time_limit`` ran out (raised by :func:`check` past the deadline of the
+    innermost :func:`time_limit`; the optimiser registry turns it into a result with status
+    ``"budget"``)."""
+
+
+class TimeLimit:
+    """An optimisation's time budget and the best feasible point reported within it.
+
+    Attributes:
+        seconds: the budget [s].
+        deadline: when it runs out (``time.monotonic()`` [s]; never after an enclosing one's).
+        best: the intervals of least total time reported (:func:`report_best`) [s], or None.
+        method: the optimiser that reported them.
+    """
+
+    def __init__(self, seconds: float, outer: "TimeLimit | None", enforce: bool = True) -> None:
+        self.seconds = float(seconds)
+        self.enforce = enforce
+        self.deadline = time.monotonic() + self.seconds
+        if outer is not None:
+            self.deadline = min(self.deadline, outer.deadline)
+        self.outer = outer
+        self.best = None
+        self.method: str | None = None
+
+    def reached(self) -> bool:
+        return time.monotonic() > self.deadline
+
+
+class time_limit:  # noqa: N801 - used as a context manager, like contextlib's
+    """``with time_limit(seconds) as limit:`` a budget for this thread's work: :func:`check`
+    raises :class:`TimeLimitReached` once it has run out. Nested budgets end at the earliest
+    deadline. ``seconds`` None: no budget of its own (``limit`` is the enclosing one, or None).
+    ``enforce`` False: a deadline for the budgets nested in it only (a plan's: its optimiser
+    runs stop by it, its re-checks and results do not).
+    """
+
+    def __init__(self, seconds: float | None, enforce: bool = True) -> None:
+        self.seconds = seconds
+        self.enforce = enforce
+        self.limit: TimeLimit | None = None
+
+    def __enter__(self) -> "TimeLimit | None":
+        outer = getattr(_local, "limit", None)
+        if self.seconds is None:
+            return outer
+        self.limit = TimeLimit(self.seconds, outer, self.enforce)
+        _local.limit = self.limit
+        return self.limit
+
+    def __exit__(self, *exc: Any) -> None:
+        if self.limit is not None:
+            _local.limit = self.limit.outer
+
+
+def remaining_time() -> float | None:
+    """Seconds left of this thread's innermost time budget (None: no budget)."""
+    limit = getattr(_local, "limit", None)
+    return None if limit is None else max(limit.deadline - time.monotonic(), 0.0)
 
 
 class StopToken(threading.Event):
@@ -131,16 +193,23 @@ def report_best(h, method: str | None = None) -> None:
         method: the optimiser reporting them (recorded with an interrupted result).
     """
     token = getattr(_local, "token", None)
-    if token is not None:
-        import numpy as np
+    limit = getattr(_local, "limit", None)
+    if token is None and limit is None:
+        return
+    import numpy as np
 
-        h = np.array(h, dtype=float)
-        if token.best is not None and len(token.best) != len(h):
-            return              # another problem's intervals (begin() was not called)
-        if token.best is None or float(np.sum(h)) <= float(np.sum(token.best)):
-            token.best = h
+    h = np.array(h, dtype=float)
+    keepers = [token] if token is not None else []
+    while limit is not None:
+        keepers.append(limit)
+        limit = limit.outer
+    for keeper in keepers:
+        if keeper.best is not None and len(keeper.best) != len(h):
+            continue            # another problem's intervals (begin() was not called)
+        if keeper.best is None or float(np.sum(h)) <= float(np.sum(keeper.best)):
+            keeper.best = h
             if method is not None:
-                token.method = method
+                keeper.method = method
 
 
 def check(evaluations: int = 0) -> None:
@@ -155,6 +224,9 @@ def check(evaluations: int = 0) -> None:
         token.evaluations += evaluations
         if token.is_set():
             raise Stopped()
+    limit = getattr(_local, "limit", None)
+    if limit is not None and limit.enforce and limit.reached():
+        raise TimeLimitReached()
 
 
 def run_interruptible(fn: Callable[[], Any], grace: float = 0.25,

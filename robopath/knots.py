@@ -144,6 +144,8 @@ def plan_within_deviation(problem: Problem, settings: Settings,
     params = np.asarray(problem.knot_params, dtype=float)
     current = dataclasses.replace(problem)     # the caller's problem stays as it was
     history = []
+    rounds: list[dict] = []
+    out_of_time = False
     result = None
     h = None
     for round_ in range(MAX_ROUNDS):
@@ -154,11 +156,19 @@ def plan_within_deviation(problem: Problem, settings: Settings,
         if method in ("slsqp", "hooke-jeeves+slsqp"):
             check_size(current.n_intervals, method,
                        f"path.max_deviation = {bound:g} m: the knots chosen for it give")
+        if result is not None and result.optimizer is not None:   # the earlier rounds, listed
+            rounds.append({"round": round_, "knots": len(result.joint_knots),
+                           "method": result.optimizer.method, "status": result.optimizer.status,
+                           "total_time": result.total_time if result.feasible else None,
+                           "message": result.optimizer.message})
         result = plan_on_knots(current, settings)
         h = np.asarray(result.intervals, dtype=float)
         measured = result.path_deviation.max if result.path_deviation is not None else 0.0
         history.append((len(params), measured))
         if measured <= bound or round_ == MAX_ROUNDS - 1:
+            break
+        if interrupt.remaining_time() == 0.0:      # optimizer.time_limit: no round more
+            out_of_time = True
             break
         # Insert where the planned trajectory breaks the bound, then wherever the prediction
         # with split intervals still comes within PREDICT_FRACTION of it.
@@ -182,6 +192,15 @@ def plan_within_deviation(problem: Problem, settings: Settings,
     note = ("path.max_deviation = %g m: knots chosen in %d plan(s): %s; %.2f s" % (
         bound, len(history), ", ".join(f"{n} knots -> {d * 1e3:.4g} mm" for n, d in history),
         time.perf_counter() - t0))
+    if result.optimizer is not None and rounds:
+        result.optimizer.runs = rounds + (result.optimizer.runs or [])
+    if out_of_time:
+        result.optimizer.status = "budget"
+        result.optimizer.message += (f"; optimizer.time_limit reached while choosing the knots: "
+                                     f"path.max_deviation = {bound:g} m is not met by these "
+                                     f"{len(params)} knots")
+        result.notes.append(note)
+        return result
     if history[-1][1] > bound:
         raise ConfigError(
             f"{config.source or 'config'}: path.max_deviation = {bound:g} m: after {MAX_ROUNDS} "

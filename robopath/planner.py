@@ -285,7 +285,7 @@ def plan(problem: Problem, method: str | None = None,
          tolerance: float | None = None, acceleration: float | None = None,
          escape: bool | None = None, max_evaluations: int | None = None,
          goal: float | None = None, starts: int | None = None,
-         seed: int | None = None) -> PlanResult:
+         seed: int | None = None, time_limit: float | None = None) -> PlanResult:
     """Minimise the total time ``T = sum(h)`` subject to every constraint.
 
     Args:
@@ -311,6 +311,9 @@ def plan(problem: Problem, method: str | None = None,
             process such as a Dask worker; the best re-checked result is kept and every
             start's T reported (``optimizer.starts``).
         seed: the extra starts' random seed (default: the config's, 0).
+        time_limit: the optimisation's wall-time budget [s] (default: the config's, none):
+            the knot-selection rounds, the starts and each optimiser run end by it, with the
+            best feasible point found and ``optimizer.status = "budget"``.
 
     Returns:
         The result, re-checked independently.
@@ -318,11 +321,17 @@ def plan(problem: Problem, method: str | None = None,
     given = {name: value for name, value in locals().items() if name != "problem"}
     settings = resolve_settings(problem, given)
     config = problem.config
-    if config is not None and config.path.max_deviation is not None:
-        # Each round plans from the config's initial intervals (a cold start on its knots).
-        return plan_within_deviation(problem, replace(settings, initial=config.optimizer.initial),
-                                     plan_on_knots, build_problem)
-    return plan_on_knots(problem, settings)
+    from .interrupt import time_limit
+
+    # optimizer.time_limit bounds the knot-selection rounds and the starts together (each
+    # optimiser run ends at the earlier of its own limit and this one).
+    with time_limit(settings.time_limit, enforce=False):
+        if config is not None and config.path.max_deviation is not None:
+            # Each round plans from the config's initial intervals (a cold start on its knots).
+            return plan_within_deviation(problem,
+                                         replace(settings, initial=config.optimizer.initial),
+                                         plan_on_knots, build_problem)
+        return plan_on_knots(problem, settings)
 
 
 def resolve_settings(problem: Problem, given: Mapping[str, Any]) -> Settings:
@@ -377,7 +386,7 @@ def plan_on_knots(problem: Problem, settings: Settings) -> PlanResult:
                          cycles=out.cycles, evaluations=out.evaluations, escapes=out.escapes,
                          iterations=out.iterations, start_feasible=out.start_feasible,
                          hooke_jeeves_total=out.hooke_jeeves_total, message=out.message,
-                         requested=method)
+                         requested=method, status=out.status, runs=out.runs or None)
     info.seconds = time.perf_counter() - t0
     if not out.feasible:
         final = problem.recheck_evaluator().evaluate(out.h)
@@ -417,11 +426,13 @@ def start_points(h0: np.ndarray, starts: int, seed: int, lower: np.ndarray) -> l
 
 
 def _one_start(problem: Problem, settings: Settings) -> tuple:
-    """One start of a multi-start: its intervals, T (None: infeasible), evaluations, method."""
+    """One start of a multi-start: its intervals, T (None: infeasible), evaluations, method,
+    status and message."""
     res = plan_on_knots(problem, settings)
+    opt = res.optimizer
     return (res.intervals.tolist(), res.total_time if res.feasible else None,
-            res.optimizer.evaluations or 0 if res.optimizer else 0,
-            res.optimizer.method if res.optimizer else settings.method)
+            opt.evaluations or 0 if opt else 0, opt.method if opt else settings.method,
+            opt.status if opt else "failed", opt.message if opt else "")
 
 
 def _plan_one_start(config: Config, settings: Settings) -> tuple:
@@ -438,7 +449,12 @@ def _multi_start(problem: Problem, settings: Settings, h0: np.ndarray) -> PlanRe
     t0 = time.perf_counter()
     method, starts, seed = settings.method, settings.starts, settings.seed
     points = start_points(h0, starts, seed, problem.lower_bounds)
-    each = [replace(settings, initial=p.tolist(), starts=1) for p in points]
+    from .interrupt import remaining_time
+
+    # Worker processes get what is left of the plan's time limit.
+    left = remaining_time()
+    each = [replace(settings, initial=p.tolist(), starts=1,
+                    time_limit=None if left is None else max(left, 1e-6)) for p in points]
     parallel = PARALLEL_STARTS and problem.config is not None and \
         not multiprocessing.current_process().daemon
     if parallel:
@@ -455,11 +471,14 @@ def _multi_start(problem: Problem, settings: Settings, h0: np.ndarray) -> PlanRe
     best = min(feasible, key=lambda i: totals[i]) if feasible else 0
     h = np.asarray(found[best][0], dtype=float)
     final = problem.recheck_evaluator().evaluate(h)
+    others = [{"start": i + 1, "method": f[3], "status": f[4], "total_time": f[1],
+               "message": f[5]} for i, f in enumerate(found) if i != best]
     info = OptimizerInfo(method=found[best][3], initial=h0.tolist(), requested=method,
                          evaluations=int(sum(f[2] for f in found)),
                          message=f"{starts} starts (seed {seed}); best from start {best + 1}"
-                                 + ("" if feasible else "; none feasible"),
-                         starts=totals)
+                                 + ("" if feasible else "; none feasible")
+                                 + f": {found[best][5]}",
+                         starts=totals, status=found[best][4], runs=others)
     info.seconds = time.perf_counter() - t0
     return PlanResult.from_evaluation(problem, final, optimizer=info)
 
@@ -501,7 +520,8 @@ def interrupted_result(problem: Problem, h: np.ndarray, method: str | None = Non
         if again.feasible:
             h, final = h * (1 + stretch), again
     info = OptimizerInfo(method=method, initial=initial, requested=requested,
-                         message="interrupted: the best feasible point reported so far")
+                         message="interrupted: the best feasible point reported so far",
+                         status="interrupted")
     result = PlanResult.from_evaluation(problem, final, optimizer=info)
     result.interrupted = True
     if problem.config is not None and problem.config.path.max_deviation is not None:

@@ -76,6 +76,14 @@ class OptimizerInfo:
         message: why the optimiser stopped.
         requested: the method asked for (``method`` is the one that ran).
         starts: with several starts, the T reached from each (None where infeasible) [s].
+        status: ``converged``, ``budget`` (iterations, evaluations or
+            ``optimizer.time_limit``: the best point found, not a proven optimum), ``failed``
+            (the solver's reason in ``message``) or ``interrupted``: that of the run that
+            produced the result (:data:`robopath.optimize.registry.STATUSES`).
+        runs: the other runs of a composite optimisation (the pattern search before SLSQP,
+            a fallback, the other starts, the earlier knot-selection rounds): each a dict of
+            method, status, total_time [s] (None: infeasible), message and where it applies
+            ``start`` or ``round`` and ``knots``.
     """
 
     method: str
@@ -90,6 +98,17 @@ class OptimizerInfo:
     message: str = ""
     requested: str | None = None
     starts: list[float | None] | None = None
+    status: str = "converged"
+    runs: list[dict[str, Any]] | None = None
+
+    def warning(self) -> str | None:
+        """The one warning line of a status other than ``converged`` (None when converged)."""
+        if self.status == "converged":
+            return None
+        what = {"budget": "ran out of its budget", "failed": "failed",
+                "interrupted": "was interrupted"}.get(self.status, self.status)
+        return (f"the optimiser ({self.method}) {what}: {self.message or 'no message'}; "
+                "the result is not a proven optimum")
 
     def to_dict(self) -> dict[str, Any]:
         """The contract's ``optimizer`` object (plus extra keys)."""
@@ -97,10 +116,12 @@ class OptimizerInfo:
                                "cycles": self.cycles or 0, "evaluations": self.evaluations or 0,
                                "seconds": self.seconds}
         out["requested"] = self.requested or self.method
-        for key in ("escapes", "iterations", "start_feasible", "hooke_jeeves_total", "starts"):
+        for key in ("escapes", "iterations", "start_feasible", "hooke_jeeves_total", "starts",
+                    "runs"):
             value = getattr(self, key)
             if value is not None:
                 out[key] = value
+        out["status"] = self.status
         out["message"] = self.message
         return out
 

@@ -43,6 +43,8 @@ def choose(n_intervals: int, closed_form: bool = True) -> str:
 def run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
     """SLSQP on short paths, IPOPT on long ones (module docstring)."""
     name = choose(len(h0), ev.robot is None or ev.robot.dynamics2r is not None)
-    out = (run_slsqp if name == "slsqp" else run_ipopt)(ev, h0, lower, settings)
+    # Only auto falls back to another method (the pattern search for a start, SLSQP after
+    # IPOPT), and the message says so; a method asked for by name never does.
+    out = (run_slsqp if name == "slsqp" else run_ipopt)(ev, h0, lower, settings, fallback=True)
     out.extra.setdefault("ran", name)
     return out

@@ -1,10 +1,7 @@
 """Modified Hooke–Jeeves pattern search with goal programming (thesis section 4.2).
 
-This is the optimiser ROBOPATH uses to shorten the time intervals ``h_i`` (Yildirim 1989, section
-4.3). It is generic: it minimises any ``objective(x)`` subject to any constraints summarised by a
-``violation(x)`` function, and knows nothing about robots.
-
-The pieces, as in the thesis:
+ROBOPATH's optimiser of the intervals ``h_i`` (Yildirim 1989, section 4.3), generic: it minimises
+any ``objective(x)`` subject to constraints summarised by ``violation(x)``. As in the thesis:
 
 * **Local exploration** (section 4.2.1): the variables are changed in rotation, one at a time, by
   ``+step`` and ``-step``; the first improvement is kept and the next variable is perturbed from
@@ -86,19 +83,18 @@ class HookeJeevesResult:
         fun: the objective there.
         feasible: whether ``violation(x) == 0``.
         violation: the total constraint violation at ``x`` (0 when feasible).
-        cycles: number of completed pattern-search cycles, i.e. of base-point updates (the
-            thesis's "13 cycles"); it counts the starting-point search's updates, the main
-            search's and one per successful escape, but not the updates made inside escape
-            attempts (their points become the base only through the escape).
-        evaluations: number of distinct points whose constraints were evaluated
-            (``violation`` was called once per point).
-        objective_evaluations: number of distinct points whose objective was evaluated (once
-            per point); it exceeds ``evaluations`` because from a feasible base a test point
-            whose objective is not better is rejected without evaluating its constraints.
+        cycles: base-point updates (the thesis's "13 cycles"): the starting-point search's,
+            the main search's and one per successful escape (not those inside escape attempts).
+        evaluations: distinct points whose constraints were evaluated (once per point).
+        objective_evaluations: distinct points whose objective was evaluated (more than
+            ``evaluations``: from a feasible base a test point whose objective is not better
+            is rejected without evaluating its constraints).
         escapes: number of successful escapes.
         start_feasible: whether the (clipped) starting point was feasible.
         history: the objective at the base point after each cycle (``len(history) == cycles``).
         message: why the search stopped.
+        status: ``"converged"`` (every step below the tolerance), ``"budget"``
+            (``max_evaluations`` reached) or ``"failed"`` (no feasible point found).
     """
 
     x: np.ndarray
@@ -112,6 +108,7 @@ class HookeJeevesResult:
     history: list[float] = field(default_factory=list)
     message: str = ""
     objective_evaluations: int = 0
+    status: str = "converged"
 
 
 class _Value(NamedTuple):
@@ -595,6 +592,7 @@ def hooke_jeeves(objective: Callable[[np.ndarray], float], x0, *,
     escapes = 0
     start_feasible = False
     message = ""
+    status = "converged"
     try:
         base = state.clip(x_start)
         value = state.evaluate(base)
@@ -603,6 +601,7 @@ def hooke_jeeves(objective: Callable[[np.ndarray], float], x0, *,
             base, value, _ = state.search(base, value, steps, accelerate=False, order=order,
                                           record=True, stop_when_feasible=True)
         if value.violation > 0.0:
+            status = "failed"
             message = (f"no feasible point found: the starting-point search converged at "
                        f"violation {value.violation:.6g} (steps below tolerance {tolerance:g}); "
                        f"try another starting point")
@@ -657,12 +656,13 @@ def hooke_jeeves(objective: Callable[[np.ndarray], float], x0, *,
         where = "at a feasible point" if value.violation == 0.0 else \
             f"before a feasible point was found (violation {value.violation:.6g})"
         message = f"stopped: max_evaluations = {max_evaluations} reached {where}"
+        status = "budget"
 
     return HookeJeevesResult(
         x=np.array(base, dtype=float), fun=float(value.fun), feasible=value.violation == 0.0,
         violation=float(value.violation), cycles=state.cycles, evaluations=state.evaluations,
         escapes=escapes, start_feasible=start_feasible, history=list(state.history),
-        message=message, objective_evaluations=state.objective_evaluations)
+        message=message, objective_evaluations=state.objective_evaluations, status=status)
 
 
 # ------------------------------------------------------------------------------ the method
@@ -696,4 +696,4 @@ def run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
     return Outcome(res.x, bool(res.feasible), cycles=res.cycles, evaluations=res.evaluations,
                    escapes=res.escapes, start_feasible=res.start_feasible,
                    hooke_jeeves_total=float(np.sum(res.x)) if res.feasible else None,
-                   message=res.message)
+                   message=res.message, status=res.status)

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from .hooke_jeeves import run as run_hooke_jeeves
-from .registry import Outcome, register
+from .registry import Outcome, register, run_record
 from .settings import Settings
 from .size import check_size
 from .slsqp import refine
@@ -26,4 +26,7 @@ def run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
     out = run_hooke_jeeves(ev, h0, lower, settings)
     if not out.feasible:
         return out
-    return refine(ev, out.h, lower, out)
+    first = run_record("hooke-jeeves", out)   # the answer's status is SLSQP's; this one listed
+    out = refine(ev, out.h, lower, out)
+    out.runs.append(first)
+    return out

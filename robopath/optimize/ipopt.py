@@ -41,11 +41,11 @@ import numpy as np
 from .. import interrupt as _interrupt
 from ..exceptions import OptimizerError
 from .hooke_jeeves import run as run_hooke_jeeves
-from .registry import Outcome, register
+from .registry import Outcome, register, run_record
 from .scaling import make_feasible, scale_evaluated
 from .settings import Settings
 from .size import MAX_INTERVALS as SLSQP_MAX_INTERVALS
-from .slsqp import refine
+from .slsqp import NO_FEASIBLE_START, refine
 
 __all__ = ["solve", "run", "tighten"]
 
@@ -350,28 +350,48 @@ ITERATIONS_PER_START = 300
 
 
 @register("ipopt", rank=40)
-def run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
+def run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings,
+        fallback: bool = False) -> Outcome:
     """IPOPT on the sparse programme, from the initial intervals scaled to the feasible
-    boundary (the pattern search's starting point where no uniform scale works)."""
+    boundary.
+
+    Args:
+        ev, h0, lower, settings: as every method's.
+        fallback: ``auto``'s: the pattern search's starting point where no uniform scale
+            works, and SLSQP from IPOPT's best point where IPOPT converges from no start
+            (both said in the message). Without, IPOPT reports its own failure (status
+            ``failed`` or ``budget``).
+    """
     with _running():
-        return _run(ev, h0, lower, settings)
+        return _run(ev, h0, lower, settings, fallback)
 
 
-def _run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
+#: IPOPT's return statuses that mean a budget ran out (not a failure of the method).
+BUDGET_STATUSES = ("Maximum_Iterations_Exceeded", "Maximum_CpuTime_Exceeded",
+                   "Maximum_WallTime_Exceeded")
+
+
+def _run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings,
+         fallback: bool) -> Outcome:
     from .programme import SparseTiming
 
     scaled = scale_evaluated(ev, np.maximum(h0, lower))
     prefix = ""
+    runs = []
     if scaled is None:
+        if not fallback:
+            return Outcome(np.maximum(h0, lower), False, status="failed",
+                           message=NO_FEASIBLE_START.format(method="ipopt"))
         # No uniform time scale helps (a geometric constraint: the clearance): the pattern
         # search's starting-point algorithm, then IPOPT from its result.
         outcome = run_hooke_jeeves(ev, h0, lower, settings)
         outcome.extra["ran"] = "hooke-jeeves+ipopt"
         if not outcome.feasible:
             return outcome
+        runs.append(run_record("hooke-jeeves", outcome))
         start = np.asarray(outcome.h, dtype=float)
-        prefix = ("no uniform time scale up to 1000x makes the start feasible; started from the "
-                  "pattern search's result: " + outcome.message + "; ")
+        prefix = ("no uniform time scale up to 1000x makes the start feasible; auto started "
+                  "from the pattern search's result: " + outcome.message + "; ")
     else:
         start = scaled[0]
         outcome = Outcome(start)
@@ -396,14 +416,24 @@ def _run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
             break
     # The best of the starts tried (the last one need not be).
     h, res = min(finished, key=lambda f: float(np.sum(f[0])))
-    if not converged and len(h) <= SLSQP_FALLBACK_UP_TO:
-        # IPOPT did not converge from any start: SLSQP from the best point it reached.
+    statuses = [r["status"] for _, r in finished]
+    status = "converged" if converged else \
+        "budget" if all(st in BUDGET_STATUSES for st in statuses) else "failed"
+    if not converged and np.array_equal(h, start):
+        tried.append("the result is the scaled start, not an optimum")
+    if not converged and fallback and len(h) <= SLSQP_FALLBACK_UP_TO:
+        # auto: IPOPT did not converge from any start: SLSQP from the best point it reached.
         report(h)
         again = refine(ev, h, lower, Outcome(h))
-        tried.append(f"then SLSQP from the best: {again.message}")
+        tried.append(f"auto then ran SLSQP from the best: {again.message}")
+        ipopt_run = Outcome(h, True, status=status, message="; ".join(tried[:-1]))
         if np.sum(again.h) < np.sum(h):
             h = np.asarray(again.h, dtype=float)
             outcome.extra["ran"] = outcome.extra.get("ran", "ipopt") + "+slsqp"
+            runs.append(run_record("ipopt", ipopt_run))
+            status = again.status
+        else:
+            runs.append(run_record("slsqp", again))
     tightened: list[str] = []
     for _ in range(MAX_RESOLVES):
         # A limit the stretch could not mend (module docstring): tighten its rows, again.
@@ -428,6 +458,8 @@ def _run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
         (f" (derivatives: {notes})" if notes else "")
     outcome.h = h
     outcome.feasible = True
+    outcome.status = status
+    outcome.runs = runs
     return outcome
 
 

@@ -20,7 +20,12 @@ import numpy as np
 from .. import interrupt as _interrupt
 
 
-__all__ = ["Outcome", "register", "get", "method_names"]
+__all__ = ["Outcome", "register", "get", "method_names", "STATUSES", "run_record"]
+
+#: ``optimizer.status``: the optimiser met its own convergence test; it ran out of a budget
+#: (iterations, evaluations or ``optimizer.time_limit``: the best point found, not a proven
+#: optimum); it failed (the solver's reason in ``message``); or the run was interrupted.
+STATUSES = ("converged", "budget", "failed", "interrupted")
 
 
 @dataclass
@@ -34,6 +39,9 @@ class Outcome:
         start_feasible: whether the initial intervals were feasible.
         hooke_jeeves_total: T reached by the pattern search [s], for the hybrid.
         message: why it stopped.
+        status: one of :data:`STATUSES`, of the run that produced ``h``.
+        runs: the other runs of a composite method (the pattern search before SLSQP, a
+            fallback), each :func:`run_record`, in order.
     """
 
     h: np.ndarray
@@ -46,6 +54,16 @@ class Outcome:
     hooke_jeeves_total: float | None = None
     message: str = ""
     extra: dict = field(default_factory=dict)
+    status: str = "converged"
+    runs: list = field(default_factory=list)
+
+
+def run_record(method: str, outcome: Outcome, **more) -> dict:
+    """One run of a composite optimisation, for ``optimizer.runs``: its method, status,
+    message, T [s] (None where infeasible) and any ``more`` fields (a round, a start)."""
+    total = float(np.sum(outcome.h)) if outcome.feasible else None
+    return {**more, "method": method, "status": outcome.status, "total_time": total,
+            "message": outcome.message}
 
 
 Method = Callable[..., Outcome]
@@ -60,14 +78,35 @@ def register(name: str, rank: int = 100) -> Callable[[Method], Method]:
 
     def deco(fn: Method) -> Method:
         @functools.wraps(fn)
-        def run(evaluator, *args, **kwargs) -> Outcome:
+        def run(evaluator, h0, lower, settings, **kwargs) -> Outcome:
             # The progress display says which method runs (the hybrid's, auto's, in turn).
             _interrupt.doing(method=name, knots=len(evaluator.knots))
-            return fn(evaluator, *args, **kwargs)
+            with _interrupt.time_limit(getattr(settings, "time_limit", None)) as limit:
+                try:
+                    out = fn(evaluator, h0, lower, settings, **kwargs)
+                except _interrupt.TimeLimitReached:
+                    if limit is None:     # pragma: no cover - raised only under a limit
+                        raise
+                    out = _out_of_time(limit, np.maximum(np.asarray(h0, dtype=float), lower))
+            if out.status not in STATUSES:   # pragma: no cover - a method's own bug
+                raise ValueError(f"optimizer {name}: status {out.status!r} not in {STATUSES}")
+            return out
 
         _REGISTRY[name] = run
         return run
     return deco
+
+
+def _out_of_time(limit, start: np.ndarray) -> Outcome:
+    """The outcome of a run stopped by ``optimizer.time_limit``: the best feasible point
+    reported within it, or (none) the start, infeasible."""
+    seconds = f"optimizer.time_limit = {limit.seconds:g} s"
+    if limit.best is not None:
+        return Outcome(np.asarray(limit.best, dtype=float), True, status="budget",
+                       message=f"stopped: {seconds} reached; the best feasible point found by "
+                               "then (not a proven optimum)")
+    return Outcome(start, False, status="budget",
+                   message=f"stopped: {seconds} reached before a feasible point was found")
 
 
 def get(name: str) -> Method:

@@ -48,6 +48,9 @@ class Settings:
         starts: multi-start count: the initial intervals, then starts - 1 random variations of
             them (seeded by ``seed``); the best result is kept.
         seed: the random seed of the extra starts.
+        time_limit: the optimisation's wall-time budget [s] (None: none): a run still going
+            then stops with status ``"budget"`` and the best feasible point it has found; it
+            bounds each optimiser run, and a plan's knot-selection rounds and starts together.
     """
 
     method: str = _option("auto", "method")
@@ -60,6 +63,7 @@ class Settings:
     goal: float | None = _option(None, "number", positive=True)
     starts: int = _option(1, "integer", minimum=1, maximum=1000)
     seed: int = _option(0, "integer", minimum=0)
+    time_limit: float | None = _option(None, "number", positive=True)
 
 
 #: The options' names, in the table's order (the config's keys, the planner's keywords).

@@ -22,7 +22,7 @@ from typing import Callable
 import numpy as np
 
 from .hooke_jeeves import run as run_hooke_jeeves
-from .registry import Outcome, register
+from .registry import Outcome, register, run_record
 from .scaling import make_feasible, scale_evaluated
 from .settings import Settings
 from .size import check_memory, check_size
@@ -254,6 +254,8 @@ def refine(ev, start: np.ndarray, lower: np.ndarray, outcome: Outcome) -> Outcom
 
     SLSQP ends on the boundary of its sampled constraints: its result is made feasible for the
     optimisers' own evaluation by a uniform stretch of at most 1 %, else the start is kept.
+    The outcome's status is SLSQP's: ``converged`` (its success flag), ``budget`` (its
+    iteration limit) or ``failed`` (its message; a kept start is said to be one).
     """
     exact = exact_margins(ev)
     check_memory(exact.rows, len(start))
@@ -270,28 +272,55 @@ def refine(ev, start: np.ndarray, lower: np.ndarray, outcome: Outcome) -> Outcom
     g = slsqp(None, start, lower, progress=progress, jacobian=exact)
     outcome.iterations = g.iterations
     outcome.evaluations = (outcome.evaluations or 0) + g.evaluations
-    outcome.message = (outcome.message + "; " if outcome.message else "") + f"SLSQP: {g.message}"
     outcome.h = make_feasible(ev, start, g.x)
     outcome.feasible = True
+    outcome.status = "converged" if g.success else \
+        "budget" if "iteration limit" in g.message.lower() else "failed"
+    said = f"SLSQP: {g.message}"
+    if outcome.status != "converged" and np.array_equal(outcome.h, start):
+        said += " (the result is its start point, not an optimum)"
+    outcome.message = (outcome.message + "; " if outcome.message else "") + said
     return outcome
 
 
+#: What an explicitly requested SLSQP (or IPOPT) says where no uniform time scale makes its
+#: start feasible: it needs one, and it does not silently run another method to find one.
+NO_FEASIBLE_START = ("no uniform time scale up to 1000x makes the initial intervals feasible "
+                     "(a limit on the path's geometry, such as the clearance, or one no timing "
+                     "meets); {method} needs a feasible start: give feasible "
+                     "optimizer.initial intervals, or use method = \"auto\" or "
+                     "\"hooke-jeeves+{method}\", whose pattern search looks for one")
+
+
 @register("slsqp", rank=20)
-def run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings) -> Outcome:
-    """SLSQP from the initial intervals scaled to the feasible boundary."""
+def run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings,
+        fallback: bool = False) -> Outcome:
+    """SLSQP from the initial intervals scaled to the feasible boundary.
+
+    Args:
+        ev, h0, lower, settings: as every method's.
+        fallback: where no uniform scale makes the start feasible, run the pattern search's
+            starting-point algorithm first (``auto`` does, saying so); without, the outcome is
+            the start, infeasible, with status ``failed``.
+    """
     check_size(len(h0), "slsqp")
-    scaled = scale_evaluated(ev, np.maximum(h0, lower))
+    start = np.maximum(h0, lower)
+    scaled = scale_evaluated(ev, start)
     if scaled is None:
+        if not fallback:
+            return Outcome(start, False, status="failed",
+                           message=NO_FEASIBLE_START.format(method="slsqp"))
         # No uniform time scale helps (a geometric constraint: the clearance; scaling time
         # leaves the path in joint space as it is): the pattern search's starting-point
         # algorithm moves the intervals one by one instead, and SLSQP refines its result.
         out = run_hooke_jeeves(ev, h0, lower, settings)
-        out.message = ("no uniform time scale up to 1000x makes the start feasible; started "
-                       "from the pattern search's result: " + out.message)
+        first = run_record("hooke-jeeves", out)
+        out.message = ("no uniform time scale up to 1000x makes the start feasible; auto "
+                       "started from the pattern search's result: " + out.message)
         out.extra["ran"] = "hooke-jeeves+slsqp"
         if not out.feasible:
             return out
-        return refine(ev, out.h, lower, out)
+        out = refine(ev, out.h, lower, out)
+        out.runs.append(first)
+        return out
     return refine(ev, scaled[0], lower, Outcome(scaled[0]))
-
-

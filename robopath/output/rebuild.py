@@ -116,6 +116,16 @@ def load_result(path: str | Path) -> dict[str, Any]:
             or not isinstance(cl.get("obstacle"), (str, int))):
         raise bad("clearance", "expected {min, link, obstacle, time} (m, link name, obstacle "
                   "name or index, s)")
+    opt = data.get("optimizer")
+    if opt is not None:
+        from ..optimize.registry import STATUSES
+
+        if not isinstance(opt, dict):
+            raise bad("optimizer", "expected an object (method, status, message, ...) or null")
+        if "status" in opt and opt["status"] not in STATUSES:
+            raise ConfigError(f"{path}: optimizer.status: {_short(opt['status'])} is not one of "
+                              f"{', '.join(STATUSES)}", opt["status"], field="optimizer.status",
+                              file=str(path))
     if data.get("obstacles") is not None:
         from ..config import validate_obstacles
 

@@ -36,11 +36,14 @@ def _cell(x: float | None, digits: int = 3) -> str:
     return f"{x:.{digits}f}"
 
 
-def summary_rows(result: "PlanResult") -> tuple[list[str], list[str], list[list[str]]]:
+def summary_rows(result: "PlanResult", warning: bool = True
+                 ) -> tuple[list[str], list[str], list[list[str]]]:
     """The summary's heading lines, the table's header and its rows (text cells, user units).
 
     Args:
         result: the result.
+        warning: include the optimiser's warning line (a status other than converged; the
+            command line prints it on stderr instead).
 
     Returns:
         ``(lines, header, rows)``.
@@ -51,7 +54,9 @@ def summary_rows(result: "PlanResult") -> tuple[list[str], list[str], list[list[
     if opt is not None:
         extra = f", {opt.cycles} cycles" if opt.cycles else ""
         lines.append(f"optimizer: {opt.method}{extra}, {opt.evaluations or 0} evaluations, "
-                     f"{opt.seconds:.3f} s")
+                     f"{opt.seconds:.3f} s, {opt.status}")
+        if warning and opt.warning():
+            lines.append(f"warning: {opt.warning()}")
     # Every digit (the shortest text that reads back as the same float), comma-separated
     # without spaces: the line's value pastes into ``robopath check --intervals`` as one word
     # and checks the very trajectory planned (rounded intervals may exceed a limit they hold).
@@ -86,9 +91,10 @@ def format_table(header: list[str], rows: list[list[str]]) -> str:
                      [line(r) for r in rows])
 
 
-def result_table(result: "PlanResult") -> str:
-    """The summary as text: what ``robopath plan`` prints and :meth:`PlanResult.show` shows."""
-    lines, header, rows = summary_rows(result)
+def result_table(result: "PlanResult", warning: bool = True) -> str:
+    """The summary as text: what ``robopath plan`` prints and :meth:`PlanResult.show` shows
+    (``warning``: see :func:`summary_rows`)."""
+    lines, header, rows = summary_rows(result, warning)
     return "\n".join(lines + [format_table(header, rows)])
 
 
