@@ -341,10 +341,11 @@ class ConfigReader:
                         for j, c in enumerate(p)])
         return out
 
-    def joint_limits(self, name: str, value: Any, must_allow_zero: bool = False
+    def joint_limits(self, name: str, value: Any, family: Any = None
                      ) -> list[tuple[float, float] | None]:
         """A ``[[lower, upper], ...]`` entry, one pair (or [] for none) per planned joint;
-        ``must_allow_zero``: each range must contain 0 (the trajectory starts at rest)."""
+        each pair passes ``family``'s :meth:`~robopath.constraints.family.Family.limit_problem`
+        (lower below upper; zero inside where the family needs it)."""
         shape = "[[lower, upper], [lower, upper], ...] (one pair per planned joint)"
         if not isinstance(value, list) or not value:
             raise self.fail(name, f"expected {shape}, got {value!r}", value)
@@ -358,13 +359,10 @@ class ConfigReader:
                 raise self.fail(label, f"expected [lower, upper] for joint {j + 1}, got {pair!r}",
                                 pair)
             lower, upper = (self.number(label, v) for v in pair)
-            if lower >= upper:
-                raise self.fail(label, f"lower {lower:g} must be below upper {upper:g}", pair)
-            key = name.split(".")[-1]
-            if must_allow_zero and not (lower < 0 < upper):
-                raise self.fail(label, f"a {key} limit must allow zero (lower < 0 < upper): "
-                                f"got [{lower:g}, {upper:g}]; a zero {key} limit would forbid "
-                                "any motion", pair)
+            problem = family.limit_problem(lower, upper) if family is not None else \
+                None if lower < upper else f"lower {lower:g} must be below upper {upper:g}"
+            if problem:
+                raise self.fail(label, problem, pair)
             out.append((lower, upper))
         return out
 

@@ -25,6 +25,7 @@ import numpy as np
 
 from .config import Config, ConfigReader, fixed_knots_refusal
 from .constraints import Evaluation, Limits, families, interval_lower_bounds
+from .feasibility import prove_feasible_knots
 from .curves import make_curve
 from .exceptions import ConfigError
 from .knots import INITIAL_KNOTS, orientation_knots, plan_within_deviation
@@ -37,6 +38,11 @@ from .robot import RobotModel, build_robot
 
 __all__ = ["Problem", "build_problem", "plan", "plan_on_knots", "resolve_settings", "check",
            "limits_from_config", "interrupted_result"]
+
+
+#: The shortest knot interval robopath plans [s] (the optimisers' lower bound where eq. 4.17
+#: gives less; a result with intervals at it says so in a note).
+INTERVAL_FLOOR = 1e-3
 
 
 def limits_from_config(config: Config, robot: RobotModel, scara_limits: dict | None = None
@@ -54,16 +60,20 @@ def limits_from_config(config: Config, robot: RobotModel, scara_limits: dict | N
     values: dict[str, object] = {}
     urdf = robot.urdf_limits() if lc.from_urdf else None
     n = robot.n_joints
+    source = f"{config.source or 'config'}"
     for fam in families():
         given = lc[fam.name]
+        where = f"{source}: limits.{fam.name}"
         if given is None and scara_limits is not None and fam.scara_dat:
-            # The file's limits pass the same checks as a config's (lower < upper; velocity,
-            # acceleration and jerk limits must allow zero).
-            rd = ConfigReader(config.robot.scara_dat)
+            # The file's limits pass the same checks as a config's, in the same words after
+            # the location (its line).
             raw = scara_limits[fam.name]
-            what = f"SCARA.DAT {fam.label} limit{'s' if fam.per_joint else ''}"
-            given = fam.parse_limit(rd, what, [list(p) for p in raw]
-                                    if fam.limit_kind == "pairs" else raw)
+            where = f"{scara_limits['source']}: line {scara_limits['lines'][fam.name]}"
+            _check_limit(fam, raw if fam.limit_kind == "pairs" else [(None, raw)],
+                         robot.joint_units, where, ", joint {j}")
+            rd = ConfigReader(config.robot.scara_dat)
+            given = fam.parse_limit(rd, f"SCARA.DAT {fam.label} limits",
+                                    [list(p) for p in raw] if fam.limit_kind == "pairs" else raw)
         if given is not None and fam.limit_kind == "pairs" and len(given) != n:
             raise ConfigError(
                 f"{config.source or 'config'}: limits.{fam.name}: {len(given)} pair(s) given, "
@@ -72,14 +82,50 @@ def limits_from_config(config: Config, robot: RobotModel, scara_limits: dict | N
                 field=f"limits.{fam.name}", file=None if config.source is None else
                 str(config.source))
         if given is not None:
+            if fam.limit_kind == "pairs":
+                _check_limit(fam, given, robot.joint_units, where, "[{i}]")
             values[fam.name] = fam.si_limit(given, robot.joint_units)
         elif urdf is not None and fam.from_urdf and fam.name in urdf:
             values[fam.name] = tuple(urdf[fam.name])
+            user = [None if b is None else tuple(float(v) for v in fam.to_user(np.asarray(b), u))
+                    for b, u in zip(values[fam.name], robot.joint_units)]
+            _check_limit(fam, user, robot.joint_units,
+                         f"{robot.urdf_path or 'URDF'}: joint", " {name} <limit>",
+                         robot.joint_names, suffix="; set limits." + fam.name + " instead")
         elif fam.limit_kind == "pairs":
             values[fam.name] = (None,) * n
     return Limits(**values)
 
 
+
+
+def _check_limit(fam, pairs, joint_units, where: str, joint: str, names=None,
+                 suffix: str = "") -> None:
+    """Refuse a limit no timing meets or no arm has (:meth:`Family.limit_problem`), from any
+    source, in the same words after its location.
+
+    Args:
+        fam: the family.
+        pairs: per joint ``(lower, upper)`` or None (a tip quantity: one pair), user units.
+        joint_units: per joint ``"deg"`` or ``"m"``.
+        where: the location: ``FILE: limits.velocity``, ``FILE: line 5``, ``URDF: joint``.
+        joint: appended per joint: ``{i}`` (0-based), ``{j}`` (1-based) and ``{name}``.
+        names: the joints' names (for ``{name}``).
+        suffix: appended to the message.
+
+    Raises:
+        ConfigError: the first unsound limit.
+    """
+    for i, pair in enumerate(pairs):
+        if pair is None:
+            continue
+        unit = joint_units[i] if fam.per_joint and i < len(joint_units) else None
+        problem = fam.limit_problem(pair[0], pair[1], unit)
+        if problem:
+            at = joint.format(i=i, j=i + 1, name=names[i] if names else "") if fam.per_joint \
+                else ""
+            raise ConfigError(f"{where}{at}: {problem}{suffix}", list(pair),
+                              field=where.split(": ", 1)[-1] + (at.format() if at else ""))
 
 
 def _robot(config: Config):
@@ -233,12 +279,12 @@ def build_problem(config: Config, knot_params: np.ndarray | None = None) -> Prob
         _attach_obstacles(config, robot, joint_knots, knots, limits)
     elif config.limits.clearance is not None:
         notes.append("limits.clearance is set but there are no [[obstacles]]: nothing to clear")
-    lower = interval_lower_bounds(joint_knots, limits)
+    lower = interval_lower_bounds(joint_knots, limits, floor=INTERVAL_FLOOR)
     if pc.boundary == "rest":
         # The virtual knots split the first and last spans: each half keeps the 1 ms floor
         # only (eq. 4.17 bounds a span by its own displacement, which is not known before).
-        lower = np.concatenate([[1e-3, 1e-3], lower[1:-1], [1e-3, 1e-3]]) if len(lower) > 1 \
-            else np.full(3, 1e-3)
+        lower = np.concatenate([[INTERVAL_FLOOR] * 2, lower[1:-1], [INTERVAL_FLOOR] * 2]) \
+            if len(lower) > 1 else np.full(3, INTERVAL_FLOOR)
     problem = Problem(config.title, robot, curve, np.asarray(knots, dtype=float), joint_knots,
                       limits, lower, config.evaluation.samples_per_span,
                       config.evaluation.recheck_samples_per_span, config,
@@ -374,6 +420,7 @@ def plan_on_knots(problem: Problem, settings: Settings) -> PlanResult:
     method = settings.method
     h0 = problem.intervals(settings.initial)
     _refuse_degenerate(problem)
+    prove_feasible_knots(problem)     # what the knots alone rule out: before any evaluation
     if settings.starts > 1:
         return _multi_start(problem, settings, h0)
     if settings.max_evaluations is None:     # scaled with n; 20000 for the thesis
@@ -405,7 +452,20 @@ def plan_on_knots(problem: Problem, settings: Settings) -> PlanResult:
             _, final2 = _recheck(problem, np.asarray(again.h, dtype=float))
             if final2.feasible:
                 final = final2
-    return PlanResult.from_evaluation(problem, final, optimizer=info)
+    result = PlanResult.from_evaluation(problem, final, optimizer=info)
+    _note_floor(result, problem)
+    return result
+
+
+def _note_floor(result: PlanResult, problem: Problem) -> None:
+    """Say where intervals sit at the 1 ms floor on an interval (eq. 4.17's lower bounds never
+    go below it): the limits would allow a faster motion than robopath plans."""
+    h = np.asarray(result.intervals, dtype=float)
+    at = int(np.sum(h <= INTERVAL_FLOOR * (1 + 1e-9)))
+    if at and result.feasible:
+        result.notes.append(
+            f"{at} of {len(h)} knot intervals are at robopath's 1 ms floor on an interval "
+            f"({INTERVAL_FLOOR:g} s): the limits would allow a faster motion than planned")
 
 
 #: Run a multi-start's starts in parallel worker processes. The command line turns it on; from

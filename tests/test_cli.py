@@ -140,7 +140,7 @@ def test_unknown_key_suggests_nearest(capsys, tmp_path):
 @pytest.mark.parametrize("field,value,expected", [
     ("velocity", [[-200, 200]], "limits.velocity"),                       # one joint only
     ("velocity", [[200, -200], [-150, 150]], "lower 200 must be below upper -200"),
-    ("jerk", [[0, 60], [-60, 60]], "a zero jerk limit"),
+    ("jerk", [[0, 60], [-60, 60]], "a jerk limit must allow zero (lower < 0 < upper)"),
     ("velocity", [[-200, 0], [-150, 150]], "velocity limit must allow zero"),
     ("acceleration", [[-90, 90], [-70, "fast"]], "expected a number"),
     ("torque", [[-20, 20, 5], [-10, 10]], "expected [lower, upper] for joint 1"),
@@ -239,14 +239,26 @@ def test_output_folder_that_is_a_file(capsys, tmp_path):
 
 
 def test_infeasible_plan_exits_3_and_lists_violations(capsys, tmp_path):
-    # A position limit the knots themselves break: nothing can be feasible.
+    # The SCARA in a vertical plane: holding it at knot 1 takes 23.6 N m of joint 1, beyond
+    # its 20 N m (clamped ends: not provable from the knots, so the plan runs). SLSQP asked
+    # for by name finds no feasible start (no uniform time scale helps against gravity).
+    data = make_config(EX1_POINTS, curve="bezier")
+    data["robot"]["gravity"] = [0, -9.81, 0]
+    code, _, err = run(capsys, "plan", write_toml(tmp_path, toml_from_dict(data)),
+                       "--optimizer", "slsqp", "--json", tmp_path / "r.json")
+    assert code == 3
+    assert "torque of joint1" in err and "upper limit 20 N m" in err
+    assert json.loads((tmp_path / "r.json").read_text())["feasible"] is False
+
+
+def test_knots_outside_the_position_limits_are_exit_2_before_any_plan(capsys, tmp_path):
     data = make_config(EX1_POINTS, curve="bezier")
     data["limits"]["position"] = [[-240, 100], [-270, 270]]
     code, _, err = run(capsys, "plan", write_toml(tmp_path, toml_from_dict(data)),
                        "--optimizer", "slsqp", "--json", tmp_path / "r.json")
-    assert code == 3
-    assert "position of joint1" in err and "upper limit 100" in err
-    assert json.loads((tmp_path / "r.json").read_text())["feasible"] is False
+    assert code == 2
+    assert ": knot 1: joint joint1 at 128.6" in err and "position limit [-240, 100] deg" in err
+    assert not (tmp_path / "r.json").exists()
 
 
 def test_debug_shows_traceback(capsys, tmp_path):

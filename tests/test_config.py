@@ -114,7 +114,6 @@ def test_scara_dat_payload_line(tmp_path):
     (lambda lines: lines[:8], "needs 9 lines"),
     (lambda lines: lines[:2] + ["3.38, x, 0"] + lines[3:], "line 3: 'x' is not a number"),
     (lambda lines: lines[:4] + ["-200, 200, -150"] + lines[5:], "line 5 (velocity limits"),
-    (lambda lines: lines[:6] + ["60, -60, -60, 60"] + lines[7:], "line 7: min 60 must be below"),
     (lambda lines: ["0, 0.5"] + lines[1:], "line 1: link lengths must be > 0"),
 ])
 def test_bad_scara_dat(tmp_path, edit, message):

@@ -36,6 +36,7 @@ LAYERS: dict[str, int] = {
     "robopath.reproduce": 7, "robopath.sweep": 7, "robopath.compare": 7,
     "robopath.output": 6,
     "robopath.knots": 5, "robopath.planner": 5, "robopath.problems": 5,
+    "robopath.feasibility": 5,
     "robopath.config": 4, "robopath.results": 4, "robopath.deviation": 4,
     "robopath.sampling": 4,
     "robopath.optimize": 3,

@@ -15,6 +15,8 @@ class Acceleration(ExactFamily):
     """Joint acceleration [rad/s^2, m/s^2]."""
 
     name = "acceleration"
+
+    magnitudes = {"deg": (1e-3, 1e8), "m": (1e-5, 1e6)}
     order = 30
     dimension = derivative(2)
     time_power = 2

@@ -96,6 +96,8 @@ class Clearance(SampledFamily):
     """The least distance between the arm and the obstacles [m] (lower limit only)."""
 
     name = "clearance"
+
+    magnitudes = {"*": (0.0, 1e3)}
     order = 80
     dimension = fixed("m")
     time_power = 0

@@ -148,6 +148,10 @@ class Family:
         refine_within: refine its sampled extremes within this of the limit [its SI unit].
         reported_unlimited: evaluated and reported even where not limited (the joint
             quantities, torque, tip acceleration); else only where limited.
+        magnitudes: the least and the largest magnitude of a non-zero limit, in user units,
+            per joint kind (``"deg"``: revolute, ``"m"``: prismatic; ``"*"``: a tip quantity):
+            physical values only (a velocity limit of 1e-12 deg/s would ask for 1e14 s, one of
+            1e308 for intervals below any clock's). None: no range.
     """
 
     name: ClassVar[str]
@@ -170,6 +174,7 @@ class Family:
     margin_scale: ClassVar[float] = 0.0
     refine_within: ClassVar[float] = 0.0
     reported_unlimited: ClassVar[bool] = True
+    magnitudes: ClassVar[dict[str, tuple[float, float]] | None] = None
 
     # ------------------------------------------------------------------ units
     def unit(self, joint_units: str = "deg", system: str = "user") -> str:
@@ -188,6 +193,43 @@ class Family:
         return f"{who} [{self.unit(joint_units, system)}]"
 
     # ------------------------------------------------------------------ limits
+    def limit_problem(self, lower: float | None, upper: float | None,
+                      joint_unit: str | None = None) -> str | None:
+        """What makes a limit impossible or unphysical, in the words every source prints after
+        its location (a config key, a SCARA.DAT line, a URDF joint); None if it is sound.
+
+        Args:
+            lower, upper: the limit in user units (None: that side not limited; a tip
+                quantity's magnitude is ``upper``, the clearance's ``lower``).
+            joint_unit: ``"deg"`` or ``"m"`` (the joint's kind): the magnitudes are checked
+                against :attr:`magnitudes` (None: not checked).
+        """
+        what = f"a {self.label} limit"
+        if lower is not None and upper is not None and not lower < upper:
+            return f"lower {lower:g} must be below upper {upper:g}"
+        if self.must_allow_zero and not ((lower is None or lower < 0) and
+                                         (upper is None or upper > 0)):
+            return (f"{what} must allow zero (lower < 0 < upper): got [{lower:g}, {upper:g}]; "
+                    "the arm is at rest where the path starts and ends, so no timing meets it")
+        if self.limit_kind == "upper" and upper is not None and upper <= 0:
+            return f"{what} must be > 0: got {upper:g}; no motion meets it"
+        if self.limit_kind == "lower" and lower is not None and lower < 0:
+            return f"{what} must be >= 0: got {lower:g}"
+        ranges = self.magnitudes or {}
+        key = "*" if not self.per_joint else joint_unit
+        if key not in ranges:
+            return None
+        floor, ceiling = ranges[key]
+        unit = self.unit(joint_unit or "deg")
+        for v in (lower, upper):
+            if v is None or v == 0.0:
+                continue
+            if abs(v) < floor or abs(v) > ceiling:
+                side = "below the floor" if abs(v) < floor else "above the ceiling"
+                return (f"{what} of {v:g} {unit} is {side} of physical values (robopath takes "
+                        f"magnitudes from {floor:g} to {ceiling:g} {unit})")
+        return None
+
     def parse_limit(self, reader: Any, field: str, value: Any) -> Any:
         """Validate a ``[limits]`` entry in user units (the config's reader reports errors).
 
@@ -195,10 +237,13 @@ class Family:
             A list of ``(lower, upper)`` or None per joint, or one number.
         """
         if self.limit_kind == "pairs":
-            return reader.joint_limits(field, value, must_allow_zero=self.must_allow_zero)
-        if self.limit_kind == "upper":
-            return reader.number(field, value, positive=True)
-        return reader.number(field, value, nonnegative=True)
+            return reader.joint_limits(field, value, family=self)
+        number = reader.number(field, value)
+        problem = self.limit_problem(None, number) if self.limit_kind == "upper" else \
+            self.limit_problem(number, None)
+        if problem:
+            raise reader.fail(field, problem, number)
+        return number
 
     def si_limit(self, value: Any, joint_units: Sequence[str]) -> Any:
         """A parsed ``[limits]`` entry (user units) as the SI entry of :class:`Limits`."""

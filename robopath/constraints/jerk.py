@@ -15,6 +15,8 @@ class Jerk(ExactFamily):
     """Joint jerk [rad/s^3, m/s^3]."""
 
     name = "jerk"
+
+    magnitudes = {"deg": (1e-3, 1e10), "m": (1e-5, 1e8)}
     order = 40
     dimension = derivative(3)
     time_power = 3

@@ -28,6 +28,8 @@ class Position(ExactFamily):
     """Joint position [rad, m]."""
 
     name = "position"
+
+    magnitudes = {"deg": (0.0, 1e6), "m": (0.0, 1e4)}
     order = 10
     dimension = POSITION
     time_power = 0

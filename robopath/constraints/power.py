@@ -26,6 +26,8 @@ class Power(SampledFamily):
     """Joint mechanical power ``tau_j qdot_j`` [W], a [lower, upper] pair per joint."""
 
     name = "power"
+
+    magnitudes = {"deg": (1e-6, 1e9), "m": (1e-6, 1e9)}
     order = 55                      # after torque: a per-joint quantity of the drives
     dimension = fixed("W")
     #: Without gravity torque scales as 1/s^2 and velocity as 1/s under a stretch s.

@@ -15,6 +15,8 @@ class TipAcceleration(SampledFamily):
     """Magnitude of the tip's linear (classical) acceleration [m/s^2]."""
 
     name = "tip_acceleration"
+
+    magnitudes = {"*": (1e-6, 1e6)}
     order = 60
     dimension = fixed("m/s^2")
     time_power = 2

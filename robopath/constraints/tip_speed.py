@@ -15,6 +15,8 @@ class TipSpeed(SampledFamily):
     """Magnitude of the tip's linear velocity, ``|J(q) qdot|`` [m/s] (upper limit only)."""
 
     name = "tip_speed"
+
+    magnitudes = {"*": (1e-6, 1e4)}
     order = 70
     dimension = fixed("m/s")
     time_power = 1

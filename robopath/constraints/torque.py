@@ -13,6 +13,8 @@ class Torque(SampledFamily):
     """Joint torque [N m] (force [N] for a prismatic joint)."""
 
     name = "torque"
+
+    magnitudes = {"deg": (1e-6, 1e7), "m": (1e-6, 1e8)}
     order = 50
     dimension = effort()
     time_power = 2

@@ -18,6 +18,8 @@ class Velocity(ExactFamily):
     """Joint velocity [rad/s, m/s]."""
 
     name = "velocity"
+
+    magnitudes = {"deg": (1e-3, 1e6), "m": (1e-5, 1e4)}
     order = 20
     dimension = derivative(1)
     time_power = 1

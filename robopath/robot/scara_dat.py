@@ -60,6 +60,7 @@ class ScaraDat:
         tip_acceleration: [m/s^2].
         inertias: Izz of links 1 and 2 [kg m^2].
         source: the file.
+        lines: (limit family, line number) of each limit line, for messages.
     """
 
     lengths: tuple[float, float]
@@ -74,15 +75,18 @@ class ScaraDat:
     tip_acceleration: float
     inertias: tuple[float, float] = (0.0039, 0.0039)
     source: Path | None = None
+    lines: tuple[tuple[str, int], ...] = ()
 
     def limits_dict(self) -> dict[str, object]:
-        """The limits in the config's ``[limits]`` form (user units)."""
+        """The limits in the config's ``[limits]`` form (user units), with ``lines`` (the line
+        number of each family's limits, for messages) and ``source`` (the file)."""
         return {"position": [list(p) for p in self.position],
                 "velocity": [list(p) for p in self.velocity],
                 "acceleration": [list(p) for p in self.acceleration],
                 "jerk": [list(p) for p in self.jerk],
                 "torque": [list(p) for p in self.torque],
-                "tip_acceleration": self.tip_acceleration}
+                "tip_acceleration": self.tip_acceleration,
+                "lines": dict(self.lines), "source": self.source}
 
     def urdf(self) -> str:
         """An equivalent URDF (two revolute links about z, massless joints 3 and 4, a tool frame)."""
@@ -166,7 +170,7 @@ def read_scara_dat(path: str | Path) -> ScaraDat:
 
     Raises:
         ConfigError: missing file, wrong number of lines or values, non-numbers, non-finite values,
-            non-positive lengths or masses, a limit whose min is not below its max.
+            non-positive lengths or masses (its limits are checked by the planner).
     """
     path = Path(path)
     try:
@@ -207,18 +211,10 @@ def read_scara_dat(path: str | Path) -> ScaraDat:
     if masses[2] < 0:
         raise ConfigError(f"{path}: line {rows[2][0]}: m3 must be >= 0, got {masses[2]}",
                           masses[2], file=str(path), field=f"line {rows[2][0]}")
-    pairs = []
-    for lineno, values in rows[3:8]:
-        pair = ((values[0], values[1]), (values[2], values[3]))
-        for lo, hi in pair:
-            if lo >= hi:
-                raise ConfigError(f"{path}: line {lineno}: min {lo:g} must be below max {hi:g}",
-                                  (lo, hi), file=str(path), field=f"line {lineno}")
-        pairs.append(pair)
+    # The limits are checked where they become the plan's, by each family in the words a
+    # config's get (robopath.planner.limits_from_config: "FILE: line 5, joint 1: ...").
+    pairs = [((values[0], values[1]), (values[2], values[3])) for _, values in rows[3:8]]
     tip = rows[8][1][0]
-    if tip <= 0:
-        raise ConfigError(f"{path}: line {rows[8][0]}: tip acceleration limit must be > 0, got "
-                          f"{tip:g}", tip, file=str(path), field=f"line {rows[8][0]}")
     inertias = (0.0039, 0.0039)
     if len(rows) == 10:
         lineno, values = rows[9]
@@ -226,5 +222,7 @@ def read_scara_dat(path: str | Path) -> ScaraDat:
             raise ConfigError(f"{path}: line {lineno} (Izz1, Izz2 [kg m^2]) needs two values >= 0",
                               values, file=str(path), field=f"line {lineno}")
         inertias = (values[0], values[1])
+    names = ("position", "velocity", "acceleration", "jerk", "torque", "tip_acceleration")
+    lines = tuple((name, row[0]) for name, row in zip(names, rows[3:9]))
     return ScaraDat((lengths[0], lengths[1]), (centres[0], centres[1]), (masses[0], masses[1]),
-                    masses[2], *pairs, tip, inertias, path)
+                    masses[2], *pairs, tip, inertias, path, lines)
