@@ -28,6 +28,8 @@ from .interrupt import (EXIT_INTERRUPTED, EXIT_TERMINATED, exit_code, leave, sto
 __all__ = ["build_parser", "main"]
 
 EXIT_OK, EXIT_INPUT, EXIT_INFEASIBLE = 0, 2, 3
+#: A sweep finished but some cases failed with an error (infeasible cases are rows).
+EXIT_SOME_FAILED = 4
 
 
 _NUMBER = re.compile(r"[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?")
@@ -551,6 +553,10 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
     path = Path(args.sweep)
     out = Path(args.out) if args.out else path.resolve().parent / f"{path.stem}_sweep"
+    if args.address is not None and args.engine == "dask":
+        from .executor import check_address
+
+        check_address(args.address)       # its shape, before the sweep file is read
     from .output.files import protect_inputs
 
     protect_inputs(path)
@@ -577,6 +583,18 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
               "run the same command again to finish the rest", file=sys.stderr)
         return EXIT_INPUT if report.lost else (EXIT_TERMINATED if report.terminated else
                                                EXIT_INTERRUPTED)
+    failed = [(case, r) for case, r in zip(sweep.cases, report.rows)
+              if r is not None and r.get("error")]
+    if failed:
+        # Every row is written; the cases that failed with an error are listed (exit 4).
+        print(f"robopath: {len(failed)} of {len(sweep.cases)} cases failed with an error:",
+              file=sys.stderr)
+        for case, r in failed[:20]:
+            shown = ", ".join(f"{a.key} = {v!r}" for a, v in zip(sweep.axes, case.values))
+            print(f"  - {safe_text(shown)}: {one_line(r['error'])}", file=sys.stderr)
+        if len(failed) > 20:
+            print(f"  ... and {len(failed) - 20} more (sweep.csv, column error)", file=sys.stderr)
+        return EXIT_SOME_FAILED
     return EXIT_OK
 
 

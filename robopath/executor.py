@@ -123,11 +123,16 @@ def open_executor(engine: str = "local", jobs: int | None = None,
                                                jobs or os.cpu_count() or 1)
                 client = Client(cluster)
             else:
+                check_address(address)
                 try:
-                    client = Client(address, timeout=10)
+                    client = Client(address, timeout=CONNECT_TIMEOUT)
                 except (OSError, TimeoutError) as err:
                     raise ConfigError(f"--address: cannot reach the Dask scheduler at "
                                       f"{address} ({err})", address, field="--address") from None
+                except Exception as err:  # noqa: BLE001 - whatever a non-scheduler answers
+                    raise ConfigError(f"--address: {address} is not a Dask scheduler (its "
+                                      f"answer: {type(err).__name__}: {_short(err)})", address,
+                                      field="--address") from None
             executor = client.get_executor(pure=False)
             try:
                 yield executor
@@ -145,6 +150,35 @@ def open_executor(engine: str = "local", jobs: int | None = None,
                     cluster.close()
                 finally:
                     _stop_forkserver()
+
+
+#: How long ``--address`` may take to answer as a Dask scheduler [s] (then exit 2).
+CONNECT_TIMEOUT = 10.0
+
+
+def check_address(address: str) -> None:
+    """Refuse an ``--address`` that is not ``tcp://HOST:PORT`` (or ``tls://``) before any
+    connection is tried.
+
+    Raises:
+        ConfigError: (field ``--address``) another scheme, no host, or no port in 1-65535.
+    """
+    from urllib.parse import urlsplit
+
+    shape = "expected tcp://HOST:PORT (or tls://HOST:PORT), e.g. tcp://127.0.0.1:8786"
+    try:
+        parts = urlsplit(address)
+        port = parts.port
+    except ValueError:      # a port out of range or not a number
+        parts, port = None, None
+    if parts is None or parts.scheme not in ("tcp", "tls") or not parts.hostname or \
+            port is None or not 1 <= port <= 65535 or parts.path not in ("", "/"):
+        raise ConfigError(f"--address: {address!r}: {shape}", address, field="--address")
+
+
+def _short(err: BaseException, limit: int = 160) -> str:
+    text = " ".join(str(err).split())
+    return text if len(text) <= limit else text[:limit - 3] + "..."
 
 
 def _own_cluster_class(local_cluster: type) -> type:

@@ -128,8 +128,13 @@ def _check_limit(fam, pairs, joint_units, where: str, joint: str, names=None,
                               field=where.split(": ", 1)[-1] + (at.format() if at else ""))
 
 
-def _robot(config: Config):
-    """The robot model of a config, and its SCARA.DAT limits (or None)."""
+def robot_from_config(config: Config):
+    """The robot model of a config, and its SCARA.DAT limits (or None).
+
+    Raises:
+        RobopathError: the URDF or SCARA.DAT cannot be read, or the robot keys (joints, tip,
+            locked joints, plane) do not fit it.
+    """
     rc = config.robot
     joint_path = config.path.curve == "joints"
     return build_robot(rc.scara_dat if rc.scara_dat is not None else rc.urdf,
@@ -235,7 +240,7 @@ def build_problem(config: Config, knot_params: np.ndarray | None = None) -> Prob
     """
     _check_knot_selection(config)
     rc = config.robot
-    robot, scara_limits = _robot(config)
+    robot, scara_limits = robot_from_config(config)
     pc = config.path
     limits = limits_from_config(config, robot, scara_limits)
     notes = _notes(config, robot)

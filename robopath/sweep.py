@@ -364,6 +364,7 @@ def load_sweep(path: str | Path, max_cases: int = 100000) -> Sweep:
         list(__import__("itertools").product(*(a.values for a in axes)))
     cases = []
     digests: dict[str, str | None] = {}
+    robots: dict[tuple, None] = {}
     for values in combos:
         data = copy.deepcopy(base_data)
         for axis, value in zip(axes, values):
@@ -373,7 +374,7 @@ def load_sweep(path: str | Path, max_cases: int = 100000) -> Sweep:
                 raise ConfigError(f"{path}: {err.message}", err.value, field=axis.key,
                                   file=str(path)) from None
         try:
-            config_from_dict(data, base)
+            config = config_from_dict(data, base)
         except ConfigError as err:
             axis = next((a for a in axes if err.field and (err.field == a.key or
                                                            err.field.startswith(a.key) or
@@ -384,8 +385,40 @@ def load_sweep(path: str | Path, max_cases: int = 100000) -> Sweep:
             raise ConfigError(f"{path}: {where}: the case {shown} is not a valid config: "
                               f"{err.message}", values, field=axis.key if axis else None,
                               file=str(path)) from None
+        if not any(a.key in _PATH_KEYS for a in axes):   # the base robot's file, every case
+            _check_robot(config, axes, values, robots, path)
         cases.append(SweepCase(tuple(values), data, case_id(data, digests)))
     return Sweep(path, base, mode, axes, cases, str(doc.get("title") or base_config.title))
+
+
+def _check_robot(config, axes: list[Axis], values: tuple, seen: dict[tuple, None],
+                 path: Path) -> None:
+    """Build each distinct robot of the sweep on the base's URDF or SCARA.DAT once (with its
+    planned, locked and tip names, its plane): keys that do not fit it
+    (``robot.locked.joint9``) are a bad sweep file before any case runs, not a sweep of failed
+    cases. (A sweep over ``robot.urdf`` plans each file in its case: a broken one is that case's
+    error, retried with ``--retry-failed`` once fixed.)"""
+    rc = config.robot
+    key = (str(rc.urdf), str(rc.scara_dat), tuple(rc.joints or ()), rc.tip,
+           tuple(sorted(rc.locked)), str(rc.plane), tuple(rc.tip_offset or ()),
+           config.path.curve == "joints")
+    if key in seen:
+        return
+    seen[key] = None
+    from .planner import robot_from_config
+
+    try:
+        robot_from_config(config)
+    except RobopathError as err:
+        name = getattr(err, "field", None)
+        axis = next((a for a in axes if a.key.startswith("robot") and name and (
+            name == a.key or a.key.startswith(name) or name.startswith(a.key))),
+                    next((a for a in axes if a.key.startswith("robot.")), None))
+        where = axis.label if axis else "base"
+        shown = ", ".join(f"{a.key} = {v!r}" for a, v in zip(axes, values))
+        raise ConfigError(f"{path}: {where}: the case {shown} does not fit its robot: "
+                          f"{err.message}", values, field=axis.key if axis else "base",
+                          file=str(path)) from None
 
 
 # ------------------------------------------------------------------------------ one case

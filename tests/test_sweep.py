@@ -12,6 +12,8 @@ import itertools
 import json
 import math
 import shutil
+import subprocess
+import sys
 import time
 import tomllib
 from pathlib import Path
@@ -349,7 +351,11 @@ values = [0.8, 5.0]
 """)
     out = tmp_path / "out"
     argv = ["sweep", str(sweep_file), "--out", str(out), "--jobs", "1", "--quiet"]
-    assert main(argv) == 0, capsys.readouterr().err
+    # Finished, one case failed with an error: every row written, exit 4, the case listed.
+    assert main(argv) == 4
+    err = capsys.readouterr().err.splitlines()
+    assert err[0] == "robopath: 1 of 2 cases failed with an error:"
+    assert err[1].startswith("  - path.points[2][1] = 5.0: ") and "out of reach" in err[1]
     sweep = load_sweep(sweep_file)
     good, bad = (out / "cases" / c.id / "row.json" for c in sweep.cases)
     good_row, bad_row = json.loads(good.read_text()), json.loads(bad.read_text())
@@ -366,11 +372,11 @@ values = [0.8, 5.0]
     stamps = {p: p.stat().st_mtime_ns for p in (good, bad)}
 
     time.sleep(0.02)
-    assert main(argv) == 0                      # no retry: nothing runs again
+    assert main(argv) == 4                      # no retry: nothing runs again
     assert {p: p.stat().st_mtime_ns for p in (good, bad)} == stamps
 
     time.sleep(0.02)
-    assert main(argv + ["--retry-failed"]) == 0   # the failed case runs again, only it
+    assert main(argv + ["--retry-failed"]) == 4   # the failed case runs again, only it
     assert good.stat().st_mtime_ns == stamps[good]
     assert bad.stat().st_mtime_ns != stamps[bad]
     again = json.loads(bad.read_text())
@@ -391,7 +397,7 @@ values = ["{URDF.as_posix()}", "arm.urdf"]
 """)
     out = tmp_path / "out"
     argv = ["sweep", str(sweep_file), "--out", str(out), "--jobs", "1", "--quiet"]
-    assert main(argv) == 0
+    assert main(argv) == 4          # finished, one case failed with an error
     _, rows = read_csv(out / "sweep.csv")
     assert rows[0]["feasible"] == "True" and rows[1]["feasible"] == "False"
     assert "arm.urdf" in rows[1]["error"]
@@ -640,3 +646,94 @@ def test_dask_sweep_stops_within_a_second_quietly(tmp_path, sig):
             if c.is_running():
                 c.kill()
         run.kill()
+
+
+def test_a_robot_key_the_base_robot_lacks_is_a_bad_sweep_file(tmp_path, capsys):
+    """robot.locked.joint9 on the SCARA (joints 1-4): exit 2 naming the axis, before any case
+    runs (was a sweep of failed cases, exit 0)."""
+    sweep_file = write_sweep(tmp_path, """\
+base = "base.toml"
+[[axis]]
+key = "robot.locked.joint9"
+values = [0, 10]
+""")
+    out = tmp_path / "out"
+    assert main(["sweep", str(sweep_file), "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"robopath: error: {sweep_file}: axis 1 (robot.locked.joint9): the "
+                          "case robot.locked.joint9 = 0 does not fit its robot: ")
+    assert err.endswith("robot.locked: no movable joint named 'joint9' (movable joints: "
+                        "joint1, joint2, joint3, joint4)")
+    assert "\n" not in err and not out.exists()
+
+
+def _closed_port() -> int:
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.mark.parametrize("address", ["notanaddress", "udp://127.0.0.1:8786", "tcp://:8786",
+                                     "tcp://127.0.0.1", "tcp://127.0.0.1:0",
+                                     "tcp://127.0.0.1:70000", "tcp://127.0.0.1:87x"])
+def test_a_malformed_address_is_exit_2_at_once(address, study, tmp_path, capsys):
+    t0 = time.perf_counter()
+    code = main(["sweep", str(study["file"]), "--engine", "dask", "--address", address,
+                 "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and time.perf_counter() - t0 < 2.0
+    assert err == (f"robopath: error: --address: {address!r}: expected tcp://HOST:PORT (or "
+                   "tls://HOST:PORT), e.g. tcp://127.0.0.1:8786")
+
+
+def test_an_unreachable_or_foreign_address_is_exit_2_within_the_timeout(study, tmp_path):
+    """A closed port on 127.0.0.1, and a local server that answers but is no scheduler (it
+    sends HTTP): one line each, exit 2, within CONNECT_TIMEOUT (10 s) and a margin."""
+    import socket
+    import threading
+
+    from robopath.executor import CONNECT_TIMEOUT
+
+    server = socket.socket()
+    server.bind(("127.0.0.1", 0))
+    server.listen(4)
+    server.settimeout(0.2)
+    stop = threading.Event()
+    held = []
+
+    def serve() -> None:
+        while not stop.is_set():
+            try:
+                conn, _ = server.accept()
+            except OSError:
+                continue
+            conn.sendall(b"HTTP/1.0 200 OK\r\nContent-Length: 5\r\n\r\nhello" * 4)
+            held.append(conn)
+
+    thread = threading.Thread(target=serve, daemon=True)
+    thread.start()
+    try:
+        for address, words in ((f"tcp://127.0.0.1:{_closed_port()}", "cannot reach the Dask "
+                                "scheduler at"),
+                               (f"tcp://127.0.0.1:{server.getsockname()[1]}", "is not a Dask "
+                                "scheduler")):
+            t0 = time.perf_counter()
+            out = subprocess.run([sys.executable, "-m", "robopath", "sweep", str(study["file"]),
+                                  "--engine", "dask", "--address", address, "--quiet",
+                                  "--out", str(tmp_path / "out")],
+                                 capture_output=True, text=True, timeout=120)
+            wall = time.perf_counter() - t0
+            lines = out.stderr.strip().splitlines()
+            assert out.returncode == 2, out.stderr
+            assert len(lines) == 1 and "Traceback" not in out.stderr, out.stderr
+            assert lines[0].startswith("robopath: error: --address: ") and words in lines[0]
+            assert address in lines[0]
+            assert wall < CONNECT_TIMEOUT + 20.0, wall
+    finally:
+        stop.set()
+        thread.join(2)
+        server.close()
+        for conn in held:
+            conn.close()
