@@ -583,17 +583,9 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
               "run the same command again to finish the rest", file=sys.stderr)
         return EXIT_INPUT if report.lost else (EXIT_TERMINATED if report.terminated else
                                                EXIT_INTERRUPTED)
-    failed = [(case, r) for case, r in zip(sweep.cases, report.rows)
-              if r is not None and r.get("error")]
-    if failed:
-        # Every row is written; the cases that failed with an error are listed (exit 4).
-        print(f"robopath: {len(failed)} of {len(sweep.cases)} cases failed with an error:",
-              file=sys.stderr)
-        for case, r in failed[:20]:
-            shown = ", ".join(f"{a.key} = {v!r}" for a, v in zip(sweep.axes, case.values))
-            print(f"  - {safe_text(shown)}: {one_line(r['error'])}", file=sys.stderr)
-        if len(failed) > 20:
-            print(f"  ... and {len(failed) - 20} more (sweep.csv, column error)", file=sys.stderr)
+    failed = report.failed_lines(sweep)
+    if failed:      # every row is written; the cases that failed with an error listed (exit 4)
+        print("\n".join(safe_text(line) for line in failed), file=sys.stderr)
         return EXIT_SOME_FAILED
     return EXIT_OK
 

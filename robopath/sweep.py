@@ -133,6 +133,22 @@ class SweepReport:
     terminated: bool = False
     lost: str | None = None
 
+    def failed_lines(self, sweep: "Sweep", shown: int = 20) -> list[str]:
+        """The cases that failed with an error, for stderr (empty: none did): a heading, then
+        one ``  - key = value, ...: error`` line each (the first ``shown``)."""
+        failed = [(case, r) for case, r in zip(sweep.cases, self.rows)
+                  if r is not None and r.get("error")]
+        if not failed:
+            return []
+        lines = [f"robopath: {len(failed)} of {len(sweep.cases)} cases failed with an error:"]
+        for case, r in failed[:shown]:
+            axes = ", ".join(f"{a.key} = {v!r}" for a, v in zip(sweep.axes, case.values))
+            error = " ".join(str(r["error"]).split())
+            lines.append(f"  - {axes}: {error}")
+        if len(failed) > shown:
+            lines.append(f"  ... and {len(failed) - shown} more (sweep.csv, column error)")
+        return lines
+
 
 # ------------------------------------------------------------------------------ the file
 def _tokens(key: str) -> list[str | int]:
