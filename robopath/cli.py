@@ -320,12 +320,15 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         from .sampling import sample
 
         sampled = sample(result, dt, field="--dt")
-    write_result_files(result, out, problem.robot, json_file, plots=args.figures != "none",
-                       figures={"overview"} if args.figures == "overview" else None)
-    if sampled is not None:
-        from .output.files import write_sampled_files
-
-        write_sampled_files(sampled, out)
+    try:   # --out complete or untouched (output.files.staged_folder); --json last
+        write_result_files(result, out, problem.robot, json_file, plots=args.figures != "none",
+                           figures={"overview"} if args.figures == "overview" else None,
+                           sampled=sampled)
+    except KeyboardInterrupt as err:
+        err.robopath_note = (f"interrupted while writing the outputs: nothing of this run "
+                             f"was written to {out}" if out is not None else
+                             "interrupted while writing the result")
+        raise
     _print_notes(problem, args.quiet, result)
     _warn_status(result)
     if not args.quiet:

@@ -23,6 +23,7 @@ import contextlib
 import multiprocessing
 import os
 import pickle
+import threading
 import time
 import warnings
 from concurrent.futures import FIRST_COMPLETED, Executor, ProcessPoolExecutor, wait
@@ -336,8 +337,30 @@ def _call(fn: Callable[..., Any], args: tuple) -> tuple[Any, list[tuple[str, typ
     return result, [(str(w.message), _category(w.category)) for w in caught]
 
 
+def _quiet_cancelled_futures() -> None:
+    """Python 3.11's pool manager thread, finding its workers killed, sets an exception on every
+    pending future and raises ``InvalidStateError`` (a traceback on stderr) for those already
+    cancelled (a race of CPython 3.11's): that one error of that thread is dropped."""
+    from concurrent.futures import InvalidStateError
+
+    previous = threading.excepthook
+    if getattr(previous, "robopath_filter", False):
+        return
+
+    def hook(args) -> None:
+        if isinstance(args.exc_value, InvalidStateError) and args.exc_traceback is not None \
+                and "terminate_broken" in "".join(
+                    f.name for f in __import__("traceback").extract_tb(args.exc_traceback)):
+            return
+        previous(args)
+
+    hook.robopath_filter = True
+    threading.excepthook = hook
+
+
 def _terminate(pool: ProcessPoolExecutor) -> None:
     """Stop a local pool now: cancel what is pending and kill its worker processes."""
+    _quiet_cancelled_futures()
     procs = list((getattr(pool, "_processes", None) or {}).values())
     for proc in procs:
         with contextlib.suppress(Exception):

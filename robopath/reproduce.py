@@ -120,6 +120,14 @@ def _run(case: Case, out: str | None, figures: str) -> dict[str, Any]:
     return result.to_dict()
 
 
+def _written_since(path: Path, since: float) -> bool:
+    """Whether ``path`` exists and was written at or after ``since`` (``time.time()`` [s])."""
+    try:
+        return path.stat().st_mtime >= since
+    except OSError:
+        return False
+
+
 @dataclass
 class Report:
     """Everything ``reproduce`` computed.
@@ -381,12 +389,18 @@ def reproduce(out: Path | None = None, quiet: bool = False, jobs: int | None = N
         if out is not None:  # what a reader (and a re-run) sees: the summary is missing
             from .output.files import write_atomic
 
-            done = sorted(results)
+            # Each case folder is written complete or not at all (output.files.staged_folder):
+            # the finished ones are those this run wrote, reported back or not yet.
+            started = time.time() - (time.perf_counter() - t0) - 1.0
+            done = sorted(set(results) | {c.key for c in cases if _written_since(
+                Path(out) / c.key / "result.json", started)})
             write_atomic(Path(out) / "INTERRUPTED.txt",
                          f"robopath reproduce was interrupted after {len(done)} of "
                          f"{len(cases)} cases; this run wrote no summary.json, tables.txt "
-                         f"or index.html (any there are an earlier run's). Finished case "
-                         f"folders:\n" + "".join(f"{k}\n" for k in done))
+                         f"or index.html (any there are an earlier run's). Each case folder "
+                         f"is complete or not written by this run (one from an earlier run "
+                         f"may remain); the {len(done)} this run finished:\n"
+                         + "".join(f"{k}\n" for k in done))
         raise
     finally:
         if progress:

@@ -11,6 +11,7 @@ import csv
 import itertools
 import json
 import math
+import os
 import shutil
 import subprocess
 import sys
@@ -737,3 +738,35 @@ def test_an_unreachable_or_foreign_address_is_exit_2_within_the_timeout(study, t
         server.close()
         for conn in held:
             conn.close()
+
+
+RACE = '''
+import _thread, sys, threading, time
+from robopath.executor import open_executor, run_all
+
+def slow(x):
+    time.sleep(5)
+    return x
+
+if __name__ == "__main__":
+    for _ in range(5):
+        try:
+            with open_executor("local", 2) as ex:
+                threading.Timer(0.5, _thread.interrupt_main).start()
+                for _ in run_all(slow, [(i,) for i in range(20)], ex):
+                    pass
+        except KeyboardInterrupt:
+            pass
+    print("stopped 5 times", file=sys.stderr)
+'''
+
+
+def test_a_stopped_local_pool_prints_no_traceback(tmp_path):
+    """Ctrl-C with cases pending: Python 3.11's pool manager raised InvalidStateError on the
+    cancelled futures (a traceback on stderr in 2 of 6 stops, measured); it is dropped."""
+    script = tmp_path / "race.py"
+    script.write_text(RACE)
+    out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                         timeout=300, env=dict(os.environ, OPENBLAS_NUM_THREADS="1"))
+    assert out.stderr.strip().splitlines()[-1] == "stopped 5 times", out.stderr[-2000:]
+    assert "Traceback" not in out.stderr and "InvalidStateError" not in out.stderr, out.stderr

@@ -14,7 +14,8 @@ from typing import Iterable
 
 from ..exceptions import OutputError
 
-__all__ = ["write_atomic", "protect_inputs", "clear_inputs", "writable_target", "check_targets"]
+__all__ = ["write_atomic", "protect_inputs", "clear_inputs", "writable_target", "check_targets",
+           "is_stream_link"]
 
 #: Files that are inputs of the current run: never written (config, URDF, SCARA.DAT, sweep
 #: file, result JSON read by plot/animate, the URDF that result names).
@@ -46,14 +47,56 @@ def clear_inputs() -> None:
     _INPUT_IDS.clear()
 
 
+def is_stream_link(path: str | Path) -> bool:
+    """Whether ``path`` is a symlink to a stream: a link whose chain passes through ``/dev`` or
+    ``/proc`` (``/dev/stdout``, ``/proc/self/fd/1``), written in place, never renamed over."""
+    path = Path(path)
+    for _ in range(40):
+        if not path.is_symlink():
+            return False
+        try:
+            nxt = Path(os.readlink(path))
+        except OSError:
+            return False
+        path = nxt if nxt.is_absolute() else path.parent / nxt
+        if str(path).startswith(("/dev/", "/proc/")):
+            return True
+    return False
+
+
+def _write_in_place(path: Path, data: bytes) -> Path:
+    """A stream link's write: to standard output itself where the link leads to it (so what
+    is printed after it follows it), else appended to what the link opens."""
+    import sys
+
+    try:
+        same = os.path.samestat(os.stat(path), os.fstat(1))
+    except OSError:
+        same = False
+    try:
+        if same:
+            sys.stdout.flush()
+            sys.stdout.buffer.write(data)
+            sys.stdout.flush()
+        else:
+            with open(path, "ab") as fh:
+                fh.write(data)
+    except OSError as err:
+        raise OutputError(f"cannot write {path}: {err.strerror or err}", str(path)) from None
+    return path
+
+
 def writable_target(path: str | Path) -> Path:
-    """The file a write to ``path`` replaces: a symlink's target, never a special file.
+    """The file a write to ``path`` replaces: a symlink's target, never a special file (a
+    symlink to a stream, :func:`is_stream_link`, is written in place).
 
     Raises:
         OutputError: ``path`` (or its target) is a folder, a device, a FIFO or a socket, an
             input of this run, or a symlink loop.
     """
     path = Path(path)
+    if is_stream_link(path):
+        return path
     try:
         target = path.resolve() if path.is_symlink() else path
     except (OSError, RuntimeError) as err:
@@ -106,8 +149,9 @@ def check_targets(folder: str | Path, names: Iterable[str]) -> None:
 def write_atomic(path: str | Path, data: str | bytes) -> Path:
     """Write a file atomically (temporary file in the same folder, then rename).
 
-    A symlink is written through (its target is replaced, the link stays); a special file
-    (device, FIFO, socket) or an input of this run is refused. A replaced file keeps its
+    A symlink is written through (its target is replaced, the link stays); a symlink to a
+    stream (``/dev/stdout``: :func:`is_stream_link`) is written in place, never renamed over;
+    a special file (device, FIFO, socket) or an input of this run is refused. A replaced file keeps its
     permission mode; a new one gets the mode ``open()`` would give it (0666 less the umask).
 
     Args:
@@ -122,6 +166,8 @@ def write_atomic(path: str | Path, data: str | bytes) -> Path:
     """
     path = Path(path)
     target = writable_target(path)
+    if is_stream_link(path):
+        return _write_in_place(path, data.encode("utf-8") if isinstance(data, str) else data)
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)

@@ -7,11 +7,18 @@ target, so an interrupted run never leaves a half-written file.
 
 from __future__ import annotations
 
+import os
+import shutil
+import signal
+import tempfile
+import threading
+from contextlib import contextmanager
 from pathlib import Path
-from typing import TYPE_CHECKING, Collection
+from typing import TYPE_CHECKING, Collection, Iterator
 
 from ..results import PlanResult
 from . import plots as _plots  # plot_result looked up at call time (tests replace it)
+from ..exceptions import OutputError
 from .atomic import check_targets, clear_inputs, protect_inputs, writable_target, write_atomic
 from .exports import result_files
 from .exports.result_json import portable_json
@@ -22,7 +29,7 @@ if TYPE_CHECKING:  # pragma: no cover
 
 __all__ = ["write_atomic", "write_result_files", "protect_inputs", "clear_inputs",
            "writable_target", "check_targets", "result_file_names", "RESULT_FILES",
-           "SAMPLED_FILES", "write_sampled_files", "portable_json"]
+           "SAMPLED_FILES", "write_sampled_files", "portable_json", "staged_folder"]
 
 #: The files ``write_result_files`` writes into a folder besides the figures (the registry of
 #: :mod:`robopath.output.exports`, as this module loaded).
@@ -40,13 +47,68 @@ def result_file_names(plots: bool = True, sampled: bool = False) -> list[str]:
     return names
 
 
+@contextmanager
+def staged_folder(folder: str | Path) -> Iterator[Path]:
+    """Write a run's files complete or not at all: ``with staged_folder(out) as tmp:`` the
+    files go into ``tmp``, a temporary sibling of ``out``, and move into ``out`` when the block
+    ends without an exception (signals held meanwhile: the moves are renames); on an exception
+    (Ctrl-C, SIGTERM, an error) ``tmp`` is removed and ``out`` is as it was.
+
+    A name in ``out`` that is a symlink is written through (its target replaced, the link kept;
+    a stream link in place); a replaced file keeps its permission mode.
+
+    Raises:
+        OutputError: ``out`` cannot be created, or a file cannot be moved into it.
+    """
+    folder = Path(folder)
+    try:
+        folder.parent.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", suffix=".partial",
+                                    dir=folder.parent))
+    except OSError as err:
+        raise OutputError(f"cannot write {folder}: {err.strerror or err}", str(folder)) from None
+    try:
+        yield tmp
+        _move_in(tmp, folder)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _move_in(tmp: Path, folder: Path) -> None:
+    """Move every file of ``tmp`` into ``folder``, Ctrl-C and SIGTERM held until done."""
+    held = threading.current_thread() is threading.main_thread()
+    signals = {signal.SIGINT, signal.SIGTERM}
+    if held:
+        signal.pthread_sigmask(signal.SIG_BLOCK, signals)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        for src in sorted(tmp.iterdir()):
+            target = folder / src.name
+            if target.is_symlink():     # written through, the link kept
+                write_atomic(target, src.read_bytes())
+                continue
+            writable_target(target)     # never over an input, a folder or a device
+            try:
+                os.chmod(src, os.stat(target).st_mode & 0o7777)
+            except FileNotFoundError:
+                pass
+            os.replace(src, target)
+    except OSError as err:
+        raise OutputError(f"cannot write to {folder}: {err.strerror or err}", str(folder)) from None
+    finally:
+        if held:
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, signals)
+
+
 def write_result_files(result: PlanResult, folder: Path | None = None, robot=None,
                        json_file: Path | None = None, plots: bool = True,
-                       figures: Collection[str] | None = None) -> list[Path]:
+                       figures: Collection[str] | None = None,
+                       sampled: "SampledTrajectory | None" = None) -> list[Path]:
     """Write a result's files: every file of :mod:`robopath.output.exports` (``result.json``,
-    ``trajectory.csv``, ...) and the PNG figures into ``folder``, then the result JSON to
-    ``json_file`` (last, so a failure before it leaves no
-    result file claiming success). Every file is written atomically.
+    ``trajectory.csv``, ...), the PNG figures and (``sampled``) the fixed-rate export into
+    ``folder``, complete or not at all (:func:`staged_folder`), then the result JSON to
+    ``json_file`` (last, so a failure before it leaves no result file claiming success).
+    Every file is written atomically.
 
     Args:
         result: the result.
@@ -56,6 +118,8 @@ def write_result_files(result: PlanResult, folder: Path | None = None, robot=Non
         plots: write the figures into ``folder``.
         figures: which figures (keys of :func:`robopath.output.plots.plot_files`; None:
             all).
+        sampled: a fixed-rate sampling (``plan --dt``), written as :func:`write_sampled_files`
+            does.
 
     Returns:
         The paths written.
@@ -63,12 +127,16 @@ def write_result_files(result: PlanResult, folder: Path | None = None, robot=Non
     written: list[Path] = []
     if folder is not None:
         folder = Path(folder)
-        for file in result_files():
-            target = folder / file.name
-            written.append(write_atomic(target, file.write(result, target, robot)))
-        if plots:
-            written += _plots.plot_result(result.to_dict(), folder, robot=robot,
-                                          figures=figures)
+        with staged_folder(folder) as tmp:
+            for file in result_files():
+                target = folder / file.name      # the CSV names its robot's files from here
+                write_atomic(tmp / file.name, file.write(result, target, robot))
+            if plots:
+                _plots.plot_result(result.to_dict(), tmp, robot=robot, figures=figures)
+            if sampled is not None:
+                write_sampled_files(sampled, tmp)
+            names = sorted(p.name for p in tmp.iterdir())
+        written += [folder / name for name in names]
     if json_file is not None:
         if str(json_file) == "-":
             import sys

@@ -1,0 +1,113 @@
+"""Outputs complete or absent (issue #21): ``plan --out`` (with ``--dt``) stopped at any moment
+leaves its folder complete, absent, or with a result that says ``"interrupted": true``; a
+symlink to a stream is written in place."""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import random
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from conftest import CONFIGS, Running
+
+EXAMPLE1 = CONFIGS / "example1_bezier.toml"
+ARGV = ["plan", str(EXAMPLE1), "--optimizer", "hooke-jeeves", "--figures", "all",
+        "--dt", "0.01"]
+
+
+@pytest.fixture(scope="module")
+def complete(tmp_path_factory) -> tuple[set[str], float]:
+    """The files a finished run writes, and how long it takes [s]."""
+    out = tmp_path_factory.mktemp("complete") / "out"
+    t0 = time.monotonic()
+    subprocess.run([sys.executable, "-m", "robopath", *ARGV, "--out", str(out), "--quiet"],
+                   check=True, env=dict(os.environ, OPENBLAS_NUM_THREADS="1"),
+                   capture_output=True)
+    names = {p.name for p in out.iterdir()}
+    assert {"result.json", "trajectory.csv", "trajectory_dt.csv", "trajectory_dt.npz",
+            "overview.png", "joint_torques.png"} <= names
+    return names, time.monotonic() - t0
+
+
+def test_sigint_at_any_moment_leaves_the_folder_complete_absent_or_marked(tmp_path, complete):
+    """Ctrl-C at 6 seeded moments spread over a whole run (start-up, the pattern search, the
+    re-check, the figures, the moves into place)."""
+    names, seconds = complete
+    rng = random.Random(21)
+    delays = sorted(rng.uniform(0.0, 1.2 * seconds) for _ in range(6))
+    seen = set()
+    for k, delay in enumerate(delays):
+        out = tmp_path / f"out{k}"
+        run = Running([*ARGV, "--out", str(out)], cwd=tmp_path)
+        time.sleep(delay)
+        with contextlib.suppress(ProcessLookupError):   # ended already: a zombie till reaped
+            run.signal(signal.SIGINT, group=True)
+        code = run.finish(timeout=60.0)
+        assert code in (0, 130), (code, run.stderr[-2000:])
+        leftovers = [p.name for p in tmp_path.iterdir() if p.name.endswith(".partial")]
+        assert not leftovers, leftovers
+        if not out.exists():
+            seen.add("absent")
+            continue
+        present = {p.name for p in out.iterdir()}
+        data = json.loads((out / "result.json").read_text())
+        if data.get("interrupted"):
+            # Stopped while optimising: the best point so far, marked, without figures.
+            assert code == 130 and {"result.json", "trajectory.csv"} <= present
+            assert data["optimizer"]["status"] == "interrupted"
+            seen.add("interrupted")
+        else:
+            assert present == names, (delay, sorted(names - present), code)
+            seen.add("complete")
+        if code == 130 and "interrupted while writing the outputs" in run.stderr:
+            assert False, "a folder was written although its run said nothing was"
+    assert "complete" in seen or "interrupted" in seen, seen
+
+
+def test_an_interrupt_while_writing_leaves_the_folder_untouched(tmp_path, monkeypatch):
+    """Ctrl-C raised while the figures are drawn (planted): nothing of the run is in the
+    folder, an earlier run's files stay as they were, and the message says so."""
+    from robopath.cli import main
+    from robopath.output import plots
+
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "result.json").write_text('{"old": true}')
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(plots, "plot_result", interrupted)
+    code = main(["plan", str(EXAMPLE1), "--optimizer", "slsqp", "--out", str(out), "--quiet"])
+    assert code == 130
+    assert sorted(p.name for p in out.iterdir()) == ["result.json"]
+    assert (out / "result.json").read_text() == '{"old": true}'
+    assert not [p for p in tmp_path.iterdir() if p.name.endswith(".partial")]
+
+
+def test_json_through_a_symlink_to_stdout_is_written_in_place(tmp_path):
+    """``--json LINK`` with LINK -> /dev/stdout and stdout redirected to a file: the file keeps
+    the JSON and the table printed after it (it was renamed over, losing the table)."""
+    link = tmp_path / "link.json"
+    link.symlink_to("/dev/stdout")
+    target = tmp_path / "both.txt"
+    with target.open("wb") as fh:
+        code = subprocess.run([sys.executable, "-m", "robopath", "plan", str(EXAMPLE1),
+                               "--optimizer", "slsqp", "--json", str(link)], stdout=fh,
+                              stderr=subprocess.DEVNULL,
+                              env=dict(os.environ, OPENBLAS_NUM_THREADS="1")).returncode
+    assert code == 0
+    assert link.is_symlink() and os.readlink(link) == "/dev/stdout"
+    text = target.read_text()
+    decoder = json.JSONDecoder()
+    data, end = decoder.raw_decode(text)
+    assert data["feasible"] is True and data["total_time"] > 5.8
+    rest = text[end:]
+    assert "Example 1, bezier: T = " in rest and "intervals [s]: " in rest
