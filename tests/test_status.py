@@ -225,3 +225,46 @@ def test_an_interrupted_result_says_so_and_results_load_back(tmp_path):
     with pytest.raises(rp.RobopathError, match=r"optimizer.status: 'optimal' is not one of "
                                                r"converged, budget, failed, interrupted"):
         load_result(f)
+
+
+def test_ipopt_that_cannot_fit_the_address_space_limit_is_exit_2_before_it_starts(tmp_path):
+    """Example 1 with 5000 knots under a 1 GiB address-space limit (``prlimit --as``): IPOPT
+    failed at iteration 0 three times and robopath said "feasible"; now the estimate (1 KiB per
+    non-zero of the Jacobian and Hessian) against what RLIMIT_AS leaves is exit 2 first."""
+    import os
+    import resource
+    import subprocess
+    import sys
+
+    text = EXAMPLE1.read_text().replace("samples = 9", "samples = 5000").replace(
+        '"../urdf/scara.urdf"', '"' + str(EXAMPLE1.parent.parent / "urdf" / "scara.urdf") + '"')
+    cfg = tmp_path / "k5000.toml"
+    cfg.write_text(text)
+
+    def limit() -> None:
+        resource.setrlimit(resource.RLIMIT_AS, (2 ** 30, 2 ** 30))
+
+    t0 = time.perf_counter()
+    out = subprocess.run([sys.executable, "-m", "robopath", "plan", str(cfg), "--optimizer",
+                          "ipopt", "--quiet", "--json", str(tmp_path / "r.json")],
+                         capture_output=True, text=True, preexec_fn=limit, timeout=300,
+                         env=dict(os.environ, OPENBLAS_NUM_THREADS="1"))
+    assert out.returncode == 2, out.stderr[-2000:]
+    (line,) = out.stderr.strip().splitlines()
+    assert line.startswith("robopath: error: path.samples: IPOPT on 4999 intervals (994815 "
+                           "non-zeros in its Jacobian and Hessian) needs about 971 MiB, but "
+                           "only ")
+    assert "MiB can be allocated (the address-space limit (RLIMIT_AS, 1.00 GiB) less this " \
+           "process's size); plan fewer knots" in line
+    assert not (tmp_path / "r.json").exists()
+    assert time.perf_counter() - t0 < 120
+
+
+def test_available_memory_is_the_least_of_its_bounds(monkeypatch):
+    from robopath.optimize import size
+
+    avail, what = size.available_memory()
+    assert avail > 0 and isinstance(what, str)
+    with open("/proc/meminfo") as fh:
+        mem = next(int(line.split()[1]) * 1024 for line in fh if line.startswith("MemAvailable"))
+    assert avail <= mem * 1.05 + 2 ** 26       # the machine's figure, moving a little

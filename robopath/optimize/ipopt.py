@@ -45,6 +45,7 @@ from .registry import Outcome, register, run_record
 from .scaling import make_feasible, scale_evaluated
 from .settings import Settings
 from .size import MAX_INTERVALS as SLSQP_MAX_INTERVALS
+from .size import check_sparse_memory
 from .slsqp import NO_FEASIBLE_START, refine
 
 __all__ = ["solve", "run", "tighten"]
@@ -398,6 +399,7 @@ def _run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings,
     report = (lambda h: _interrupt.report_best(h, "ipopt"))
     report(start)
     nlp = SparseTiming(ev)
+    check_sparse_memory(nlp.nnz + nlp.hess_nnz, nlp.m)   # before IPOPT allocates
     # The intervals keep the problem's lower bounds (eq. 4.17) inside IPOPT too.
     nlp.lbx[:nlp.m] = np.maximum(nlp.lbx[:nlp.m], lower)
     tried = []

@@ -12,7 +12,8 @@ import os
 
 from ..exceptions import OptimizerError
 
-__all__ = ["MAX_INTERVALS", "MEMORY_LIMIT", "check_size", "check_memory"]
+__all__ = ["MAX_INTERVALS", "MEMORY_LIMIT", "check_size", "check_memory", "available_memory",
+           "check_sparse_memory", "BYTES_PER_NONZERO"]
 
 
 #: The most intervals the SLSQP methods take. SciPy's SLSQP solves its dense QP in Fortran code
@@ -56,13 +57,91 @@ def check_memory(m: int, n: int) -> None:
         OptimizerError: naming the estimate, the limit and what to change.
     """
     need = 8 * (2 * (m + n) * (n + 1) + 4 * m)
-    try:
-        avail = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
-    except (ValueError, OSError, AttributeError):  # pragma: no cover - not on Linux
-        avail = 2 * MEMORY_LIMIT
+    avail, what = available_memory()
     limit = min(MEMORY_LIMIT, avail // 2)
     if need > limit:
         raise OptimizerError(
             f"path.samples: SLSQP on {n} intervals with {m} constraint functions needs about "
-            f"{need / 2 ** 30:.1f} GiB (the limit is {limit / 2 ** 30:.1f} GiB); use fewer "
-            "samples, or optimizer.method = \"hooke-jeeves\"", n)
+            f"{need / 2 ** 30:.1f} GiB (the limit is {limit / 2 ** 30:.1f} GiB, half of the "
+            f"{what}); use fewer samples, or optimizer.method = \"auto\" or \"ipopt\"", n)
+
+
+def _read_int(path: str) -> int | None:
+    try:
+        with open(path, encoding="ascii") as fh:
+            text = fh.read().split()[0]
+    except (OSError, IndexError):
+        return None
+    return int(text) if text.isdigit() else None
+
+
+def available_memory() -> tuple[int, str]:
+    """The memory this process may still allocate [bytes], and what bounds it: the least of
+    the machine's available memory (``MemAvailable``), the address-space limit (``RLIMIT_AS``)
+    less the process's virtual size, and its cgroup's limit (v2 ``memory.max``, v1
+    ``memory.limit_in_bytes``) less the cgroup's usage."""
+    found: list[tuple[int, str]] = []
+    try:
+        with open("/proc/meminfo", encoding="ascii") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    found.append((int(line.split()[1]) * 1024, "machine's available memory"))
+    except (OSError, ValueError, IndexError):
+        pass
+    if not found:
+        try:
+            found.append((os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"),
+                          "machine's memory"))
+        except (ValueError, OSError, AttributeError):  # pragma: no cover - not on Linux
+            found.append((2 * MEMORY_LIMIT, "assumed memory"))
+    try:
+        import resource
+
+        soft, _ = resource.getrlimit(resource.RLIMIT_AS)
+        if soft != resource.RLIM_INFINITY:
+            with open("/proc/self/statm", encoding="ascii") as fh:
+                size = int(fh.read().split()[0]) * os.sysconf("SC_PAGE_SIZE")
+            found.append((max(soft - size, 0), f"address-space limit (RLIMIT_AS, "
+                                                f"{soft / 2 ** 30:.2f} GiB) less this "
+                                                "process's size"))
+    except (ImportError, OSError, ValueError):  # pragma: no cover - not on Linux
+        pass
+    for limit_file, usage_file in (("/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory.current"),
+                                   ("/sys/fs/cgroup/memory/memory.limit_in_bytes",
+                                    "/sys/fs/cgroup/memory/memory.usage_in_bytes")):
+        limit, usage = _read_int(limit_file), _read_int(usage_file)
+        if limit is not None and limit < 2 ** 60:
+            found.append((max(limit - (usage or 0), 0), "cgroup's memory limit"))
+            break
+    return min(found)
+
+
+#: The memory IPOPT (MUMPS's factor, CasADi's and IPOPT's copies) takes per non-zero of the
+#: constraint Jacobian and the Lagrangian Hessian [bytes]: measured on Example 1 as the peak
+#: resident size's growth, 300 B per non-zero from 257 to 1025 knots and 680 B from 1025 to
+#: 2049 (MUMPS's fill-in grows faster than the non-zeros), so a margin above both.
+BYTES_PER_NONZERO = 1024
+
+
+def check_sparse_memory(nonzeros: int, n: int) -> int:
+    """Refuse an IPOPT problem that would not fit, before IPOPT allocates anything.
+
+    Args:
+        nonzeros: the Jacobian's and the Hessian's non-zeros.
+        n: the intervals.
+
+    Returns:
+        The estimate [bytes].
+
+    Raises:
+        OptimizerError: naming the estimate, what bounds the memory and what to change.
+    """
+    need = BYTES_PER_NONZERO * nonzeros
+    avail, what = available_memory()
+    if need > avail:
+        raise OptimizerError(
+            f"path.samples: IPOPT on {n} intervals ({nonzeros} non-zeros in its Jacobian and "
+            f"Hessian) needs about {need / 2 ** 20:.0f} MiB, but only {avail / 2 ** 20:.0f} MiB "
+            f"can be allocated (the {what}); plan fewer knots (path.samples, or a larger "
+            "path.max_deviation)", need)
+    return need
