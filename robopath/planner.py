@@ -24,7 +24,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from .config import Config, ConfigReader, fixed_knots_refusal
-from .constraints import Evaluation, Limits, families, interval_lower_bounds
+from .constraints import Evaluation, Limits, families, family, interval_lower_bounds
 from .feasibility import prove_feasible_knots
 from .curves import make_curve
 from .exceptions import ConfigError
@@ -144,6 +144,31 @@ def robot_from_config(config: Config):
                        require_planar=not joint_path)
 
 
+def _massless(config: Config, robot: RobotModel, limits: Limits) -> list[str]:
+    """Torque-limited planned joints that move no mass: exit 2 where the joint's whole subtree
+    is massless (its torque is 0 whatever the timing: the limit would be met by no physics),
+    a note where its own body is (its torque comes from the links further out only)."""
+    massless = getattr(robot, "massless", {}) or {}
+    lower, upper = family("torque").bounds(limits, robot.n_joints)
+    notes = []
+    for k, how in sorted(massless.items()):
+        name = robot.joint_names[k]
+        if not (np.isfinite(lower[k]) or np.isfinite(upper[k])):
+            if how == "whole":
+                notes.append(f"joint {name} moves no mass (no link from it outwards has an "
+                             "<inertial> with mass): its torque is reported as 0")
+            continue
+        if how == "whole":
+            raise ConfigError(
+                f"{config.source or 'config'}: limits.torque[{k}]: joint {name} moves no mass "
+                f"(no link from it outwards has an <inertial> with mass in {robot.urdf_path}): "
+                "its torque is 0 whatever the timing; give the links their inertials, or "
+                f"leave joint {name} unlimited ([])", name, field=f"limits.torque[{k}]")
+        notes.append(f"joint {name}'s own link has no mass in the URDF (no <inertial>): its "
+                     "torque comes from the links further out only")
+    return notes
+
+
 def _notes(config: Config, robot: RobotModel) -> list[str]:
     """Console notes on what the config left implicit: locked joints and mimics."""
     notes = []
@@ -243,7 +268,7 @@ def build_problem(config: Config, knot_params: np.ndarray | None = None) -> Prob
     robot, scara_limits = robot_from_config(config)
     pc = config.path
     limits = limits_from_config(config, robot, scara_limits)
-    notes = _notes(config, robot)
+    notes = _notes(config, robot) + _massless(config, robot, limits)
     orientation = None
     if pc.curve == "joints":
         pts = np.asarray(pc.points, dtype=float)

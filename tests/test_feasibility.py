@@ -204,3 +204,90 @@ def test_the_slowest_and_fastest_physical_limits_plan_and_load_back(tmp_path):
             np.testing.assert_allclose(r.intervals, [1e-3, 1e-3], rtol=1e-9)
             assert "2 of 2 knot intervals are at robopath's 1 ms floor on an interval" in \
                 " ".join(r.notes)
+
+
+# ------------------------------------------------------------------------------ inertias
+def scara_urdf(tmp_path, edit) -> Path:
+    text = edit(URDF.read_text())
+    path = tmp_path / "arm.urdf"
+    path.write_text(text)
+    return path
+
+
+def plan_urdf(tmp_path, urdf, capsys, torque: bool = True) -> tuple[int, str]:
+    limits = {} if torque else {"torque": "[[], []]"}
+    cfg = tmp_path / "c.toml"
+    cfg.write_text(config_text(limits).replace(f'"{URDF}"', f'"{urdf}"'))
+    return error_of(["plan", str(cfg), "--optimizer", "slsqp", "--quiet"], capsys)
+
+
+def second(text: str, old: str, new: str) -> str:
+    """``text`` with the second occurrence of ``old`` replaced (link2's inertial)."""
+    i = text.index(old, text.index(old) + 1)
+    return text[:i] + new + text[i + len(old):]
+
+
+def test_a_negative_izz_is_refused_naming_the_link(tmp_path, capsys, no_optimiser):
+    urdf = scara_urdf(tmp_path, lambda t: second(t, 'izz="0.0039"', 'izz="-0.0039"'))
+    code, err = plan_urdf(tmp_path, urdf, capsys)
+    assert code == 2
+    assert err == (f"robopath: error: {urdf}: link 'link2' (the body of joint 'joint2'): its "
+                   "inertia is not positive semi-definite (principal moments -0.0039, 0.0011, "
+                   "0.0039 kg m^2; a negative ixx, iyy or izz?)")
+
+
+def test_moments_breaking_the_triangle_inequality_are_refused(tmp_path, capsys, no_optimiser):
+    urdf = scara_urdf(tmp_path, lambda t: second(
+        t, 'ixx="0.0039" iyy="0.0011" izz="0.0039"', 'ixx="0.001" iyy="0.001" izz="0.01"'))
+    code, err = plan_urdf(tmp_path, urdf, capsys)
+    assert code == 2
+    assert err.endswith("link 'link2' (the body of joint 'joint2'): its principal moments "
+                        "0.001, 0.001, 0.01 kg m^2 break the triangle inequality (each at most "
+                        "the sum of the other two): no body has them")
+
+
+def strip_inertials(text: str, which: int | None = None) -> str:
+    """The URDF without its <inertial> elements (``which``: only that one, 0-based)."""
+    import re
+
+    blocks = list(re.finditer(r"<inertial>.*?</inertial>", text, flags=re.S))
+    for k, m in reversed(list(enumerate(blocks))):
+        if which is None or k == which:
+            text = text[:m.start()] + text[m.end():]
+    return text
+
+
+def test_a_torque_limit_on_a_joint_that_moves_no_mass_is_refused(tmp_path, capsys,
+                                                                 no_optimiser):
+    urdf = scara_urdf(tmp_path, strip_inertials)
+    code, err = plan_urdf(tmp_path, urdf, capsys)
+    assert code == 2
+    assert err.endswith(": limits.torque[0]: joint joint1 moves no mass (no link from it "
+                        f"outwards has an <inertial> with mass in {urdf}): its torque is 0 "
+                        "whatever the timing; give the links their inertials, or leave joint "
+                        "joint1 unlimited ([])")
+
+
+def test_massless_joints_without_torque_limits_plan_and_say_so(tmp_path):
+    urdf = scara_urdf(tmp_path, strip_inertials)
+    cfg = tmp_path / "c.toml"
+    cfg.write_text(config_text({"torque": "[[], []]"}).replace(f'"{URDF}"', f'"{urdf}"')
+                   .replace('method = "hooke-jeeves"', 'method = "slsqp"'))
+    r = rp.plan(str(cfg))
+    assert r.feasible
+    assert any("joint joint1 moves no mass" in n and "reported as 0" in n for n in r.notes)
+    torque = r.to_dict()["constraints"]["torque"]
+    assert max(map(abs, torque["min"] + torque["max"])) == 0.0
+
+
+def test_a_joint_whose_own_link_is_massless_gets_a_note(tmp_path):
+    """link1 without <inertial>, link2 with: joint 1 still carries link 2 (torque-limited and
+    planned), said in a note."""
+    urdf = scara_urdf(tmp_path, lambda t: strip_inertials(t, 0))
+    cfg = tmp_path / "c.toml"
+    cfg.write_text(config_text({}).replace(f'"{URDF}"', f'"{urdf}"')
+                   .replace('method = "hooke-jeeves"', 'method = "slsqp"'))
+    r = rp.plan(str(cfg))
+    assert r.feasible
+    assert any("joint joint1's own link has no mass" in n for n in r.notes), r.notes
+

@@ -35,6 +35,7 @@ import pinocchio as pin
 from ..exceptions import FrameNameError, JointNameError, NotPlanarError, URDFError
 from .dynamics import Dynamics
 from .ik import IK_TOLERANCE, InverseKinematics  # noqa: F401 - IK_TOLERANCE: re-exported
+from .inertia import inertia_problem, massless_joints
 from .info import Description
 from .joint_limits import JointLimits
 from .plane import PlanarGeometry, TwoLink, axis_label, default_plane, parse_plane
@@ -227,6 +228,9 @@ class RobotModel(InverseKinematics, Dynamics, JointLimits, Description):
         self.locked_mimics = [m.joint for m in self.mimics.values() if m.directing in self.locked]
         self.followers = {m.joint: m for m in self.mimics.values() if m.directing in joints}
         self._q_locked = np.array(q_ref, dtype=float)
+        unphysical = inertia_problem(full)     # torques are always reported: physical or refused
+        if unphysical:
+            raise URDFError(f"{path}: {unphysical}", unphysical, file=where)
         try:
             model = pin.buildReducedModel(full, sorted(lock_ids), q_ref) if lock_ids else full.copy()
         except (ValueError, RuntimeError) as err:
@@ -269,6 +273,8 @@ class RobotModel(InverseKinematics, Dynamics, JointLimits, Description):
             full_with_payload.inertias[fj] = full_with_payload.inertias[fj] + fplace.act(point)
         self.model = model
         self.data = model.createData()
+        #: Planned joints (by position) that move no mass: "whole" subtree, or their own "part".
+        self.massless = massless_joints(model, self._jids)
         #: How :meth:`torque_derivatives` differentiates: "pinocchio" (computeRNEADerivatives),
         #: or "finite differences" on a model with mimic joints, which Pinocchio's derivatives
         #: refuse.
