@@ -325,7 +325,9 @@ def _cmd_plan(args: argparse.Namespace) -> int:
                            figures={"overview"} if args.figures == "overview" else None,
                            sampled=sampled)
     except KeyboardInterrupt as err:
-        err.robopath_note = (f"interrupted while writing the outputs: nothing of this run "
+        complete = getattr(err, "robopath_outputs_complete", False)
+        err.robopath_note = (f"the outputs were written to {out} (complete)" if complete else
+                             f"interrupted while writing the outputs: nothing of this run "
                              f"was written to {out}" if out is not None else
                              "interrupted while writing the result")
         raise

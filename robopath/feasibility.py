@@ -41,9 +41,7 @@ def prove_feasible_knots(problem) -> None:
     config = problem.config
     where = f"{config.source or 'config'}" if config is not None else "the problem"
     robot, limits = problem.robot, problem.limits
-    knots = np.asarray(problem.joint_knots, dtype=float)
-    if problem.boundary == "rest" and len(knots) == problem.n_intervals + 3:
-        knots = np.concatenate([knots[:1], knots[2:-2], knots[-1:]])   # the real knots only
+    knots = np.asarray(problem.joint_knots, dtype=float)   # the real knots (not "rest"'s virtual)
     names, units = list(robot.joint_names), list(robot.joint_units)
     joint_path = problem.curve is None
     field = "path.points"

@@ -146,6 +146,7 @@ def plan_within_deviation(problem: Problem, settings: Settings,
     history = []
     rounds: list[dict] = []
     out_of_time = False
+    best_feasible = None
     result = None
     h = None
     for round_ in range(MAX_ROUNDS):
@@ -162,13 +163,16 @@ def plan_within_deviation(problem: Problem, settings: Settings,
                            "total_time": result.total_time if result.feasible else None,
                            "message": result.optimizer.message})
         result = plan_on_knots(current, settings)
+        if result.feasible:
+            best_feasible = result
         h = np.asarray(result.intervals, dtype=float)
         measured = result.path_deviation.max if result.path_deviation is not None else 0.0
         history.append((len(params), measured))
         if measured <= bound or round_ == MAX_ROUNDS - 1:
             break
-        if interrupt.remaining_time() == 0.0:      # optimizer.time_limit: no round more
-            out_of_time = True
+        if interrupt.remaining_time() == 0.0 or "optimizer.time_limit" in (
+                result.optimizer.message if result.optimizer else ""):
+            out_of_time = True                 # optimizer.time_limit: no round more
             break
         # Insert where the planned trajectory breaks the bound, then wherever the prediction
         # with split intervals still comes within PREDICT_FRACTION of it.
@@ -195,6 +199,8 @@ def plan_within_deviation(problem: Problem, settings: Settings,
     if result.optimizer is not None and rounds:
         result.optimizer.runs = rounds + (result.optimizer.runs or [])
     if out_of_time:
+        if not result.feasible and best_feasible is not None:
+            result = best_feasible      # the last round ran out before a feasible point
         result.optimizer.status = "budget"
         result.optimizer.message += (f"; optimizer.time_limit reached while choosing the knots: "
                                      f"path.max_deviation = {bound:g} m is not met by these "

@@ -159,11 +159,16 @@ def _massless(config: Config, robot: RobotModel, limits: Limits) -> list[str]:
                              "<inertial> with mass): its torque is reported as 0")
             continue
         if how == "whole":
+            given = config.limits["torque"] is not None
+            where = f"limits.torque[{k}]" if given else \
+                f"limits.from_urdf: joint {name}'s <limit effort>"
             raise ConfigError(
-                f"{config.source or 'config'}: limits.torque[{k}]: joint {name} moves no mass "
+                f"{config.source or 'config'}: {where}: joint {name} moves no mass "
                 f"(no link from it outwards has an <inertial> with mass in {robot.urdf_path}): "
                 "its torque is 0 whatever the timing; give the links their inertials, or "
-                f"leave joint {name} unlimited ([])", name, field=f"limits.torque[{k}]")
+                f"leave joint {name} unlimited (" + ("[]" if given else "limits.torque with "
+                                                     "[] for it") + ")", name,
+                field=f"limits.torque[{k}]" if given else "limits.from_urdf")
         notes.append(f"joint {name}'s own link has no mass in the URDF (no <inertial>): its "
                      "torque comes from the links further out only")
     return notes
@@ -482,6 +487,7 @@ def plan_on_knots(problem: Problem, settings: Settings) -> PlanResult:
             _, final2 = _recheck(problem, np.asarray(again.h, dtype=float))
             if final2.feasible:
                 final = final2
+                info.status = again.status      # the answer is the finer run's
     result = PlanResult.from_evaluation(problem, final, optimizer=info)
     _note_floor(result, problem)
     return result
@@ -543,6 +549,8 @@ def _multi_start(problem: Problem, settings: Settings, h0: np.ndarray) -> PlanRe
 
     # Worker processes get what is left of the plan's time limit.
     left = remaining_time()
+    if left is None:
+        left = settings.time_limit     # plan_on_knots called directly: the settings' own
     each = [replace(settings, initial=p.tolist(), starts=1,
                     time_limit=None if left is None else max(left, 1e-6)) for p in points]
     parallel = PARALLEL_STARTS and problem.config is not None and \
@@ -570,7 +578,9 @@ def _multi_start(problem: Problem, settings: Settings, h0: np.ndarray) -> PlanRe
                                  + f": {found[best][5]}",
                          starts=totals, status=found[best][4], runs=others)
     info.seconds = time.perf_counter() - t0
-    return PlanResult.from_evaluation(problem, final, optimizer=info)
+    result = PlanResult.from_evaluation(problem, final, optimizer=info)
+    _note_floor(result, problem)
+    return result
 
 
 def interrupted_result(problem: Problem, h: np.ndarray, method: str | None = None

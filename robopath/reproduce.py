@@ -389,8 +389,12 @@ def reproduce(out: Path | None = None, quiet: bool = False, jobs: int | None = N
         if out is not None:  # what a reader (and a re-run) sees: the summary is missing
             from .output.files import write_atomic
 
-            # Each case folder is written complete or not at all (output.files.staged_folder):
-            # the finished ones are those this run wrote, reported back or not yet.
+            # Each case folder is written complete or not at all (output.files.staged_folder,
+            # result.json last): the finished ones are those with this run's result.json,
+            # reported back or not; workers killed while writing left stages, removed here.
+            from .output.files import remove_stale_stages
+
+            remove_stale_stages(out)
             started = time.time() - (time.perf_counter() - t0) - 1.0
             done = sorted(set(results) | {c.key for c in cases if _written_since(
                 Path(out) / c.key / "result.json", started)})

@@ -416,8 +416,8 @@ def _check_robot(config, axes: list[Axis], values: tuple, seen: dict[tuple, None
     error, retried with ``--retry-failed`` once fixed.)"""
     rc = config.robot
     key = (str(rc.urdf), str(rc.scara_dat), tuple(rc.joints or ()), rc.tip,
-           tuple(sorted(rc.locked)), str(rc.plane), tuple(rc.tip_offset or ()),
-           config.path.curve == "joints")
+           tuple(sorted(rc.locked.items())), str(rc.plane), tuple(rc.tip_offset or ()),
+           str(rc.gravity), config.path.curve == "joints")
     if key in seen:
         return
     seen[key] = None

@@ -59,7 +59,7 @@ CASES = [
      "a velocity limit of -1e-12 deg/s is below the floor of physical values (robopath takes "
      "magnitudes from 0.001 to 1e+06 deg/s)"),
     ("acceleration", "-1e308, 1e308, -70, 70", "[[-1e308, 1e308], [-70, 70]]",
-     "a acceleration limit of -1e+308 deg/s^2 is above the ceiling of physical values "
+     "an acceleration limit of -1e+308 deg/s^2 is above the ceiling of physical values "
      "(robopath takes magnitudes from 0.001 to 1e+08 deg/s^2)"),
     ("tip_acceleration", "0", "0",
      "a tip acceleration limit must be > 0: got 0; no motion meets it"),

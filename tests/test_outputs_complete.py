@@ -51,7 +51,7 @@ def test_sigint_at_any_moment_leaves_the_folder_complete_absent_or_marked(tmp_pa
             run.signal(signal.SIGINT, group=True)
         code = run.finish(timeout=60.0)
         assert code in (0, 130), (code, run.stderr[-2000:])
-        leftovers = [p.name for p in tmp_path.iterdir() if p.name.endswith(".partial")]
+        leftovers = [str(p) for p in tmp_path.rglob("*.partial")]
         assert not leftovers, leftovers
         if not out.exists():
             seen.add("absent")
@@ -67,7 +67,7 @@ def test_sigint_at_any_moment_leaves_the_folder_complete_absent_or_marked(tmp_pa
             assert present == names, (delay, sorted(names - present), code)
             seen.add("complete")
         if code == 130 and "interrupted while writing the outputs" in run.stderr:
-            assert False, "a folder was written although its run said nothing was"
+            assert not out.exists(), "a folder was written although its run said nothing was"
     assert "complete" in seen or "interrupted" in seen, seen
 
 
@@ -111,3 +111,35 @@ def test_json_through_a_symlink_to_stdout_is_written_in_place(tmp_path):
     assert data["feasible"] is True and data["total_time"] > 5.8
     rest = text[end:]
     assert "Example 1, bezier: T = " in rest and "intervals [s]: " in rest
+
+
+def test_ctrl_c_during_the_moves_waits_for_them(tmp_path, monkeypatch):
+    """SIGINT arriving while the staged files move in (planted at the first move, from another
+    thread, as a signal may reach any thread): every file is moved, result.json last, then the
+    KeyboardInterrupt comes, marked as after complete outputs."""
+    import threading
+
+    from robopath.output import files
+
+    out = tmp_path / "out"
+    order = []
+    real = os.replace
+
+    def replace(src, dst):
+        if not order:
+            t = threading.Thread(target=os.kill, args=(os.getpid(), signal.SIGINT))
+            t.start()
+            t.join()
+            time.sleep(0.05)            # the handler has run (in the main thread)
+        order.append(os.path.basename(dst))
+        real(src, dst)
+
+    monkeypatch.setattr(files.os, "replace", replace)
+    with pytest.raises(KeyboardInterrupt) as info:
+        with files.staged_folder(out) as tmp:
+            for name in ("result.json", "a.csv", "z.png"):
+                (tmp / name).write_text(name)
+    assert info.value.robopath_outputs_complete is True
+    assert order == ["a.csv", "z.png", "result.json"]
+    assert sorted(p.name for p in out.iterdir()) == ["a.csv", "result.json", "z.png"]
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler

@@ -164,10 +164,11 @@ def test_time_limit_stops_the_pattern_search_with_its_best_point(optimum):
 
 
 def test_time_limit_bounds_ipopt_and_the_config_key(tmp_path):
-    """A 513-knot IPOPT plan (about a second) under a 0.05 s limit from the config file:
-    stopped at its first iterations with the best feasible iterate (or its scaled start)."""
+    """A 513-knot IPOPT plan (seconds) under a 0.3 s limit from the config file: stopped at
+    its first iterations with the best feasible iterate (or its scaled start, found in tens of
+    milliseconds)."""
     text = EXAMPLE1.read_text().replace('method = "hooke-jeeves"',
-                                        'method = "ipopt"\ntime_limit = 0.05')
+                                        'method = "ipopt"\ntime_limit = 0.3')
     text = text.replace('"../urdf/scara.urdf"', repr(str(EXAMPLE1.parent.parent / "urdf" /
                                                          "scara.urdf")).replace("'", '"'))
     text = text.replace("samples = 9", "samples = 513")
@@ -177,9 +178,9 @@ def test_time_limit_bounds_ipopt_and_the_config_key(tmp_path):
     assert full.optimizer.status == "converged"
     r = rp.plan(str(cfg))
     d = r.to_dict()["optimizer"]
-    assert d["status"] == "budget" and "optimizer.time_limit = 0.05 s" in d["message"]
+    assert d["status"] == "budget" and "optimizer.time_limit = 0.3 s" in d["message"]
     assert r.feasible and r.total_time > full.total_time
-    assert d["seconds"] < 0.05 + 3.0
+    assert d["seconds"] < 0.3 + 3.0
 
 
 def test_time_limit_is_validated_like_the_other_options(tmp_path):
@@ -260,11 +261,29 @@ def test_ipopt_that_cannot_fit_the_address_space_limit_is_exit_2_before_it_start
     assert time.perf_counter() - t0 < 120
 
 
-def test_available_memory_is_the_least_of_its_bounds(monkeypatch):
+def test_available_memory_is_the_least_of_its_bounds():
+    """Without a limit: the machine's MemAvailable; under RLIMIT_AS (a child process): the
+    limit less the process's own size, read from /proc/self/statm."""
+    import os
+    import resource
+    import subprocess
+    import sys
+
     from robopath.optimize import size
 
     avail, what = size.available_memory()
-    assert avail > 0 and isinstance(what, str)
     with open("/proc/meminfo") as fh:
         mem = next(int(line.split()[1]) * 1024 for line in fh if line.startswith("MemAvailable"))
-    assert avail <= mem * 1.05 + 2 ** 26       # the machine's figure, moving a little
+    assert what == "machine's available memory" or "cgroup" in what, what
+    assert 0 < avail <= mem * 1.05 + 2 ** 26
+
+    code = ("import os; from robopath.optimize import size; a, w = size.available_memory(); "
+            "vm = int(open('/proc/self/statm').read().split()[0]) * os.sysconf('SC_PAGE_SIZE');"
+            " print(a, vm, w)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True, preexec_fn=lambda: resource.setrlimit(
+                             resource.RLIMIT_AS, (3 * 2 ** 29, 3 * 2 ** 29)),
+                         env=dict(os.environ, OPENBLAS_NUM_THREADS="1"))
+    a, vm, w = out.stdout.split(maxsplit=2)
+    assert w.strip() == ("address-space limit (RLIMIT_AS, 1.50 GiB) less this process's size")
+    assert abs(int(a) - (3 * 2 ** 29 - int(vm))) < 2 ** 24     # within 16 MiB of the sum

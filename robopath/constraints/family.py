@@ -204,12 +204,13 @@ class Family:
             joint_unit: ``"deg"`` or ``"m"`` (the joint's kind): the magnitudes are checked
                 against :attr:`magnitudes` (None: not checked).
         """
-        what = f"a {self.label} limit"
+        what = f"{'an' if self.label[:1] in 'aeiou' else 'a'} {self.label} limit"
         if lower is not None and upper is not None and not lower < upper:
             return f"lower {lower:g} must be below upper {upper:g}"
         if self.must_allow_zero and not ((lower is None or lower < 0) and
                                          (upper is None or upper > 0)):
-            return (f"{what} must allow zero (lower < 0 < upper): got [{lower:g}, {upper:g}]; "
+            shown = ", ".join("none" if v is None else f"{v:g}" for v in (lower, upper))
+            return (f"{what} must allow zero (lower < 0 < upper): got [{shown}]; "
                     "the arm is at rest where the path starts and ends, so no timing meets it")
         if self.limit_kind == "upper" and upper is not None and upper <= 0:
             return f"{what} must be > 0: got {upper:g}; no motion meets it"

@@ -106,14 +106,52 @@ def available_memory() -> tuple[int, str]:
                                                 "process's size"))
     except (ImportError, OSError, ValueError):  # pragma: no cover - not on Linux
         pass
-    for limit_file, usage_file in (("/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory.current"),
-                                   ("/sys/fs/cgroup/memory/memory.limit_in_bytes",
-                                    "/sys/fs/cgroup/memory/memory.usage_in_bytes")):
-        limit, usage = _read_int(limit_file), _read_int(usage_file)
-        if limit is not None and limit < 2 ** 60:
-            found.append((max(limit - (usage or 0), 0), "cgroup's memory limit"))
-            break
+    cgroup = _cgroup_room()
+    if cgroup is not None:
+        found.append((cgroup, "cgroup's memory limit less its usage"))
     return min(found)
+
+
+def _cgroup_room() -> int | None:
+    """What this process's cgroup (and each cgroup above it) still allows [bytes]: its limit
+    less its usage, reclaimable page cache (``inactive_file``) not counted; None: no limit."""
+    try:
+        with open("/proc/self/cgroup", encoding="ascii") as fh:
+            lines = fh.read().splitlines()
+    except OSError:
+        return None
+    rooms = []
+    for line in lines:
+        parts = line.split(":", 2)
+        if len(parts) != 3:
+            continue
+        v2 = parts[0] == "0" and parts[1] == ""
+        if not v2 and "memory" not in parts[1].split(","):
+            continue
+        base = "/sys/fs/cgroup" if v2 else "/sys/fs/cgroup/memory"
+        rel = parts[2].strip("/")
+        while True:     # this cgroup, then each one above it
+            folder = os.path.join(base, rel) if rel else base
+            limit = _read_int(os.path.join(folder, "memory.max" if v2 else
+                                           "memory.limit_in_bytes"))
+            usage = _read_int(os.path.join(folder, "memory.current" if v2 else
+                                           "memory.usage_in_bytes"))
+            if limit is not None and limit < 2 ** 60:
+                inactive = 0
+                try:
+                    with open(os.path.join(folder, "memory.stat"), encoding="ascii") as fh:
+                        for stat_line in fh:
+                            key, _, value = stat_line.partition(" ")
+                            if key in ("inactive_file", "total_inactive_file"):
+                                inactive = int(value)
+                                break
+                except (OSError, ValueError):
+                    pass
+                rooms.append(max(limit - max((usage or 0) - inactive, 0), 0))
+            if not rel:
+                break
+            rel = os.path.dirname(rel)
+    return min(rooms) if rooms else None
 
 
 #: The memory IPOPT (MUMPS's factor, CasADi's and IPOPT's copies) takes per non-zero of the

@@ -7,6 +7,7 @@ target, so an interrupted run never leaves a half-written file.
 from __future__ import annotations
 
 import os
+import re
 import stat
 import tempfile
 from pathlib import Path
@@ -47,21 +48,33 @@ def clear_inputs() -> None:
     _INPUT_IDS.clear()
 
 
+_STREAM = re.compile(r"^/(proc/[^/]+/fd/\d+|dev/fd/\d+|dev/std(in|out|err))$")
+
+
 def is_stream_link(path: str | Path) -> bool:
-    """Whether ``path`` is a symlink to a stream: a link whose chain passes through ``/dev`` or
-    ``/proc`` (``/dev/stdout``, ``/proc/self/fd/1``), written in place, never renamed over."""
+    """Whether ``path`` is a symlink to a stream, written in place, never renamed over: a link
+    whose chain passes through a file descriptor's name (``/dev/stdout``, ``/dev/fd/N``,
+    ``/proc/self/fd/N``), or that ends at a character device or a FIFO. (A link to a regular
+    file is written through atomically; one to a block device is refused.)"""
     path = Path(path)
+    if not path.is_symlink():
+        return False
+    hop = path
     for _ in range(40):
-        if not path.is_symlink():
-            return False
+        if not hop.is_symlink():
+            break
         try:
-            nxt = Path(os.readlink(path))
+            nxt = Path(os.readlink(hop))
         except OSError:
             return False
-        path = nxt if nxt.is_absolute() else path.parent / nxt
-        if str(path).startswith(("/dev/", "/proc/")):
+        hop = nxt if nxt.is_absolute() else hop.parent / nxt
+        if _STREAM.match(os.path.normpath(str(hop))):
             return True
-    return False
+    try:
+        mode = os.stat(path).st_mode
+    except OSError:
+        return False
+    return stat.S_ISCHR(mode) or stat.S_ISFIFO(mode)
 
 
 def _write_in_place(path: Path, data: bytes) -> Path:

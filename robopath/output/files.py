@@ -7,6 +7,7 @@ target, so an interrupted run never leaves a half-written file.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import shutil
 import signal
@@ -29,7 +30,8 @@ if TYPE_CHECKING:  # pragma: no cover
 
 __all__ = ["write_atomic", "write_result_files", "protect_inputs", "clear_inputs",
            "writable_target", "check_targets", "result_file_names", "RESULT_FILES",
-           "SAMPLED_FILES", "write_sampled_files", "portable_json", "staged_folder"]
+           "SAMPLED_FILES", "write_sampled_files", "portable_json", "staged_folder",
+           "remove_stale_stages"]
 
 #: The files ``write_result_files`` writes into a folder besides the figures (the registry of
 #: :mod:`robopath.output.exports`, as this module loaded).
@@ -50,9 +52,10 @@ def result_file_names(plots: bool = True, sampled: bool = False) -> list[str]:
 @contextmanager
 def staged_folder(folder: str | Path) -> Iterator[Path]:
     """Write a run's files complete or not at all: ``with staged_folder(out) as tmp:`` the
-    files go into ``tmp``, a temporary sibling of ``out``, and move into ``out`` when the block
-    ends without an exception (signals held meanwhile: the moves are renames); on an exception
-    (Ctrl-C, SIGTERM, an error) ``tmp`` is removed and ``out`` is as it was.
+    files go into ``tmp`` (``out/.robopath-*.partial``) and move into ``out`` when the block
+    ends without an exception, ``result.json`` last (Ctrl-C and SIGTERM wait for the moves,
+    which are renames); on an exception (Ctrl-C, SIGTERM, an error) ``tmp`` is removed, and
+    ``out`` with it if this run created it: ``out`` is as it was.
 
     A name in ``out`` that is a symlink is written through (its target replaced, the link kept;
     a stream link in place); a replaced file keeps its permission mode.
@@ -61,28 +64,45 @@ def staged_folder(folder: str | Path) -> Iterator[Path]:
         OutputError: ``out`` cannot be created, or a file cannot be moved into it.
     """
     folder = Path(folder)
+    created = not folder.exists()
     try:
-        folder.parent.mkdir(parents=True, exist_ok=True)
-        tmp = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", suffix=".partial",
-                                    dir=folder.parent))
+        folder.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=".robopath-", suffix=".partial", dir=folder))
     except OSError as err:
         raise OutputError(f"cannot write {folder}: {err.strerror or err}", str(folder)) from None
+    moved = False
     try:
         yield tmp
+        moved = True
         _move_in(tmp, folder)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
+        if created and not moved:
+            with contextlib.suppress(OSError):
+                folder.rmdir()              # only if empty: nothing of this run is left
+
+
+def remove_stale_stages(folder: str | Path) -> None:
+    """Remove the staging folders (``.robopath-*.partial``) that processes killed while writing
+    left in ``folder`` and its sub-folders (one level: reproduce's case folders)."""
+    folder = Path(folder)
+    for pattern in (".robopath-*.partial", "*/.robopath-*.partial"):
+        for stale in folder.glob(pattern):
+            shutil.rmtree(stale, ignore_errors=True)
 
 
 def _move_in(tmp: Path, folder: Path) -> None:
-    """Move every file of ``tmp`` into ``folder``, Ctrl-C and SIGTERM held until done."""
-    held = threading.current_thread() is threading.main_thread()
-    signals = {signal.SIGINT, signal.SIGTERM}
-    if held:
-        signal.pthread_sigmask(signal.SIG_BLOCK, signals)
+    """Move every file of ``tmp`` into ``folder``, ``result.json`` last (a folder holding a
+    result of this run is complete). Ctrl-C and SIGTERM are recorded meanwhile by handlers of
+    their own (Python runs signal handlers in the main thread, whichever thread the signal
+    reached) and acted on when the files are in place."""
+    pending: list[int] = []
+    previous: dict[int, object] = {}
+    if threading.current_thread() is threading.main_thread():
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            previous[sig] = signal.signal(sig, lambda signum, frame: pending.append(signum))
     try:
-        folder.mkdir(parents=True, exist_ok=True)
-        for src in sorted(tmp.iterdir()):
+        for src in sorted(tmp.iterdir(), key=lambda p: (p.name == "result.json", p.name)):
             target = folder / src.name
             if target.is_symlink():     # written through, the link kept
                 write_atomic(target, src.read_bytes())
@@ -96,8 +116,23 @@ def _move_in(tmp: Path, folder: Path) -> None:
     except OSError as err:
         raise OutputError(f"cannot write to {folder}: {err.strerror or err}", str(folder)) from None
     finally:
-        if held:
-            signal.pthread_sigmask(signal.SIG_UNBLOCK, signals)
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+    if pending:
+        _deliver(pending[0], previous.get(pending[0]))
+
+
+def _deliver(signum: int, handler: object) -> None:
+    """Act on a signal held during the moves as its handler would have (Ctrl-C's
+    KeyboardInterrupt, the command line's Terminated), the outputs now complete."""
+    if callable(handler):
+        try:
+            handler(signum, None)
+        except KeyboardInterrupt as err:
+            err.robopath_outputs_complete = True
+            raise
+    elif handler != signal.SIG_IGN:
+        os.kill(os.getpid(), signum)      # the default action, with the files in place
 
 
 def write_result_files(result: PlanResult, folder: Path | None = None, robot=None,
@@ -138,13 +173,18 @@ def write_result_files(result: PlanResult, folder: Path | None = None, robot=Non
             names = sorted(p.name for p in tmp.iterdir())
         written += [folder / name for name in names]
     if json_file is not None:
-        if str(json_file) == "-":
-            import sys
+        try:
+            if str(json_file) == "-":
+                import sys
 
-            sys.stdout.write(result.to_json())
-            sys.stdout.flush()
-        else:
-            written.append(write_atomic(json_file, portable_json(result, Path(json_file))))
+                sys.stdout.write(result.to_json())
+                sys.stdout.flush()
+            else:
+                written.append(write_atomic(json_file, portable_json(result, Path(json_file))))
+        except KeyboardInterrupt as err:
+            if folder is not None:
+                err.robopath_outputs_complete = True     # the folder was written
+            raise
     return written
 
 

@@ -30,16 +30,17 @@ def _body_link(model, j: int) -> str:
     return model.names[j]
 
 
-def inertia_problem(model) -> str | None:
+def inertia_problem(model, bodies=None) -> str | None:
     """What makes a body's inertia unphysical (the first such body), or None.
 
     Args:
         model: a Pinocchio model (the URDF's, with every movable joint).
+        bodies: the joint ids whose bodies to check (default: every one).
 
     Returns:
         ``link NAME (the body of joint J): ...`` with the offending values [kg, kg m^2].
     """
-    for j in range(1, model.njoints):
+    for j in (range(1, model.njoints) if bodies is None else sorted(bodies)):
         inertia = model.inertias[j]
         mass = float(inertia.mass)
         inner = np.asarray(inertia.inertia, dtype=float)
@@ -48,7 +49,9 @@ def inertia_problem(model) -> str | None:
             return f"{where}: its mass or inertia is not finite"
         if mass < 0:
             return f"{where}: mass {mass:g} kg is negative"
-        scale = max(float(np.max(np.abs(inner))), 1e-300)
+        # Relative to the body's own size, with a floor: a point mass's printed zeros
+        # (icub's hips: -5e-20 kg m^2) are rounding, not a negative moment.
+        scale = max(float(np.max(np.abs(inner))), 1e-6 * mass, 1e-9)
         if np.max(np.abs(inner - inner.T)) > TOLERANCE * scale:
             return f"{where}: its inertia matrix is not symmetric"
         moments = np.linalg.eigvalsh(inner)

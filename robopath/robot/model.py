@@ -32,7 +32,8 @@ from typing import Mapping, Sequence
 import numpy as np
 import pinocchio as pin
 
-from ..exceptions import FrameNameError, JointNameError, NotPlanarError, URDFError
+from ..exceptions import (FrameNameError, JointNameError, NotPlanarError, RobopathWarning,
+                          URDFError)
 from .dynamics import Dynamics
 from .ik import IK_TOLERANCE, InverseKinematics  # noqa: F401 - IK_TOLERANCE: re-exported
 from .inertia import inertia_problem, massless_joints
@@ -228,9 +229,18 @@ class RobotModel(InverseKinematics, Dynamics, JointLimits, Description):
         self.locked_mimics = [m.joint for m in self.mimics.values() if m.directing in self.locked]
         self.followers = {m.joint: m for m in self.mimics.values() if m.directing in joints}
         self._q_locked = np.array(q_ref, dtype=float)
-        unphysical = inertia_problem(full)     # torques are always reported: physical or refused
+        # Torques are always reported: the bodies the planned joints move must be physical;
+        # one that only the locked joints' holding torques use is a warning.
+        moved = {int(i) for n in joints for i in full.subtrees[full.getJointId(n)]}
+        unphysical = inertia_problem(full, moved)
         if unphysical:
             raise URDFError(f"{path}: {unphysical}", unphysical, file=where)
+        others = inertia_problem(full, set(range(1, full.njoints)) - moved)
+        if others:
+            import warnings
+
+            warnings.warn(f"{path}: {others}; the locked joints' holding torques use it",
+                          RobopathWarning, stacklevel=2)
         try:
             model = pin.buildReducedModel(full, sorted(lock_ids), q_ref) if lock_ids else full.copy()
         except (ValueError, RuntimeError) as err:
