@@ -182,6 +182,8 @@ def build_parser() -> argparse.ArgumentParser:
     inf.add_argument("--joints", metavar="J1,J2,...", help="the joints to plan (default: the "
                      "first two movable joints)")
     inf.add_argument("--plane", metavar="AXES", help="the arm's plane, e.g. xz (default: automatic)")
+    inf.add_argument("--tip", metavar="FRAME", help="the tip frame (default: the last frame)")
+    inf.add_argument("--tip-offset", metavar="X,Y,Z", help="the tip's offset in its frame [m]")
     inf.add_argument("--json", action="store_true", help="print JSON instead of text")
     inf.add_argument("--debug", action="store_true", help="show tracebacks of errors")
     return parser
@@ -218,35 +220,12 @@ def _problem(args: argparse.Namespace):
     return build_problem(config)
 
 
-def _check_writable(folder: Path | None, file: Path | None,
-                    names: Sequence[str] = ()) -> None:
-    """Fail before any work if an output location cannot be written, creating nothing.
+def _check_writable(folder: Path | None, file: Path | None, names=()) -> None:
+    """Fail before any work if an output location cannot be written, creating nothing
+    (:func:`robopath.output.atomic.check_writable`)."""
+    from .output.atomic import check_writable
 
-    The nearest existing ancestor of each target folder must be a writable folder (the
-    folders themselves are made only when the outputs are written, after the work succeeded),
-    and each of the files ``names`` inside ``folder`` must be writable (not a folder, a special
-    file or an input of this run).
-    """
-    from .output.files import check_targets, writable_target
-
-    if file is not None and str(file) == "-":
-        file = None  # standard output
-    if file is not None:
-        writable_target(file)  # a folder, a special file or an input of this run: refused
-    for target in ([folder] if folder else []) + ([file.parent] if file else []):
-        target = Path(target).absolute()
-        probe = target
-        while not probe.exists():
-            probe = probe.parent
-        if not probe.is_dir():
-            raise OutputError(f"cannot write to {target}: {probe} is a file, not a folder",
-                              str(target))
-        if not os.access(probe, os.W_OK | os.X_OK):
-            raise OutputError(f"cannot write to {target}: {probe} is not writable", str(target))
-        if file is not None and target == file.parent.absolute() and file.is_dir():
-            raise OutputError(f"cannot write {file}: it is a folder", str(file))
-    if folder is not None:
-        check_targets(folder, names)
+    check_writable(folder, file, names)
 
 
 def _print_notes(problem, quiet: bool, result=None) -> None:
@@ -416,9 +395,7 @@ def _write_interrupted(err: KeyboardInterrupt, problem, out: Path | None,
 
 
 def _plan_progress(quiet: bool, token) -> contextlib.AbstractContextManager:
-    """A long plan's progress on stderr (:mod:`robopath.progress`): after a second, a live
-    status line on a terminal; on a pipe a line every heartbeat interval. Nothing if
-    ``quiet``."""
+    """A long plan's progress on stderr (:mod:`robopath.progress`), unless ``quiet``."""
     if quiet:
         return contextlib.nullcontext()
     from .progress import Progress
@@ -613,17 +590,26 @@ def _cmd_info(args: argparse.Namespace) -> int:
         except ValueError as err:
             raise ConfigError(f"--plane: {err}", args.plane, field="--plane") from None
     path = erd.resolve(args.urdf, "URDF") if erd.is_erd(args.urdf) else Path(args.urdf)
+    offset = [p.strip() for p in (args.tip_offset or "").split(",")]
+    if args.tip_offset is not None and (len(offset) != 3 or not all(_NUMBER.fullmatch(p)
+                                                                    for p in offset)):
+        raise ConfigError(f"--tip-offset: expected X,Y,Z [m], got {args.tip_offset!r}",
+                          args.tip_offset, field="--tip-offset")
+    where = {"tip": args.tip, "require_planar": False, "plane": args.plane,
+             "tip_offset": [float(p) for p in offset] if args.tip_offset else None}
     try:
         try:
-            robot, _ = build_robot(path, joints=joints, require_planar=False, plane=args.plane)
+            robot, _ = build_robot(path, joints=joints, **where)
         except JointNameError:
             if joints is not None:
                 raise
             # Fewer than two movable joints: show them all.
-            robot, _ = build_robot(path, all_joints=True, require_planar=False, plane=args.plane)
+            robot, _ = build_robot(path, all_joints=True, **where)
     except RobopathError as err:  # name the options, not the config fields
         raise type(err)(err.message.replace("robot.joints", "--joints")
-                        .replace("robot.plane", "--plane"), err.value) from None
+                        .replace("robot.plane", "--plane").replace("robot.tip_offset",
+                                                                   "--tip-offset")
+                        .replace("robot.tip", "--tip"), err.value) from None
     desc = robot.describe()
     if args.json:
         print(json.dumps(desc, indent=2))

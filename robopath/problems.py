@@ -105,7 +105,19 @@ class Problem:
         Raises:
             ConfigError: wrong length or a value <= 0, naming ``field``.
         """
-        arr = np.atleast_1d(np.asarray(value, dtype=float))
+        if isinstance(value, (str, bytes, bool)) or (
+                isinstance(value, (list, tuple)) and any(isinstance(v, (str, bytes, bool))
+                                                         for v in value)):
+            raise ConfigError(f"{field}: expected a number or a list of numbers [s], got "
+                              f"{value!r}", value, field=field)
+        try:
+            arr = np.atleast_1d(np.asarray(value, dtype=float))
+        except (TypeError, ValueError):
+            raise ConfigError(f"{field}: expected a number or a list of numbers [s], got "
+                              f"{value!r}"[:300], value, field=field) from None
+        if arr.ndim != 1:
+            raise ConfigError(f"{field}: expected a number or a flat list of numbers [s], got "
+                              f"an array of shape {arr.shape}", value, field=field)
         n = self.n_intervals
         if arr.size == 1:
             arr = np.full(n, float(arr[0]))

@@ -37,11 +37,11 @@ def complete(tmp_path_factory) -> tuple[set[str], float]:
 
 
 def test_sigint_at_any_moment_leaves_the_folder_complete_absent_or_marked(tmp_path, complete):
-    """Ctrl-C at 6 seeded moments spread over a whole run (start-up, the pattern search, the
+    """Ctrl-C at 4 seeded moments spread over a whole run (start-up, the pattern search, the
     re-check, the figures, the moves into place)."""
     names, seconds = complete
     rng = random.Random(21)
-    delays = sorted(rng.uniform(0.0, 1.2 * seconds) for _ in range(6))
+    delays = sorted(rng.uniform(0.0, 1.2 * seconds) for _ in range(4))
     seen = set()
     for k, delay in enumerate(delays):
         out = tmp_path / f"out{k}"

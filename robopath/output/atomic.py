@@ -16,7 +16,7 @@ from typing import Iterable
 from ..exceptions import OutputError
 
 __all__ = ["write_atomic", "protect_inputs", "clear_inputs", "writable_target", "check_targets",
-           "is_stream_link"]
+           "is_stream_link", "check_writable"]
 
 #: Files that are inputs of the current run: never written (config, URDF, SCARA.DAT, sweep
 #: file, result JSON read by plot/animate, the URDF that result names).
@@ -210,3 +210,33 @@ def write_atomic(path: str | Path, data: str | bytes) -> Path:
             raise OutputError(f"cannot write {path}: {err.strerror or err}", str(path)) from None
         raise
     return path
+
+
+def check_writable(folder: str | Path | None, file: str | Path | None,
+                   names: Iterable[str] = ()) -> None:
+    """Fail before any work if an output location cannot be written, creating nothing.
+
+    The nearest existing ancestor of each target folder must be a writable folder (the
+    folders themselves are made only when the outputs are written, after the work succeeded),
+    and each of the files ``names`` inside ``folder`` must be writable (not a folder, a special
+    file or an input of this run).
+    """
+    if file is not None and str(file) == "-":
+        file = None  # standard output
+    file = None if file is None else Path(file)
+    if file is not None:
+        writable_target(file)  # a folder, a special file or an input of this run: refused
+    for target in ([folder] if folder else []) + ([file.parent] if file else []):
+        target = Path(target).absolute()
+        probe = target
+        while not probe.exists():
+            probe = probe.parent
+        if not probe.is_dir():
+            raise OutputError(f"cannot write to {target}: {probe} is a file, not a folder",
+                              str(target))
+        if not os.access(probe, os.W_OK | os.X_OK):
+            raise OutputError(f"cannot write to {target}: {probe} is not writable", str(target))
+        if file is not None and target == file.parent.absolute() and file.is_dir():
+            raise OutputError(f"cannot write {file}: it is a folder", str(file))
+    if folder is not None:
+        check_targets(folder, names)

@@ -91,7 +91,9 @@ def describe_text(desc: dict[str, Any]) -> str:
         state = "locked with it" if name in desc.get("locked_mimics", []) else "moves with it"
         lines.append(f"  {name}: mimic of {m['follows']} (x{m['multiplier']:g} "
                      f"{m['offset']:+g}), {state}")
-    lines.append(f"tip frame: {desc['tip']}; payload {desc['payload']:g} kg; gravity "
+    offset = desc.get("tip_offset")
+    at = f" + [{', '.join(f'{v:g}' for v in offset)}] m in it" if offset else ""
+    lines.append(f"tip frame: {desc['tip']}{at}; payload {desc['payload']:g} kg; gravity "
                  f"{desc['gravity']} m/s^2")
     if desc.get("planar"):
         a, b = desc["plane_labels"]

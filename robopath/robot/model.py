@@ -39,7 +39,8 @@ from .ik import IK_TOLERANCE, InverseKinematics  # noqa: F401 - IK_TOLERANCE: re
 from .inertia import inertia_problem, massless_joints
 from .info import Description
 from .joint_limits import JointLimits
-from .plane import PlanarGeometry, TwoLink, axis_label, default_plane, parse_plane
+from .plane import (PlanarGeometry, TwoLink, axis_label, default_plane, parse_plane,
+                    plane_value)
 from .urdf_file import check_urdf_file, check_urdf_text, mimics, quiet_stderr, urdf_joint_limits
 from . import visuals as _visuals
 from .visuals import VisualGeometry, package_dirs
@@ -385,10 +386,15 @@ class RobotModel(InverseKinematics, Dynamics, JointLimits, Description):
             e1, e2, labels = parse_plane(plane)
             n_plane = np.cross(e1, e2)
             if abs(abs(float(n_plane @ normal)) - 1.0) > 1e-9:
+                value = plane_value(normal)
+                fits = (f"robot.plane = \"{value}\" (or a sign variant such as "
+                        f"\"{value[0]}-{value[1]}\")" if value is not None else
+                        "no pair of world axes: leave robot.plane unset (the in-plane axes are "
+                        f"then {' and '.join(default_plane(normal)[2])})")
                 raise NotPlanarError(
                     f"{self.urdf_path}: robot.plane = {plane!r} is not the arm's plane: its "
-                    f"joints turn about {axis_label(normal)} {np.round(normal, 6).tolist()}, so "
-                    f"the plane is \"{'/'.join(default_plane(normal)[2])}\" (or its sign variants)",
+                    f"joints turn about {axis_label(normal)} "
+                    f"{[round(float(c), 6) + 0.0 for c in normal]}, so the plane is {fits}",
                     plane, file=str(self.urdf_path))
         n_plane = np.cross(e1, e2)
         signs = []

@@ -56,7 +56,17 @@ def axis_label(v: np.ndarray) -> str:
             return name
         if abs(float(v @ axis) + 1.0) < 1e-9:
             return "-" + name
-    return "(" + ", ".join(f"{c:.3g}" for c in v) + ")"
+    return "(" + ", ".join(f"{round(float(c), 3) + 0.0:.3g}" for c in v) + ")"   # no "-0"
+
+
+def plane_value(normal: np.ndarray) -> str | None:
+    """The ``robot.plane`` value of the plane of joints turning about ``normal`` (``"xy"``),
+    or None where no pair of world axes spans it (a tilted plane)."""
+    normal = np.asarray(normal, dtype=float)
+    for name, pair in (("z", "xy"), ("y", "xz"), ("x", "yz")):
+        if abs(abs(float(normal @ _AXES[name])) - 1.0) < 1e-9:
+            return pair
+    return None
 
 
 def default_plane(normal: np.ndarray) -> tuple[np.ndarray, np.ndarray, tuple[str, str]]:
