@@ -438,8 +438,10 @@ def _check_robot(config, axes: list[Axis], values: tuple, seen: dict[tuple, None
 
 
 # ------------------------------------------------------------------------------ one case
-def run_case(data: dict[str, Any], source: str) -> dict[str, Any]:
-    """Plan one case (in a worker): its row, and its result JSON text under ``"_result"``.
+def run_case(data: dict[str, Any], source: str, target: str | None = None) -> dict[str, Any]:
+    """Plan one case (in a worker): its row, and its result JSON text under ``"_result"``
+    (with ``target``, the file it will be written to: portable like a plan's, with the URDF's
+    relative path and SHA-256, so that a later edit of the URDF is noticed).
 
     Errors become the row's ``error`` (never an exception): a failed case is a row.
     """
@@ -456,7 +458,12 @@ def run_case(data: dict[str, Any], source: str) -> dict[str, Any]:
                    binding="; ".join(d.get("binding", [])),
                    path_deviation=(d.get("path_deviation") or {}).get("max"),
                    clearance=(d.get("clearance") or {}).get("min"))
-        row["_result"] = result.to_json()
+        if target is None:
+            row["_result"] = result.to_json()
+        else:   # as a plan's: the URDF's path relative to the file and its SHA-256
+            from .output.files import portable_json
+
+            row["_result"] = portable_json(result, Path(target))
     except RobopathError as err:
         row.update(feasible=False, error=err.message)
     except Exception as err:  # noqa: BLE001 - one case's crash is its row, never the sweep's
@@ -547,7 +554,8 @@ def run_sweep(sweep: Sweep, out: Path, engine: str = "local", address: str | Non
     last_table = time.perf_counter()
     try:
         with open_executor(engine, jobs, address) as executor:
-            payloads = [(sweep.cases[i].data, str(sweep.base)) for i in todo]
+            payloads = [(sweep.cases[i].data, str(sweep.base),
+                         str(out / "cases" / sweep.cases[i].id / "result.json")) for i in todo]
             for k, row in run_all(run_case, payloads, executor):
                 i = todo[k]
                 case = sweep.cases[i]

@@ -194,6 +194,12 @@ def test_grid_rows_equal_individual_plans(study, local_run):
         assert result.is_file()
         saved = json.loads(result.read_text())
         assert abs(saved["total_time"] - study["refs"][tuple(case.values)]["total_time"]) <= 1e-9
+        # Like a plan's result: the URDF's SHA-256 and its path relative to the file.
+        import hashlib
+
+        urdf = Path(saved["robot"]["urdf"])
+        assert saved["robot"]["urdf_sha256"] == hashlib.sha256(urdf.read_bytes()).hexdigest()
+        assert (result.parent / saved["robot"]["urdf_relative"]).resolve() == urdf.resolve()
 
 
 def test_grid_csv_order_and_columns(study, local_run):
