@@ -305,7 +305,9 @@ def _cmd_plan(args: argparse.Namespace) -> int:
                            sampled=sampled)
     except KeyboardInterrupt as err:
         complete = getattr(err, "robopath_outputs_complete", False)
-        err.robopath_note = (f"the outputs were written to {out} (complete)" if complete else
+        err.robopath_note = ((f"the outputs in {out} are complete" + (
+            f"; {json_file} was not written" if json_file is not None else ""))
+            if complete else
                              f"interrupted while writing the outputs: nothing of this run "
                              f"was written to {out}" if out is not None else
                              "interrupted while writing the result")

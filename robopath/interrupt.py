@@ -265,6 +265,8 @@ def run_interruptible(fn: Callable[[], Any], grace: float = 0.25,
     worker.start()
     try:
         while not box["done"]:
+            if TERMINATING:         # a SIGTERM whose exception was swallowed on the way
+                raise Terminated()
             time.sleep(0.02)        # interrupted cleanly by Ctrl-C (no lock is held here)
     except BaseException as err:
         token.set()
@@ -293,9 +295,18 @@ def terminate_as_interrupt() -> Any:
         return None
 
     def handler(signum, frame):  # noqa: ARG001
+        global TERMINATING
+        # Remembered too: an exception raised where Python ignores it (a weakref callback of
+        # the import system: "Exception ignored in ... _get_module_lock") must still stop
+        # the run, at the next wait of run_interruptible.
+        TERMINATING = True
         raise Terminated()
 
     return signal.signal(signal.SIGTERM, handler)
+
+
+#: SIGTERM has arrived (set by :func:`terminate_as_interrupt`'s handler).
+TERMINATING = False
 
 
 def leave(code: int, process: bool) -> int:

@@ -196,15 +196,17 @@ def plan_within_deviation(problem: Problem, settings: Settings,
     note = ("path.max_deviation = %g m: knots chosen in %d plan(s): %s; %.2f s" % (
         bound, len(history), ", ".join(f"{n} knots -> {d * 1e3:.4g} mm" for n, d in history),
         time.perf_counter() - t0))
+    if out_of_time and not result.feasible and best_feasible is not None:
+        result = best_feasible          # the last round ran out before a feasible point
     if result.optimizer is not None and rounds:
-        result.optimizer.runs = rounds + (result.optimizer.runs or [])
+        mine = len(result.joint_knots)
+        result.optimizer.runs = [r for r in rounds if r["knots"] != mine] + \
+            (result.optimizer.runs or [])
     if out_of_time:
-        if not result.feasible and best_feasible is not None:
-            result = best_feasible      # the last round ran out before a feasible point
         result.optimizer.status = "budget"
         result.optimizer.message += (f"; optimizer.time_limit reached while choosing the knots: "
                                      f"path.max_deviation = {bound:g} m is not met by these "
-                                     f"{len(params)} knots")
+                                     f"{len(result.joint_knots)} knots")
         result.notes.append(note)
         return result
     if history[-1][1] > bound:

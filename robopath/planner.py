@@ -161,7 +161,8 @@ def _massless(config: Config, robot: RobotModel, limits: Limits) -> list[str]:
         if how == "whole":
             given = config.limits["torque"] is not None
             where = f"limits.torque[{k}]" if given else \
-                f"limits.from_urdf: joint {name}'s <limit effort>"
+                f"{config.robot.scara_dat}: line 8" if config.robot.scara_dat is not None \
+                else f"limits.from_urdf: joint {name}'s <limit effort>"
             raise ConfigError(
                 f"{config.source or 'config'}: {where}: joint {name} moves no mass "
                 f"(no link from it outwards has an <inertial> with mass in {robot.urdf_path}): "

@@ -555,7 +555,8 @@ def run_sweep(sweep: Sweep, out: Path, engine: str = "local", address: str | Non
     try:
         with open_executor(engine, jobs, address) as executor:
             payloads = [(sweep.cases[i].data, str(sweep.base),
-                         str(out / "cases" / sweep.cases[i].id / "result.json")) for i in todo]
+                         str((out / "cases" / sweep.cases[i].id / "result.json").absolute()))
+                        for i in todo]
             for k, row in run_all(run_case, payloads, executor):
                 i = todo[k]
                 case = sweep.cases[i]

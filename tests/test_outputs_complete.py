@@ -41,15 +41,17 @@ def test_sigint_at_any_moment_leaves_the_folder_complete_absent_or_marked(tmp_pa
     re-check, the figures, the moves into place)."""
     names, seconds = complete
     rng = random.Random(21)
-    delays = sorted(rng.uniform(0.0, 1.2 * seconds) for _ in range(4))
+    # Seeded moments, and one run left to finish (the complete case, whatever the load).
+    delays = sorted(rng.uniform(0.0, 1.2 * seconds) for _ in range(4)) + [None]
     seen = set()
     for k, delay in enumerate(delays):
         out = tmp_path / f"out{k}"
         run = Running([*ARGV, "--out", str(out)], cwd=tmp_path)
-        time.sleep(delay)
-        with contextlib.suppress(ProcessLookupError):   # ended already: a zombie till reaped
-            run.signal(signal.SIGINT, group=True)
-        code = run.finish(timeout=60.0)
+        if delay is not None:
+            time.sleep(delay)
+            with contextlib.suppress(ProcessLookupError):   # ended: a zombie till reaped
+                run.signal(signal.SIGINT, group=True)
+        code = run.finish(timeout=120.0)
         assert code in (0, 130), (code, run.stderr[-2000:])
         leftovers = [str(p) for p in tmp_path.rglob("*.partial")]
         assert not leftovers, leftovers
@@ -68,7 +70,7 @@ def test_sigint_at_any_moment_leaves_the_folder_complete_absent_or_marked(tmp_pa
             seen.add("complete")
         if code == 130 and "interrupted while writing the outputs" in run.stderr:
             assert not out.exists(), "a folder was written although its run said nothing was"
-    assert "complete" in seen or "interrupted" in seen, seen
+    assert "complete" in seen, seen
 
 
 def test_an_interrupt_while_writing_leaves_the_folder_untouched(tmp_path, monkeypatch):
@@ -143,3 +145,30 @@ def test_ctrl_c_during_the_moves_waits_for_them(tmp_path, monkeypatch):
     assert order == ["a.csv", "z.png", "result.json"]
     assert sorted(p.name for p in out.iterdir()) == ["a.csv", "result.json", "z.png"]
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+def test_a_second_ctrl_c_during_the_moves_acts_at_once(tmp_path, monkeypatch):
+    """Insisting (a write through a stream link can block): the second Ctrl-C raises at once,
+    not marked complete, and the handlers are Python's again."""
+    from robopath.output import files
+
+    calls = []
+    real = os.replace
+
+    def replace(src, dst):
+        if not calls:
+            calls.append(dst)
+            os.kill(os.getpid(), signal.SIGINT)
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.05)
+        real(src, dst)
+
+    monkeypatch.setattr(files.os, "replace", replace)
+    with pytest.raises(KeyboardInterrupt) as info:
+        with files.staged_folder(tmp_path / "out") as tmp:
+            for name in ("a.csv", "b.csv", "result.json"):
+                (tmp / name).write_text(name)
+    assert info.value.robopath_outputs_complete is False
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    assert not list((tmp_path / "out").glob(".robopath-*.partial")) if \
+        (tmp_path / "out").exists() else True

@@ -330,11 +330,11 @@ def test_ctrl_c_exit_130(study, tmp_path, monkeypatch, capsys):
     real = sweep_module.run_case
     calls = []
 
-    def run_then_interrupt(data, source):
+    def run_then_interrupt(data, source, target=None):
         calls.append(1)
         if len(calls) > 1:
             raise KeyboardInterrupt
-        return real(data, source)
+        return real(data, source, target)
 
     monkeypatch.setattr(sweep_module, "run_case", run_then_interrupt)
     sweep_file = write_sweep(tmp_path, GRID_SWEEP)

@@ -57,6 +57,8 @@ def is_stream_link(path: str | Path) -> bool:
     ``/proc/self/fd/N``), or that ends at a character device or a FIFO. (A link to a regular
     file is written through atomically; one to a block device is refused.)"""
     path = Path(path)
+    if _STREAM.match(os.path.normpath(str(path.absolute()))):
+        return True                   # /dev/fd/1 or /proc/self/fd/1 given directly
     if not path.is_symlink():
         return False
     hop = path

@@ -70,14 +70,12 @@ def staged_folder(folder: str | Path) -> Iterator[Path]:
         tmp = Path(tempfile.mkdtemp(prefix=".robopath-", suffix=".partial", dir=folder))
     except OSError as err:
         raise OutputError(f"cannot write {folder}: {err.strerror or err}", str(folder)) from None
-    moved = False
     try:
         yield tmp
-        moved = True
         _move_in(tmp, folder)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
-        if created and not moved:
+        if created:
             with contextlib.suppress(OSError):
                 folder.rmdir()              # only if empty: nothing of this run is left
 
@@ -95,12 +93,31 @@ def _move_in(tmp: Path, folder: Path) -> None:
     """Move every file of ``tmp`` into ``folder``, ``result.json`` last (a folder holding a
     result of this run is complete). Ctrl-C and SIGTERM are recorded meanwhile by handlers of
     their own (Python runs signal handlers in the main thread, whichever thread the signal
-    reached) and acted on when the files are in place."""
+    reached) and acted on when the files are in place; a second one acts at once (a write
+    through a symlink to a stream with no reader would otherwise wait for ever)."""
     pending: list[int] = []
     previous: dict[int, object] = {}
+
+    def restore() -> None:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+        previous.clear()
+
+    def record(signum, frame) -> None:  # noqa: ARG001
+        pending.append(signum)
+        if len(pending) > 1:            # insisted: now
+            handlers, now = dict(previous), list(pending)
+            pending.clear()
+            restore()
+            _deliver(now, handlers, complete=False)
+
     if threading.current_thread() is threading.main_thread():
         for sig in (signal.SIGINT, signal.SIGTERM):
-            previous[sig] = signal.signal(sig, lambda signum, frame: pending.append(signum))
+            handler = signal.getsignal(sig)
+            if handler is not None:     # None: installed from C, not ours to replace
+                previous[sig] = handler
+                signal.signal(sig, record)
+    handlers = dict(previous)
     try:
         for src in sorted(tmp.iterdir(), key=lambda p: (p.name == "result.json", p.name)):
             target = folder / src.name
@@ -116,23 +133,27 @@ def _move_in(tmp: Path, folder: Path) -> None:
     except OSError as err:
         raise OutputError(f"cannot write to {folder}: {err.strerror or err}", str(folder)) from None
     finally:
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
-    if pending:
-        _deliver(pending[0], previous.get(pending[0]))
+        restore()
+        if pending:
+            _deliver(pending, handlers, complete=True)
 
 
-def _deliver(signum: int, handler: object) -> None:
-    """Act on a signal held during the moves as its handler would have (Ctrl-C's
-    KeyboardInterrupt, the command line's Terminated), the outputs now complete."""
-    if callable(handler):
-        try:
-            handler(signum, None)
-        except KeyboardInterrupt as err:
-            err.robopath_outputs_complete = True
-            raise
-    elif handler != signal.SIG_IGN:
-        os.kill(os.getpid(), signum)      # the default action, with the files in place
+def _deliver(pending: list[int], handlers: dict, complete: bool) -> None:
+    """Act on the signals held during the moves as their handlers would have (SIGTERM first:
+    Ctrl-C's KeyboardInterrupt, the command line's Terminated, or the default action);
+    ``complete``: the outputs are in place (said on the exception)."""
+    for signum in sorted(set(pending), key=lambda s: s != signal.SIGTERM):
+        handler = handlers.get(signum, signal.SIG_DFL)
+        if handler == signal.SIG_IGN:
+            continue
+        if callable(handler):
+            try:
+                handler(signum, None)
+            except KeyboardInterrupt as err:
+                err.robopath_outputs_complete = complete
+                raise
+        else:
+            os.kill(os.getpid(), signum)      # the default action
 
 
 def write_result_files(result: PlanResult, folder: Path | None = None, robot=None,
