@@ -20,6 +20,7 @@ warning: ...``, one line, each once) instead of as raw Python warnings from ever
 from __future__ import annotations
 
 import contextlib
+import math
 import multiprocessing
 import os
 import pickle
@@ -125,8 +126,9 @@ def open_executor(engine: str = "local", jobs: int | None = None,
                 client = Client(cluster)
             else:
                 check_address(address)
+                timeout = connect_timeout()
                 try:
-                    client = Client(address, timeout=CONNECT_TIMEOUT)
+                    client = Client(address, timeout=timeout)
                 except (OSError, TimeoutError) as err:
                     raise ConfigError(f"--address: cannot reach the Dask scheduler at "
                                       f"{address} ({err})", address, field="--address") from None
@@ -153,8 +155,28 @@ def open_executor(engine: str = "local", jobs: int | None = None,
                     _stop_forkserver()
 
 
-#: How long ``--address`` may take to answer as a Dask scheduler [s] (then exit 2).
+#: How long ``--address`` may take to answer as a Dask scheduler [s] (then exit 2);
+#: ``ROBOPATH_CONNECT_TIMEOUT`` (0.5 to 600 s) sets another.
 CONNECT_TIMEOUT = 10.0
+
+
+def connect_timeout() -> float:
+    """:data:`CONNECT_TIMEOUT`, or ``ROBOPATH_CONNECT_TIMEOUT`` [s].
+
+    Raises:
+        ConfigError: the variable is not a number from 0.5 to 600.
+    """
+    text = os.environ.get("ROBOPATH_CONNECT_TIMEOUT")
+    if text is None:
+        return CONNECT_TIMEOUT
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not 0.5 <= value <= 600:
+        raise ConfigError(f"ROBOPATH_CONNECT_TIMEOUT: expected seconds from 0.5 to 600, got "
+                          f"{text!r}", text, field="ROBOPATH_CONNECT_TIMEOUT")
+    return value
 
 
 def check_address(address: str) -> None:

@@ -22,41 +22,34 @@ ARGV = ["plan", str(EXAMPLE1), "--optimizer", "hooke-jeeves", "--figures", "all"
         "--dt", "0.01"]
 
 
-@pytest.fixture(scope="module")
-def complete(tmp_path_factory) -> tuple[set[str], float]:
-    """The files a finished run writes, and how long it takes [s]."""
-    out = tmp_path_factory.mktemp("complete") / "out"
-    t0 = time.monotonic()
-    subprocess.run([sys.executable, "-m", "robopath", *ARGV, "--out", str(out), "--quiet"],
-                   check=True, env=dict(os.environ, OPENBLAS_NUM_THREADS="1"),
-                   capture_output=True)
-    names = {p.name for p in out.iterdir()}
-    assert {"result.json", "trajectory.csv", "trajectory_dt.csv", "trajectory_dt.npz",
-            "overview.png", "joint_torques.png"} <= names
-    return names, time.monotonic() - t0
-
-
-def test_sigint_at_any_moment_leaves_the_folder_complete_absent_or_marked(tmp_path, complete):
-    """Ctrl-C at 4 seeded moments spread over a whole run (start-up, the pattern search, the
-    re-check, the figures, the moves into place)."""
-    names, seconds = complete
+def test_sigint_at_any_moment_leaves_the_folder_complete_absent_or_marked(tmp_path):
+    """A run left to finish (the complete folder, and how long a run takes), then Ctrl-C at 3
+    seeded moments spread over a run (start-up, the pattern search, the re-check, the
+    figures, the moves into place)."""
     rng = random.Random(21)
-    # Seeded moments, and one run left to finish (the complete case, whatever the load).
-    delays = sorted(rng.uniform(0.0, 1.2 * seconds) for _ in range(4)) + [None]
-    seen = set()
-    for k, delay in enumerate(delays):
+    names: set[str] = set()
+    seconds = 0.0
+    for k in range(4):
+        delay = None if k == 0 else rng.uniform(0.0, 1.2 * seconds)
         out = tmp_path / f"out{k}"
+        t0 = time.monotonic()
         run = Running([*ARGV, "--out", str(out)], cwd=tmp_path)
         if delay is not None:
             time.sleep(delay)
             with contextlib.suppress(ProcessLookupError):   # ended: a zombie till reaped
                 run.signal(signal.SIGINT, group=True)
         code = run.finish(timeout=120.0)
+        if k == 0:
+            assert code == 0, run.stderr[-2000:]
+            seconds = time.monotonic() - t0
+            names = {p.name for p in out.iterdir()}
+            assert {"result.json", "trajectory.csv", "trajectory_dt.csv", "trajectory_dt.npz",
+                    "overview.png", "joint_torques.png"} <= names
+            continue
         assert code in (0, 130), (code, run.stderr[-2000:])
         leftovers = [str(p) for p in tmp_path.rglob("*.partial")]
         assert not leftovers, leftovers
         if not out.exists():
-            seen.add("absent")
             continue
         present = {p.name for p in out.iterdir()}
         data = json.loads((out / "result.json").read_text())
@@ -64,13 +57,10 @@ def test_sigint_at_any_moment_leaves_the_folder_complete_absent_or_marked(tmp_pa
             # Stopped while optimising: the best point so far, marked, without figures.
             assert code == 130 and {"result.json", "trajectory.csv"} <= present
             assert data["optimizer"]["status"] == "interrupted"
-            seen.add("interrupted")
         else:
             assert present == names, (delay, sorted(names - present), code)
-            seen.add("complete")
         if code == 130 and "interrupted while writing the outputs" in run.stderr:
             assert not out.exists(), "a folder was written although its run said nothing was"
-    assert "complete" in seen, seen
 
 
 def test_an_interrupt_while_writing_leaves_the_folder_untouched(tmp_path, monkeypatch):

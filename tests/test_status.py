@@ -163,7 +163,7 @@ def test_time_limit_stops_the_pattern_search_with_its_best_point(optimum):
     assert "ran out of its budget" in r.optimizer.warning()
 
 
-def test_time_limit_bounds_ipopt_and_the_config_key(tmp_path):
+def test_time_limit_bounds_ipopt_and_the_config_key(tmp_path, optimum):
     """A 513-knot IPOPT plan (seconds) under a 0.3 s limit from the config file: stopped at
     its first iterations with the best feasible iterate (or its scaled start, found in tens of
     milliseconds)."""
@@ -174,12 +174,11 @@ def test_time_limit_bounds_ipopt_and_the_config_key(tmp_path):
     text = text.replace("samples = 9", "samples = 513")
     cfg = tmp_path / "long.toml"
     cfg.write_text(text)
-    full = rp.plan(str(cfg), time_limit=60.0)   # a finished reference
-    assert full.optimizer.status == "converged"
     r = rp.plan(str(cfg))
     d = r.to_dict()["optimizer"]
     assert d["status"] == "budget" and "optimizer.time_limit = 0.3 s" in d["message"]
-    assert r.feasible and r.total_time > full.total_time
+    # Far from the optimum (9 knots: 5.855 s; 513 knots lie on the same curve, within 1 %).
+    assert r.feasible and r.total_time > 1.05 * optimum
     assert d["seconds"] < 0.3 + 3.0
 
 

@@ -697,11 +697,12 @@ def test_a_malformed_address_is_exit_2_at_once(address, study, tmp_path, capsys)
 
 def test_an_unreachable_or_foreign_address_is_exit_2_within_the_timeout(study, tmp_path):
     """A closed port on 127.0.0.1, and a local server that answers but is no scheduler (it
-    sends HTTP): one line each, exit 2, within CONNECT_TIMEOUT (10 s) and a margin."""
+    sends HTTP): one line each, exit 2, within the connect timeout (10 s; 3 s here, by
+    ROBOPATH_CONNECT_TIMEOUT) and a margin."""
     import socket
     import threading
 
-    from robopath.executor import CONNECT_TIMEOUT
+    CONNECT_TIMEOUT = 3.0
 
     server = socket.socket()
     server.bind(("127.0.0.1", 0))
@@ -730,7 +731,8 @@ def test_an_unreachable_or_foreign_address_is_exit_2_within_the_timeout(study, t
             out = subprocess.run([sys.executable, "-m", "robopath", "sweep", str(study["file"]),
                                   "--engine", "dask", "--address", address, "--quiet",
                                   "--out", str(tmp_path / "out")],
-                                 capture_output=True, text=True, timeout=120)
+                                 capture_output=True, text=True, timeout=120,
+                                 env=dict(os.environ, ROBOPATH_CONNECT_TIMEOUT="3"))
             wall = time.perf_counter() - t0
             lines = out.stderr.strip().splitlines()
             assert out.returncode == 2, out.stderr
@@ -776,3 +778,12 @@ def test_a_stopped_local_pool_prints_no_traceback(tmp_path):
                          timeout=300, env=dict(os.environ, OPENBLAS_NUM_THREADS="1"))
     assert out.stderr.strip().splitlines()[-1] == "stopped 5 times", out.stderr[-2000:]
     assert "Traceback" not in out.stderr and "InvalidStateError" not in out.stderr, out.stderr
+
+
+def test_the_connect_timeout_variable_is_validated(study, tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("ROBOPATH_CONNECT_TIMEOUT", "0.1")
+    code = main(["sweep", str(study["file"]), "--engine", "dask", "--address",
+                 "tcp://127.0.0.1:8786", "--out", str(tmp_path / "out"), "--quiet"])
+    assert code == 2
+    assert capsys.readouterr().err.strip() == ("robopath: error: ROBOPATH_CONNECT_TIMEOUT: "
+                                               "expected seconds from 0.5 to 600, got '0.1'")
