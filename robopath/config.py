@@ -341,7 +341,7 @@ class ConfigReader:
                         for j, c in enumerate(p)])
         return out
 
-    def joint_limits(self, name: str, value: Any, family: Any = None
+    def joint_limits(self, name: str, value: Any, family: Any
                      ) -> list[tuple[float, float] | None]:
         """A ``[[lower, upper], ...]`` entry, one pair (or [] for none) per planned joint;
         each pair passes ``family``'s :meth:`~robopath.constraints.family.Family.limit_problem`
@@ -359,8 +359,7 @@ class ConfigReader:
                 raise self.fail(label, f"expected [lower, upper] for joint {j + 1}, got {pair!r}",
                                 pair)
             lower, upper = (self.number(label, v) for v in pair)
-            problem = family.limit_problem(lower, upper) if family is not None else \
-                None if lower < upper else f"lower {lower:g} must be below upper {upper:g}"
+            problem = family.limit_problem(lower, upper)
             if problem:
                 raise self.fail(label, problem, pair)
             out.append((lower, upper))

@@ -14,9 +14,10 @@ import threading
 import time
 from typing import Any, Callable
 
-__all__ = ["Stopped", "TimeLimitReached", "time_limit", "Terminated", "check", "run_interruptible", "report_best", "begin",
-           "doing", "StopToken", "EXIT_INTERRUPTED", "EXIT_TERMINATED", "exit_code",
-           "stop_line", "terminate_as_interrupt", "leave"]
+__all__ = ["Stopped", "TimeLimitReached", "time_limit", "remaining_time", "Terminated", "check",
+           "run_interruptible", "report_best", "begin", "doing", "StopToken",
+           "EXIT_INTERRUPTED", "EXIT_TERMINATED", "exit_code", "stop_line",
+           "terminate_as_interrupt", "leave"]
 
 _local = threading.local()
 

@@ -80,6 +80,16 @@ class Axis:
         """How messages name it: ``axis 1 (robot.payload)``."""
         return f"axis {self.index + 1} ({self.key})"
 
+    def covers(self, field: str | None) -> bool:
+        """Whether an error's ``field`` is this axis's key, inside it or above it."""
+        return bool(field) and (field == self.key or field.startswith(self.key) or
+                                self.key.startswith(field))
+
+
+def _case_text(axes: list[Axis], values) -> str:
+    """A case as messages show it: ``robot.payload = 1.0, path.points[2][1] = 0.8``."""
+    return ", ".join(f"{a.key} = {v!r}" for a, v in zip(axes, values))
+
 
 @dataclass
 class SweepCase:
@@ -142,9 +152,8 @@ class SweepReport:
             return []
         lines = [f"robopath: {len(failed)} of {len(sweep.cases)} cases failed with an error:"]
         for case, r in failed[:shown]:
-            axes = ", ".join(f"{a.key} = {v!r}" for a, v in zip(sweep.axes, case.values))
             error = " ".join(str(r["error"]).split())
-            lines.append(f"  - {axes}: {error}")
+            lines.append(f"  - {_case_text(sweep.axes, case.values)}: {error}")
         if len(failed) > shown:
             lines.append(f"  ... and {len(failed) - shown} more (sweep.csv, column error)")
         return lines
@@ -392,13 +401,10 @@ def load_sweep(path: str | Path, max_cases: int = 100000) -> Sweep:
         try:
             config = config_from_dict(data, base)
         except ConfigError as err:
-            axis = next((a for a in axes if err.field and (err.field == a.key or
-                                                           err.field.startswith(a.key) or
-                                                           a.key.startswith(err.field))),
-                        None)
+            axis = next((a for a in axes if a.covers(err.field)), None)
             where = axis.label if axis else "a case"
-            shown = ", ".join(f"{a.key} = {v!r}" for a, v in zip(axes, values))
-            raise ConfigError(f"{path}: {where}: the case {shown} is not a valid config: "
+            raise ConfigError(f"{path}: {where}: the case {_case_text(axes, values)} is not a "
+                              "valid config: "
                               f"{err.message}", values, field=axis.key if axis else None,
                               file=str(path)) from None
         if not any(a.key in _PATH_KEYS for a in axes):   # the base robot's file, every case
@@ -426,13 +432,12 @@ def _check_robot(config, axes: list[Axis], values: tuple, seen: dict[tuple, None
     try:
         robot_from_config(config)
     except RobopathError as err:
-        name = getattr(err, "field", None)
-        axis = next((a for a in axes if a.key.startswith("robot") and name and (
-            name == a.key or a.key.startswith(name) or name.startswith(a.key))),
-                    next((a for a in axes if a.key.startswith("robot.")), None))
+        robot_axes = [a for a in axes if a.key.startswith("robot.")]
+        axis = next((a for a in robot_axes if a.covers(getattr(err, "field", None))),
+                    robot_axes[0] if robot_axes else None)
         where = axis.label if axis else "base"
-        shown = ", ".join(f"{a.key} = {v!r}" for a, v in zip(axes, values))
-        raise ConfigError(f"{path}: {where}: the case {shown} does not fit its robot: "
+        raise ConfigError(f"{path}: {where}: the case {_case_text(axes, values)} does not fit "
+                          "its robot: "
                           f"{err.message}", values, field=axis.key if axis else "base",
                           file=str(path)) from None
 

@@ -55,8 +55,9 @@ def summary_rows(result: "PlanResult", warning: bool = True
         extra = f", {opt.cycles} cycles" if opt.cycles else ""
         lines.append(f"optimizer: {opt.method}{extra}, {opt.evaluations or 0} evaluations, "
                      f"{opt.seconds:.3f} s, {opt.status}")
-        if warning and opt.warning():
-            lines.append(f"warning: {opt.warning()}")
+        said = opt.warning() if warning else None
+        if said:
+            lines.append(f"warning: {said}")
     # Every digit (the shortest text that reads back as the same float), comma-separated
     # without spaces: the line's value pastes into ``robopath check --intervals`` as one word
     # and checks the very trajectory planned (rounded intervals may exceed a limit they hold).
