@@ -39,6 +39,7 @@ from .config import Config
 from .curves import Path as CurvePath
 from .curves import make_curve
 from .exceptions import ConfigError
+from .optimize.registry import run_entry
 from .optimize.settings import Settings
 from .optimize.size import check_size
 from .problems import Problem
@@ -149,50 +150,52 @@ def plan_within_deviation(problem: Problem, settings: Settings,
     best_feasible = None
     result = None
     h = None
-    for round_ in range(MAX_ROUNDS):
-        # Intervals reported from now on belong to this round's knots (an interrupted run
-        # writes them with this problem).
-        interrupt.begin(current, method)
-        interrupt.doing(stage=f"knot selection round {round_ + 1}")
-        if method in ("slsqp", "hooke-jeeves+slsqp"):
-            check_size(current.n_intervals, method,
-                       f"path.max_deviation = {bound:g} m: the knots chosen for it give")
-        if result is not None and result.optimizer is not None:   # the earlier rounds, listed
-            rounds.append({"round": round_, "knots": len(result.joint_knots),
-                           "method": result.optimizer.method, "status": result.optimizer.status,
-                           "total_time": result.total_time if result.feasible else None,
-                           "message": result.optimizer.message})
-        result = plan_on_knots(current, settings)
-        if result.feasible:
-            best_feasible = result
-        h = np.asarray(result.intervals, dtype=float)
-        measured = result.path_deviation.max if result.path_deviation is not None else 0.0
-        history.append((len(params), measured))
-        if measured <= bound or round_ == MAX_ROUNDS - 1:
-            break
-        if interrupt.remaining_time() == 0.0 or "optimizer.time_limit" in (
-                result.optimizer.message if result.optimizer else ""):
-            out_of_time = True                 # optimizer.time_limit: no round more
-            break
-        # Insert where the planned trajectory breaks the bound, then wherever the prediction
-        # with split intervals still comes within PREDICT_FRACTION of it.
-        dev = span_deviation(current, current.joint_knots, h, nearest)
-        bad = dev > bound
-        while True:
-            if len(params) + int(bad.sum()) > MAX_KNOTS:
-                raise ConfigError(
-                    f"{config.source or 'config'}: path.max_deviation = {bound:g} m needs more "
-                    f"than {MAX_KNOTS} knots on this curve (with {len(params)} knots the tip "
-                    f"strays {float(dev.max()):.3g} m); allow a larger deviation",
-                    bound, field="path.max_deviation")
-            params, h = _split(current, params, h, bad)
-            joint = _joint_knots(current, config, params)
-            dev = span_deviation(current, joint, h, nearest)
-            bad = dev > PREDICT_FRACTION * bound
-            if not np.any(bad):
+    # The rounds share optimizer.time_limit (a plan's deadline when planner.plan set one):
+    # each optimiser run stops by it, and no round starts after it.
+    with interrupt.time_limit(settings.time_limit, enforce=False):
+        for round_ in range(MAX_ROUNDS):
+            # Intervals reported from now on belong to this round's knots (an interrupted run
+            # writes them with this problem).
+            interrupt.begin(current, method)
+            interrupt.doing(stage=f"knot selection round {round_ + 1}")
+            if method in ("slsqp", "hooke-jeeves+slsqp"):
+                check_size(current.n_intervals, method,
+                           f"path.max_deviation = {bound:g} m: the knots chosen for it give")
+            if result is not None and result.optimizer is not None:   # the earlier rounds, listed
+                opt = result.optimizer
+                rounds.append(run_entry(opt.method, opt.status,
+                                        result.total_time if result.feasible else None, opt.message,
+                                        round=round_, knots=len(result.joint_knots)))
+            result = plan_on_knots(current, settings)
+            if result.feasible:
+                best_feasible = result
+            h = np.asarray(result.intervals, dtype=float)
+            measured = result.path_deviation.max if result.path_deviation is not None else 0.0
+            history.append((len(params), measured))
+            if measured <= bound or round_ == MAX_ROUNDS - 1:
                 break
-        current = build_problem(config, knot_params=params)
-        current.nearest_finder = nearest     # one curve finder for every round
+            if interrupt.remaining_time() == 0.0:  # optimizer.time_limit: no round more
+                out_of_time = True
+                break
+            # Insert where the planned trajectory breaks the bound, then wherever the prediction
+            # with split intervals still comes within PREDICT_FRACTION of it.
+            dev = span_deviation(current, current.joint_knots, h, nearest)
+            bad = dev > bound
+            while True:
+                if len(params) + int(bad.sum()) > MAX_KNOTS:
+                    raise ConfigError(
+                        f"{config.source or 'config'}: path.max_deviation = {bound:g} m needs more "
+                        f"than {MAX_KNOTS} knots on this curve (with {len(params)} knots the tip "
+                        f"strays {float(dev.max()):.3g} m); allow a larger deviation",
+                        bound, field="path.max_deviation")
+                params, h = _split(current, params, h, bad)
+                joint = _joint_knots(current, config, params)
+                dev = span_deviation(current, joint, h, nearest)
+                bad = dev > PREDICT_FRACTION * bound
+                if not np.any(bad):
+                    break
+            current = build_problem(config, knot_params=params)
+            current.nearest_finder = nearest     # one curve finder for every round
     note = ("path.max_deviation = %g m: knots chosen in %d plan(s): %s; %.2f s" % (
         bound, len(history), ", ".join(f"{n} knots -> {d * 1e3:.4g} mm" for n, d in history),
         time.perf_counter() - t0))

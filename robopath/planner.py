@@ -30,6 +30,7 @@ from .curves import make_curve
 from .exceptions import ConfigError
 from .knots import INITIAL_KNOTS, orientation_knots, plan_within_deviation
 from .optimize import get as get_method
+from .optimize.registry import run_entry
 from .optimize.scaling import scale_to_feasible, stretch_estimate
 from .optimize.settings import OPTION_NAMES, Settings, check_option
 from .problems import Problem
@@ -125,7 +126,7 @@ def _check_limit(fam, pairs, joint_units, where: str, joint: str, names=None,
             at = joint.format(i=i, j=i + 1, name=names[i] if names else "") if fam.per_joint \
                 else ""
             raise ConfigError(f"{where}{at}: {problem}{suffix}", list(pair),
-                              field=where.split(": ", 1)[-1] + (at.format() if at else ""))
+                              field=where.split(": ", 1)[-1] + at)
 
 
 def robot_from_config(config: Config):
@@ -570,8 +571,8 @@ def _multi_start(problem: Problem, settings: Settings, h0: np.ndarray) -> PlanRe
     best = min(feasible, key=lambda i: totals[i]) if feasible else 0
     h = np.asarray(found[best][0], dtype=float)
     final = problem.recheck_evaluator().evaluate(h)
-    others = [{"start": i + 1, "method": f[3], "status": f[4], "total_time": f[1],
-               "message": f[5]} for i, f in enumerate(found) if i != best]
+    others = [run_entry(f[3], f[4], f[1], f[5], start=i + 1)
+              for i, f in enumerate(found) if i != best]
     info = OptimizerInfo(method=found[best][3], initial=h0.tolist(), requested=method,
                          evaluations=int(sum(f[2] for f in found)),
                          message=f"{starts} starts (seed {seed}); best from start {best + 1}"

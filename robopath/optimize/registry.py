@@ -20,7 +20,7 @@ import numpy as np
 from .. import interrupt as _interrupt
 
 
-__all__ = ["Outcome", "register", "get", "method_names", "STATUSES", "run_record"]
+__all__ = ["Outcome", "register", "get", "method_names", "STATUSES", "run_record", "run_entry"]
 
 #: ``optimizer.status``: the optimiser met its own convergence test; it ran out of a budget
 #: (iterations, evaluations or ``optimizer.time_limit``: the best point found, not a proven
@@ -58,12 +58,18 @@ class Outcome:
     runs: list = field(default_factory=list)
 
 
-def run_record(method: str, outcome: Outcome, **more) -> dict:
+def run_entry(method: str, status: str, total_time: float | None, message: str,
+              **more) -> dict:
     """One run of a composite optimisation, for ``optimizer.runs``: its method, status,
-    message, T [s] (None where infeasible) and any ``more`` fields (a round, a start)."""
+    T [s] (None where infeasible), message and any ``more`` fields (a round, a start)."""
+    return {**more, "method": method, "status": status, "total_time": total_time,
+            "message": message}
+
+
+def run_record(method: str, outcome: Outcome, **more) -> dict:
+    """:func:`run_entry` of an :class:`Outcome`."""
     total = float(np.sum(outcome.h)) if outcome.feasible else None
-    return {**more, "method": method, "status": outcome.status, "total_time": total,
-            "message": outcome.message}
+    return run_entry(method, outcome.status, total, outcome.message, **more)
 
 
 Method = Callable[..., Outcome]
