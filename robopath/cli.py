@@ -565,8 +565,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         why = report.lost or ("terminated (SIGTERM)" if report.terminated else "interrupted")
         print(f"robopath: {why}: {len(rows)} of {len(sweep.cases)} cases finished; "
               "run the same command again to finish the rest", file=sys.stderr)
-        return EXIT_INPUT if report.lost else (EXIT_TERMINATED if report.terminated else
-                                               EXIT_INTERRUPTED)
+        return EXIT_SOME_FAILED if report.lost else (EXIT_TERMINATED if report.terminated
+                                                     else EXIT_INTERRUPTED)
     failed = report.failed_lines(sweep)
     if failed:      # every row is written; the cases that failed with an error listed (exit 4)
         print("\n".join(safe_text(line) for line in failed), file=sys.stderr)

@@ -123,5 +123,12 @@ class OptimizerError(RobopathError):
     """An optimiser was asked for something it cannot do (unknown method, bad settings)."""
 
 
+class WorkerLostError(RobopathError):
+    """The processes running a batch of plans are gone: a local pool's worker died, or a Dask
+    cluster has had no worker (or no scheduler) for :data:`robopath.executor.WORKER_WAIT`
+    seconds. The results yielded before it are the caller's to keep; ``value`` is the address
+    or the pool's error."""
+
+
 class RobopathWarning(UserWarning):
     """A questionable but usable input (for example URDF limits that are all zero)."""

@@ -27,13 +27,15 @@ import pickle
 import threading
 import time
 import warnings
-from concurrent.futures import FIRST_COMPLETED, Executor, ProcessPoolExecutor, wait
+from concurrent.futures import (FIRST_COMPLETED, BrokenExecutor, Executor, ProcessPoolExecutor,
+                                wait)
 from typing import Any, Callable, Iterator, Sequence
 
 from . import interrupt as _interrupt
-from .exceptions import ConfigError
+from .exceptions import ConfigError, RobopathWarning, WorkerLostError
 
-__all__ = ["ENGINES", "open_executor", "run_all"]
+__all__ = ["CONNECT_TIMEOUT", "DaskExecutor", "ENGINES", "WORKER_WAIT", "open_executor",
+           "run_all"]
 
 ENGINES = ("local", "dask")
 _THREAD_VARS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
@@ -136,7 +138,8 @@ def open_executor(engine: str = "local", jobs: int | None = None,
                     raise ConfigError(f"--address: {address} is not a Dask scheduler (its "
                                       f"answer: {type(err).__name__}: {_short(err)})", address,
                                       field="--address") from None
-            executor = client.get_executor(pure=False)
+            executor = DaskExecutor(client, address or cluster.scheduler_address,
+                                    worker_wait())
             try:
                 yield executor
             except BaseException:  # Ctrl-C, SIGTERM, an error: stop now, not after the plans
@@ -159,6 +162,31 @@ def open_executor(engine: str = "local", jobs: int | None = None,
 #: ``ROBOPATH_CONNECT_TIMEOUT`` (0.5 to 600 s) sets another.
 CONNECT_TIMEOUT = 10.0
 
+#: How long a Dask run waits with no worker in the cluster, or with its scheduler unreachable,
+#: before it stops with :class:`~robopath.exceptions.WorkerLostError` [s] (the finished results
+#: kept); ``ROBOPATH_WORKER_WAIT`` (0.5 to 3600 s) sets another. A worker killed outright is
+#: seen at once (its connection closes: a warning line, and Dask runs its cases again on the
+#: others); a worker whose host falls silent is dropped by the scheduler after its
+#: ``distributed.scheduler.worker-ttl`` (Dask's default: 5 minutes).
+WORKER_WAIT = 30.0
+
+#: How often a Dask run asks the scheduler for its workers [s].
+WATCH_INTERVAL = 1.0
+
+
+def _seconds_from_env(name: str, default: float, low: float, high: float) -> float:
+    text = os.environ.get(name)
+    if text is None:
+        return default
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not low <= value <= high:
+        raise ConfigError(f"{name}: expected seconds from {low:g} to {high:g}, got {text!r}",
+                          text, field=name)
+    return value
+
 
 def connect_timeout() -> float:
     """:data:`CONNECT_TIMEOUT`, or ``ROBOPATH_CONNECT_TIMEOUT`` [s].
@@ -166,17 +194,91 @@ def connect_timeout() -> float:
     Raises:
         ConfigError: the variable is not a number from 0.5 to 600.
     """
-    text = os.environ.get("ROBOPATH_CONNECT_TIMEOUT")
-    if text is None:
-        return CONNECT_TIMEOUT
-    try:
-        value = float(text)
-    except ValueError:
-        value = math.nan
-    if not 0.5 <= value <= 600:
-        raise ConfigError(f"ROBOPATH_CONNECT_TIMEOUT: expected seconds from 0.5 to 600, got "
-                          f"{text!r}", text, field="ROBOPATH_CONNECT_TIMEOUT")
-    return value
+    return _seconds_from_env("ROBOPATH_CONNECT_TIMEOUT", CONNECT_TIMEOUT, 0.5, 600)
+
+
+def worker_wait() -> float:
+    """:data:`WORKER_WAIT`, or ``ROBOPATH_WORKER_WAIT`` [s].
+
+    Raises:
+        ConfigError: the variable is not a number from 0.5 to 3600.
+    """
+    return _seconds_from_env("ROBOPATH_WORKER_WAIT", WORKER_WAIT, 0.5, 3600)
+
+
+class DaskExecutor(Executor):
+    """Dask's executor (``Client.get_executor``) with a watch on the cluster's workers.
+
+    :func:`run_all` calls :meth:`watch` while it waits: a worker that leaves is one warning
+    line (Dask runs its cases again on the others); no worker at all, or no answer from the
+    scheduler, for :func:`worker_wait` seconds raises
+    :class:`~robopath.exceptions.WorkerLostError`.
+    """
+
+    def __init__(self, client: Any, address: str, wait_s: float) -> None:
+        self.client = client
+        self.address = address
+        self.wait_s = wait_s
+        self._inner = client.get_executor(pure=False)
+        self._known: set[str] = set()
+        self._since_ok = time.monotonic()      # last time the cluster had a worker
+        self._last_poll = -math.inf
+        self._workers()
+
+    def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any):  # noqa: D102
+        return self._inner.submit(fn, *args, **kwargs)
+
+    def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:  # noqa: D102
+        self._inner.shutdown(wait=wait)
+
+    def _workers(self) -> set[str] | None:
+        """The scheduler's workers now, or None when it does not answer within a second."""
+        try:
+            info = self.client.sync(self.client.scheduler.identity, n_workers=-1,
+                                    callback_timeout=min(self.wait_s, 2.0))
+        except Exception:  # noqa: BLE001 - a lost scheduler: a timeout or a closed comm
+            return None
+        workers = set((info or {}).get("workers", {}))
+        self._known |= workers
+        return workers
+
+    def watch(self) -> None:
+        """Look at the cluster (at most every :data:`WATCH_INTERVAL` seconds).
+
+        Raises:
+            WorkerLostError: no worker, or no scheduler, for ``wait_s`` seconds.
+        """
+        now = time.monotonic()
+        if now - self._last_poll < WATCH_INTERVAL:
+            return
+        self._last_poll = now
+        before = set(self._known)
+        workers = self._workers()
+        if workers:
+            gone = sorted(before - workers)
+            if gone:
+                self._known = set(workers)
+                warnings.warn(f"the Dask worker{'s' if len(gone) > 1 else ''} "
+                              f"{', '.join(gone)} left the cluster at {self.address}; its cases "
+                              f"run again on the {len(workers)} other"
+                              f"{'s' if len(workers) > 1 else ''}", RobopathWarning,
+                              stacklevel=2)
+            self._since_ok = now
+            return
+        if now - self._since_ok >= self.wait_s:
+            what = "no answer from its scheduler" if workers is None else "no worker"
+            raise WorkerLostError(f"the Dask cluster at {self.address} has had {what} for "
+                                  f"{self.wait_s:g} s (ROBOPATH_WORKER_WAIT)", self.address)
+
+    @staticmethod
+    def case_lost(err: BaseException) -> str | None:
+        """Why a case's future failed without running to its end (Dask's ``KilledWorker``: the
+        case was running on each of the workers that died, as many times as Dask allows), or
+        None for any other error."""
+        if type(err).__name__ != "KilledWorker":
+            return None
+        return ("its worker process died each time it ran (a crash or out of memory in this "
+                "case; Dask's distributed.scheduler.allowed-failures)")
 
 
 def check_address(address: str) -> None:
@@ -395,13 +497,25 @@ def _terminate(pool: ProcessPoolExecutor) -> None:
                 proc.kill()
 
 
-def run_all(fn: Callable[..., Any], payloads: Sequence[tuple], executor: Executor | None
-            ) -> Iterator[tuple[int, Any]]:
+def run_all(fn: Callable[..., Any], payloads: Sequence[tuple], executor: Executor | None,
+            on_lost: Callable[[int, str], Any] | None = None) -> Iterator[tuple[int, Any]]:
     """Run ``fn(*payload)`` for every payload; yield ``(index, result)`` as each completes.
 
     An exception raised by ``fn`` propagates (callers that want one row per failure catch
     inside ``fn``). With ``executor=None`` everything runs here, in order. The warnings ``fn``
     raises in a worker are raised again here (module docstring).
+
+    Args:
+        fn: a picklable function.
+        payloads: its arguments, one tuple per call.
+        executor: from :func:`open_executor`, or None.
+        on_lost: ``on_lost(index, why)`` gives the result of a call whose worker died under it
+            each time it ran (a :class:`DaskExecutor`'s ``KilledWorker``); without it that
+            is a :class:`~robopath.exceptions.WorkerLostError`.
+
+    Raises:
+        WorkerLostError: a local pool's worker died, or a Dask cluster lost all its workers
+            (:data:`WORKER_WAIT`).
     """
     if executor is None:
         for i, p in enumerate(payloads):
@@ -409,15 +523,29 @@ def run_all(fn: Callable[..., Any], payloads: Sequence[tuple], executor: Executo
         return
     futures = {executor.submit(_call, fn, tuple(p)): i for i, p in enumerate(payloads)}
     pending = set(futures)
+    watch = executor.watch if isinstance(executor, DaskExecutor) else None
     try:
         while pending:
             _interrupt.check()  # a run asked to stop (multi-start inside a plan's thread)
             done, pending = wait(pending, timeout=0.25, return_when=FIRST_COMPLETED)
             for fut in done:
-                result, caught = fut.result()
+                try:
+                    result, caught = fut.result()
+                except BrokenExecutor as err:   # a local worker died: the pool is gone
+                    raise WorkerLostError(f"a worker process was lost ({type(err).__name__})",
+                                          err) from None
+                except Exception as err:
+                    why = DaskExecutor.case_lost(err) if watch is not None else None
+                    if why is None:
+                        raise
+                    if on_lost is None:
+                        raise WorkerLostError(why, err) from None
+                    result, caught = on_lost(futures[fut], why), []
                 for message, category in caught:
                     warnings.warn(message, category, stacklevel=1)
                 yield futures[fut], result
+            if watch is not None and pending:
+                watch()
     finally:
         for fut in pending:
             fut.cancel()

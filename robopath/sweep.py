@@ -40,14 +40,13 @@ import json
 import math
 import re
 import time
-from concurrent.futures import BrokenExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
 import numpy as np
 
-from .exceptions import ConfigError, RobopathError
+from .exceptions import ConfigError, RobopathError, WorkerLostError
 from .interrupt import Terminated
 from .robot import erd
 
@@ -477,6 +476,13 @@ def run_case(data: dict[str, Any], source: str, target: str | None = None) -> di
     return row
 
 
+def _lost_row(index: int, why: str) -> dict[str, Any]:  # noqa: ARG001 - run_all's on_lost
+    """The row of a case whose worker died under it each time it ran (Dask's KilledWorker)."""
+    row: dict[str, Any] = {k: None for k in COLUMNS}
+    row.update(feasible=False, error=why)
+    return row
+
+
 # ------------------------------------------------------------------------------ the sweep
 def _table_text(sweep: Sweep, rows: list[dict[str, Any]]) -> str:
     buf = io.StringIO()
@@ -562,7 +568,7 @@ def run_sweep(sweep: Sweep, out: Path, engine: str = "local", address: str | Non
             payloads = [(sweep.cases[i].data, str(sweep.base),
                          str((out / "cases" / sweep.cases[i].id / "result.json").absolute()))
                         for i in todo]
-            for k, row in run_all(run_case, payloads, executor):
+            for k, row in run_all(run_case, payloads, executor, on_lost=_lost_row):
                 i = todo[k]
                 case = sweep.cases[i]
                 folder = out / "cases" / case.id
@@ -583,9 +589,9 @@ def run_sweep(sweep: Sweep, out: Path, engine: str = "local", address: str | Non
     except KeyboardInterrupt as err:
         interrupted = True
         terminated = isinstance(err, Terminated)   # SIGTERM (robopath.interrupt)
-    except BrokenExecutor as err:  # a worker process died: keep every finished row
+    except WorkerLostError as err:  # the workers are gone: keep every finished row
         interrupted = True
-        lost = f"a worker process was lost ({type(err).__name__})"
+        lost = err.message
     finally:
         if progress is not None:
             ran = sum(1 for i in todo if rows[i] is not None)

@@ -22,6 +22,7 @@ from pathlib import Path
 import pytest
 
 from robopath.cli import main
+from robopath.exceptions import RobopathWarning
 from robopath.config import config_from_dict
 from robopath.planner import build_problem, plan
 from robopath.sweep import load_sweep, run_sweep
@@ -787,3 +788,91 @@ def test_the_connect_timeout_variable_is_validated(study, tmp_path, capsys, monk
     assert code == 2
     assert capsys.readouterr().err.strip() == ("robopath: error: ROBOPATH_CONNECT_TIMEOUT: "
                                                "expected seconds from 0.5 to 600, got '0.1'")
+
+
+def _start_worker(address: str, folder: Path) -> subprocess.Popen:
+    """One Dask worker process, no nanny (so that kill -9 loses it for good), on 127.0.0.1."""
+    return subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address,
+                             "--no-nanny", "--nthreads", "1", "--host", "127.0.0.1",
+                             "--no-dashboard", "--local-directory", str(folder)],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            env=dict(os.environ, OPENBLAS_NUM_THREADS="1"))
+
+
+def test_lost_dask_workers_are_told_and_the_finished_rows_kept(study, tmp_path, capsys,
+                                                               monkeypatch):
+    """An external worker killed with -9: one warning, its cases run on the other; the last
+    one killed too: the sweep stops ROBOPATH_WORKER_WAIT (1 s) later, exit 4, the rows kept."""
+    distributed = pytest.importorskip("distributed")
+    import threading
+
+    monkeypatch.setenv("ROBOPATH_WORKER_WAIT", "1")
+    out = tmp_path / "out"
+    with distributed.LocalCluster(n_workers=0, host="127.0.0.1", dashboard_address=None,
+                                  processes=True) as cluster:
+        workers = [_start_worker(cluster.scheduler_address, tmp_path) for _ in range(2)]
+        try:
+            with distributed.Client(cluster.scheduler_address) as client:
+                client.wait_for_workers(2, timeout=60)
+            killed: dict[str, float] = {}
+
+            def killer() -> None:   # worker 1 after the first row, worker 2 after the third
+                while len(killed) < 2 and time.monotonic() < deadline:
+                    rows = len(list((out / "cases").glob("*/row.json"))) \
+                        if (out / "cases").is_dir() else 0
+                    for n, (name, w) in enumerate(zip(("first", "second"), workers)):
+                        if rows >= 1 + 2 * n and name not in killed:
+                            w.kill()
+                            killed[name] = time.monotonic()
+                    time.sleep(0.01)
+
+            deadline = time.monotonic() + 120
+            thread = threading.Thread(target=killer, daemon=True)
+            thread.start()
+            with pytest.warns(RobopathWarning) as caught:
+                code = main(["sweep", str(study["file"]), "--engine", "dask", "--address",
+                             cluster.scheduler_address, "--out", str(out), "--quiet"])
+            stopped = time.monotonic()
+            thread.join(5)
+        finally:
+            for w in workers:
+                w.kill()
+                w.wait(10)
+    err = capsys.readouterr().err
+    assert set(killed) == {"first", "second"}, err
+    assert code == 4, err
+    left = [str(w.message) for w in caught if "left the cluster" in str(w.message)]
+    assert len(left) >= 1 and left[0].endswith(f"left the cluster at "
+                                               f"{cluster.scheduler_address}; its cases run "
+                                               "again on the 1 other"), left
+    last = err.strip().splitlines()[-1]
+    finished = len(case_rows(out))
+    assert 3 <= finished < 9, err
+    assert last == (f"robopath: the Dask cluster at {cluster.scheduler_address} has had no "
+                    f"worker for 1 s (ROBOPATH_WORKER_WAIT): {finished} of 9 cases finished; "
+                    "run the same command again to finish the rest"), err
+    # Noticed within the stated time: the wait, plus the watch's interval, plus slack.
+    assert stopped - killed["second"] < 1 + 1 + 4, stopped - killed["second"]
+    _, rows = read_csv(out / "sweep.csv")
+    assert len(rows) == finished
+
+
+def test_a_case_that_kills_its_worker_is_a_row_not_a_hang(tmp_path):
+    """Dask's KilledWorker (the case died with its worker as often as Dask allows: here once)
+    becomes that case's result through ``on_lost``; without ``on_lost`` a WorkerLostError."""
+    distributed = pytest.importorskip("distributed")
+    import dask
+
+    from robopath.exceptions import WorkerLostError
+    from robopath.executor import open_executor, run_all
+
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0}), \
+            distributed.LocalCluster(n_workers=1, threads_per_worker=1, host="127.0.0.1",
+                                     dashboard_address=None, processes=True) as cluster:
+        with open_executor("dask", address=cluster.scheduler_address) as executor:
+            got = list(run_all(os._exit, [(3,)], executor, on_lost=lambda i, why: (i, why)))
+            assert got == [(0, (0, "its worker process died each time it ran (a crash or out "
+                                   "of memory in this case; Dask's "
+                                   "distributed.scheduler.allowed-failures)"))]
+            with pytest.raises(WorkerLostError, match="its worker process died"):
+                list(run_all(os._exit, [(4,)], executor))
