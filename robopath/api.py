@@ -216,7 +216,7 @@ def plan(source: Any = None, /, *,
          acceleration: float | None = None, escape: bool | None = None,
          max_evaluations: int | None = None, goal: float | None = None,
          starts: int | None = None, seed: int | None = None,
-         time_limit: float | None = None,
+         time_limit: float | None = None, feasibility_time_limit: float | None = None,
          samples_per_span: int | None = None,
          recheck_samples_per_span: int | None = None) -> PlanResult:
     """Plan a minimum-time trajectory: ``rp.plan("my.toml")`` or ``rp.plan(urdf=..., points=...)``.
@@ -277,6 +277,9 @@ def plan(source: Any = None, /, *,
         seed: the random seed of the extra starts.
         time_limit: the optimisation's wall-time budget [s] (``optimizer.time_limit``): the
             best feasible point found by then, with ``optimizer.status = "budget"``.
+        feasibility_time_limit: how long the optimisers may search for a first feasible
+            point [s] (``optimizer.feasibility_time_limit``, default 60): none by then is an
+            infeasible result listing the violated limits.
         samples_per_span: torque/tip sampling per interval of the optimiser's evaluation.
         recheck_samples_per_span: sampling per interval of the independent re-check.
 

@@ -252,7 +252,8 @@ def _summary(result, to_stderr: bool = False) -> None:
 def _warn_status(result) -> None:
     """The optimiser's one warning line on stderr, for a status other than converged (also
     with --quiet: the result is not what it would be)."""
-    warning = result.optimizer.warning() if result.optimizer is not None else None
+    warning = (result.optimizer.warning(result.feasible) if result.optimizer is not None
+               else None)
     if warning:
         print(f"robopath: warning: {one_line(warning)}", file=sys.stderr)
 

@@ -10,6 +10,7 @@ worker thread ends soon after instead of burning the CPU.
 
 from __future__ import annotations
 
+import math
 import threading
 import time
 from typing import Any, Callable
@@ -67,43 +68,78 @@ class TimeLimit:
 
     Attributes:
         seconds: the budget [s].
-        deadline: when it runs out (``time.monotonic()`` [s]; never after an enclosing one's).
+        label: what set it, for messages (``"optimizer.time_limit = 5 s"``).
+        until_feasible: the budget lasts until a first feasible point is reported (the search
+            for one is what it bounds: ``optimizer.feasibility_time_limit``), then it is off.
+        found: a feasible point has been reported within it.
         best: the intervals of least total time reported (:func:`report_best`) [s], or None.
         method: the optimiser that reported them.
+        evaluations: constraint evaluations counted by :func:`check` directly under it.
     """
 
-    def __init__(self, seconds: float, outer: "TimeLimit | None", enforce: bool = True) -> None:
+    def __init__(self, seconds: float, outer: "TimeLimit | None", enforce: bool = True,
+                 label: str | None = None, until_feasible: bool = False) -> None:
         self.seconds = float(seconds)
         self.enforce = enforce
-        self.deadline = time.monotonic() + self.seconds
-        if outer is not None:
-            self.deadline = min(self.deadline, outer.deadline)
+        self.label = label or f"optimizer.time_limit = {self.seconds:g} s"
+        self.until_feasible = until_feasible
+        self.found = False
+        self._end = time.monotonic() + self.seconds
         self.outer = outer
         self.best = None
         self.method: str | None = None
+        self.evaluations = 0
+
+    @property
+    def own_deadline(self) -> float:
+        """When this budget itself runs out (``time.monotonic()`` [s]; inf once a feasible
+        point is found under an ``until_feasible`` one)."""
+        return math.inf if (self.until_feasible and self.found) else self._end
+
+    @property
+    def deadline(self) -> float:
+        """When it runs out, never after an enclosing one [s]."""
+        own = self.own_deadline
+        return own if self.outer is None else min(own, self.outer.deadline)
 
     def reached(self) -> bool:
         return time.monotonic() > self.deadline
+
+    def reached_by(self) -> "TimeLimit":
+        """The budget of this chain that has run out (the innermost; this one if none)."""
+        now = time.monotonic()
+        limit: TimeLimit | None = self
+        while limit is not None:
+            if now > limit.own_deadline:
+                return limit
+            limit = limit.outer
+        return self
 
 
 class time_limit:  # noqa: N801 - used as a context manager, like contextlib's
     """``with time_limit(seconds) as limit:`` a budget for this thread's work: :func:`check`
     raises :class:`TimeLimitReached` once it has run out. Nested budgets end at the earliest
-    deadline. ``seconds`` None: no budget of its own (``limit`` is the enclosing one, or None).
+    deadline. ``seconds`` None: no budget of its own (``limit`` is the enclosing one, or None;
+    ``math.inf``: an enforced one that ends with the enclosing ones).
     ``enforce`` False: a deadline for the budgets nested in it only (a plan's: its optimiser
-    runs stop by it, its re-checks and results do not).
+    runs stop by it, its re-checks and results do not). ``label`` and ``until_feasible``: see
+    :class:`TimeLimit`.
     """
 
-    def __init__(self, seconds: float | None, enforce: bool = True) -> None:
+    def __init__(self, seconds: float | None, enforce: bool = True, label: str | None = None,
+                 until_feasible: bool = False) -> None:
         self.seconds = seconds
         self.enforce = enforce
+        self.label = label
+        self.until_feasible = until_feasible
         self.limit: TimeLimit | None = None
 
     def __enter__(self) -> "TimeLimit | None":
         outer = getattr(_local, "limit", None)
         if self.seconds is None:
             return outer
-        self.limit = TimeLimit(self.seconds, outer, self.enforce)
+        self.limit = TimeLimit(self.seconds, outer, self.enforce, self.label,
+                               self.until_feasible)
         _local.limit = self.limit
         return self.limit
 
@@ -205,6 +241,8 @@ def report_best(h, method: str | None = None) -> None:
         keepers.append(limit)
         limit = limit.outer
     for keeper in keepers:
+        if isinstance(keeper, TimeLimit):
+            keeper.found = True     # an until_feasible budget is off from now on
         if keeper.best is not None and len(keeper.best) != len(h):
             continue            # another problem's intervals (begin() was not called)
         if keeper.best is None or float(np.sum(h)) <= float(np.sum(keeper.best)):
@@ -226,8 +264,10 @@ def check(evaluations: int = 0) -> None:
         if token.is_set():
             raise Stopped()
     limit = getattr(_local, "limit", None)
-    if limit is not None and limit.enforce and limit.reached():
-        raise TimeLimitReached()
+    if limit is not None:
+        limit.evaluations += evaluations
+        if limit.enforce and limit.reached():
+            raise TimeLimitReached()
 
 
 def run_interruptible(fn: Callable[[], Any], grace: float = 0.25,

@@ -368,7 +368,8 @@ def plan(problem: Problem, method: str | None = None,
          tolerance: float | None = None, acceleration: float | None = None,
          escape: bool | None = None, max_evaluations: int | None = None,
          goal: float | None = None, starts: int | None = None,
-         seed: int | None = None, time_limit: float | None = None) -> PlanResult:
+         seed: int | None = None, time_limit: float | None = None,
+         feasibility_time_limit: float | None = None) -> PlanResult:
     """Minimise the total time ``T = sum(h)`` subject to every constraint.
 
     Args:
@@ -397,6 +398,9 @@ def plan(problem: Problem, method: str | None = None,
         time_limit: the optimisation's wall-time budget [s] (default: the config's, none):
             the knot-selection rounds, the starts and each optimiser run end by it, with the
             best feasible point found and ``optimizer.status = "budget"``.
+        feasibility_time_limit: how long the optimisers may search for a first feasible
+            point [s] (default: the config's, 60 s): none by then is an infeasible result
+            with its violated limits (``optimizer.status = "budget"``).
 
     Returns:
         The result, re-checked independently.
@@ -465,7 +469,12 @@ def plan_on_knots(problem: Problem, settings: Settings) -> PlanResult:
         settings = replace(settings, max_evaluations=budget)
     ev = problem.evaluator()
     t0 = time.perf_counter()
-    out = get_method(method)(ev, h0, problem.lower_bounds, settings)
+    from .interrupt import time_limit
+
+    search = settings.feasibility_time_limit
+    with time_limit(search, enforce=False, until_feasible=True,
+                    label=f"optimizer.feasibility_time_limit = {search:g} s"):
+        out = get_method(method)(ev, h0, problem.lower_bounds, settings)
     info = OptimizerInfo(method=out.extra.get("ran", method), initial=h0.tolist(),
                          cycles=out.cycles, evaluations=out.evaluations, escapes=out.escapes,
                          iterations=out.iterations, start_feasible=out.start_feasible,

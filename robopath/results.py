@@ -101,14 +101,18 @@ class OptimizerInfo:
     status: str = "converged"
     runs: list[dict[str, Any]] | None = None
 
-    def warning(self) -> str | None:
-        """The one warning line of a status other than ``converged`` (None when converged)."""
+    def warning(self, feasible: bool = True) -> str | None:
+        """The one warning line of a status other than ``converged`` (None when converged).
+
+        Args:
+            feasible: the result is feasible (else the line ends "the result is infeasible").
+        """
         if self.status == "converged":
             return None
         what = {"budget": "ran out of its budget", "failed": "failed",
                 "interrupted": "was interrupted"}.get(self.status, self.status)
-        return (f"the optimiser ({self.method}) {what}: {self.message or 'no message'}; "
-                "the result is not a proven optimum")
+        end = "the result is not a proven optimum" if feasible else "the result is infeasible"
+        return f"the optimiser ({self.method}) {what}: {self.message or 'no message'}; {end}"
 
     def to_dict(self) -> dict[str, Any]:
         """The contract's ``optimizer`` object (plus extra keys)."""

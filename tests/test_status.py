@@ -182,6 +182,60 @@ def test_time_limit_bounds_ipopt_and_the_config_key(tmp_path, optimum):
     assert d["seconds"] < 0.3 + 3.0
 
 
+def vertical_config(tmp_path, method: str, extra: str = ""):
+    """Example 1's SCARA turned into a vertical plane (gravity along -y), clamped ends: no
+    uniform time scale holds joint 1 under its 20 N m against gravity, and the knots alone do
+    not prove that no timing can (the ends may accelerate)."""
+    text = EXAMPLE1.read_text().replace('method = "hooke-jeeves"', f'method = "{method}"' + extra)
+    text = text.replace('"../urdf/scara.urdf"', repr(str(EXAMPLE1.parent.parent / "urdf" /
+                                                         "scara.urdf")).replace("'", '"'))
+    text = text.replace("[robot]", "[robot]\ngravity = [0, -9.81, 0]")
+    cfg = tmp_path / "vertical.toml"
+    cfg.write_text(text)
+    return cfg
+
+
+@pytest.mark.parametrize("method", ["auto", "hooke-jeeves"])
+def test_a_search_that_finds_no_feasible_point_stops_at_its_stated_time(tmp_path, capsys,
+                                                                        method):
+    """optimizer.feasibility_time_limit (0.5 s here; 60 s by default): exit 3 within it (plus
+    the re-check), the warning naming the limit, the violated torque listed."""
+    cfg = vertical_config(tmp_path, method, "\nfeasibility_time_limit = 0.5")
+    t0 = time.perf_counter()
+    code = main(["plan", str(cfg), "--quiet", "--json", str(tmp_path / "r.json")])
+    wall = time.perf_counter() - t0
+    err = capsys.readouterr().err
+    assert code == 3, err
+    ran = "hooke-jeeves+slsqp" if method == "auto" else "hooke-jeeves"
+    prefix = "no uniform time scale up to 1000x makes the start feasible; auto started from " \
+             "the pattern search's result: " if method == "auto" else ""
+    assert (f"robopath: warning: the optimiser ({ran}) ran out of its budget: {prefix}stopped: "
+            "optimizer.feasibility_time_limit = 0.5 s reached before a feasible point was "
+            "found; the result is infeasible") in err.splitlines(), err
+    assert "  - torque of joint1: max" in err and "> upper limit 20 N m" in err, err
+    d = json.loads((tmp_path / "r.json").read_text())
+    assert d["feasible"] is False and d["optimizer"]["status"] == "budget"
+    assert d["optimizer"]["evaluations"] > 0
+    assert 0.5 <= d["optimizer"]["seconds"] < 0.5 + 1.0, d["optimizer"]
+    assert wall < 10.0        # start-up, building, the re-check: loaded machines, generous
+
+
+def test_the_feasibility_time_limit_is_off_once_a_feasible_point_is_found():
+    """A pattern search from Example 1's feasible start, 0.6 s or more of evaluations: a
+    0.05 s feasibility_time_limit does not stop it (same T and evaluations as without)."""
+    free = rp.plan(str(EXAMPLE1), method="hooke-jeeves", max_evaluations=2000)
+    bounded = rp.plan(str(EXAMPLE1), method="hooke-jeeves", max_evaluations=2000,
+                      feasibility_time_limit=0.05)
+    assert bounded.optimizer.seconds > 0.05
+    assert bounded.total_time == free.total_time and bounded.feasible
+    assert bounded.optimizer.evaluations == free.optimizer.evaluations
+    assert bounded.optimizer.status == free.optimizer.status == "budget"
+    assert "feasibility_time_limit" not in bounded.optimizer.message
+    with pytest.raises(rp.RobopathError,
+                       match=r"optimizer.feasibility_time_limit: must be > 0, got 0"):
+        rp.plan(str(EXAMPLE1), feasibility_time_limit=0)
+
+
 def test_time_limit_is_validated_like_the_other_options(tmp_path):
     with pytest.raises(rp.RobopathError, match=r"optimizer.time_limit: must be > 0, got 0"):
         rp.plan(str(EXAMPLE1), time_limit=0)

@@ -12,6 +12,7 @@ re-checks the outcome independently.
 from __future__ import annotations
 
 import functools
+import math
 from dataclasses import dataclass, field
 from typing import Callable
 
@@ -87,7 +88,9 @@ def register(name: str, rank: int = 100) -> Callable[[Method], Method]:
         def run(evaluator, h0, lower, settings, **kwargs) -> Outcome:
             # The progress display says which method runs (the hybrid's, auto's, in turn).
             _interrupt.doing(method=name, knots=len(evaluator.knots))
-            with _interrupt.time_limit(getattr(settings, "time_limit", None)) as limit:
+            # Enforced inside the run: its own budget, or (inf) the plan's that enclose it.
+            own = getattr(settings, "time_limit", None)
+            with _interrupt.time_limit(math.inf if own is None else own) as limit:
                 try:
                     out = fn(evaluator, h0, lower, settings, **kwargs)
                 except _interrupt.TimeLimitReached:
@@ -104,14 +107,16 @@ def register(name: str, rank: int = 100) -> Callable[[Method], Method]:
 
 
 def _out_of_time(limit, start: np.ndarray) -> Outcome:
-    """The outcome of a run stopped by ``optimizer.time_limit``: the best feasible point
-    reported within it, or (none) the start, infeasible."""
-    seconds = f"optimizer.time_limit = {limit.seconds:g} s"
+    """The outcome of a run stopped by ``optimizer.time_limit`` (or
+    ``optimizer.feasibility_time_limit``): the best feasible point reported within it, or
+    (none) the start, infeasible."""
+    seconds = limit.reached_by().label
     if limit.best is not None:
         return Outcome(np.asarray(limit.best, dtype=float), True, status="budget",
+                       evaluations=limit.evaluations,
                        message=f"stopped: {seconds} reached; the best feasible point found by "
                                "then (not a proven optimum)")
-    return Outcome(start, False, status="budget",
+    return Outcome(start, False, status="budget", evaluations=limit.evaluations,
                    message=f"stopped: {seconds} reached before a feasible point was found")
 
 

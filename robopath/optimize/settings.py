@@ -51,6 +51,10 @@ class Settings:
         time_limit: the optimisation's wall-time budget [s] (None: none): a run still going
             then stops with status ``"budget"`` and the best feasible point it has found; it
             bounds each optimiser run, and a plan's knot-selection rounds and starts together.
+        feasibility_time_limit: the time the optimisers of one problem (a knot-selection
+            round, a start) may search for a first feasible point [s]: a search that has found
+            none by then stops (status ``"budget"``) and the plan is infeasible, its violated
+            limits listed (exit 3). Off once a feasible point is found.
     """
 
     method: str = _option("auto", "method")
@@ -64,6 +68,7 @@ class Settings:
     starts: int = _option(1, "integer", minimum=1, maximum=1000)
     seed: int = _option(0, "integer", minimum=0)
     time_limit: float | None = _option(None, "number", positive=True)
+    feasibility_time_limit: float = _option(60.0, "number", positive=True)
 
 
 #: The options' names, in the table's order (the config's keys, the planner's keywords).

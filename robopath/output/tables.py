@@ -55,7 +55,7 @@ def summary_rows(result: "PlanResult", warning: bool = True
         extra = f", {opt.cycles} cycles" if opt.cycles else ""
         lines.append(f"optimizer: {opt.method}{extra}, {opt.evaluations or 0} evaluations, "
                      f"{opt.seconds:.3f} s, {opt.status}")
-        said = opt.warning() if warning else None
+        said = opt.warning(result.feasible) if warning else None
         if said:
             lines.append(f"warning: {said}")
     # Every digit (the shortest text that reads back as the same float), comma-separated
