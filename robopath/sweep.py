@@ -37,6 +37,7 @@ import csv
 import hashlib
 import io
 import json
+import marshal
 import math
 import re
 import time
@@ -223,6 +224,21 @@ def _set(data: dict[str, Any], tokens: list[str | int], value: Any, axis: Axis) 
         node[last] = value
 
 
+def _put(data: dict[str, Any], tokens: list[str | int], value: Any) -> bool:
+    """:func:`_set` without its checks, on a path known to be valid (False: it is not here)."""
+    node: Any = data
+    try:
+        for tok in tokens[:-1]:
+            node = node.setdefault(tok, {}) if isinstance(tok, str) else node[tok]
+        if isinstance(tokens[-1], str) and not isinstance(node, dict) or \
+                isinstance(tokens[-1], int) and not isinstance(node, list):
+            return False
+        node[tokens[-1]] = value
+    except (KeyError, IndexError, TypeError, AttributeError):
+        return False
+    return True
+
+
 def _axis_values(rd_fail: Callable[..., ConfigError], i: int, entry: Any) -> tuple:
     if not isinstance(entry, dict):
         raise rd_fail(f"axis {i + 1}", f"expected a table with key and values, got {entry!r}")
@@ -321,8 +337,16 @@ def case_id(data: dict[str, Any], digests: dict[str, str | None] | None = None) 
     return hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]
 
 
-def load_sweep(path: str | Path, max_cases: int = 100000) -> Sweep:
-    """Read and validate a sweep file and every case's config.
+#: The most cases a sweep may have (checked before any case is built).
+MAX_CASES = 100000
+#: Up to this many cases, every case's config is validated before the first runs; above it,
+#: every value of every axis once (the others at their first values), and each combination
+#: in its own case (an invalid one is that case's error row): 100 000 cases load in seconds.
+CHECK_EVERY_CASE = 1000
+
+
+def load_sweep(path: str | Path, max_cases: int = MAX_CASES) -> Sweep:
+    """Read and validate a sweep file and its cases' configs (:data:`CHECK_EVERY_CASE`).
 
     Raises:
         ConfigError: naming the file and the axis (or field) at fault.
@@ -389,18 +413,32 @@ def load_sweep(path: str | Path, max_cases: int = 100000) -> Sweep:
     cases = []
     digests: dict[str, str | None] = {}
     robots: dict[tuple, None] = {}
-    for values in combos:
-        data = copy.deepcopy(base_data)
-        for axis, value in zip(axes, values):
+    frozen = marshal.dumps(base_data)    # a deep copy per case, ten times faster than deepcopy
+
+    tokens = [_tokens(a.key) for a in axes]
+
+    checked = [False]     # _set's checks passed once: the others take the same paths
+
+    def case_data(values: tuple) -> dict[str, Any]:
+        data = marshal.loads(frozen)
+        for axis, toks, value in zip(axes, tokens, values):
+            value = value if isinstance(value, (int, float, str)) else copy.deepcopy(value)
+            if checked[0] and _put(data, toks, value):
+                continue
             try:
-                _set(data, _tokens(axis.key), copy.deepcopy(value), axis)
+                _set(data, toks, value, axis)
             except ConfigError as err:
                 raise ConfigError(f"{path}: {err.message}", err.value, field=axis.key,
                                   file=str(path)) from None
+        checked[0] = True
+        return data
+
+    def validate(values: tuple, data: dict[str, Any], varied: Axis | None = None) -> None:
         try:
             config = config_from_dict(data, base)
         except ConfigError as err:
-            axis = next((a for a in axes if a.covers(err.field)), None)
+            axis = varied if varied is not None and varied.covers(err.field) else \
+                next((a for a in axes if a.covers(err.field)), None)
             where = axis.label if axis else "a case"
             raise ConfigError(f"{path}: {where}: the case {_case_text(axes, values)} is not a "
                               "valid config: "
@@ -408,6 +446,20 @@ def load_sweep(path: str | Path, max_cases: int = 100000) -> Sweep:
                               file=str(path)) from None
         if not any(a.key in _PATH_KEYS for a in axes):   # the base robot's file, every case
             _check_robot(config, axes, values, robots, path)
+
+    robots: dict[tuple, None] = {}
+    if count > CHECK_EVERY_CASE:   # each axis value once, the other axes at their first values
+        first = combos[0]
+        for a in axes:
+            for value in dict.fromkeys(json.dumps(v, sort_keys=True) for v in a.values):
+                values = tuple(json.loads(value) if b is a else first[b.index] for b in axes)
+                validate(values, case_data(values), a)
+    cases = []
+    digests: dict[str, str | None] = {}
+    for values in combos:
+        data = case_data(values)
+        if count <= CHECK_EVERY_CASE:
+            validate(values, data)
         cases.append(SweepCase(tuple(values), data, case_id(data, digests)))
     return Sweep(path, base, mode, axes, cases, str(doc.get("title") or base_config.title))
 

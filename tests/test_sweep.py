@@ -22,7 +22,7 @@ from pathlib import Path
 import pytest
 
 from robopath.cli import main
-from robopath.exceptions import RobopathWarning
+from robopath.exceptions import ConfigError as ConfigErrorType, RobopathWarning
 from robopath.config import config_from_dict
 from robopath.planner import build_problem, plan
 from robopath.sweep import load_sweep, run_sweep
@@ -876,3 +876,33 @@ def test_a_case_that_kills_its_worker_is_a_row_not_a_hang(tmp_path):
                                    "distributed.scheduler.allowed-failures)"))]
             with pytest.raises(WorkerLostError, match="its worker process died"):
                 list(run_all(os._exit, [(4,)], executor))
+
+
+def test_a_large_sweep_checks_each_axis_value_and_leaves_combinations_to_their_case(
+        tmp_path, monkeypatch):
+    """Above CHECK_EVERY_CASE (lowered to 3 here) each axis value is validated once, with the
+    other axes at their first values; a combination that only fails jointly (a lower torque
+    above the upper one) loads, and its case's row is the config's error."""
+    from robopath import sweep as sweep_module
+    from robopath.sweep import run_case
+
+    monkeypatch.setattr(sweep_module, "CHECK_EVERY_CASE", 3)
+    text = ('base = "base.toml"\n[[axis]]\nkey = "limits.torque[1][0]"\nvalues = [-10.0, 5.0]\n'
+            '[[axis]]\nkey = "limits.torque[1][1]"\nvalues = [10.0, 3.0]\n')
+    sweep = load_sweep(write_sweep(tmp_path, text))
+    assert [c.values for c in sweep.cases] == [(-10.0, 10.0), (-10.0, 3.0), (5.0, 10.0),
+                                               (5.0, 3.0)]
+    assert sweep.cases[3].data["limits"]["torque"][1] == [5.0, 3.0]
+    assert sweep.cases[0].data["limits"]["torque"][1] == [-10.0, 10.0]   # no shared lists
+    # The same file with every case checked: the joint failure is a bad sweep file.
+    monkeypatch.setattr(sweep_module, "CHECK_EVERY_CASE", 1000)
+    with pytest.raises(ConfigErrorType, match=r"the case limits.torque\[1\]\[0\] = 5.0, "
+                                              r"limits.torque\[1\]\[1\] = 3.0 is not a valid"):
+        load_sweep(tmp_path / "sweep.toml")
+    row = run_case(sweep.cases[3].data, str(sweep.base))
+    assert row["feasible"] is False and "lower 5 must be below upper 3" in row["error"], row
+    # A single bad value is still a bad sweep file before any case runs.
+    monkeypatch.setattr(sweep_module, "CHECK_EVERY_CASE", 3)
+    (tmp_path / "sweep.toml").write_text(text.replace("[10.0, 3.0]", "[10.0, 3.0, \"x\"]"))
+    with pytest.raises(ConfigErrorType, match=r"axis 2 \(limits.torque\[1\]\[1\]\)"):
+        load_sweep(tmp_path / "sweep.toml")
