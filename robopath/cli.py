@@ -597,7 +597,7 @@ def _cmd_info(args: argparse.Namespace) -> int:
                                                                     for p in offset)):
         raise ConfigError(f"--tip-offset: expected X,Y,Z [m], got {args.tip_offset!r}",
                           args.tip_offset, field="--tip-offset")
-    where = {"tip": args.tip, "require_planar": False, "plane": args.plane,
+    where = {"tip": args.tip, "require_planar": False, "plane": args.plane, "strict_tip": False,
              "tip_offset": [float(p) for p in offset] if args.tip_offset else None}
     try:
         try:

@@ -1,16 +1,22 @@
 """Arm diagnostics that tell the truth (issue #21, part 7): suggestions that are accepted values,
-readable planes, ``info --tip/--tip-offset``, and robopath's one-line errors from the API."""
+readable planes, ``info --tip/--tip-offset``, robopath's one-line errors from the API, branched
+URDFs named with their branches; and (part 3) absurd link lengths refused, knots inside an
+obstacle reported with their true depth."""
 
 from __future__ import annotations
 
+import json
 import re
 
 import numpy as np
 import pytest
 
 import robopath as rp
-from conftest import CONFIGS
+from conftest import CONFIGS, one_message, run
 from robopath.cli import main
+from robopath.exceptions import FrameNameError, URDFError
+from robopath.robot import RobotModel, erd
+from robopath.robot.collision import AUTO_RADIUS
 from robopath.robot.plane import axis_label
 
 EXAMPLE1 = CONFIGS / "example1_bezier.toml"
@@ -64,3 +70,188 @@ def test_api_type_errors_are_robopaths_one_line_errors(intervals, words):
         rp.check(r, intervals)
     assert str(info.value) == f"intervals: {words}"
     assert "\n" not in str(info.value)
+
+
+# ----------------------------------------------------------------- branched trees (part 7)
+_INERTIAL = ('<inertial><origin xyz="{c} 0 0"/><mass value="1"/><inertia ixx="0.01" '
+             'iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>')
+_LIMIT = '<limit lower="-6" upper="6" velocity="10" effort="100"/>'
+
+
+def _link(name: str, massive: bool = True) -> str:
+    return f'<link name="{name}">{_INERTIAL.format(c=0.2) if massive else ""}</link>'
+
+
+def _joint(name: str, parent: str, child: str, xyz: str = "0 0 0",
+           kind: str = "revolute") -> str:
+    axis = "" if kind == "fixed" else '<axis xyz="0 0 1"/>' + _LIMIT
+    return (f'<joint name="{name}" type="{kind}"><parent link="{parent}"/><child link="{child}"/>'
+            f'<origin xyz="{xyz}"/>{axis}</joint>')
+
+
+def two_arms_urdf() -> str:
+    """Two planar 2R arms (0.5 m, 0.4 m) on one base, at (0, 0) and (0, 1) m."""
+    return ('<robot name="two_arms">' + _link("base", False)
+            + "".join(_link(n) for n in ("a1", "a2", "b1", "b2"))
+            + _link("a_tip", False) + _link("b_tip", False)
+            + _joint("a_j1", "base", "a1") + _joint("a_j2", "a1", "a2", "0.5 0 0")
+            + _joint("a_tipj", "a2", "a_tip", "0.4 0 0", "fixed")
+            + _joint("b_j1", "base", "b1", "0 1 0") + _joint("b_j2", "b1", "b2", "0.5 0 0")
+            + _joint("b_tipj", "b2", "b_tip", "0.4 0 0", "fixed") + "</robot>")
+
+
+def gripper_urdf() -> str:
+    """A planar 2R arm (0.5 m, 0.4 m to the palm) whose palm carries two sliding fingers."""
+    return ('<robot name="gripper">' + _link("base", False) + _link("l1") + _link("l2")
+            + _link("palm", False) + _link("f1") + _link("f2") + _link("f1_tip", False)
+            + _link("f2_tip", False)
+            + _joint("j1", "base", "l1") + _joint("j2", "l1", "l2", "0.5 0 0")
+            + _joint("palm_j", "l2", "palm", "0.4 0 0", "fixed")
+            + _joint("finger1", "palm", "f1", "0 0.02 0", "prismatic")
+            + _joint("finger2", "palm", "f2", "0 -0.02 0", "prismatic")
+            + _joint("f1_tipj", "f1", "f1_tip", "0.05 0 0", "fixed")
+            + _joint("f2_tipj", "f2", "f2_tip", "0.05 0 0", "fixed") + "</robot>")
+
+
+def arm_config(urdf, robot: str = "", points=((0.5, 0.5), (0.4, 0.6), (0.3, 0.5)),
+               extra: str = "") -> str:
+    """A knots config on ``urdf`` (reachable by both arms of :func:`two_arms_urdf`)."""
+    knots = [[float(v) for v in p] for p in points]
+    return (f'[robot]\nurdf = "{urdf}"\n{robot}\n[limits]\nvelocity = [[-100, 100], '
+            f'[-100, 100]]\n[path]\ncurve = "knots"\npoints = {knots}\n'
+            f'[optimizer]\nmethod = "slsqp"\n{extra}')
+
+
+def _accepted(line: str) -> list[str]:
+    found = re.search(r"\(accepted: ([^)]*)\)", line)
+    assert found, line
+    return re.findall(r'"([^"]+)"', found.group(1))
+
+
+@pytest.mark.parametrize("build, message", [
+    (two_arms_urdf, "robot.tip is not given and the tree branches at link 'base': branch 1 ends "
+                    "at link 'a_tip' (joints a_j1, a_j2), branch 2 ends at link 'b_tip' (joints "
+                    "b_j1, b_j2); set robot.tip = \"<frame>\" (accepted: \"a_tip\", \"b_tip\"); "
+                    "robot.joints then defaults to the first two movable joints on its chain"),
+    (gripper_urdf, "robot.tip is not given and the tree branches at link 'palm': branch 1 ends "
+                   "at link 'f1_tip' (joint finger1), branch 2 ends at link 'f2_tip' (joint "
+                   "finger2), below the planned joints ['j1', 'j2']; set robot.tip = \"<frame>\" "
+                   "(accepted: \"palm\", \"f1_tip\", \"f2_tip\")"),
+])
+def test_a_branched_urdf_names_its_branches_and_asks_for_the_tip(tmp_path, capsys, build,
+                                                                 message):
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text(build())
+    cfg = tmp_path / "arm.toml"
+    cfg.write_text(arm_config(urdf))
+    out = tmp_path / "out"
+    code, _, err = run(capsys, "plan", cfg, "--out", out, "--quiet")
+    assert code == 2
+    assert one_message(err) == f"robopath: error: {urdf}: {message}"
+    assert not out.exists() and sorted(p.name for p in tmp_path.iterdir()) == ["arm.toml",
+                                                                               "arm.urdf"]
+    with pytest.raises(rp.RobopathError) as info:       # the API: robopath's error, its value
+        RobotModel(urdf)
+    assert isinstance(info.value, FrameNameError) and info.value.value in ("b_tip", "f2_tip")
+    for tip in _accepted(message):                      # every suggested value plans
+        cfg.write_text(arm_config(urdf, f'tip = "{tip}"'))
+        code, _, err = run(capsys, "plan", cfg, "--quiet")
+        assert code == 0, (tip, err)
+        assert RobotModel(urdf, tip=tip).tip_name == tip
+
+
+def test_a_branched_urdf_planned_on_one_chain_keeps_its_default_tip(tmp_path):
+    urdf = tmp_path / "two_arms.urdf"
+    urdf.write_text(two_arms_urdf())
+    # The chain's last frame is on the planned branch: as before.
+    assert RobotModel(urdf, joints=["b_j1", "b_j2"]).tip_name == "b_tip"
+    # The planned joints choose the branch: its one leaf (was b_tip, "do not span a plane").
+    arm = RobotModel(urdf, joints=["a_j1", "a_j2"])
+    assert arm.tip_name == "a_tip" and arm.tip_problem is None
+    assert arm.geometry.two_link.l1 == pytest.approx(0.5)
+    assert arm.geometry.two_link.l2 == pytest.approx(0.4)
+    # The tip chooses the default joints.
+    assert RobotModel(urdf, tip="b_tip").joint_names == ["b_j1", "b_j2"]
+    # A serial arm with a fixed side branch (the panda's hand frame beside its fingers).
+    panda = RobotModel(erd.resolve("erd:panda"), require_planar=False)
+    assert panda.tip_name == "panda_hand_tcp" and panda.tip_problem is None
+
+
+def test_info_lists_the_branches(tmp_path, capsys):
+    urdf = tmp_path / "two_arms.urdf"
+    urdf.write_text(two_arms_urdf())
+    code, out, err = run(capsys, "info", urdf)
+    assert code == 0, err
+    lines = out.splitlines()
+    assert ("tree branches at link base: branch 1: a_tip (joints a_j1, a_j2); branch 2: b_tip "
+            "(joints b_j1, b_j2)") in lines
+    assert any(ln.startswith("tip: a guess (a_tip): robot.tip is not given") for ln in lines)
+    code, out, _ = run(capsys, "info", urdf, "--tip", "b_tip", "--json")
+    desc = json.loads(out)
+    assert code == 0 and desc["tip"] == "b_tip" and desc["joints"] == ["b_j1", "b_j2"]
+    assert desc["tip_problem"] is None
+    assert desc["branches"] == [{"link": "base", "branches": [
+        {"ends": ["a_tip"], "joints": ["a_j1", "a_j2"]},
+        {"ends": ["b_tip"], "joints": ["b_j1", "b_j2"]}]}]
+
+
+# ------------------------------------------------------- absurd geometry, obstacles (part 3)
+def planar_2r_urdf(l1: str = "0.5", l2: str = "0.4") -> str:
+    """A horizontal 2R arm without collision geometry (robopath gives it capsules)."""
+    return ('<robot name="planar_2r">' + _link("base", False) + _link("a") + _link("b")
+            + _link("tip", False) + _joint("j1", "base", "a") + _joint("j2", "a", "b", f"{l1} 0 0")
+            + _joint("tj", "b", "tip", f"{l2} 0 0", "fixed") + "</robot>")
+
+
+def test_an_absurd_link_length_is_refused_naming_the_joint(tmp_path, capsys):
+    urdf = tmp_path / "huge.urdf"
+    urdf.write_text(planar_2r_urdf(l1="1e30"))
+    cfg = tmp_path / "huge.toml"
+    cfg.write_text(arm_config(urdf, points=((0.6, 0.2), (0.5, 0.4))))
+    code, _, err = run(capsys, "plan", cfg, "--quiet")
+    assert code == 2
+    assert one_message(err) == (
+        f"robopath: error: {urdf}: joint 'j2' puts link 'b' 1e+30 m from link 'a': robopath "
+        "accepts links up to 1000 m (URDF lengths are metres; a longer one is a typo or a unit "
+        "slip, and would swamp the other links' lengths in double precision)")
+    with pytest.raises(URDFError) as info:
+        RobotModel(urdf)
+    assert info.value.value == 1e30
+    # Within the ceiling, links so disparate the workspace is a thin annulus: out of reach.
+    urdf.write_text(planar_2r_urdf(l1="999"))
+    code, _, err = run(capsys, "plan", cfg, "--quiet")
+    assert code == 2
+    assert one_message(err) == (
+        "robopath: error: knot 1 at (0.6000, 0.2000) m is out of reach: it is 0.6325 m from "
+        "joint 1, outside the arm's annulus [998.6000, 999.4000] m; plane axes (x, y), joint 1 "
+        "at (0.0000, 0.0000) m (robot.plane, robopath info)")
+
+
+@pytest.mark.parametrize("shape, size, offset, depth", [
+    # A sphere of radius r centred d beyond the tip on link b's axis: the capsule (radius
+    # AUTO_RADIUS(0.4) = 0.04 m, ending at the tip) is inside it by r + 0.04 - d.
+    ("sphere", [0.1], 0.03, 0.1 + 0.04 - 0.03),
+    ("sphere", [0.5], 0.2, 0.5 + 0.04 - 0.2),
+    # A flat box centred on the tip: the least way out is along z, half its height + 0.04.
+    ("box", [0.3, 0.3, 0.1], 0.0, 0.05 + 0.04),
+])
+def test_a_knot_inside_an_obstacle_reports_the_true_depth(tmp_path, capsys, shape, size, offset,
+                                                          depth):
+    urdf = tmp_path / "2r.urdf"
+    urdf.write_text(planar_2r_urdf())
+    arm = RobotModel(urdf)
+    knot = np.array([0.6, 0.2])
+    elbow, tip = arm.joint_points(arm.inverse_kinematics(knot[None]))[0][1:]
+    assert AUTO_RADIUS(0.4) == pytest.approx(0.04)
+    centre = tip + offset * (tip - elbow) / np.linalg.norm(tip - elbow)
+    cfg = tmp_path / "inside.toml"
+    cfg.write_text(arm_config(urdf, points=(knot, (0.5, 0.4)), extra=(
+        f'[[obstacles]]\nshape = "{shape}"\nsize = {size}\n'
+        f'position = [{float(centre[0])!r}, {float(centre[1])!r}, 0.0]\nname = "post"\n')))
+    code, _, err = run(capsys, "check", cfg, "--intervals", "1")
+    assert code == 2
+    line = one_message(err)
+    assert line.startswith(f"robopath: error: {cfg}: knot 1 at (0.6000, 0.2000) m: link 'b' is "
+                           "inside post (penetration "), line
+    assert float(re.search(r"penetration ([0-9.e+-]+) m\)$", line).group(1)) == \
+        pytest.approx(depth, abs=5e-5)

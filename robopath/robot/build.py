@@ -26,8 +26,8 @@ def build_robot(source: str | Path, *, scara_dat: bool | None = None,
                 locked: Mapping[str, float] | None = None, locked_units: str = "user",
                 payload: float | None = None, tip_offset: Sequence[float] | None = None,
                 plane: str | None = None, gravity: Sequence[float] | None = None,
-                all_joints: bool = False, require_planar: bool = True
-                ) -> tuple[RobotModel, dict[str, Any] | None]:
+                all_joints: bool = False, require_planar: bool = True,
+                strict_tip: bool = True) -> tuple[RobotModel, dict[str, Any] | None]:
     """The robot model of a URDF or a SCARA.DAT file, and the SCARA.DAT's limits.
 
     A SCARA.DAT describes the thesis's two-joint SCARA completely: its URDF
@@ -50,6 +50,9 @@ def build_robot(source: str | Path, *, scara_dat: bool | None = None,
         gravity: gravity in the world frame [m/s^2]; None: ``(0, 0, -9.81)``.
         all_joints: with ``joints=None``, plan every movable joint (URDF only).
         require_planar: raise :class:`~robopath.exceptions.NotPlanarError` for a non-planar arm.
+        strict_tip: raise :class:`~robopath.exceptions.FrameNameError` where the URDF's tree
+            branches and the default tip would be a guess (False: ``robot.tip_problem`` says
+            so; ``robopath info``).
 
     Returns:
         ``(robot, limits)``: the model, and for a SCARA.DAT its limits in user units
@@ -72,5 +75,5 @@ def build_robot(source: str | Path, *, scara_dat: bool | None = None,
     robot = RobotModel(path, joints=joints, tip=tip, locked=locked, locked_units=locked_units,
                        payload=0.0 if payload is None else payload, tip_offset=tip_offset,
                        plane=plane, gravity=gravity, all_joints=all_joints,
-                       require_planar=require_planar)
+                       require_planar=require_planar, strict_tip=strict_tip)
     return robot, None

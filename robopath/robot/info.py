@@ -36,6 +36,8 @@ class Description:
             "mimics": {m.joint: {"follows": m.directing, "multiplier": m.multiplier,
                                  "offset": m.offset} for m in self.mimics.values()},
             "gravity": self.gravity.tolist(), "planar": g is not None,
+            "branches": [f.as_dict() for f in getattr(self, "forks", [])],
+            "tip_problem": getattr(self, "tip_problem", None),
         }
         if g is None:
             out["not_planar"] = self.planar_error
@@ -95,6 +97,12 @@ def describe_text(desc: dict[str, Any]) -> str:
     at = f" + [{', '.join(f'{v:g}' for v in offset)}] m in it" if offset else ""
     lines.append(f"tip frame: {desc['tip']}{at}; payload {desc['payload']:g} kg; gravity "
                  f"{desc['gravity']} m/s^2")
+    for fork in desc.get("branches", []):
+        ends = "; ".join(f"branch {i}: {', '.join(b['ends'])} (joints {', '.join(b['joints'])})"
+                         for i, b in enumerate(fork["branches"], 1))
+        lines.append(f"tree branches at link {fork['link']}: {ends}")
+    if desc.get("tip_problem"):
+        lines.append(f"tip: a guess ({desc['tip']}): {desc['tip_problem']}")
     if desc.get("planar"):
         a, b = desc["plane_labels"]
         lines.append(f"plane: ({a}, {b}) — give path points as ({a}, {b}) [m]; "

@@ -41,6 +41,7 @@ from .info import Description
 from .joint_limits import JointLimits
 from .plane import (PlanarGeometry, TwoLink, axis_label, default_plane, parse_plane,
                     plane_value)
+from .tree import LinkTree, default_tip, link_length_problem, tip_chain
 from .urdf_file import check_urdf_file, check_urdf_text, mimics, quiet_stderr, urdf_joint_limits
 from . import visuals as _visuals
 from .visuals import VisualGeometry, package_dirs
@@ -77,7 +78,10 @@ class RobotModel(InverseKinematics, Dynamics, JointLimits, Description):
         urdf: the URDF file (with ``urdf_xml``: the name used in messages).
         joints: the planned joints, root to tip; default (``None``): the first two movable
             joints, or every movable joint when ``all_joints`` is true.
-        tip: the frame that follows the path; default: the chain's last frame.
+        tip: the frame that follows the path; default: the chain's last frame. In a tree that
+            branches among the movable joints (:mod:`robopath.robot.tree`) a given tip also
+            chooses the default joints (the first two movable joints on its chain), and a
+            default that would be a guess is a :class:`FrameNameError` naming the branches.
         locked: positions of the other movable joints [rad for revolute, m for prismatic];
             default 0.
         payload: point mass at the tip [kg] (the thesis's m3).
@@ -93,11 +97,15 @@ class RobotModel(InverseKinematics, Dynamics, JointLimits, Description):
         all_joints: with ``joints=None``, plan every movable joint (joint-space paths).
         require_planar: raise :class:`NotPlanarError` when the planned joints do not move the
             tip in a plane (Cartesian paths need it).
+        strict_tip: raise :class:`FrameNameError` where the default tip would be a guess
+            between branches; False: use the guess and keep the sentence in
+            :attr:`tip_problem` (``robopath info``).
 
     Raises:
         URDFError: the file is missing or is not URDF XML that Pinocchio accepts.
         JointNameError: a joint name does not exist, is not movable, or cannot be planned.
-        FrameNameError: the tip frame does not exist.
+        FrameNameError: the tip frame does not exist, or (``strict_tip``) is not given where
+            the tree branches and robopath would have to guess it.
         NotPlanarError: ``require_planar`` and the planned joints are not planar.
     """
 
@@ -116,6 +124,7 @@ class RobotModel(InverseKinematics, Dynamics, JointLimits, Description):
         gravity: Sequence[float] | None = None,
         all_joints: bool = False,
         require_planar: bool = True,
+        strict_tip: bool = True,
     ) -> None:
         path = Path(urdf)
         self.urdf_path = path
@@ -147,6 +156,21 @@ class RobotModel(InverseKinematics, Dynamics, JointLimits, Description):
         if self.mimics:
             listing += "; mimic joints: " + ", ".join(
                 f"{m.joint} (follows {m.directing})" for m in self.mimics.values())
+        tree = LinkTree(full)
+        too_long = link_length_problem(tree)
+        if too_long:
+            raise URDFError(f"{path}: {too_long[0]}", too_long[1], file=where)
+        #: Where the URDF's tree branches among the movable joints (:mod:`robopath.robot.tree`).
+        self.forks = tree.forks
+        joints_given = joints is not None
+        if joints is None and tip is not None and not all_joints and tree.forks and \
+                full.existFrame(tip):
+            chain = tip_chain(tree, full, tip, movable)
+            if len(chain) < 2:
+                raise JointNameError(f"{path}: robot.tip = {tip!r} is moved by {len(chain)} "
+                                     f"movable joint(s) ({', '.join(chain) or 'none'}); a "
+                                     "Cartesian path needs at least two", tip, file=where)
+            joints = chain[:2]
         if joints is None:
             if all_joints:
                 joints = list(movable)
@@ -250,9 +274,13 @@ class RobotModel(InverseKinematics, Dynamics, JointLimits, Description):
         self.joint_names = joints
         self._jids = [model.getJointId(n) for n in joints]
         # Tip frame.
+        self.tip_problem: str | None = None
         if tip is None:
-            fid = model.nframes - 1
-            tip = model.frames[fid].name
+            guess = model.frames[model.nframes - 1].name
+            tip, self.tip_problem = default_tip(tree, full, joints, joints_given, guess)
+            if self.tip_problem and strict_tip:
+                raise FrameNameError(f"{path}: {self.tip_problem}", guess, file=where)
+            fid = model.getFrameId(tip)
         else:
             if not model.existFrame(tip):
                 names = sorted({f.name for f in model.frames})
