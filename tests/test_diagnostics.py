@@ -14,9 +14,10 @@ import pytest
 import robopath as rp
 from conftest import CONFIGS, one_message, run
 from robopath.cli import main
-from robopath.exceptions import FrameNameError, URDFError
+from robopath.exceptions import ConfigError, FrameNameError, URDFError
 from robopath.robot import RobotModel, erd
 from robopath.robot.collision import AUTO_RADIUS
+from robopath.robot.scara_dat import read_scara_dat
 from robopath.robot.plane import axis_label
 
 EXAMPLE1 = CONFIGS / "example1_bezier.toml"
@@ -217,6 +218,14 @@ def test_an_absurd_link_length_is_refused_naming_the_joint(tmp_path, capsys):
     with pytest.raises(URDFError) as info:
         RobotModel(urdf)
     assert info.value.value == 1e30
+    dat = tmp_path / "SCARA.DAT"                        # the same ceiling, on its line
+    lines = (CONFIGS / "SCARA.DAT").read_text().splitlines()
+    dat.write_text("\n".join(["1e30, 0.5"] + lines[1:]) + "\n")
+    with pytest.raises(ConfigError) as info:
+        read_scara_dat(dat)
+    assert info.value.message == (f"{dat}: line 1: link lengths [1e+30, 0.5] m: robopath "
+                                  "accepts links up to 1000 m (a longer one is a typo or a unit "
+                                  "slip)") and info.value.value == 1e30
     # Within the ceiling, links so disparate the workspace is a thin annulus: out of reach.
     urdf.write_text(planar_2r_urdf(l1="999"))
     code, _, err = run(capsys, "plan", cfg, "--quiet")

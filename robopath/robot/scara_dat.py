@@ -27,6 +27,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..exceptions import ConfigError
+from .tree import MAX_LINK_LENGTH
 
 __all__ = ["ScaraDat", "read_scara_dat"]
 
@@ -208,6 +209,10 @@ def read_scara_dat(path: str | Path) -> ScaraDat:
         if any(v <= 0 for v in values):
             raise ConfigError(f"{path}: line {lineno}: {what} must be > 0, got {values}", values,
                               file=str(path), field=f"line {lineno}")
+    if max(lengths) > MAX_LINK_LENGTH:
+        raise ConfigError(f"{path}: line {rows[0][0]}: link lengths {lengths} m: robopath "
+                          f"accepts links up to {MAX_LINK_LENGTH:g} m (a longer one is a typo or "
+                          "a unit slip)", max(lengths), file=str(path), field=f"line {rows[0][0]}")
     if masses[2] < 0:
         raise ConfigError(f"{path}: line {rows[2][0]}: m3 must be >= 0, got {masses[2]}",
                           masses[2], file=str(path), field=f"line {rows[2][0]}")
