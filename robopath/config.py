@@ -136,6 +136,10 @@ class PathConfig:
 
 #: The largest robot.tip_offset coordinate accepted [m] (a tool longer than a building is a typo).
 MAX_TIP_OFFSET = 100.0
+#: The most ``[[obstacles]]`` a config (or a result file) may give; those out of the arm's
+#: reach cost next to nothing (:mod:`robopath.robot.collision`), each within it a distance
+#: query per sample.
+MAX_OBSTACLES = 10000
 
 #: The smallest path.max_deviation accepted [m] (the knots' own accuracy is 1e-9 m).
 MIN_DEVIATION = 1e-7
@@ -538,6 +542,9 @@ def parse_obstacles(rd: ConfigReader, value: Any) -> list[dict[str, Any]]:
     """Validate ``[[obstacles]]``: shape, size [m], position [m], rpy [deg], name."""
     if not isinstance(value, list):
         raise rd.fail("obstacles", f"expected [[obstacles]] tables, got {value!r}", value)
+    if len(value) > MAX_OBSTACLES:
+        raise rd.fail("obstacles", f"{len(value)} obstacles (at most {MAX_OBSTACLES})",
+                      len(value))
     out = []
     names = set()
     for i, ob in enumerate(value):

@@ -219,12 +219,13 @@ def _refuse_degenerate(problem: "Problem") -> None:
 
 
 def _attach_obstacles(config: Config, robot: RobotModel, joint_knots: np.ndarray,
-                      knots: np.ndarray, limits: Limits) -> None:
-    """Give the robot its clearance model; a knot closer than the limit is exit 2."""
+                      knots: np.ndarray, limits: Limits) -> list[str]:
+    """Give the robot its clearance model; a knot closer than the limit is exit 2. Returns
+    the note on the obstacles out of reach (none: empty)."""
     from .robot.collision import attach_obstacles
 
-    model = attach_obstacles(robot, config.obstacles)
     limit = 0.0 if limits.clearance is None else float(limits.clearance)
+    model = attach_obstacles(robot, config.obstacles, limit)
     for i, q in enumerate(joint_knots):
         c = model.closest(q)
         if c.min < limit:
@@ -234,6 +235,12 @@ def _attach_obstacles(config: Config, robot: RobotModel, joint_knots: np.ndarray
                     f"{limit:g} m" if limit > 0 else f"touching {c.obstacle_label}")
             raise ConfigError(f"{config.source or 'config'}: knot {i + 1} at ({where}) m: link "
                               f"{c.link!r} is {what}", i + 1, field="obstacles")
+    if not model.skipped:
+        return []
+    n, total = len(model.skipped), len(config.obstacles)
+    return [f"{n} of {total} obstacles are out of the arm's reach (no point of it comes within "
+            f"{model.skipped_distance:.4g} m of them, beyond limits.clearance = {limit:g} m): "
+            f"left out; the clearance is to the nearest of the other {total - n}"]
 
 
 def _check_knot_selection(config: Config) -> None:
@@ -313,7 +320,7 @@ def build_problem(config: Config, knot_params: np.ndarray | None = None) -> Prob
             notes.append(f"robot.elbow = \"auto\": the positive branch does not fit the position "
                          f"limits; planning on the {robot.elbow_used} branch")
     if config.obstacles:
-        _attach_obstacles(config, robot, joint_knots, knots, limits)
+        notes += _attach_obstacles(config, robot, joint_knots, knots, limits)
     elif config.limits.clearance is not None:
         notes.append("limits.clearance is set but there are no [[obstacles]]: nothing to clear")
     lower = interval_lower_bounds(joint_knots, limits, floor=INTERVAL_FLOOR)

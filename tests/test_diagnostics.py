@@ -264,3 +264,40 @@ def test_a_knot_inside_an_obstacle_reports_the_true_depth(tmp_path, capsys, shap
                            "inside post (penetration "), line
     assert float(re.search(r"penetration ([0-9.e+-]+) m\)$", line).group(1)) == \
         pytest.approx(depth, abs=5e-5)
+
+
+# ------------------------------------------------------------------------------ bounded work
+def test_more_obstacles_than_the_documented_limit_are_refused(tmp_path, capsys):
+    from robopath.config import MAX_OBSTACLES
+
+    text = (CONFIGS / "example1_bezier.toml").read_text().replace(
+        '"../urdf/scara.urdf"', json.dumps(str(CONFIGS.parent / "urdf" / "scara.urdf")))
+    ball = '[[obstacles]]\nshape = "sphere"\nsize = [0.1]\nposition = [20.0, 0.0, 0.0]\n'
+    cfg = tmp_path / "many.toml"
+    cfg.write_text(text + "\n" + ball * (MAX_OBSTACLES + 1))
+    assert main(["plan", str(cfg), "--quiet", "--out", str(tmp_path / "out")]) == 2
+    assert capsys.readouterr().err.strip() == (f"robopath: error: {cfg}: obstacles: 10001 "
+                                               "obstacles (at most 10000)")
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_result_file_over_the_size_limit_is_refused_before_it_is_parsed(tmp_path, capsys,
+                                                                          monkeypatch):
+    """The limit (64 MiB) lowered to a real result's size less one byte: refused, naming the
+    file; at its size exactly, the same file plots."""
+    from robopath.output import rebuild
+
+    result = tmp_path / "r.json"
+    assert main(["plan", str(CONFIGS / "example1_bezier.toml"), "--optimizer", "slsqp",
+                 "--quiet", "--json", str(result)]) == 0
+    size = result.stat().st_size
+    monkeypatch.setattr(rebuild, "MAX_RESULT_BYTES", size - 1)
+    assert main(["plot", str(result), "--out", str(tmp_path / "figs")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == (f"robopath: error: {result}: more than {(size - 1) / 2 ** 20:.4g} MiB, "
+                   "larger than any result robopath writes"), err
+    assert not (tmp_path / "figs").exists()
+    with pytest.raises(ConfigError, match="larger than any result"):
+        rebuild.load_result(result)
+    monkeypatch.setattr(rebuild, "MAX_RESULT_BYTES", size)
+    assert rebuild.load_result(result)["total_time"] > 0

@@ -776,9 +776,10 @@ def test_obstacle_config_is_read_in_user_units():
     data["limits"]["clearance"] = 0.005
     problem = build_problem(config_from_dict(data))
     model = problem.robot.clearance_model
-    assert [ob.label for ob in model.obstacles] == ["crate", "obstacle 1"]
-    assert model.obstacles[0].rpy == pytest.approx(tuple(math.radians(v) for v in (10, 20, 30)))
-    assert model.obstacles[1].size == (0.05, 0.2)
+    every = sorted(model.obstacles + model.skipped, key=lambda ob: ob.index)  # both far off
+    assert [ob.label for ob in every] == ["crate", "obstacle 1"]
+    assert every[0].rpy == pytest.approx(tuple(math.radians(v) for v in (10, 20, 30)))
+    assert every[1].size == (0.05, 0.2)
     assert problem.limits.clearance == pytest.approx(0.005)
     # The capsule's length excludes its caps: distance from a point beyond its end.
     robot = problem.robot
@@ -811,3 +812,58 @@ def test_clearance_plot_only_with_obstacles(ex1_free, ex1_clear, tmp_path):
     assert "clearance.png" not in {Path(p).name for p in written}
     assert not (tmp_path / "without" / "clearance.png").exists()
     assert len(written) > 0
+
+
+# ============================================================================================
+# 8. Obstacles out of reach are left out (issue #21)
+
+RING = [{"shape": "sphere", "size": [0.1], "name": f"far{k}",
+         "position": [10 * math.cos(k * 2 * math.pi / 1000), 10 * math.sin(k * 2 * math.pi / 1000),
+                      0.0]} for k in range(1000)]
+
+
+def test_obstacles_out_of_reach_are_left_out_with_a_note(ex1_clear):
+    """Example 1 with its fixture and 1000 spheres 10 m away (the arm reaches 1 m): one note,
+    the same distance queries as the fixture alone, the same plan and clearance."""
+    problem, near = ex1_clear
+    ring = build_problem(config_from_dict(example1([FIXTURE] + RING, 0.01)))
+    model = ring.robot.clearance_model
+    assert [ob.label for ob in model.obstacles] == ["fixture"]
+    assert len(model.skipped) == 1000 and len(model.pairs) == len(
+        problem.robot.clearance_model.pairs)
+    # The bound is sound: 10 m less the sphere's 0.1 m less the arm's reach (under 1.2 m).
+    assert 8.5 < model.skipped_distance < 9.9
+    note = [n for n in ring.notes if "out of the arm's reach" in n]
+    assert note == [f"1000 of 1001 obstacles are out of the arm's reach (no point of it comes "
+                    f"within {model.skipped_distance:.4g} m of them, beyond limits.clearance = "
+                    "0.01 m): left out; the clearance is to the nearest of the other 1"]
+    r = plan(ring, method="slsqp")
+    assert r.feasible and r.total_time == pytest.approx(near.total_time, abs=1e-9)
+    assert r.to_dict()["clearance"]["min"] == pytest.approx(near.to_dict()["clearance"]["min"],
+                                                            abs=1e-12)
+
+
+def test_the_out_of_reach_bound_holds_at_random_configurations():
+    """Obstacles 0.3 to 2.5 m from the SCARA's base (a locked quill stroke of 0.1 m): every one
+    left out keeps at least the stated distance from every arm geometry, at 400 random
+    configurations of the planned joints (coal on a model that leaves nothing out)."""
+    rng = np.random.default_rng(7)
+    obstacles = []
+    for k in range(60):
+        ang, dist = rng.uniform(0, 2 * math.pi), rng.uniform(0.3, 2.5)
+        obstacles.append({"shape": ["sphere", "box", "cylinder", "capsule"][k % 4],
+                          "size": [[0.05], [0.1, 0.2, 0.1], [0.05, 0.3], [0.04, 0.2]][k % 4],
+                          "position": [dist * math.cos(ang), dist * math.sin(ang),
+                                       rng.uniform(-0.5, 0.5)],
+                          "rpy": list(rng.uniform(-90, 90, 3))})
+    robot = RobotModel(URDF, locked={"joint3": 0.1})
+    pruned = attach_obstacles(robot, obstacles, 0.05)
+    assert 5 <= len(pruned.skipped) <= 55, len(pruned.skipped)   # the test is not vacuous
+    full = attach_obstacles(RobotModel(URDF, locked={"joint3": 0.1}), obstacles, math.inf)
+    assert full.skipped == [] and len(full.obstacles) == 60
+    q = rng.uniform(-math.pi, math.pi, (400, 2))
+    d = full.pair_distances(q)
+    skipped = {ob.index for ob in pruned.skipped}
+    cols = [p for p, (_, k) in enumerate(full.pairs) if full.obstacles[k].index in skipped]
+    assert d[:, cols].min() >= pruned.skipped_distance - 1e-9
+    assert pruned.skipped_distance > 0.05

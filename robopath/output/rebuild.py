@@ -22,6 +22,9 @@ __all__ = ["load_result", "robot_from_result", "trajectory_from_result", "curve_
 MAX_COORDINATE = 1e6
 #: Longest title a result file may carry [characters] (a config's is at most 200).
 MAX_RESULT_TITLE = 1000
+#: Largest result file read [bytes]: 64 MiB (a 5000-knot plan of a 2-joint arm writes
+#: 0.8 MB; reading a file takes about ten times its size in memory).
+MAX_RESULT_BYTES = 64 * 2 ** 20
 
 
 def load_result(path: str | Path) -> dict[str, Any]:
@@ -32,7 +35,12 @@ def load_result(path: str | Path) -> dict[str, Any]:
     """
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8-sig")  # a byte-order mark is accepted
+        with open(path, "rb") as fh:      # at most the limit and a byte: FIFOs, growing files
+            raw = fh.read(MAX_RESULT_BYTES + 1)
+        if len(raw) > MAX_RESULT_BYTES:
+            raise ConfigError(f"{path}: more than {MAX_RESULT_BYTES / 2 ** 20:.4g} MiB, larger "
+                              "than any result robopath writes", str(path), file=str(path))
+        text = raw.decode("utf-8-sig")    # a byte-order mark is accepted
         data = json.loads(text, parse_constant=_no_constant)
     except FileNotFoundError:
         raise ConfigError(f"result file not found: {path}", str(path), file=str(path)) from None

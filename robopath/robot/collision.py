@@ -82,6 +82,18 @@ class Obstacle:
             return coal.Capsule(s[0], s[1])
         raise ValueError(f"unknown obstacle shape {self.shape!r}")
 
+    @property
+    def bounding_radius(self) -> float:
+        """The radius of the least sphere about its centre that holds it [m]."""
+        s = self.size
+        if self.shape == "box":           # coal's box takes the side lengths
+            return 0.5 * math.sqrt(s[0] ** 2 + s[1] ** 2 + s[2] ** 2)
+        if self.shape == "sphere":
+            return s[0]
+        if self.shape == "cylinder":      # radius, length
+            return math.hypot(s[0], 0.5 * s[1])
+        return s[0] + 0.5 * s[1]          # capsule: radius, length of its axis
+
     def placement(self) -> pin.SE3:
         """Its pose in the world frame."""
         return pin.SE3(rpy_matrix(self.rpy), np.asarray(self.position, dtype=float))
@@ -136,7 +148,7 @@ class ClearanceModel:
     """
 
     def __init__(self, robot: "RobotModel", obstacles: Sequence[Obstacle],
-                 package_dirs: Sequence[str] = ()) -> None:
+                 package_dirs: Sequence[str] = (), clearance_limit: float = 0.0) -> None:
         self.robot = robot
         self.obstacles = list(obstacles)
         full = robot.full_model
@@ -160,6 +172,11 @@ class ClearanceModel:
         self._add_capsules(geom)
         self.n_arm = geom.ngeoms
         self.links = [full.frames[o.parentFrame].name for o in geom.geometryObjects]
+        #: Obstacles out of the arm's reach (:meth:`_out_of_reach`), left out of every query,
+        #: and the least distance any point of the arm keeps from them [m] (inf: none).
+        self.skipped: list[Obstacle] = []
+        self.skipped_distance = math.inf
+        self._out_of_reach(geom, clearance_limit)
         for ob in self.obstacles:
             geom.addGeometryObject(pin.GeometryObject(f"robopath_obstacle_{ob.index}", 0, 0,
                                                       ob.placement(), ob.geometry()))
@@ -178,6 +195,64 @@ class ClearanceModel:
             req.gjk_tolerance = 1e-12
         self.auto_capsules = list(self._auto)
         self._radius = self._reach_factors()
+
+    def _out_of_reach(self, geom: pin.GeometryModel, limit: float) -> None:
+        """Leave out the obstacles no point of the arm can come within ``limit`` [m] of.
+
+        Each arm geometry sweeps at most a ball: a geometry fixed in the world (no planned
+        joint moves it) its own bounding sphere; one moved by the planned joints, the sphere
+        about the origin of the first planned joint above it (fixed: the joints above it are
+        locked) of radius the levers down to the geometry plus the geometry's reach (as
+        :meth:`lever_arms`). An obstacle is out of reach when its bounding sphere is farther
+        than ``limit`` from every such ball. The nearest obstacle is always kept (the clearance
+        is then the distance to it). Not applied with a prismatic planned or mimic joint (a
+        stroke lengthens the levers without a bound known here).
+        """
+        robot, full = self.robot, self.model
+        if len(self.obstacles) < 2 or any(k == "prismatic" for k in robot.joint_kinds) or \
+                any(m.kind == "prismatic" for m in robot.followers.values()):
+            return
+        q = robot.full_configurations(np.zeros((1, robot.n_joints)))[0]
+        data = full.createData()
+        pin.forwardKinematics(full, data, q)
+        gdata = pin.GeometryData(geom)
+        pin.updateGeometryPlacements(full, data, geom, gdata)
+        planned = {full.getJointId(name) for name in robot.joint_names}
+        lever = {j: float(np.linalg.norm(full.jointPlacements[j].translation))
+                 for j in range(1, full.njoints)}
+        for name, value in robot.locked.items():
+            if robot.locked_units.get(name) == "m":
+                lever[full.getJointId(name)] += abs(value)
+        centres, radii = [], []
+        for g, o in enumerate(geom.geometryObjects[:self.n_arm]):
+            shape = o.geometry
+            shape.computeLocalAABB()
+            local = np.asarray(shape.aabb_center, dtype=float)
+            root, p, chain, walked = None, o.parentJoint, 0.0, 0.0
+            while p > 0:       # the first planned joint above (root-most), and the levers
+                if p in planned:
+                    root, chain = p, walked
+                walked += lever[p]
+                p = full.parents[p]
+            if root is None:   # fixed in the world
+                centres.append(gdata.oMg[g].act(local))
+                radii.append(float(shape.aabb_radius))
+            else:
+                reach = float(np.linalg.norm(o.placement.act(local))) + float(shape.aabb_radius)
+                centres.append(np.asarray(data.oMi[root].translation, dtype=float))
+                radii.append(chain + reach)
+        centres, radii = np.array(centres), np.array(radii)
+        gaps = []
+        for ob in self.obstacles:
+            d = np.linalg.norm(centres - np.asarray(ob.position, dtype=float), axis=1)
+            gaps.append(float(np.min(d - radii)) - ob.bounding_radius)
+        gaps = np.array(gaps)
+        far = gaps > limit
+        far[int(np.argmin(gaps))] = False
+        if far.any():
+            self.skipped = [ob for ob, f in zip(self.obstacles, far) if f]
+            self.skipped_distance = float(np.min(gaps[far]))
+            self.obstacles = [ob for ob, f in zip(self.obstacles, far) if not f]
 
     def lever_arms(self, knots: np.ndarray) -> np.ndarray:
         """``R_j`` per planned joint [m] (1 for a prismatic joint), for a trajectory whose
@@ -308,11 +383,15 @@ class ClearanceModel:
         return Clearance(float(d[p]), float(d[p]), self.links[a], ob.key, ob.label, None, 1)
 
 
-def attach_obstacles(robot: "RobotModel", items: Sequence[dict]) -> "ClearanceModel":
-    """Build the clearance model of ``robot`` for obstacles in user units and attach it."""
+def attach_obstacles(robot: "RobotModel", items: Sequence[dict],
+                     clearance_limit: float = 0.0) -> "ClearanceModel":
+    """Build the clearance model of ``robot`` for obstacles in user units and attach it
+    (those out of reach by more than ``clearance_limit`` [m] left out:
+    :attr:`ClearanceModel.skipped`)."""
     from .visuals import package_dirs
 
-    model = ClearanceModel(robot, obstacles_from_dicts(items), package_dirs(robot.urdf_path))
+    model = ClearanceModel(robot, obstacles_from_dicts(items), package_dirs(robot.urdf_path),
+                           clearance_limit)
     robot.clearance_model = model
     return model
 
