@@ -301,3 +301,19 @@ def test_a_result_file_over_the_size_limit_is_refused_before_it_is_parsed(tmp_pa
         rebuild.load_result(result)
     monkeypatch.setattr(rebuild, "MAX_RESULT_BYTES", size)
     assert rebuild.load_result(result)["total_time"] > 0
+
+
+def test_a_urdf_number_the_parser_cannot_read_is_refused_not_dropped(tmp_path, capsys):
+    """urdfdom prints an error for ixy="0,0" and drops the link's inertia (zeros, mass kept):
+    robopath refuses the file naming the link, the element and the text."""
+    urdf = tmp_path / "arm.urdf"
+    text = (CONFIGS.parent / "urdf" / "scara.urdf").read_text()
+    assert text.count('ixy="0"') >= 2
+    urdf.write_text(text.replace('ixy="0"', 'ixy="0,0"', 2).replace('ixy="0,0"', 'ixy="0"', 1))
+    with pytest.raises(URDFError) as info:
+        RobotModel(urdf)
+    assert info.value.message == (f"{urdf}: link 'link2': <inertia ixy=\"0,0\">: expected 1 "
+                                  "number (the URDF parser cannot read it and would ignore "
+                                  "the element)")
+    assert main(["info", str(urdf)]) == 2
+    assert capsys.readouterr().err.strip() == f"robopath: error: {info.value.message}"

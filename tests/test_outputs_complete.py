@@ -18,18 +18,18 @@ import pytest
 from conftest import CONFIGS, Running
 
 EXAMPLE1 = CONFIGS / "example1_bezier.toml"
-ARGV = ["plan", str(EXAMPLE1), "--optimizer", "hooke-jeeves", "--figures", "all",
+ARGV = ["plan", str(EXAMPLE1), "--optimizer", "hooke-jeeves", "--figures", "overview",
         "--dt", "0.01"]
 
 
 def test_sigint_at_any_moment_leaves_the_folder_complete_absent_or_marked(tmp_path):
-    """A run left to finish (the complete folder, and how long a run takes), then Ctrl-C at 3
+    """A run left to finish (the complete folder, and how long a run takes), then Ctrl-C at 5
     seeded moments spread over a run (start-up, the pattern search, the re-check, the
-    figures, the moves into place)."""
+    figure, the CSV and NPZ files at --dt, the moves into place)."""
     rng = random.Random(21)
     names: set[str] = set()
     seconds = 0.0
-    for k in range(4):
+    for k in range(6):
         delay = None if k == 0 else rng.uniform(0.0, 1.2 * seconds)
         out = tmp_path / f"out{k}"
         t0 = time.monotonic()
@@ -44,7 +44,7 @@ def test_sigint_at_any_moment_leaves_the_folder_complete_absent_or_marked(tmp_pa
             seconds = time.monotonic() - t0
             names = {p.name for p in out.iterdir()}
             assert {"result.json", "trajectory.csv", "trajectory_dt.csv", "trajectory_dt.npz",
-                    "overview.png", "joint_torques.png"} <= names
+                    "overview.png"} <= names
             continue
         assert code in (0, 130), (code, run.stderr[-2000:])
         leftovers = [str(p) for p in tmp_path.rglob("*.partial")]

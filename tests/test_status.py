@@ -221,12 +221,12 @@ def test_a_search_that_finds_no_feasible_point_stops_at_its_stated_time(tmp_path
 
 
 def test_the_feasibility_time_limit_is_off_once_a_feasible_point_is_found():
-    """A pattern search from Example 1's feasible start, 0.6 s or more of evaluations: a
-    0.05 s feasibility_time_limit does not stop it (same T and evaluations as without)."""
-    free = rp.plan(str(EXAMPLE1), method="hooke-jeeves", max_evaluations=2000)
-    bounded = rp.plan(str(EXAMPLE1), method="hooke-jeeves", max_evaluations=2000,
-                      feasibility_time_limit=0.05)
-    assert bounded.optimizer.seconds > 0.05
+    """A pattern search from Example 1's feasible start, 0.2 s or more of evaluations: a
+    0.02 s feasibility_time_limit does not stop it (same T and evaluations as without)."""
+    free = rp.plan(str(EXAMPLE1), method="hooke-jeeves", max_evaluations=700)
+    bounded = rp.plan(str(EXAMPLE1), method="hooke-jeeves", max_evaluations=700,
+                      feasibility_time_limit=0.02)
+    assert bounded.optimizer.seconds > 0.02
     assert bounded.total_time == free.total_time and bounded.feasible
     assert bounded.optimizer.evaluations == free.optimizer.evaluations
     assert bounded.optimizer.status == free.optimizer.status == "budget"

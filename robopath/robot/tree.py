@@ -220,7 +220,7 @@ def default_tip(tree: LinkTree, model: pin.Model, planned: list[str], joints_giv
         ``(tip, problem)``: the frame to use, and None, or a sentence naming the branches and
         asking for ``robot.tip`` (where a guess would be needed; the tip is then a guess).
     """
-    if not tree.forks or not planned:
+    if not planned:
         return fallback, None
     start = tree.child_link(planned[-1])
     if start is None:
@@ -228,6 +228,8 @@ def default_tip(tree: LinkTree, model: pin.Model, planned: list[str], joints_giv
     below = tree.subtree(start)
     in_branch = tree.link_of(model, fallback) in below
     tip = fallback if in_branch else below[-1]        # the last link below the planned joints
+    if not tree.forks:    # one movable chain: a last frame on a fixed side branch (a camera
+        return tip, None  # mount on the shoulder) is not moved by the last joint: below it
     # Below the last planned joint, the way to the tip must not take one of several movable
     # branches (a finger of a hand).
     way = tree.path(tree.link_of(model, tip))
@@ -238,6 +240,22 @@ def default_tip(tree: LinkTree, model: pin.Model, planned: list[str], joints_giv
             return tip, (f"robot.tip is not given and {fork.text()}, below the planned joints "
                          f"{planned}; set robot.tip = \"<frame>\" (accepted: "
                          f"{_choices(fork, [here])})")
+    # Every planned joint must move the tip: joints on two branches of a fork move no tip
+    # together (the default joints of a base with two arms, say).
+    tip_link = tree.link_of(model, tip)
+    apart = [j for j in planned if tip_link not in tree.subtree(tree.child_link(j) or start)]
+    if apart:
+        split = next((f for f in tree.forks
+                      if sum(any(j in b.joints for j in planned) for b in f.branches) >= 2), None)
+        if split is not None:
+            if joints_given:
+                return tip, (f"robot.joints {planned} do not lie on one chain ({split.text()}): "
+                             "no tip moves with all of them; plan the joints of one branch, "
+                             "root to tip")
+            return tip, (f"robot.tip is not given and {split.text()}; the default joints "
+                         f"{planned} lie on different branches; set robot.tip = \"<frame>\" "
+                         f"(accepted: {_choices(split, [])}); robot.joints then defaults to "
+                         "the first two movable joints on its chain")
     if in_branch or joints_given:
         return tip, None
     # The default joints took one branch, the chain's last frame lies on another.

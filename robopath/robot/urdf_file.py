@@ -75,7 +75,52 @@ def check_urdf_text(text: str | bytes, path: Path) -> ET.Element:
         raise URDFError(f"{path}: not a URDF file (root element <{root.tag}>, expected <robot>)",
                         root.tag, file=str(path))
     _check_tree(root, path)
+    _check_numbers(root, path)
     return root
+
+
+#: The numeric attributes of a link's and a joint's elements, and how many numbers each holds
+#: (``(1, 3)``: either). The C++ parser prints an error for one it cannot read and drops the
+#: whole element (an ``<inertial>`` then reads as a massless, inertia-free body).
+_NUMBERS: dict[str, dict[str, tuple[int, ...]]] = {
+    "mass": {"value": (1,)},
+    "inertia": {k: (1,) for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")},
+    "origin": {"xyz": (3,), "rpy": (3,)},
+    "axis": {"xyz": (3,)},
+    "limit": {k: (1,) for k in ("lower", "upper", "effort", "velocity")},
+    "mimic": {"multiplier": (1,), "offset": (1,)},
+    "dynamics": {"damping": (1,), "friction": (1,)},
+    "box": {"size": (3,)},
+    "cylinder": {"radius": (1,), "length": (1,)},
+    "capsule": {"radius": (1,), "length": (1,)},
+    "sphere": {"radius": (1,)},
+    "mesh": {"scale": (1, 3)},
+}
+
+
+def _check_numbers(root: ET.Element, path: Path) -> None:
+    """Every number the parser reads must be one (:data:`_NUMBERS`).
+
+    Raises:
+        URDFError: naming the link or joint, the element, the attribute and its text.
+    """
+    for kind in ("link", "joint"):
+        for owner in root.findall(kind):
+            for el in owner.iter():
+                for attr, counts in _NUMBERS.get(el.tag, {}).items():
+                    text = el.get(attr)
+                    if text is None:
+                        continue
+                    try:
+                        count = len([float(v) for v in text.split()])
+                    except ValueError:
+                        count = -1
+                    if count not in counts:
+                        want = " or ".join(f"{c} number{'s' if c > 1 else ''}" for c in counts)
+                        raise URDFError(f"{path}: {kind} {owner.get('name')!r}: <{el.tag} "
+                                        f"{attr}=\"{text}\">: expected {want} (the URDF parser "
+                                        "cannot read it and would ignore the element)", text,
+                                        file=str(path))
 
 
 def _check_tree(root: ET.Element, path: Path) -> None:
