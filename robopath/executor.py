@@ -27,8 +27,8 @@ import pickle
 import threading
 import time
 import warnings
-from concurrent.futures import (FIRST_COMPLETED, BrokenExecutor, Executor, ProcessPoolExecutor,
-                                wait)
+from concurrent.futures import (FIRST_COMPLETED, BrokenExecutor, CancelledError, Executor,
+                                ProcessPoolExecutor, wait)
 from typing import Any, Callable, Iterator, Sequence
 
 from . import interrupt as _interrupt
@@ -66,7 +66,7 @@ def _quiet_dask_logs() -> Iterator[None]:
 
     logger = logging.getLogger("distributed")
     level = logger.level
-    logger.setLevel(logging.ERROR)
+    logger.setLevel(logging.CRITICAL)   # a lost scheduler is robopath's one line, not a log
     try:
         yield
     finally:
@@ -232,7 +232,8 @@ class DaskExecutor(Executor):
         self._inner.shutdown(wait=wait)
 
     def _workers(self) -> set[str] | None:
-        """The scheduler's workers now, or None when it does not answer within a second."""
+        """The scheduler's workers now, or None when it does not answer within 2 s (or
+        ``wait_s``, if shorter)."""
         try:
             info = self.client.sync(self.client.scheduler.identity, n_workers=-1,
                                     callback_timeout=min(self.wait_s, 2.0))
@@ -534,6 +535,13 @@ def run_all(fn: Callable[..., Any], payloads: Sequence[tuple], executor: Executo
                 except BrokenExecutor as err:   # a local worker died: the pool is gone
                     raise WorkerLostError(f"a worker process was lost ({type(err).__name__})",
                                           err) from None
+                except CancelledError:
+                    if watch is None:
+                        raise
+                    # Dask's client cancels every future when it loses its scheduler.
+                    raise WorkerLostError(f"the Dask scheduler at {executor.address} was lost "
+                                          "(the client cancelled the cases still to run)",
+                                          executor.address) from None
                 except Exception as err:
                     why = DaskExecutor.case_lost(err) if watch is not None else None
                     if why is None:

@@ -340,8 +340,9 @@ def case_id(data: dict[str, Any], digests: dict[str, str | None] | None = None) 
 #: The most cases a sweep may have (checked before any case is built).
 MAX_CASES = 100000
 #: Up to this many cases, every case's config is validated before the first runs; above it,
-#: every value of every axis once (the others at their first values), and each combination
-#: in its own case (an invalid one is that case's error row): 100 000 cases load in seconds.
+#: every value of every axis once (grid: the others at their first values; zip: the first case
+#: holding it), and each combination in its own case (an invalid one is that case's error
+#: row): 100 000 cases load in seconds.
 CHECK_EVERY_CASE = 1000
 
 
@@ -448,12 +449,23 @@ def load_sweep(path: str | Path, max_cases: int = MAX_CASES) -> Sweep:
             _check_robot(config, axes, values, robots, path)
 
     robots: dict[tuple, None] = {}
-    if count > CHECK_EVERY_CASE:   # each axis value once, the other axes at their first values
-        first = combos[0]
+    if count > CHECK_EVERY_CASE and mode == "grid":  # each axis value once, with the other
+        first = combos[0]                             # axes at their first values: a real case
         for a in axes:
             for value in dict.fromkeys(json.dumps(v, sort_keys=True) for v in a.values):
                 values = tuple(json.loads(value) if b is a else first[b.index] for b in axes)
                 validate(values, case_data(values), a)
+    elif count > CHECK_EVERY_CASE:   # zip: the first case in which each value appears
+        firsts: dict[int, Axis] = {}
+        for a in axes:
+            seen: set[str] = set()
+            for k, v in enumerate(a.values):
+                text = json.dumps(v, sort_keys=True)
+                if text not in seen:
+                    seen.add(text)
+                    firsts.setdefault(k, a)
+        for k, a in sorted(firsts.items()):
+            validate(combos[k], case_data(combos[k]), a)
     cases = []
     digests: dict[str, str | None] = {}
     for values in combos:

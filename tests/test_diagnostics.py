@@ -176,6 +176,11 @@ def test_a_branched_urdf_planned_on_one_chain_keeps_its_default_tip(tmp_path):
     # A serial arm with a fixed side branch (the panda's hand frame beside its fingers).
     panda = RobotModel(erd.resolve("erd:panda"), require_planar=False)
     assert panda.tip_name == "panda_hand_tcp" and panda.tip_problem is None
+    # Every joint planned (a joint-space path: the tip only reports): the chain's last frame,
+    # as before, although the fingers branch below the hand.
+    every = RobotModel(erd.resolve("erd:panda"), require_planar=False, all_joints=True)
+    assert every.tip_name == "panda_hand_tcp" and every.tip_problem is None
+    assert len(every.joint_names) >= 8
 
 
 def test_info_lists_the_branches(tmp_path, capsys):

@@ -841,6 +841,12 @@ def test_obstacles_out_of_reach_are_left_out_with_a_note(ex1_clear):
     assert r.feasible and r.total_time == pytest.approx(near.total_time, abs=1e-9)
     assert r.to_dict()["clearance"]["min"] == pytest.approx(near.to_dict()["clearance"]["min"],
                                                             abs=1e-12)
+    # Rebuilt from its result file (plot, animate): left out as the plan left them out.
+    from robopath.output.rebuild import robot_from_result
+
+    rebuilt = robot_from_result(json.loads(r.to_json())).clearance_model
+    assert [ob.label for ob in rebuilt.obstacles] == ["fixture"]
+    assert rebuilt.skipped_distance == pytest.approx(model.skipped_distance, abs=1e-12)
 
 
 def test_the_out_of_reach_bound_holds_at_random_configurations():
@@ -867,3 +873,41 @@ def test_the_out_of_reach_bound_holds_at_random_configurations():
     cols = [p for p, (_, k) in enumerate(full.pairs) if full.obstacles[k].index in skipped]
     assert d[:, cols].min() >= pruned.skipped_distance - 1e-9
     assert pruned.skipped_distance > 0.05
+
+
+MIMIC_SIDE_ARM = """<robot name="m">
+ <link name="base"/>
+ <link name="l1"><collision><origin xyz="0.5 0 0"/><geometry><sphere radius="0.05"/></geometry>
+ </collision></link>
+ <link name="l2"><collision><origin xyz="0.5 0 0"/><geometry><sphere radius="0.05"/></geometry>
+ </collision></link>
+ <link name="tool"/>
+ <link name="side"><collision><origin xyz="1 0 0"/><geometry><sphere radius="0.1"/></geometry>
+ </collision></link>
+ <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
+  <limit lower="-3.2" upper="3.2" effort="10" velocity="1"/></joint>
+ <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="1 0 0"/>
+  <axis xyz="0 0 1"/><limit lower="-3.2" upper="3.2" effort="10" velocity="1"/></joint>
+ <joint name="jt" type="fixed"><parent link="l2"/><child link="tool"/><origin xyz="1 0 0"/></joint>
+ <joint name="m" type="revolute"><parent link="base"/><child link="side"/><origin xyz="5 0 0"/>
+  <axis xyz="0 0 1"/><limit lower="-3.2" upper="3.2" effort="10" velocity="1"/>
+  <mimic joint="j1" multiplier="1" offset="0"/></joint>
+</robot>"""
+
+
+def test_a_mimic_that_follows_a_planned_joint_sweeps_its_links_too(tmp_path):
+    """A side link 5 m out on a mimic of joint 1 swings through (4, 0, 0) at q1 = pi: a
+    sphere there is within reach (it was left out, 1.8 m "away", when only the planned
+    joints counted as moving); one at (8, 0, 0) is not."""
+    urdf = tmp_path / "mimic.urdf"
+    urdf.write_text(MIMIC_SIDE_ARM)
+    near = {"shape": "sphere", "size": [0.1], "position": [4.0, 0.0, 0.0], "name": "near"}
+    far = {"shape": "sphere", "size": [0.1], "position": [8.0, 0.0, 0.0], "name": "far"}
+    robot = RobotModel(urdf, joints=["j1", "j2"], tip="tool")
+    model = attach_obstacles(robot, [near, far])
+    assert [ob.label for ob in model.obstacles] == ["near"]
+    assert [ob.label for ob in model.skipped] == ["far"]
+    # The side link's ball: centre (5, 0, 0), radius 1 + 0.1; the far sphere's gap 1.8 m.
+    assert model.skipped_distance == pytest.approx(8 - 5 - 1.1 - 0.1, abs=1e-9)
+    d = model.pair_distances(np.array([[math.pi, 0.0]]))
+    assert d.min() < 0                                   # the side link meets "near"

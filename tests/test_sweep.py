@@ -906,3 +906,62 @@ def test_a_large_sweep_checks_each_axis_value_and_leaves_combinations_to_their_c
     (tmp_path / "sweep.toml").write_text(text.replace("[10.0, 3.0]", "[10.0, 3.0, \"x\"]"))
     with pytest.raises(ConfigErrorType, match=r"axis 2 \(limits.torque\[1\]\[1\]\)"):
         load_sweep(tmp_path / "sweep.toml")
+
+
+def test_a_lost_dask_scheduler_is_told_and_the_finished_rows_kept(study, tmp_path, capsys):
+    """An external scheduler killed with -9 after the first row: exit 4 with one line, the
+    finished rows kept (Dask's client cancels the pending futures; no traceback, no log)."""
+    pytest.importorskip("distributed")
+    import socket
+    import threading
+
+    with socket.socket() as s:           # a free port on loopback for the scheduler
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    address = f"tcp://127.0.0.1:{port}"
+    env = dict(os.environ, OPENBLAS_NUM_THREADS="1")
+    scheduler = subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler",
+                                  "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
+                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
+    worker = None
+    out = tmp_path / "out"
+    try:
+        import distributed
+
+        with distributed.Client(address, timeout=60) as client:
+            worker = _start_worker(address, tmp_path)
+            client.wait_for_workers(1, timeout=60)
+        killed: list[float] = []
+
+        def killer() -> None:
+            deadline = time.monotonic() + 120
+            while not killed and time.monotonic() < deadline:
+                if (out / "cases").is_dir() and any((out / "cases").glob("*/row.json")):
+                    scheduler.kill()
+                    killed.append(time.monotonic())
+                time.sleep(0.01)
+
+        thread = threading.Thread(target=killer, daemon=True)
+        thread.start()
+        code = main(["sweep", str(study["file"]), "--engine", "dask", "--address", address,
+                     "--out", str(out), "--quiet"])
+        stopped = time.monotonic()
+        thread.join(5)
+    finally:
+        for proc in (scheduler, worker):
+            if proc is not None:
+                proc.kill()
+                proc.wait(10)
+    err = capsys.readouterr().err
+    assert killed, err
+    assert code == 4, err
+    finished = len(case_rows(out))
+    assert 1 <= finished < 9, err
+    assert "Traceback" not in err and "distributed" not in err.replace(address, ""), err
+    assert err.strip().splitlines()[-1] == (
+        f"robopath: the Dask scheduler at {address} was lost (the client cancelled the cases "
+        f"still to run): {finished} of 9 cases finished; run the same command again to finish "
+        "the rest"), err
+    assert stopped - killed[0] < 10.0
+    _, rows = read_csv(out / "sweep.csv")
+    assert len(rows) == finished

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import warnings
 from pathlib import Path
 from typing import Any
@@ -387,7 +388,12 @@ def robot_from_result(data: dict[str, Any]):
     if data.get("obstacles"):
         from ..robot.collision import attach_obstacles
 
-        attach_obstacles(robot, data["obstacles"])
+        # Left out as the plan left them out: by its clearance limit (none recorded: none).
+        lower = (data.get("clearance") or {}).get("lower") if isinstance(
+            data.get("clearance"), dict) else None
+        limit = float(lower) if isinstance(lower, (int, float)) and not isinstance(
+            lower, bool) and math.isfinite(lower) else math.inf
+        attach_obstacles(robot, data["obstacles"], limit)
     return robot
 
 

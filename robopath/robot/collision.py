@@ -205,8 +205,10 @@ class ClearanceModel:
         locked) of radius the levers down to the geometry plus the geometry's reach (as
         :meth:`lever_arms`). An obstacle is out of reach when its bounding sphere is farther
         than ``limit`` from every such ball. The nearest obstacle is always kept (the clearance
-        is then the distance to it). Not applied with a prismatic planned or mimic joint (a
-        stroke lengthens the levers without a bound known here).
+        is then the distance to it). The revolute mimics that follow planned joints move too
+        (each the root of the geometry below it, like a planned joint). Not applied with a
+        prismatic planned or mimic joint (a stroke lengthens the levers without a bound known
+        here).
         """
         robot, full = self.robot, self.model
         if len(self.obstacles) < 2 or any(k == "prismatic" for k in robot.joint_kinds) or \
@@ -217,7 +219,8 @@ class ClearanceModel:
         pin.forwardKinematics(full, data, q)
         gdata = pin.GeometryData(geom)
         pin.updateGeometryPlacements(full, data, geom, gdata)
-        planned = {full.getJointId(name) for name in robot.joint_names}
+        # The joints that move: the planned ones and the (revolute) mimics that follow them.
+        planned = {full.getJointId(name) for name in [*robot.joint_names, *robot.followers]}
         lever = {j: float(np.linalg.norm(full.jointPlacements[j].translation))
                  for j in range(1, full.njoints)}
         for name, value in robot.locked.items():

@@ -277,7 +277,10 @@ class RobotModel(InverseKinematics, Dynamics, JointLimits, Description):
         self.tip_problem: str | None = None
         if tip is None:
             guess = model.frames[model.nframes - 1].name
-            tip, self.tip_problem = default_tip(tree, full, joints, joints_given, guess)
+            if all_joints and not joints_given:  # a joint-space path: the tip only reports
+                tip = guess                      # (the chain's last frame, as before)
+            else:
+                tip, self.tip_problem = default_tip(tree, full, joints, joints_given, guess)
             if self.tip_problem and strict_tip:
                 raise FrameNameError(f"{path}: {self.tip_problem}", guess, file=where)
             fid = model.getFrameId(tip)
