@@ -16,6 +16,7 @@ import copy
 import difflib
 import math
 import tempfile
+import warnings
 import weakref
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Mapping, Sequence
@@ -42,8 +43,15 @@ _SECTION_OF: dict[str, str] = {key: section for section in ("robot", "path", "op
 #: The optimiser's keywords (the :class:`~robopath.optimize.settings.Settings` fields): the only
 #: ones that apply to an already built problem.
 _OPTIMIZER_KEYS = frozenset(OPTION_NAMES)
-#: Every keyword argument that :func:`plan`, :func:`check` and :func:`problem` take.
-KEYWORDS: frozenset[str] = frozenset(_SECTION_OF) | {"title", "limits", "obstacles"}
+#: Every keyword argument that :func:`plan`, :func:`check` and :func:`problem` take
+#: (``hj_acceleration``: ``optimizer.acceleration``, Hooke-Jeeves' pattern acceleration
+#: factor; ``acceleration=`` is its deprecated old name).
+KEYWORDS: frozenset[str] = frozenset(_SECTION_OF) | {"title", "limits", "obstacles",
+                                                     "hj_acceleration"}
+#: Keywords that take one number, and the limit family a dict or list given there suggests.
+_NUMBER_KEYS = {"acceleration": "acceleration", "step": None, "tolerance": None, "goal": None,
+                "max_evaluations": None, "time_limit": None, "feasibility_time_limit": None,
+                "payload": None, "samples": None, "max_deviation": None}
 
 # The problem behind each result made here (by id; the entry goes when the result does), so that
 # check(result, ...), plot(result) and animate(result) reuse its problem and robot model.
@@ -79,6 +87,31 @@ def _check_keywords(function: str, keys: Mapping[str, Any]) -> None:
             close = difflib.get_close_matches(key, sorted(KEYWORDS), n=1, cutoff=0.5)
             hint = f"; did you mean {close[0]!r}?" if close else ""
             raise TypeError(f"{function}() got an unexpected keyword argument {key!r}{hint}")
+
+
+def _normalise(function: str, keys: Mapping[str, Any]) -> dict[str, Any]:
+    """The keywords with ``hj_acceleration`` under its config name, ``acceleration=`` warned
+    of (deprecated), and a table or list where one number belongs refused with a hint."""
+    keys = dict(keys)
+    if "hj_acceleration" in keys:
+        if "acceleration" in keys:
+            raise TypeError(f"{function}(): give hj_acceleration or its old name acceleration, "
+                            "not both")
+        keys["acceleration"] = keys.pop("hj_acceleration")
+    elif "acceleration" in keys and not isinstance(keys["acceleration"],
+                                                   (Mapping, list, tuple)):
+        warnings.warn(f"{function}(acceleration=...) is Hooke-Jeeves' pattern acceleration "
+                      "factor, now named hj_acceleration (the acceleration limits are "
+                      "limits={'acceleration': ...})", DeprecationWarning, stacklevel=4)
+    for key, value in keys.items():
+        if key in _NUMBER_KEYS and isinstance(value, (Mapping, list, tuple)):
+            name = "hj_acceleration (acceleration)" if key == "acceleration" else key
+            what = "Hooke-Jeeves' pattern acceleration factor, a number >= 1" \
+                if key == "acceleration" else "a number"
+            hint = f"; did you mean limits={{{key!r}: {value!r}}}?" if _NUMBER_KEYS[key] else ""
+            raise ConfigError(f"{function}(): {name} takes {what}, got a "
+                              f"{type(value).__name__}{hint}", value, field=key)
+    return keys
 
 
 def _merge(data: dict[str, Any], keys: Mapping[str, Any]) -> dict[str, Any]:
@@ -131,6 +164,7 @@ def _split(source: Any, keys: Mapping[str, Any], function: str
     """The problem of ``source`` with ``keys`` applied, and the optimiser settings still to pass
     to :func:`robopath.planner.plan` (for a built problem or a loaded Config)."""
     _check_keywords(function, keys)
+    keys = _normalise(function, keys)
     if isinstance(source, (PlanResult, Problem, Config)):
         others = sorted(set(keys) - _OPTIMIZER_KEYS)
         if others:
@@ -213,7 +247,8 @@ def plan(source: Any = None, /, *,
          obstacles: Sequence[Mapping[str, Any]] | None = None,
          method: str | None = None, initial: float | Sequence[float] | None = None,
          step: float | None = None, tolerance: float | None = None,
-         acceleration: float | None = None, escape: bool | None = None,
+         acceleration: float | None = None, hj_acceleration: float | None = None,
+         escape: bool | None = None,
          max_evaluations: int | None = None, goal: float | None = None,
          starts: int | None = None, seed: int | None = None,
          time_limit: float | None = None, feasibility_time_limit: float | None = None,
@@ -268,8 +303,10 @@ def plan(source: Any = None, /, *,
         initial: initial interval(s) [s]: one for every interval, or one per interval.
         step: Hooke-Jeeves' initial step [s].
         tolerance: Hooke-Jeeves' final step [s].
-        acceleration: Hooke-Jeeves' pattern acceleration factor (>= 1; not a limit: the
-            acceleration limits are ``limits["acceleration"]``).
+        acceleration: deprecated: the old name of ``hj_acceleration`` (a DeprecationWarning).
+        hj_acceleration: Hooke-Jeeves' pattern acceleration factor (>= 1,
+            ``optimizer.acceleration``; not a limit: the acceleration limits are
+            ``limits["acceleration"]``; a table or list here is refused with that hint).
         escape: use Hooke-Jeeves' escape algorithm.
         max_evaluations: the evaluation budget.
         goal: the goal on T [s] (goal programming).

@@ -93,6 +93,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--dt", metavar="SECONDS",
                    help="also write the trajectory sampled every SECONDS (and at T) into the "
                         "--out folder: trajectory_dt.csv and trajectory_dt.npz")
+    p.add_argument("--ros", metavar="DIR", help="also write a ROS 2 bag (a new folder) with "
+                   "the trajectory as one trajectory_msgs/msg/JointTrajectory, SI")
+    p.add_argument("--ros-yaml", metavar="FILE", help="the JointTrajectory as the YAML that "
+                   "'ros2 topic pub' takes")
+    p.add_argument("--ros-rate", metavar="HZ", help="the ROS points' rate besides the knots "
+                   "(default 100)")
 
     c = sub.add_parser("check", help="evaluate every constraint for given intervals",
                        description="Check given knot intervals against every constraint. "
@@ -278,6 +284,9 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     dt = _sample_period(args.dt, out) if args.dt is not None else None
     names = result_file_names(sampled=dt is not None)
     _check_writable(out, json_file, names)
+    from .output.ros import check_targets, write_outputs
+
+    ros_rate = check_targets(args.ros, args.ros_yaml, args.ros_rate)
     if out is not None and args.figures != "none":
         from .output.canvas import figure_processes
 
@@ -317,6 +326,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     _warn_status(result)
     if not args.quiet:
         _summary(result, to_stderr=str(args.json) == "-")
+    for line in write_outputs(result, args.ros, args.ros_yaml, ros_rate, args.quiet):
+        print(line, file=sys.stderr if line.startswith("robopath:") else sys.stdout)
     return _infeasible_exit(result)
 
 

@@ -20,7 +20,8 @@ import io
 import json
 import math
 from dataclasses import dataclass, field
-from typing import Any, Callable, Protocol, TextIO
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Callable, Protocol, TextIO
 
 import numpy as np
 
@@ -29,6 +30,9 @@ from .deviation import path_deviation
 from .exceptions import RobopathError
 from .spline import JointSpline
 from .units import to_user
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .trajectory import Trajectory
 
 class ProblemLike(Protocol):
     """What :meth:`PlanResult.from_evaluation` reads of a problem (a
@@ -190,6 +194,31 @@ class PlanResult:
     def spline(self) -> JointSpline:
         """The joint spline [rad, m]."""
         return self.evaluation.spline
+
+    def to_rosbag(self, folder: str | Path, rate: float = 100.0) -> Path:
+        """Write the trajectory as a ROS 2 bag (rosbag2, sqlite3): one
+        ``trajectory_msgs/msg/JointTrajectory``, SI, points at the knots and ``rate`` [Hz]
+        (:func:`robopath.output.ros.write_rosbag`; needs the ``ros`` extra).
+
+        Returns:
+            The bag's folder (it must not exist before).
+        """
+        return render("rosbag", self, folder, rate)
+
+    def to_ros_yaml(self, rate: float = 100.0) -> str:
+        """The ``JointTrajectory`` as the YAML ``ros2 topic pub`` takes
+        (:func:`robopath.output.ros.ros_yaml`)."""
+        return render("ros_yaml", self, rate)
+
+    @property
+    def trajectory(self) -> "Trajectory":
+        """The motion as an object, always SI: ``duration`` [s], ``at_time(t)`` (position,
+        velocity, acceleration, jerk; ValueError outside [0, T]), ``sample(dt)``
+        (:class:`robopath.trajectory.Trajectory`)."""
+        from .trajectory import Trajectory
+
+        kinds = ["prismatic" if u == "m" else "revolute" for u in self.joint_units]
+        return Trajectory(self.spline, list(self.joint_names), kinds)
 
     @classmethod
     def from_evaluation(cls, problem: ProblemLike, ev: Evaluation,
