@@ -47,7 +47,7 @@ _OPTIMIZER_KEYS = frozenset(OPTION_NAMES)
 #: (``hj_acceleration``: ``optimizer.acceleration``, Hooke-Jeeves' pattern acceleration
 #: factor; ``acceleration=`` is its deprecated old name).
 KEYWORDS: frozenset[str] = frozenset(_SECTION_OF) | {"title", "limits", "obstacles",
-                                                     "hj_acceleration"}
+                                                     "hj_acceleration", "model"}
 #: Keywords that take one number, and the limit family a dict or list given there suggests.
 _NUMBER_KEYS = {"acceleration": "acceleration", "step": None, "tolerance": None, "goal": None,
                 "max_evaluations": None, "time_limit": None, "feasibility_time_limit": None,
@@ -93,6 +93,13 @@ def _normalise(function: str, keys: Mapping[str, Any]) -> dict[str, Any]:
     """The keywords with ``hj_acceleration`` under its config name, ``acceleration=`` warned
     of (deprecated), and a table or list where one number belongs refused with a hint."""
     keys = dict(keys)
+    if "model" in keys:      # a pinocchio.Model or RobotWrapper: robot.urdf = "mem:NAME"
+        from .robot import memory
+
+        if "urdf" in keys or "scara_dat" in keys:
+            raise TypeError(f"{function}(): give model= (a pinocchio.Model or RobotWrapper) or "
+                            "urdf=/scara_dat= (a file), not both")
+        keys["urdf"] = memory.register(keys.pop("model"))
     if "hj_acceleration" in keys:
         if "acceleration" in keys:
             raise TypeError(f"{function}(): give hj_acceleration or its old name acceleration, "
@@ -252,6 +259,7 @@ def plan(source: Any = None, /, *,
          max_evaluations: int | None = None, goal: float | None = None,
          starts: int | None = None, seed: int | None = None,
          time_limit: float | None = None, feasibility_time_limit: float | None = None,
+         model: Any = None,
          samples_per_span: int | None = None,
          recheck_samples_per_span: int | None = None) -> PlanResult:
     """Plan a minimum-time trajectory: ``rp.plan("my.toml")`` or ``rp.plan(urdf=..., points=...)``.
@@ -270,6 +278,11 @@ def plan(source: Any = None, /, *,
         urdf: the arm's URDF file (relative paths: to the config file, else to the current
             folder).
         scara_dat: the thesis's SCARA.DAT file instead of a URDF.
+        model: instead of a file, a ``pinocchio.Model`` built from a URDF, or a
+            ``pinocchio.RobotWrapper`` (with ``tip=`` its tool frame): robopath reads it as the
+            URDF it came from (:mod:`robopath.robot.from_model`); the result names it
+            ``mem:NAME``. Its collision geometry and meshes are not used (clearance takes the
+            automatic capsules; ``animate`` needs the URDF file).
         joints: the planned joints' names, root to tip (default: the first two movable ones;
             every movable joint for ``curve="joints"``).
         tip: the tip frame (default: the chain's last frame).

@@ -23,7 +23,7 @@ from .obstacles import SHAPES as OBSTACLE_SHAPES, SIZE_TEXT
 from .constraints.family import ByFamily, families as _families
 from .optimize import METHODS
 from .optimize.settings import OPTION_NAMES, Settings
-from .robot import erd
+from .robot import erd, memory
 
 __all__ = ["Config", "RobotConfig", "PathConfig", "LimitsConfig", "OptimizerConfig",
            "EvaluationConfig", "load_config", "config_from_dict", "config_keys",
@@ -401,7 +401,10 @@ def config_from_dict(data: dict[str, Any], source: str | Path | None = None) -> 
 
     rt = _table(rd, data, "robot")
     robot = RobotConfig()
-    if "urdf" in rt:  # a path, or an example-robot-data robot by name ("erd:NAME")
+    if "urdf" in rt and memory.is_memory(rt["urdf"]):   # a model from memory (rp.plan(model=))
+        memory.urdf_text(rt["urdf"])
+        robot.urdf = Path(rt["urdf"])
+    elif "urdf" in rt:  # a path, or an example-robot-data robot by name ("erd:NAME")
         robot.urdf = erd.resolve(rt["urdf"], "robot.urdf", rd.file) if erd.is_erd(rt["urdf"]) \
             else rd.file_path("robot.urdf", rt["urdf"])
     if "scara_dat" in rt:

@@ -150,8 +150,11 @@ def test_keywords_are_the_config_keys():
     sig = inspect.signature(rp.plan)
     params = set(sig.parameters) - {"source"}
     sections = set().union(*(_KEYS[s] for s in ("robot", "path", "optimizer", "evaluation")))
-    assert params == api.KEYWORDS == sections | {"title", "limits", "obstacles"}
-    assert len(params) == len(sections) + 3   # no key in two sections
+    # Besides the config's keys: model= (a pinocchio model) and hj_acceleration=
+    # (optimizer.acceleration's name in Python).
+    assert params == api.KEYWORDS == sections | {"title", "limits", "obstacles", "model",
+                                                 "hj_acceleration"}
+    assert len(params) == len(sections) + 5   # no key in two sections
     assert all(p.kind is p.KEYWORD_ONLY and p.default is None
                for name, p in sig.parameters.items() if name != "source")
 

@@ -72,7 +72,11 @@ def build_robot(source: str | Path, *, scara_dat: bool | None = None,
                            tip_offset=tip_offset, plane=plane, gravity=gravity,
                            require_planar=require_planar)
         return robot, dat.limits_dict()
-    robot = RobotModel(path, joints=joints, tip=tip, locked=locked, locked_units=locked_units,
+    from . import memory
+
+    xml = memory.urdf_text(str(source)) if memory.is_memory(str(source)) else None
+    robot = RobotModel(path, urdf_xml=xml, joints=joints, tip=tip, locked=locked,
+                       locked_units=locked_units,
                        payload=0.0 if payload is None else payload, tip_offset=tip_offset,
                        plane=plane, gravity=gravity, all_joints=all_joints,
                        require_planar=require_planar, strict_tip=strict_tip)

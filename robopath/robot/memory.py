@@ -1,0 +1,62 @@
+"""Models from memory by name: ``mem:NAME`` where a URDF path would be (as ``erd:NAME``).
+
+``rp.plan(model=...)`` registers a ``pinocchio.Model`` (or a ``RobotWrapper``'s) here: its URDF
+text (:func:`robopath.robot.from_model.urdf_from_model`) under ``mem:<model name>`` (``#2``,
+``#3``... for another model of the same name), for this process only. Configs, results and
+messages then name the robot ``mem:...``; a later command in another process (``robopath
+animate`` on the result file) cannot find it and says so. NumPy-free until a model is
+registered (config validation imports :func:`is_memory`).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from ..exceptions import ConfigError
+
+__all__ = ["PREFIX", "is_memory", "register", "urdf_text"]
+
+#: The prefix of a model from memory.
+PREFIX = "mem:"
+_TEXTS: dict[str, str] = {}
+
+
+def is_memory(value: Any) -> bool:
+    """Whether ``value`` names a model from memory (``"mem:..."``)."""
+    return isinstance(value, str) and value.startswith(PREFIX)
+
+
+def register(model: Any) -> str:
+    """Register a model (a ``pinocchio.Model`` or a ``RobotWrapper``) and return its name.
+
+    Raises:
+        RobotModelError: not such a model, or one URDF cannot express (one line).
+    """
+    from .from_model import model_of, urdf_from_model
+
+    m = model_of(model)
+    text = urdf_from_model(m)
+    base = f"{PREFIX}{m.name or 'robot'}"
+    for name, known in _TEXTS.items():      # the same model again: the same name
+        if known == text and (name == base or name.startswith(base + "#")):
+            return name
+    name, k = base, 1
+    while name in _TEXTS:
+        k += 1
+        name = f"{base}#{k}"
+    _TEXTS[name] = text
+    return name
+
+
+def urdf_text(name: str, field: str = "robot.urdf") -> str:
+    """The URDF text registered as ``name``.
+
+    Raises:
+        ConfigError: no model of that name in this process (naming ``field``).
+    """
+    try:
+        return _TEXTS[str(name)]
+    except KeyError:
+        raise ConfigError(f"{field}: {name} is a model from memory (rp.plan(model=...)) that "
+                          "this process does not hold; a later command needs the URDF file: "
+                          "plan with urdf= (the file) instead", str(name), field=field) from None

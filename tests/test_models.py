@@ -1,0 +1,110 @@
+"""Models users hold (issue #22): ``rp.plan(model=pin.Model | RobotWrapper, tip=...)``.
+
+The model is written back as URDF text (robopath.robot.from_model); the checks here are
+Pinocchio's own: RNEA and frame placements of the given model against the rebuilt one, and the
+same plans as from the URDF file.
+"""
+
+from __future__ import annotations
+
+import tomllib
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import robopath as rp
+from conftest import CONFIGS, URDF
+from robopath.robot import erd, package_dirs
+from robopath.robot.from_model import urdf_from_model
+
+EXAMPLE1 = CONFIGS / "example1_bezier.toml"
+
+
+def example1_without_urdf() -> dict:
+    data = tomllib.loads(EXAMPLE1.read_text())
+    data["robot"].pop("urdf")
+    return data
+
+
+@pytest.mark.parametrize("name", ["scara", "erd:ur5", "erd:panda"])
+def test_a_model_written_back_as_urdf_is_the_same_model(name):
+    path = URDF if name == "scara" else erd.resolve(name)
+    given = pin.buildModelFromUrdf(str(path))
+    rebuilt = pin.buildModelFromXML(urdf_from_model(given))
+    assert (rebuilt.nq, rebuilt.nv, rebuilt.njoints) == (given.nq, given.nv, given.njoints)
+    assert list(rebuilt.names) == list(given.names)
+    np.testing.assert_array_equal(rebuilt.lowerPositionLimit, given.lowerPositionLimit)
+    np.testing.assert_array_equal(rebuilt.effortLimit, given.effortLimit)
+    d1, d2 = given.createData(), rebuilt.createData()
+    rng = np.random.default_rng(3)
+    for _ in range(10):
+        q = pin.randomConfiguration(given)
+        v, a = rng.normal(size=given.nv), rng.normal(size=given.nv)
+        np.testing.assert_allclose(pin.rnea(rebuilt, d2, q, v, a), pin.rnea(given, d1, q, v, a),
+                                   atol=1e-12, rtol=1e-12)
+        pin.framesForwardKinematics(given, d1, q)
+        pin.framesForwardKinematics(rebuilt, d2, q)
+        for f in given.frames:
+            np.testing.assert_allclose(d2.oMf[rebuilt.getFrameId(f.name)].homogeneous,
+                                       d1.oMf[given.getFrameId(f.name)].homogeneous, atol=1e-12)
+
+
+def test_example1_from_a_model_and_from_a_robot_wrapper_plans_the_thesis_time():
+    from_file = rp.plan(str(EXAMPLE1), method="slsqp")
+    model = pin.buildModelFromUrdf(str(URDF))
+    r = rp.plan(example1_without_urdf(), model=model, tip="tool", method="slsqp")
+    assert r.feasible and r.total_time == pytest.approx(5.8549, abs=2e-3)
+    assert r.total_time == pytest.approx(from_file.total_time, abs=1e-9)
+    assert r.to_dict()["robot"]["urdf"] == "mem:scara"
+    # A config file's robot.urdf gives way to model=, as to any keyword.
+    over = rp.plan(str(EXAMPLE1), model=model, tip="tool", method="slsqp")
+    assert over.total_time == r.total_time and over.to_dict()["robot"]["urdf"] == "mem:scara"
+    wrapper = pin.RobotWrapper.BuildFromURDF(str(URDF), package_dirs=package_dirs(URDF))
+    w = rp.plan(example1_without_urdf(), model=wrapper, tip="tool", method="slsqp")
+    assert w.total_time == pytest.approx(from_file.total_time, abs=1e-9)
+    np.testing.assert_allclose(w.to_dict()["constraints"]["torque"]["max"],
+                               from_file.to_dict()["constraints"]["torque"]["max"], atol=1e-9)
+
+
+def test_a_ur5_robot_wrapper_plans_joint_waypoints_as_its_urdf_does(tmp_path):
+    path = erd.resolve("erd:ur5")
+    wrapper = pin.RobotWrapper.BuildFromURDF(str(path), package_dirs=package_dirs(path))
+    keys = dict(curve="joints", points=[[0, -90, 90, 0, 0, 0], [30, -60, 60, 10, 20, 0],
+                                        [60, -90, 90, 0, 0, 0]], method="slsqp",
+                limits={"velocity": [[-90, 90]] * 6, "acceleration": [[-180, 180]] * 6,
+                        "jerk": [[-720, 720]] * 6})
+    r = rp.plan(model=wrapper, **keys)
+    ref = rp.plan(urdf="erd:ur5", **keys)
+    assert r.feasible and r.joint_names == ref.joint_names and len(r.joint_names) == 6
+    assert r.total_time == pytest.approx(ref.total_time, abs=1e-9)
+    # A later command in another process cannot find the model: it says so.
+    import os
+    import subprocess
+    import sys
+
+    result = tmp_path / "r.json"
+    result.write_text(r.to_json())
+    out = subprocess.run([sys.executable, "-m", "robopath", "animate", str(result), "--html",
+                          str(tmp_path / "a.html")], capture_output=True, text=True,
+                         timeout=120, env=dict(os.environ, OPENBLAS_NUM_THREADS="1"))
+    assert out.returncode == 2, out.stderr
+    assert out.stderr.strip() == (
+        f"robopath: error: {result}: robot.urdf: mem:ur5 is a model from memory "
+        "(rp.plan(model=...)) that this process does not hold; a later command needs the URDF "
+        "file: plan with urdf= (the file) instead")
+    assert not (tmp_path / "a.html").exists()
+
+
+def test_what_a_model_cannot_be_is_one_line():
+    with pytest.raises(rp.RobopathError) as info:
+        rp.plan(example1_without_urdf(), model="scara.urdf")
+    assert info.value.message == ("model=: expected a pinocchio.Model or a "
+                                  "pinocchio.RobotWrapper, got str")
+    floating = pin.buildModelFromUrdf(str(URDF), pin.JointModelFreeFlyer())
+    with pytest.raises(rp.RobopathError, match=r"model=: joint 'root_joint' is a "
+                                               r"JointModelFreeFlyer, which robopath cannot "
+                                               r"plan \(revolute and prismatic joints only\)"):
+        rp.plan(example1_without_urdf(), model=floating, tip="tool")
+    with pytest.raises(TypeError, match="not both"):
+        rp.plan(str(EXAMPLE1), model=pin.buildModelFromUrdf(str(URDF)), urdf=str(URDF))
