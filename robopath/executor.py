@@ -139,7 +139,7 @@ def open_executor(engine: str = "local", jobs: int | None = None,
                                       f"answer: {type(err).__name__}: {_short(err)})", address,
                                       field="--address") from None
             executor = DaskExecutor(client, address or cluster.scheduler_address,
-                                    worker_wait())
+                                    worker_wait(), watching=address is not None)
             try:
                 yield executor
             except BaseException:  # Ctrl-C, SIGTERM, an error: stop now, not after the plans
@@ -215,15 +215,19 @@ class DaskExecutor(Executor):
     :class:`~robopath.exceptions.WorkerLostError`.
     """
 
-    def __init__(self, client: Any, address: str, wait_s: float) -> None:
+    def __init__(self, client: Any, address: str, wait_s: float, watching: bool = True) -> None:
         self.client = client
         self.address = address
         self.wait_s = wait_s
+        #: Whether :func:`run_all` watches the workers (an external cluster's; robopath's own
+        #: local cluster's workers are its children, restarted by their nannies).
+        self.watching = watching
         self._inner = client.get_executor(pure=False)
         self._known: set[str] = set()
         self._since_ok = time.monotonic()      # last time the cluster had a worker
         self._last_poll = -math.inf
-        self._workers()
+        if watching:
+            self._workers()
 
     def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any):  # noqa: D102
         return self._inner.submit(fn, *args, **kwargs)
@@ -255,15 +259,16 @@ class DaskExecutor(Executor):
         self._last_poll = now
         before = set(self._known)
         workers = self._workers()
+        gone = sorted(before - workers) if workers is not None else []
+        if gone:
+            self._known = set(workers)
+            rest = (f"its cases run again on the {len(workers)} other"
+                    f"{'s' if len(workers) > 1 else ''}" if workers else
+                    f"no worker is left (the run stops after {self.wait_s:g} s without one)")
+            warnings.warn(f"the Dask worker{'s' if len(gone) > 1 else ''} {', '.join(gone)} "
+                          f"left the cluster at {self.address}; {rest}", RobopathWarning,
+                          stacklevel=2)
         if workers:
-            gone = sorted(before - workers)
-            if gone:
-                self._known = set(workers)
-                warnings.warn(f"the Dask worker{'s' if len(gone) > 1 else ''} "
-                              f"{', '.join(gone)} left the cluster at {self.address}; its cases "
-                              f"run again on the {len(workers)} other"
-                              f"{'s' if len(workers) > 1 else ''}", RobopathWarning,
-                              stacklevel=2)
             self._since_ok = now
             return
         if now - self._since_ok >= self.wait_s:
@@ -524,7 +529,8 @@ def run_all(fn: Callable[..., Any], payloads: Sequence[tuple], executor: Executo
         return
     futures = {executor.submit(_call, fn, tuple(p)): i for i, p in enumerate(payloads)}
     pending = set(futures)
-    watch = executor.watch if isinstance(executor, DaskExecutor) else None
+    dask = isinstance(executor, DaskExecutor)
+    watch = executor.watch if dask and executor.watching else None
     try:
         while pending:
             _interrupt.check()  # a run asked to stop (multi-start inside a plan's thread)
@@ -536,14 +542,14 @@ def run_all(fn: Callable[..., Any], payloads: Sequence[tuple], executor: Executo
                     raise WorkerLostError(f"a worker process was lost ({type(err).__name__})",
                                           err) from None
                 except CancelledError:
-                    if watch is None:
+                    if not dask:
                         raise
                     # Dask's client cancels every future when it loses its scheduler.
                     raise WorkerLostError(f"the Dask scheduler at {executor.address} was lost "
                                           "(the client cancelled the cases still to run)",
                                           executor.address) from None
                 except Exception as err:
-                    why = DaskExecutor.case_lost(err) if watch is not None else None
+                    why = DaskExecutor.case_lost(err) if dask else None
                     if why is None:
                         raise
                     if on_lost is None:

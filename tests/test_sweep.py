@@ -799,7 +799,7 @@ def _start_worker(address: str, folder: Path) -> subprocess.Popen:
                             env=dict(os.environ, OPENBLAS_NUM_THREADS="1"))
 
 
-def test_lost_dask_workers_are_told_and_the_finished_rows_kept(study, tmp_path, capsys,
+def test_lost_dask_workers_are_told_and_the_finished_rows_kept(tmp_path, capsys,
                                                                monkeypatch):
     """An external worker killed with -9: one warning, its cases run on the other; the last
     one killed too: the sweep stops ROBOPATH_WORKER_WAIT (1 s) later, exit 4, the rows kept."""
@@ -808,6 +808,9 @@ def test_lost_dask_workers_are_told_and_the_finished_rows_kept(study, tmp_path, 
 
     monkeypatch.setenv("ROBOPATH_WORKER_WAIT", "1")
     out = tmp_path / "out"
+    # 30 cases (0.2-0.4 s each): some are left when the second worker goes.
+    sweep_file = write_sweep(tmp_path, 'base = "base.toml"\n[[axis]]\nkey = "robot.payload"\n'
+                             "range = [0.0, 29.0, 1.0]\n")
     with distributed.LocalCluster(n_workers=0, host="127.0.0.1", dashboard_address=None,
                                   processes=True) as cluster:
         workers = [_start_worker(cluster.scheduler_address, tmp_path) for _ in range(2)]
@@ -817,20 +820,23 @@ def test_lost_dask_workers_are_told_and_the_finished_rows_kept(study, tmp_path, 
             killed: dict[str, float] = {}
 
             def killer() -> None:   # worker 1 after the first row, worker 2 after the third
-                while len(killed) < 2 and time.monotonic() < deadline:
+                while len(killed) < 2 and time.monotonic() < deadline:    # and 2 s later
                     rows = len(list((out / "cases").glob("*/row.json"))) \
                         if (out / "cases").is_dir() else 0
-                    for n, (name, w) in enumerate(zip(("first", "second"), workers)):
-                        if rows >= 1 + 2 * n and name not in killed:
-                            w.kill()
-                            killed[name] = time.monotonic()
+                    if rows >= 1 and "first" not in killed:
+                        workers[0].kill()
+                        killed["first"] = time.monotonic()
+                    elif rows >= 3 and "first" in killed and \
+                            time.monotonic() - killed["first"] > 2.0:   # the watch saw one go
+                        workers[1].kill()
+                        killed["second"] = time.monotonic()
                     time.sleep(0.01)
 
             deadline = time.monotonic() + 120
             thread = threading.Thread(target=killer, daemon=True)
             thread.start()
             with pytest.warns(RobopathWarning) as caught:
-                code = main(["sweep", str(study["file"]), "--engine", "dask", "--address",
+                code = main(["sweep", str(sweep_file), "--engine", "dask", "--address",
                              cluster.scheduler_address, "--out", str(out), "--quiet"])
             stopped = time.monotonic()
             thread.join(5)
@@ -847,9 +853,9 @@ def test_lost_dask_workers_are_told_and_the_finished_rows_kept(study, tmp_path, 
                                                "again on the 1 other"), left
     last = err.strip().splitlines()[-1]
     finished = len(case_rows(out))
-    assert 3 <= finished < 9, err
+    assert 3 <= finished < 30, err
     assert last == (f"robopath: the Dask cluster at {cluster.scheduler_address} has had no "
-                    f"worker for 1 s (ROBOPATH_WORKER_WAIT): {finished} of 9 cases finished; "
+                    f"worker for 1 s (ROBOPATH_WORKER_WAIT): {finished} of 30 cases finished; "
                     "run the same command again to finish the rest"), err
     # Noticed within the stated time: the wait, plus the watch's interval, plus slack.
     assert stopped - killed["second"] < 1 + 1 + 4, stopped - killed["second"]
