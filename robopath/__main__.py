@@ -21,6 +21,12 @@ def entry() -> None:
 
         code = main()
         sys.stdout.flush()   # here, not in the interpreter's exit: a reader gone is caught
+        from . import executor
+
+        if executor.STOPPED_LOCAL_CLUSTER:   # an interrupted run on robopath's own Dask cluster:
+            sys.stderr.flush()               # its workers and fork server are stopped, every
+            os._exit(code)                   # file written; distributed's exit hooks would
+                                             # spin for as long again (0.2-2 s of CPU, measured)
     except KeyboardInterrupt as err:
         from .interrupt import exit_code, stop_line
 

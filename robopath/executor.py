@@ -120,6 +120,7 @@ def open_executor(engine: str = "local", jobs: int | None = None,
                           "'robopath[dask]' (or: pip install distributed)", engine,
                           field="--engine") from None
     cluster = None
+    stopping = False
     with _quiet_dask_logs():
         try:
             if address is None:
@@ -142,7 +143,8 @@ def open_executor(engine: str = "local", jobs: int | None = None,
                                     worker_wait(), watching=address is not None)
             try:
                 yield executor
-            except BaseException:  # Ctrl-C, SIGTERM, an error: stop now, not after the plans
+            except BaseException as err:  # Ctrl-C, SIGTERM, an error: stop now, not after
+                stopping = isinstance(err, KeyboardInterrupt)   # the plans
                 with contextlib.suppress(Exception):
                     executor.shutdown(wait=False)   # every pending future cancelled at once
                 if cluster is not None:
@@ -156,7 +158,14 @@ def open_executor(engine: str = "local", jobs: int | None = None,
                     cluster.close()
                 finally:
                     _stop_forkserver()
+                    global STOPPED_LOCAL_CLUSTER
+                    STOPPED_LOCAL_CLUSTER = STOPPED_LOCAL_CLUSTER or stopping
 
+
+#: Set once an interrupted run has stopped robopath's own local Dask cluster (its workers
+#: and fork server gone): ``robopath.__main__`` then ends the process without the
+#: interpreter's exit hooks.
+STOPPED_LOCAL_CLUSTER = False
 
 #: How long ``--address`` may take to answer as a Dask scheduler [s] (then exit 2);
 #: ``ROBOPATH_CONNECT_TIMEOUT`` (0.5 to 600 s) sets another.

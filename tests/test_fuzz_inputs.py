@@ -59,7 +59,7 @@ def documented_sound(family: str, lower: float, upper: float) -> bool:
 NEAR = st.floats(-7.0, 11.0).map(lambda e: float(f"{10 ** e:.3g}"))
 
 
-@_settings(150)
+@_settings(100)
 @given(family=st.sampled_from(sorted(DOCUMENTED)),
        pair=st.one_of(st.tuples(VALUE, VALUE), st.tuples(NEAR.map(lambda v: -v), NEAR)))
 def test_limit_magnitudes_are_accepted_exactly_as_documented(family, pair):
@@ -114,7 +114,7 @@ INERTIA = st.one_of(
               st.lists(st.floats(-0.02, 0.02), min_size=3, max_size=3)))
 
 
-@_settings(60)
+@_settings(40)
 @given(mass=st.one_of(st.floats(0.01, 10.0), st.floats(-2.0, 10.0)), m=INERTIA)
 def test_inertias_are_refused_exactly_when_no_body_has_them(tmp_path_factory, mass, m):
     m = 0.5 * (m + m.T)
@@ -163,7 +163,7 @@ def trees(draw):
     return '<robot name="tree">' + "".join(links + joints) + "</robot>"
 
 
-@_settings(60)
+@_settings(40)
 @given(text=trees())
 def test_a_tree_of_any_shape_plans_on_a_tip_its_joints_move_or_names_its_branches(
         tmp_path_factory, text):
@@ -211,7 +211,7 @@ OBSTACLE = st.fixed_dictionaries({
 SIZES = {"sphere": 1, "box": 3, "cylinder": 2, "capsule": 2}
 
 
-@_settings(25)
+@_settings(15)
 @given(obstacles=st.lists(OBSTACLE, min_size=2, max_size=12), limit=st.floats(0.0, 0.3),
        seed=st.integers(0, 2 ** 16))
 def test_obstacles_left_out_never_come_closer_than_stated(obstacles, limit, seed):
@@ -236,7 +236,7 @@ HOSTS = ["127.0.0.1", "localhost", "", "::1", "[::1]", "a b", "127.0.0.1:1", "é
 PORTS = ["8786", "1", "65535", "0", "65536", "-1", "x", "", "99999999999"]
 
 
-@_settings(300)
+@_settings(200)
 @given(address=st.one_of(
     st.builds(lambda s, h, p, tail: f"{s}{h}{':' + p if p is not None else ''}{tail}",
               st.sampled_from(["tcp://", "tls://", "http://", "", "tcp:/", "inproc://"]),

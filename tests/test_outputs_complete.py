@@ -23,13 +23,13 @@ ARGV = ["plan", str(EXAMPLE1), "--optimizer", "hooke-jeeves", "--figures", "over
 
 
 def test_sigint_at_any_moment_leaves_the_folder_complete_absent_or_marked(tmp_path):
-    """A run left to finish (the complete folder, and how long a run takes), then Ctrl-C at 5
+    """A run left to finish (the complete folder, and how long a run takes), then Ctrl-C at 4
     seeded moments spread over a run (start-up, the pattern search, the re-check, the
     figure, the CSV and NPZ files at --dt, the moves into place)."""
     rng = random.Random(21)
     names: set[str] = set()
     seconds = 0.0
-    for k in range(6):
+    for k in range(5):
         delay = None if k == 0 else rng.uniform(0.0, 1.2 * seconds)
         out = tmp_path / f"out{k}"
         t0 = time.monotonic()

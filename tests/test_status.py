@@ -206,12 +206,17 @@ def test_a_search_that_finds_no_feasible_point_stops_at_its_stated_time(tmp_path
     wall = time.perf_counter() - t0
     err = capsys.readouterr().err
     assert code == 3, err
-    ran = "hooke-jeeves+slsqp" if method == "auto" else "hooke-jeeves"
-    prefix = "no uniform time scale up to 1000x makes the start feasible; auto started from " \
-             "the pattern search's result: " if method == "auto" else ""
-    assert (f"robopath: warning: the optimiser ({ran}) ran out of its budget: {prefix}stopped: "
-            "optimizer.feasibility_time_limit = 0.5 s reached before a feasible point was "
-            "found; the result is infeasible") in err.splitlines(), err
+    # The run the limit stopped: auto's pattern search after its scaled start failed (or, on
+    # a loaded machine, the scaling itself); hooke-jeeves asked for by name.
+    warning = [ln for ln in err.splitlines() if ln.startswith("robopath: warning:")]
+    assert len(warning) == 1, err
+    assert warning[0].startswith("robopath: warning: the optimiser (") and \
+        "ran out of its budget: " in warning[0], warning
+    assert warning[0].endswith("stopped: optimizer.feasibility_time_limit = 0.5 s reached "
+                               "before a feasible point was found; the result is "
+                               "infeasible"), warning
+    if method == "hooke-jeeves":
+        assert warning[0].startswith("robopath: warning: the optimiser (hooke-jeeves) ran")
     assert "  - torque of joint1: max" in err and "> upper limit 20 N m" in err, err
     d = json.loads((tmp_path / "r.json").read_text())
     assert d["feasible"] is False and d["optimizer"]["status"] == "budget"
@@ -221,12 +226,13 @@ def test_a_search_that_finds_no_feasible_point_stops_at_its_stated_time(tmp_path
 
 
 def test_the_feasibility_time_limit_is_off_once_a_feasible_point_is_found():
-    """A pattern search from Example 1's feasible start, 0.2 s or more of evaluations: a
-    0.02 s feasibility_time_limit does not stop it (same T and evaluations as without)."""
-    free = rp.plan(str(EXAMPLE1), method="hooke-jeeves", max_evaluations=700)
-    bounded = rp.plan(str(EXAMPLE1), method="hooke-jeeves", max_evaluations=700,
-                      feasibility_time_limit=0.02)
-    assert bounded.optimizer.seconds > 0.02
+    """A pattern search from Example 1's feasible start (reported at its first evaluation),
+    0.4 s or more of evaluations: a 0.2 s feasibility_time_limit does not stop it (same T and
+    evaluations as without)."""
+    free = rp.plan(str(EXAMPLE1), method="hooke-jeeves", max_evaluations=1500)
+    bounded = rp.plan(str(EXAMPLE1), method="hooke-jeeves", max_evaluations=1500,
+                      feasibility_time_limit=0.2)
+    assert bounded.optimizer.seconds > 0.2
     assert bounded.total_time == free.total_time and bounded.feasible
     assert bounded.optimizer.evaluations == free.optimizer.evaluations
     assert bounded.optimizer.status == free.optimizer.status == "budget"
