@@ -865,7 +865,8 @@ def test_lost_dask_workers_are_told_and_the_finished_rows_kept(tmp_path, capsys,
 
 def test_a_case_that_kills_its_worker_is_a_row_not_a_hang(tmp_path):
     """Dask's KilledWorker (the case died with its worker as often as Dask allows: here once)
-    becomes that case's result through ``on_lost``; without ``on_lost`` a WorkerLostError."""
+    becomes that case's result through ``on_lost``; without ``on_lost`` a WorkerLostError.
+    Two external workers without nannies (none restarted while the cluster closes)."""
     distributed = pytest.importorskip("distributed")
     import dask
 
@@ -873,16 +874,24 @@ def test_a_case_that_kills_its_worker_is_a_row_not_a_hang(tmp_path):
     from robopath.executor import open_executor, run_all
 
     with dask.config.set({"distributed.scheduler.allowed-failures": 0}), \
-            distributed.LocalCluster(n_workers=1, threads_per_worker=1, host="127.0.0.1",
-                                     dashboard_address=None, processes=True) as cluster:
-        with open_executor("dask", address=cluster.scheduler_address) as executor:
-            got = list(run_all(os._exit, [(3,)], executor, on_lost=lambda i, why: (i, why)))
-            assert got == [(0, (0, "its worker process died each time it ran (a crash or out "
-                                   "of memory in this case; Dask's "
-                                   "distributed.scheduler.allowed-failures)"))]
-            with pytest.raises(WorkerLostError, match="its worker process died"):
-                list(run_all(os._exit, [(4,)], executor))
-
+            distributed.LocalCluster(n_workers=0, host="127.0.0.1", dashboard_address=None,
+                                     processes=True) as cluster:
+        workers = [_start_worker(cluster.scheduler_address, tmp_path) for _ in range(2)]
+        try:
+            with distributed.Client(cluster.scheduler_address) as client:
+                client.wait_for_workers(2, timeout=60)
+            with open_executor("dask", address=cluster.scheduler_address) as executor:
+                got = list(run_all(os._exit, [(3,)], executor,
+                                   on_lost=lambda i, why: (i, why)))
+                assert got == [(0, (0, "its worker process died each time it ran (a crash or "
+                                       "out of memory in this case; Dask's "
+                                       "distributed.scheduler.allowed-failures)"))]
+                with pytest.raises(WorkerLostError, match="its worker process died"):
+                    list(run_all(os._exit, [(4,)], executor))
+        finally:
+            for w in workers:
+                w.kill()
+                w.wait(10)
 
 def test_a_large_sweep_checks_each_axis_value_and_leaves_combinations_to_their_case(
         tmp_path, monkeypatch):
