@@ -327,7 +327,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     if not args.quiet:
         _summary(result, to_stderr=str(args.json) == "-")
     for line in write_outputs(result, args.ros, args.ros_yaml, ros_rate, args.quiet):
-        print(line, file=sys.stderr if line.startswith("robopath:") else sys.stdout)
+        print(line, file=sys.stderr if line[:9] == "robopath:" or args.json == "-" else sys.stdout)
     return _infeasible_exit(result)
 
 

@@ -92,6 +92,9 @@ class Trajectory:
             ValueError: a time outside ``[0, T]`` (without ``clamp``) or not finite.
         """
         tt = np.asarray(t, dtype=float)
+        if tt.ndim > 1:
+            raise ValueError(f"at_time: give a time or a 1-D array of times, got shape "
+                             f"{tt.shape}")
         if not np.all(np.isfinite(tt)):
             raise ValueError(f"at_time: times must be finite numbers [s], got {t!r}")
         T = self.duration
@@ -117,7 +120,8 @@ class Trajectory:
             dt: the sample period [s], > 0.
 
         Returns:
-            The samples (SI arrays; its files in the config's units).
+            The samples (SI arrays; its CSV and NPZ files in degrees for revolute joints, m
+            for prismatic ones, as ``plan --dt`` writes them).
 
         Raises:
             ConfigError: a bad ``dt``, or more than ``sampling.MAX_ROWS`` rows.

@@ -92,7 +92,7 @@ def test_a_ur5_robot_wrapper_plans_joint_waypoints_as_its_urdf_does(tmp_path):
     assert out.stderr.strip() == (
         f"robopath: error: {result}: robot.urdf: mem:ur5 is a model from memory "
         "(rp.plan(model=...)) that this process does not hold; a later command needs the URDF "
-        "file: plan with urdf= (the file) instead")
+        "file: plan with urdf= (the file) instead (a file of that name: write ./mem:ur5)")
     assert not (tmp_path / "a.html").exists()
 
 
@@ -108,3 +108,44 @@ def test_what_a_model_cannot_be_is_one_line():
         rp.plan(example1_without_urdf(), model=floating, tip="tool")
     with pytest.raises(TypeError, match="not both"):
         rp.plan(str(EXAMPLE1), model=pin.buildModelFromUrdf(str(URDF)), urdf=str(URDF))
+
+
+def test_a_tool_frame_added_in_code_is_kept_and_plannable():
+    """An OP frame added with addFrame on joint 2 (its parent frame the universe, as
+    pin.Frame(name, joint, placement, type) leaves it) is the tip: the same plan as the
+    URDF's own tool frame at the same place."""
+    model = pin.buildModelFromUrdf(str(URDF))
+    tool = model.frames[model.getFrameId("tool")]
+    jid = model.getJointId("joint2")
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, pin.neutral(model))
+    at = data.oMi[jid].actInv(data.oMf[model.getFrameId("tool")])   # tool in joint 2's frame
+    model.addFrame(pin.Frame("my_tool", jid, at, pin.FrameType.OP_FRAME))
+    assert tool.parentJoint != jid          # the URDF's tool hangs on joint 4 (locked at 0)
+    r = rp.plan(example1_without_urdf(), model=model, tip="my_tool", method="slsqp")
+    ref = rp.plan(str(EXAMPLE1), method="slsqp")
+    assert r.total_time == pytest.approx(ref.total_time, abs=1e-9)
+
+
+def test_models_a_urdf_cannot_say_are_refused_in_one_line():
+    model = pin.buildModelFromUrdf(str(URDF))
+    f = model.getFrameId("link1")
+    frame = model.frames[f]
+    frame.placement = pin.SE3(np.eye(3), np.array([0.1, 0.0, 0.0]))
+    model.frames[f] = frame
+    with pytest.raises(rp.RobopathError, match=r"model=: link 'link1' is not at its joint "
+                                               r"'joint1'"):
+        urdf_from_model(model)
+    bare = pin.Model()
+    bare.addJoint(0, pin.JointModelRZ(), pin.SE3.Identity(), "j1")
+    with pytest.raises(rp.RobopathError, match=r"model=: the model has no link frames"):
+        urdf_from_model(bare)
+    fid = bare.addJointFrame(1, 0)
+    bare.addBodyFrame("l1", 1, pin.SE3.Identity(), fid)
+    bare.addJoint(1, pin.JointModelRZ(), pin.SE3.Identity(), "j2")
+    with pytest.raises(rp.RobopathError, match=r"model=: joint 'j2' has no link frame"):
+        urdf_from_model(bare)
+    fid = bare.addJointFrame(2, bare.getFrameId("l1"))
+    bare.addBodyFrame("l2", 2, pin.SE3.Identity(), fid)
+    with pytest.raises(rp.RobopathError, match=r"model=: the model has no root link frame"):
+        urdf_from_model(bare)       # j1's parent is the universe itself, no link

@@ -155,6 +155,12 @@ def test_the_rosbag_holds_every_point_of_at_time(result, tmp_path, capsys):
 
 
 def test_ros_options_are_checked_before_the_plan(tmp_path, capsys, monkeypatch):
+    from robopath import planner
+
+    def no_plan(*args, **kwargs):
+        raise AssertionError("planned before the --ros options were checked")
+
+    monkeypatch.setattr(planner, "plan", no_plan)
     assert main(["plan", str(EXAMPLE1), "--ros-yaml", str(tmp_path / "t.yaml"),
                  "--ros-rate", "0"]) == 2
     assert "--ros-rate: expected a rate in (0, 10000] Hz, got '0'" in capsys.readouterr().err
@@ -167,7 +173,17 @@ def test_ros_options_are_checked_before_the_plan(tmp_path, capsys, monkeypatch):
     assert capsys.readouterr().err.strip() == (
         "robopath: error: --ros needs the 'ros' extra: .venv/bin/pip install 'robopath[ros]' "
         "(or: pip install rosbags)")
-    assert not (tmp_path / "bag").exists()
+    assert not (tmp_path / "bag").exists() and not (tmp_path / "t.yaml").exists()
+
+
+def test_json_on_stdout_stays_json_beside_the_ros_files(tmp_path, capsys):
+    import json
+
+    assert main(["plan", str(EXAMPLE1), "--optimizer", "slsqp", "--json", "-", "--ros-yaml",
+                 str(tmp_path / "t.yaml")]) == 0
+    out, err = capsys.readouterr()
+    assert json.loads(out)["feasible"] is True
+    assert str(tmp_path / "t.yaml") in err.splitlines()
 
 
 def test_an_infeasible_trajectory_is_never_exported(tmp_path, capsys):

@@ -5,7 +5,8 @@ accelerations; ``time_from_start`` [s, ns]) whatever the config's units:
 
 - a rosbag2 folder (``plan --ros DIR``, ``r.to_rosbag(DIR)``): sqlite3 storage, one message on
   :data:`TOPIC`, written by the pure-Python ``rosbags`` library (the ``ros`` extra; no ROS
-  install needed), bag metadata version :data:`BAG_VERSION`;
+  install needed), bag metadata version :data:`BAG_VERSION` (read back here with ``rosbags``;
+  older distributions' ``ros2 bag`` untested);
 - the message as the YAML that ``ros2 topic pub TOPIC trajectory_msgs/msg/JointTrajectory``
   takes (``plan --ros-yaml FILE``, ``r.to_ros_yaml()``).
 
@@ -37,7 +38,8 @@ TOPIC = "/robopath/joint_trajectory"
 RATE = 100.0
 #: The message type.
 MSGTYPE = "trajectory_msgs/msg/JointTrajectory"
-#: The rosbag2 metadata version written (rosbags writes 8 or 9; 8 is Humble's and Jazzy's).
+#: The rosbag2 metadata version written (rosbags writes only 8 or 9). Which distributions'
+#: ``ros2 bag`` read it is untested here (no ROS 2 installation at hand).
 BAG_VERSION = 8
 
 
@@ -134,6 +136,9 @@ def write_rosbag(result: Any, folder: str | Path, rate: float = RATE) -> Path:
         os.replace(bag, folder)       # the finished bag moved in whole
     except OSError as err:
         raise OutputError(f"cannot write {folder}: {err.strerror or err}", str(folder)) from None
+    except Exception as err:  # noqa: BLE001 - rosbags' own errors (WriterError...)
+        raise OutputError(f"cannot write {folder}: {type(err).__name__}: {err}",
+                          str(folder)) from None
     finally:
         shutil.rmtree(stage, ignore_errors=True)
     return folder

@@ -99,6 +99,8 @@ def urdf_from_model(model: "pin.Model") -> str:
     Raises:
         RobotModelError: a joint URDF cannot express, or a model without link frames.
     """
+    for j in range(1, model.njoints):      # what the joints are, before how they hang
+        _joint_kind(model.joints[j], model.names[j])
     frames = model.frames
     bodies = [f for f in range(len(frames)) if frames[f].type == pin.FrameType.BODY]
     if not bodies or model.njoints > 1 and not any(
@@ -111,6 +113,20 @@ def urdf_from_model(model: "pin.Model") -> str:
         up = frames[frames[f].parentFrame]
         if up.type == pin.FrameType.JOINT and frames[f].parentJoint > 0:
             child_of.setdefault(frames[f].parentJoint, f)
+    for j, f in child_of.items():
+        if not np.allclose(frames[f].placement.homogeneous, np.eye(4), atol=1e-12):
+            raise RobotModelError(f"model=: link {frames[f].name!r} is not at its joint "
+                                  f"{model.names[j]!r} (in a URDF a child link's frame is its "
+                                  "joint's): give urdf= (the file) instead", frames[f].name)
+    missing = [model.names[j] for j in range(1, model.njoints) if j not in child_of]
+    if missing:
+        raise RobotModelError(f"model=: joint {missing[0]!r} has no link frame (a model built "
+                              "by hand?): give urdf= (the file) instead", missing[0])
+    roots = [f for f in bodies if frames[f].parentJoint == 0 and frames[f].parentFrame == 0]
+    if not roots or any(frames[frames[child_of[j]].parentFrame].parentFrame == 0
+                        for j in child_of if model.parents[j] == 0):
+        raise RobotModelError("model=: the model has no root link frame (built by hand, not "
+                              "from a URDF?): give urdf= (the URDF file) instead", model.name)
     links, joints = [], []
     inertial_done: set[int] = set()
     for f in bodies:
@@ -156,14 +172,17 @@ def urdf_from_model(model: "pin.Model") -> str:
             joints.append(f"<joint name={quoteattr(up.name)} type=\"fixed\">"
                           f"<parent link={quoteattr(parent.name)}/>"
                           f"<child link={quoteattr(fr.name)}/>{_origin(origin)}</joint>")
-    # Operational frames (a tool point added in code): a fixed joint and an empty link each.
+    # Operational frames (a tool point added in code): a fixed joint from the link of their
+    # joint (whatever their parent frame) and an empty link each.
     for f in range(len(frames)):
         fr = frames[f]
         if fr.type != pin.FrameType.OP_FRAME:
             continue
-        parent = frames[fr.parentFrame]
-        if parent.type not in (pin.FrameType.BODY,):
-            continue
+        home = child_of.get(fr.parentJoint) if fr.parentJoint > 0 else \
+            (roots[0] if roots else None)
+        if home is None:
+            raise RobotModelError(f"model=: frame {fr.name!r} hangs on no link", fr.name)
+        parent = frames[home]
         links.append(f"<link name={quoteattr(fr.name)}/>")
         joints.append(f"<joint name={quoteattr(fr.name + '_robopath_fixed')} type=\"fixed\">"
                       f"<parent link={quoteattr(parent.name)}/><child link={quoteattr(fr.name)}/>"

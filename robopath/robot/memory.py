@@ -36,7 +36,9 @@ def register(model: Any) -> str:
 
     m = model_of(model)
     text = urdf_from_model(m)
-    base = f"{PREFIX}{m.name or 'robot'}"
+    # A name a path keeps as it is (robot.urdf is a Path: "a//b" would read back as "a/b").
+    clean = "".join(c if c.isalnum() or c in "-_." else "_" for c in (m.name or "robot"))
+    base = f"{PREFIX}{clean}"
     for name, known in _TEXTS.items():      # the same model again: the same name
         if known == text and (name == base or name.startswith(base + "#")):
             return name
@@ -59,4 +61,5 @@ def urdf_text(name: str, field: str = "robot.urdf") -> str:
     except KeyError:
         raise ConfigError(f"{field}: {name} is a model from memory (rp.plan(model=...)) that "
                           "this process does not hold; a later command needs the URDF file: "
-                          "plan with urdf= (the file) instead", str(name), field=field) from None
+                          "plan with urdf= (the file) instead (a file of that name: write "
+                          f"./{name})", str(name), field=field) from None
