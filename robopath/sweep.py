@@ -43,7 +43,7 @@ import re
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
@@ -79,6 +79,54 @@ class Axis:
     def label(self) -> str:
         """How messages name it: ``axis 1 (robot.payload)``."""
         return f"axis {self.index + 1} ({self.key})"
+
+    def unit(self, joint_units: Sequence[str] | None = None, joints_curve: bool = False
+             ) -> str | None:
+        """The unit of this axis's values in user units (None: a count or a name, no unit).
+
+        Args:
+            joint_units: the planned joints' ``"deg"`` or ``"m"`` (a case's result says);
+                None: revolute joints are assumed, and a prismatic one's would read "deg".
+            joints_curve: ``path.curve = "joints"`` (``path.points`` are joint values).
+        """
+        tokens = _tokens(self.key)
+        head = [t for t in tokens if isinstance(t, str)]
+        index = [t for t in tokens if isinstance(t, int)]
+        kinds = list(joint_units or [])
+
+        def joint(i: int | None) -> str:
+            return kinds[i] if i is not None and 0 <= i < len(kinds) else "deg"
+
+        section, name = head[0], (head[1] if len(head) > 1 else None)
+        fixed = {("robot", "payload"): "kg", ("robot", "gravity"): "m/s^2",
+                 ("robot", "tip_offset"): "m", ("path", "max_deviation"): "m",
+                 ("path", "orientation"): "deg", ("optimizer", "initial"): "s",
+                 ("optimizer", "step"): "s", ("optimizer", "tolerance"): "s",
+                 ("optimizer", "goal"): "s", ("optimizer", "time_limit"): "s",
+                 ("optimizer", "feasibility_time_limit"): "s"}
+        if (section, name) in fixed:
+            return fixed[(section, name)]
+        if section == "path" and name == "points":
+            return joint(index[1] if len(index) > 1 else None) if joints_curve else "m"
+        if section == "obstacles" and len(head) > 1:
+            return {"position": "m", "size": "m", "rpy": "deg"}.get(head[-1])
+        if section == "robot" and name == "locked":
+            return None      # a joint's kind is the URDF's (deg or m)
+        if section == "limits" and name is not None:
+            from .constraints import families
+
+            fam = next((f for f in families() if f.name == name), None)
+            if fam is None:
+                return None
+            return fam.unit(joint(index[0] if index else None)) if fam.per_joint else \
+                fam.unit("deg")
+        return None
+
+    def axis_label(self, joint_units: Sequence[str] | None = None,
+                   joints_curve: bool = False) -> str:
+        """``robot.payload [kg]`` (the key alone where there is no unit)."""
+        unit = self.unit(joint_units, joints_curve)
+        return self.key if not unit else f"{self.key} [{unit}]"
 
     def covers(self, field: str | None) -> bool:
         """Whether an error's ``field`` is this axis's key, inside it or above it."""

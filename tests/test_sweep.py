@@ -980,3 +980,32 @@ def test_a_lost_dask_scheduler_is_told_and_the_finished_rows_kept(study, tmp_pat
     assert stopped - killed[0] < 10.0
     _, rows = read_csv(out / "sweep.csv")
     assert len(rows) == finished
+
+
+def test_axes_carry_their_units_in_the_plots(study, local_run, monkeypatch, tmp_path):
+    """The heatmap's axes: robot.payload [kg], limits.torque[1][1] [N m]; a velocity limit of
+    a prismatic joint reads m/s, a control point m or (joint paths) the joint's unit."""
+    from robopath.output import sweep_plots
+    from robopath.sweep import Axis
+
+    sweep = load_sweep(study["file"])
+    rows_by_id = case_rows(local_run["out"])
+    rows = [rows_by_id[c.id] for c in sweep.cases]
+    seen = []
+    monkeypatch.setattr(sweep_plots, "save_png", lambda fig, path, dpi: seen.append(
+        (path.name, fig.axes[0].get_xlabel(), fig.axes[0].get_ylabel())) or path)
+    sweep_plots.plot_sweep(sweep, rows, local_run["out"])
+    assert ("sweep.png", "robot.payload [kg]", "limits.torque[1][1] [N m]") in seen, seen
+    assert Axis("limits.velocity[1][0]", (1.0,), 0).axis_label(["deg", "m"]) == \
+        "limits.velocity[1][0] [m/s]"
+    assert Axis("limits.jerk[0][1]", (1.0,), 0).axis_label(["deg", "m"]) == \
+        "limits.jerk[0][1] [deg/s^3]"
+    assert Axis("path.points[2][1]", (1.0,), 0).axis_label() == "path.points[2][1] [m]"
+    assert Axis("path.points[2][1]", (1.0,), 0).axis_label(["deg", "m"], True) == \
+        "path.points[2][1] [m]"
+    assert Axis("path.points[2][0]", (1.0,), 0).axis_label(["deg", "m"], True) == \
+        "path.points[2][0] [deg]"
+    assert Axis("path.samples", (9,), 0).axis_label() == "path.samples"
+    assert Axis("obstacles[0].rpy[2]", (1.0,), 0).axis_label() == "obstacles[0].rpy[2] [deg]"
+    assert Axis("limits.tip_acceleration", (1.0,), 0).axis_label() == \
+        "limits.tip_acceleration [m/s^2]"

@@ -47,10 +47,33 @@ def _numeric(values: Sequence[Any]) -> bool:
     return all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values)
 
 
+def _joint_units(rows: Sequence[dict[str, Any] | None], out: Path) -> list[str] | None:
+    """The planned joints' units ("deg"/"m") from the first case's result file (None: none)."""
+    import json
+
+    for r in rows:
+        name = (r or {}).get("result")
+        if not isinstance(name, str):
+            continue
+        try:
+            units = json.loads((out / name).read_text(encoding="utf-8")).get("joint_units")
+        except (OSError, ValueError, AttributeError):
+            continue
+        if isinstance(units, list) and all(u in ("deg", "m") for u in units):
+            return units
+    return None
+
+
 def plot_sweep(sweep: SweepDesign, rows: Sequence[dict[str, Any] | None], out: Path) -> list[Path]:
     """Write the sweep's figures (module docstring); returns the paths written."""
     out = Path(out)
     written: list[Path] = []
+    units = _joint_units(rows, out)
+    joints_curve = bool(sweep.cases) and (sweep.cases[0].data.get("path") or {}).get(
+        "curve") == "joints"
+
+    def label(axis: Any) -> str:      # robot.payload [kg]
+        return axis.axis_label(units, joints_curve)
     T = np.array([np.nan if r is None or r.get("total_time") is None else r["total_time"]
                   for r in rows], dtype=float)
     ok = np.array([bool(r and r.get("feasible")) for r in rows])
@@ -70,7 +93,7 @@ def plot_sweep(sweep: SweepDesign, rows: Sequence[dict[str, Any] | None], out: P
         if failed.any():
             ax.plot(x[failed], np.full(failed.sum(), np.nanmin(T) if np.isfinite(T).any() else 0),
                     "|", color="0.3", ms=14, label="failed (see sweep.csv)")
-        ax.set_xlabel(axes[0].key)
+        ax.set_xlabel(label(axes[0]))
         ax.set_ylabel("T [s]")
         ax.grid(True, alpha=0.35)
         ax.legend()
@@ -93,8 +116,8 @@ def plot_sweep(sweep: SweepDesign, rows: Sequence[dict[str, Any] | None], out: P
                         color="white" if good[i, j] else "black")
         ax.set_xticks(range(len(a.values)), [_fmt(v) for v in a.values], rotation=30)
         ax.set_yticks(range(len(b.values)), [_fmt(v) for v in b.values])
-        ax.set_xlabel(a.key)
-        ax.set_ylabel(b.key)
+        ax.set_xlabel(label(a))
+        ax.set_ylabel(label(b))
         fig.colorbar(im, ax=ax, label="T [s] (feasible cases; hatched: infeasible or failed)")
         ax.set_title(title)
         written.append(save_png(fig, out / "sweep.png", _DPI))
