@@ -82,45 +82,10 @@ class Axis:
 
     def unit(self, joint_units: Sequence[str] | None = None, joints_curve: bool = False
              ) -> str | None:
-        """The unit of this axis's values in user units (None: a count or a name, no unit).
+        """The unit of this axis's values (:func:`robopath.config_units.key_unit`)."""
+        from .config_units import key_unit
 
-        Args:
-            joint_units: the planned joints' ``"deg"`` or ``"m"`` (a case's result says);
-                None: revolute joints are assumed, and a prismatic one's would read "deg".
-            joints_curve: ``path.curve = "joints"`` (``path.points`` are joint values).
-        """
-        tokens = _tokens(self.key)
-        head = [t for t in tokens if isinstance(t, str)]
-        index = [t for t in tokens if isinstance(t, int)]
-        kinds = list(joint_units or [])
-
-        def joint(i: int | None) -> str:
-            return kinds[i] if i is not None and 0 <= i < len(kinds) else "deg"
-
-        section, name = head[0], (head[1] if len(head) > 1 else None)
-        fixed = {("robot", "payload"): "kg", ("robot", "gravity"): "m/s^2",
-                 ("robot", "tip_offset"): "m", ("path", "max_deviation"): "m",
-                 ("path", "orientation"): "deg", ("optimizer", "initial"): "s",
-                 ("optimizer", "step"): "s", ("optimizer", "tolerance"): "s",
-                 ("optimizer", "goal"): "s", ("optimizer", "time_limit"): "s",
-                 ("optimizer", "feasibility_time_limit"): "s"}
-        if (section, name) in fixed:
-            return fixed[(section, name)]
-        if section == "path" and name == "points":
-            return joint(index[1] if len(index) > 1 else None) if joints_curve else "m"
-        if section == "obstacles" and len(head) > 1:
-            return {"position": "m", "size": "m", "rpy": "deg"}.get(head[-1])
-        if section == "robot" and name == "locked":
-            return None      # a joint's kind is the URDF's (deg or m)
-        if section == "limits" and name is not None:
-            from .constraints import families
-
-            fam = next((f for f in families() if f.name == name), None)
-            if fam is None:
-                return None
-            return fam.unit(joint(index[0] if index else None)) if fam.per_joint else \
-                fam.unit("deg")
-        return None
+        return key_unit(self.key, joint_units, joints_curve)
 
     def axis_label(self, joint_units: Sequence[str] | None = None,
                    joints_curve: bool = False) -> str:
