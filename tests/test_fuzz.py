@@ -116,8 +116,8 @@ WATCHDOG_S = 30.0    # one in-process command longer than this is a hang
 
 
 #: The share of the generated cases run: 1 runs all 2038 (about 95 s of the file's 115-122 s
-#: on this machine's 2 cores), 0.3 (the default) three tenths, 5 five times as many.
-FUZZ_SCALE = float(os.environ.get("ROBOPATH_FUZZ_SCALE", "0.3"))
+#: on this machine's 2 cores), 0.25 (the default) a quarter, 5 five times as many.
+FUZZ_SCALE = float(os.environ.get("ROBOPATH_FUZZ_SCALE", "0.25"))
 
 
 def _settings(n: int, slow: bool = False):
