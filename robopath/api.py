@@ -221,7 +221,8 @@ def problem(source: Any = None, /, **keys: Any) -> Problem:
     Args:
         source: a config file, a config dict (as the TOML), a :class:`~robopath.config.Config`,
             or a result of :func:`plan`/:func:`check` (its problem); None: the keywords alone.
-        **keys: the config keys of :func:`plan`, in user units.
+        **keys: the config keys of :func:`plan`, in user units (``model=``, a
+            ``pinocchio.Model`` or ``RobotWrapper``, included).
 
     Returns:
         The problem; ``rp.plan(problem)`` optimises it.
@@ -362,7 +363,8 @@ def check(source: Any, intervals: float | Sequence[float] | None = None, /,
             own), a config file, a config dict, a Config or a Problem.
         intervals: the knot intervals [s]: one value for all, or one per interval (required
             unless ``source`` is a result).
-        **keys: config keys as for :func:`plan` (user units), applied to a file or dict source.
+        **keys: config keys as for :func:`plan` (user units; ``model=`` included), applied to
+            a file or dict source.
 
     Returns:
         The result; ``feasible`` says whether every limit holds (the independent re-check, no
