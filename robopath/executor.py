@@ -232,11 +232,9 @@ class DaskExecutor(Executor):
         #: local cluster's workers are its children, restarted by their nannies).
         self.watching = watching
         self._inner = client.get_executor(pure=False)
-        self._known: set[str] = set()
+        self._known: set[str] = (self._workers() or set()) if watching else set()
         self._since_ok = time.monotonic()      # last time the cluster had a worker
         self._last_poll = -math.inf
-        if watching:
-            self._workers()
 
     def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any):  # noqa: D102
         return self._inner.submit(fn, *args, **kwargs)
@@ -252,9 +250,7 @@ class DaskExecutor(Executor):
                                     callback_timeout=min(self.wait_s, 2.0))
         except Exception:  # noqa: BLE001 - a lost scheduler: a timeout or a closed comm
             return None
-        workers = set((info or {}).get("workers", {}))
-        self._known |= workers
-        return workers
+        return set((info or {}).get("workers", {}))
 
     def watch(self) -> None:
         """Look at the cluster (at most every :data:`WATCH_INTERVAL` seconds).
@@ -266,11 +262,12 @@ class DaskExecutor(Executor):
         if now - self._last_poll < WATCH_INTERVAL:
             return
         self._last_poll = now
-        before = set(self._known)
         workers = self._workers()
-        gone = sorted(before - workers) if workers is not None else []
+        if workers is None:
+            gone = []
+        else:
+            gone, self._known = sorted(self._known - workers), workers
         if gone:
-            self._known = set(workers)
             rest = (f"its cases run again on the {len(workers)} other"
                     f"{'s' if len(workers) > 1 else ''}" if workers else
                     f"no worker is left (the run stops after {self.wait_s:g} s without one)")

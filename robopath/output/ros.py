@@ -43,6 +43,39 @@ MSGTYPE = "trajectory_msgs/msg/JointTrajectory"
 BAG_VERSION = 8
 
 
+_NEEDS_EXTRA = ("--ros needs the 'ros' extra: .venv/bin/pip install 'robopath[ros]' "
+                "(or: pip install rosbags)")
+
+
+def _rate(rate: Any) -> float:
+    """``rate`` as a number in (0, 10000] [Hz].
+
+    Raises:
+        ConfigError: (field ``--ros-rate``) anything else, shown as given.
+    """
+    try:
+        value = float(rate)
+    except (TypeError, ValueError):
+        value = math.nan
+    if not (math.isfinite(value) and 0 < value <= 1e4):
+        raise ConfigError(f"--ros-rate: expected a rate in (0, 10000] Hz, got {rate!r}", rate,
+                          field="--ros-rate")
+    return value
+
+
+def _new_bag(folder: str | Path, label: str = "") -> Path:
+    """The bag's folder, which must not exist yet.
+
+    Raises:
+        OutputError: it exists (``label`` leads the message: ``"--ros: "``).
+    """
+    folder = Path(folder)
+    if folder.exists() or folder.is_symlink():
+        raise OutputError(f"{label}{folder} exists; a rosbag2 folder is written new (remove it, "
+                          "or name another)", str(folder))
+    return folder
+
+
 def points(result: Any, rate: float = RATE) -> tuple[np.ndarray, np.ndarray, np.ndarray,
                                                       np.ndarray]:
     """The message's points: times (the knots and ``k / rate``, merged) and the states there.
@@ -59,13 +92,7 @@ def points(result: Any, rate: float = RATE) -> tuple[np.ndarray, np.ndarray, np.
     """
     from ..sampling import MAX_ROWS, sample_times
 
-    try:
-        rate = float(rate)
-    except (TypeError, ValueError):
-        rate = math.nan
-    if not (math.isfinite(rate) and 0 < rate <= 1e4):
-        raise ConfigError(f"--ros-rate: expected a rate in (0, 10000] Hz, got {rate!r}", rate,
-                          field="--ros-rate")
+    rate = _rate(rate)
     traj = result.trajectory
     knots = np.asarray(result.evaluation.spline.times, dtype=float)
     grid = sample_times(traj.duration, 1.0 / rate, field="--ros-rate", max_rows=MAX_ROWS)
@@ -103,12 +130,8 @@ def write_rosbag(result: Any, folder: str | Path, rate: float = RATE) -> Path:
         from rosbags.rosbag2 import StoragePlugin, Writer
         from rosbags.typesys import Stores, get_typestore
     except ImportError:
-        raise ConfigError("--ros needs the 'ros' extra: .venv/bin/pip install 'robopath[ros]' "
-                          "(or: pip install rosbags)", "rosbags", field="--ros") from None
-    folder = Path(folder)
-    if folder.exists() or folder.is_symlink():
-        raise OutputError(f"{folder}: exists; a rosbag2 folder is written new (remove it, or "
-                          "name another)", str(folder))
+        raise ConfigError(_NEEDS_EXTRA, "rosbags", field="--ros") from None
+    folder = _new_bag(folder)
     t, q, v, a = points(result, rate)
     store = get_typestore(Stores.ROS2_FOXY)
     msg_t = store.types[MSGTYPE]
@@ -158,30 +181,16 @@ def check_targets(bag: str | Path | None, yaml_file: str | Path | None,
     """
     from .atomic import check_writable
 
-    if rate is None:
-        value = RATE
-    else:
-        try:
-            value = float(rate)
-        except ValueError:
-            value = math.nan
-        if not (math.isfinite(value) and 0 < value <= 1e4):
-            raise ConfigError(f"--ros-rate: expected a rate in (0, 10000] Hz, got {rate!r}",
-                              rate, field="--ros-rate")
-        if bag is None and yaml_file is None:
-            raise ConfigError("--ros-rate: needs --ros DIR or --ros-yaml FILE", rate,
-                              field="--ros-rate")
+    value = RATE if rate is None else _rate(rate)
+    if rate is not None and bag is None and yaml_file is None:
+        raise ConfigError("--ros-rate: needs --ros DIR or --ros-yaml FILE", rate,
+                          field="--ros-rate")
     if bag is not None:
         import importlib.util
 
         if importlib.util.find_spec("rosbags") is None:
-            raise ConfigError("--ros needs the 'ros' extra: .venv/bin/pip install "
-                              "'robopath[ros]' (or: pip install rosbags)", "rosbags",
-                              field="--ros")
-        bag = Path(bag)
-        if bag.exists() or bag.is_symlink():
-            raise OutputError(f"--ros: {bag} exists; a rosbag2 folder is written new (remove "
-                              "it, or name another)", str(bag))
+            raise ConfigError(_NEEDS_EXTRA, "rosbags", field="--ros")
+        bag = _new_bag(bag, "--ros: ")
         check_writable(bag.parent, None, ())
     if yaml_file is not None:
         check_writable(None, Path(yaml_file), ())
