@@ -5,7 +5,8 @@ Manipulators*, Oregon State University, 1989) on Pinocchio, NumPy and SciPy.
 
 The Python API, ``import robopath as rp``. Every value is given in the config's user units,
 exactly as a TOML config gives it (m, deg, s, N m, kg, deg/s, deg/s^2, deg/s^3, m/s^2; m and N
-for prismatic joints); SI is used only inside::
+for prismatic joints), or in SI with ``unit_system="si"`` (rad, rad/s, ...); SI is used
+inside::
 
     r = rp.plan("configs/example1_bezier.toml")              # a config file
     r = rp.plan(urdf="urdf/scara.urdf", curve="bezier", samples=9,
@@ -26,7 +27,8 @@ Entry points:
                                        the live viewer; ``inline=True``: for a notebook cell)
     sweep(sweep_file_or_dict, out_dir) a design study over config keys -> SweepReport
     compare(config)                    the same path by TOPP-RA (no jerk limit) beside ours
-    sample(result, dt)                 the trajectory at a fixed rate (t, q, v, a) for a controller
+    sample_every(result, dt)           the trajectory at a fixed rate (t, q, v, a) for a controller
+                                       (``sample``: its deprecated old name)
     Config, Problem, PlanResult        the config (user units), the problem (SI), the result
     RobopathError, InputError, ConfigError, ...   the exceptions (bad input: InputError)
 
@@ -68,11 +70,12 @@ from .exceptions import (  # noqa: F401
 #: The entry points loaded on first use: name -> the submodule that defines it.
 _LAZY = {"plan": "api", "check": "api", "problem": "api", "plot": "api", "animate": "api",
          "load_config": "config", "config_from_dict": "config", "Config": "config",
-         "Problem": "planner", "PlanResult": "results", "sample": "sampling"}
+         "Problem": "planner", "PlanResult": "results", "sample": "sampling",
+         "sample_every": "sampling"}
 
 __all__ = [
     "plan", "check", "problem", "load_config", "config_from_dict", "plot", "animate", "sweep",
-    "compare", "sample", "Config", "Problem", "PlanResult",
+    "compare", "sample_every", "sample", "Config", "Problem", "PlanResult",
     "RobopathError", "RobopathWarning", "InputError", "ConfigError", "CurveError", "URDFError",
     "RobotModelError", "JointNameError", "FrameNameError", "NotPlanarError", "KinematicsError",
     "UnreachableKnotError", "SingularKnotError", "ElbowError", "OptimizerError", "OutputError",

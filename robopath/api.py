@@ -46,8 +46,8 @@ _OPTIMIZER_KEYS = frozenset(OPTION_NAMES)
 #: Every keyword argument that :func:`plan`, :func:`check` and :func:`problem` take
 #: (``hj_acceleration``: ``optimizer.acceleration``, Hooke-Jeeves' pattern acceleration
 #: factor; ``acceleration=`` is its deprecated old name).
-KEYWORDS: frozenset[str] = frozenset(_SECTION_OF) | {"title", "limits", "obstacles",
-                                                     "hj_acceleration", "model"}
+KEYWORDS: frozenset[str] = frozenset(_SECTION_OF) | {"title", "unit_system", "limits",
+                                                     "obstacles", "hj_acceleration", "model"}
 #: Keywords that take one number, and the limit family a dict or list given there suggests.
 _NUMBER_KEYS = {"acceleration": "acceleration", "step": None, "tolerance": None, "goal": None,
                 "max_evaluations": None, "time_limit": None, "feasibility_time_limit": None,
@@ -131,7 +131,7 @@ def _merge(data: dict[str, Any], keys: Mapping[str, Any]) -> dict[str, Any]:
     data = copy.deepcopy(data)
     for key, value in keys.items():
         value = _plain(value)
-        if key in ("title", "obstacles"):
+        if key in ("title", "unit_system", "obstacles"):
             data[key] = value
         elif key == "limits":
             table = data.get("limits")
@@ -242,7 +242,7 @@ def problem(source: Any = None, /, **keys: Any) -> Problem:
 
 
 def plan(source: Any = None, /, *,
-         title: str | None = None,
+         title: str | None = None, unit_system: str | None = None,
          urdf: str | Path | None = None, scara_dat: str | Path | None = None,
          joints: Sequence[str] | None = None, tip: str | None = None,
          tip_offset: Sequence[float] | None = None, locked: Mapping[str, float] | None = None,
@@ -276,6 +276,11 @@ def plan(source: Any = None, /, *,
             a result of :func:`plan` (planned again); None: the keywords alone. A Config, a
             Problem or a result takes only the optimizer's keywords.
         title: a name for reports.
+        unit_system: ``"deg"`` (the default: the thesis's units) or ``"si"``: every angular
+            value given here and reported (limits and joint values of revolute joints in rad,
+            rad/s, ...; orientations and obstacles' ``rpy`` in rad), the summary, the CSV and
+            :meth:`~robopath.results.PlanResult.sample_spans`; the result JSON keeps its named
+            units and records ``"unit_system"``.
         urdf: the arm's URDF file (relative paths: to the config file, else to the current
             folder).
         scara_dat: the thesis's SCARA.DAT file instead of a URDF.

@@ -306,9 +306,9 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         raise
     sampled = None
     if dt is not None:  # before any file is written: too many rows is bad input (exit 2)
-        from .sampling import sample
+        from .sampling import sample_every
 
-        sampled = sample(result, dt, field="--dt")
+        sampled = sample_every(result, dt, field="--dt")
     try:   # --out complete or untouched (output.files.staged_folder); --json last
         write_result_files(result, out, problem.robot, json_file, plots=args.figures != "none",
                            figures={"overview"} if args.figures == "overview" else None,

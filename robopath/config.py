@@ -1,9 +1,12 @@
 """Config files (TOML): reading and validating the contract's keys, in user units.
 
 The user-facing units are the thesis's (SCARA.DAT): metres, degrees, seconds, newton-metres,
-kilograms, deg/s, deg/s^2, deg/s^3, m/s^2. :func:`load_config` checks every key, type and shape
+kilograms, deg/s, deg/s^2, deg/s^3, m/s^2; or, with the top-level ``unit_system = "si"``, SI:
+radians, rad/s, rad/s^2, rad/s^3 for revolute joints and for every angle (orientations,
+obstacles' ``rpy``), the rest unchanged. :func:`load_config` checks every key, type and shape
 and raises one :class:`~robopath.exceptions.ConfigError` naming the file and field; the values stay
-in user units in :class:`Config` and are converted to SI by the planner.
+as written, in the config's unit system (:attr:`Config.unit_system`), in :class:`Config` and are
+converted to SI by the planner.
 
 Paths inside a config are relative to the config file.
 """
@@ -24,6 +27,7 @@ from .constraints.family import ByFamily, families as _families
 from .optimize import METHODS
 from .optimize.settings import OPTION_NAMES, Settings
 from .robot import erd, memory
+from .units import UNIT_SYSTEMS
 
 __all__ = ["Config", "RobotConfig", "PathConfig", "LimitsConfig", "OptimizerConfig",
            "EvaluationConfig", "load_config", "config_from_dict", "config_keys",
@@ -42,7 +46,8 @@ ELBOWS = ("auto", "positive", "negative")
 JOINT_LIMITS = tuple(f.name for f in _families() if f.limit_kind == "pairs")
 
 _KEYS: dict[str, set[str]] = {
-    "": {"title", "robot", "path", "limits", "optimizer", "evaluation", "obstacles"},
+    "": {"title", "unit_system", "robot", "path", "limits", "optimizer", "evaluation",
+         "obstacles"},
     "obstacles": {"shape", "size", "position", "rpy", "name"},
     "robot": {"urdf", "scara_dat", "joints", "tip", "tip_offset", "locked", "payload", "elbow",
               "plane", "gravity"},
@@ -226,6 +231,10 @@ class Config:
     Attributes:
         source: the config file (None when built from a dict).
         title: a name for reports.
+        unit_system: ``"deg"`` (the thesis's units) or ``"si"``: the units of every angular
+            value in the config (joint values and limits of revolute joints, orientations,
+            obstacles' ``rpy``) and of the result's tables, CSV, plots and arrays
+            (:data:`robopath.units.UNIT_SYSTEMS`).
         robot: ``[robot]``.
         path: ``[path]``.
         limits: ``[limits]``.
@@ -241,6 +250,12 @@ class Config:
     optimizer: OptimizerConfig
     evaluation: EvaluationConfig
     obstacles: list[dict[str, Any]] = field(default_factory=list)
+    unit_system: str = "deg"
+
+    @property
+    def system(self) -> str:
+        """The :mod:`robopath.units` system of the config's values (``"user"`` or ``"si"``)."""
+        return "si" if self.unit_system == "si" else "user"
 
     def with_overrides(self, **changes: Any) -> "Config":
         """A copy with some fields of the sections replaced: ``with_overrides(curve="bspline")``."""
@@ -260,8 +275,11 @@ class Config:
 class ConfigReader:
     """Validation helpers that name the file and field in every message."""
 
-    def __init__(self, file: Path | None) -> None:
+    def __init__(self, file: Path | None, angle: str = "deg") -> None:
         self.file = file
+        #: The unit of angles in its messages: ``"deg"``, or ``"rad"`` under
+        #: ``unit_system = "si"``.
+        self.angle = angle
 
     def fail(self, field_name: str, message: str, value: Any = None) -> ConfigError:
         where = f"{self.file}: " if self.file else ""
@@ -323,7 +341,8 @@ class ConfigReader:
             raise self.fail(name, f"cannot resolve {value!r} ({err})", value) from None
 
     def points(self, name: str, value: Any, joints: bool = False) -> list[list[float]]:
-        what = "joint knots, one row per knot [deg or m]" if joints else "[x, y] points [m]"
+        what = f"joint knots, one row per knot [{self.angle} or m]" if joints else \
+            "[x, y] points [m]"
         if not isinstance(value, list) or not value:
             raise self.fail(name, f"expected a list of {what}, got {value!r}", value)
         if len(value) > MAX_POINTS:
@@ -333,7 +352,7 @@ class ConfigReader:
         for i, p in enumerate(value):
             if joints:
                 if not isinstance(p, list) or not p:
-                    raise self.fail(f"{name}[{i}]", f"expected a row of joint values [deg or m], "
+                    raise self.fail(f"{name}[{i}]", f"expected a row of joint values [{self.angle} or m], "
                                     f"got {p!r}", p)
                 if width is not None and len(p) != width:
                     raise self.fail(f"{name}[{i}]", f"{len(p)} joint values, but knot 1 has "
@@ -398,6 +417,9 @@ def config_from_dict(data: dict[str, Any], source: str | Path | None = None) -> 
     title = rd.string("title", title)
     if len(title) > MAX_TITLE:
         raise rd.fail("title", f"{len(title)} characters (at most {MAX_TITLE})", title[:40])
+    unit_system = rd.string("unit_system", data["unit_system"], UNIT_SYSTEMS) \
+        if "unit_system" in data else "deg"
+    rd.angle = "rad" if unit_system == "si" else "deg"
 
     rt = _table(rd, data, "robot")
     robot = RobotConfig()
@@ -522,7 +544,7 @@ def config_from_dict(data: dict[str, Any], source: str | Path | None = None) -> 
             raise rd.fail("evaluation.recheck_samples_per_span", "at most 4000",
                           ev.recheck_samples_per_span)
     obstacles = parse_obstacles(rd, data.get("obstacles", []))
-    return Config(file, title, robot, path, limits, opt, ev, obstacles)
+    return Config(file, title, robot, path, limits, opt, ev, obstacles, unit_system)
 
 
 def validate_obstacles(value: Any, file: str | Path | None = None) -> list[dict[str, Any]]:
@@ -575,7 +597,8 @@ def parse_obstacles(rd: ConfigReader, value: Any) -> list[dict[str, Any]]:
         pos = [rd.number(f"{key}.position[{j}]", v) for j, v in enumerate(pos)]
         rpy = ob.get("rpy", [0.0, 0.0, 0.0])
         if not isinstance(rpy, list) or len(rpy) != 3:
-            raise rd.fail(f"{key}.rpy", f"expected [roll, pitch, yaw] [deg], got {rpy!r}", rpy)
+            raise rd.fail(f"{key}.rpy", f"expected [roll, pitch, yaw] [{rd.angle}], got {rpy!r}",
+                          rpy)
         rpy = [rd.number(f"{key}.rpy[{j}]", v) for j, v in enumerate(rpy)]
         name = rd.string(f"{key}.name", ob["name"]) if "name" in ob else None
         if name is not None:

@@ -23,17 +23,26 @@ _FIXED = {("robot", "payload"): "kg", ("robot", "gravity"): "m/s^2",
 
 
 def key_unit(key: str, joint_units: Sequence[str] | None = None,
-             joints_curve: bool = False) -> str | None:
+             joints_curve: bool = False, unit_system: str = "deg") -> str | None:
     """The user unit of ``key``'s value, or None (a count, a name, a choice).
 
     Args:
         key: a config key with indices (``limits.velocity[0][1]``, ``obstacles[0].rpy[2]``).
         joint_units: the planned joints' ``"deg"`` or ``"m"``; None: revolute joints assumed.
         joints_curve: ``path.curve = "joints"`` (``path.points`` are joint values).
+        unit_system: the config's ``"deg"`` or ``"si"`` (angles in rad, rad/s, ...).
 
     Returns:
         The unit (``"kg"``, ``"deg/s"``...), or None where the value has none.
     """
+    unit = _unit(key, joint_units, joints_curve)
+    if unit is None or unit_system != "si":
+        return unit
+    return "rad" + unit[3:] if unit.startswith("deg") else unit
+
+
+def _unit(key: str, joint_units: Sequence[str] | None, joints_curve: bool) -> str | None:
+    """:func:`key_unit` in the thesis's units."""
     head = [m.group(1) for m in _PART.finditer(key) if m.group(1)]
     index = [int(m.group(2)) for m in _PART.finditer(key) if m.group(2)]
     kinds = list(joint_units or [])

@@ -61,7 +61,9 @@ def _child_environment(**extra: str) -> Iterator[None]:
 @contextlib.contextmanager
 def _quiet_dask_logs() -> Iterator[None]:
     """distributed's log lines (workers cancelled, closing) kept off the terminal here; the
-    workers get the same through ``DASK_LOGGING__DISTRIBUTED``."""
+    workers get the same through ``DASK_LOGGING__DISTRIBUTED`` (``critical``: a worker whose
+    heartbeat finds the scheduler gone while robopath stops logs that at ERROR level, a
+    traceback per worker; a case's own error comes back through its future)."""
     import logging
 
     logger = logging.getLogger("distributed")
@@ -342,7 +344,7 @@ def _forkserver_ignoring_ctrl_c() -> None:
 
     if threading.current_thread() is not threading.main_thread():
         return
-    with _child_environment(DASK_LOGGING__DISTRIBUTED="error"):
+    with _child_environment(DASK_LOGGING__DISTRIBUTED="critical"):
         previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
         # SIGTERM too: a service manager stops a process tree by signalling the whole group,
         # and nannies whose workers die of it restart them; robopath stops them itself.
@@ -382,7 +384,7 @@ def _start_local_cluster(local_cluster: Callable[..., Any], n: int) -> Any:
 
     def start() -> None:
         try:
-            with _child_environment(DASK_LOGGING__DISTRIBUTED="error"), \
+            with _child_environment(DASK_LOGGING__DISTRIBUTED="critical"), \
                     dask.config.set({"distributed.worker.multiprocessing-method": "forkserver"}):
                 cluster = local_cluster(n_workers=n, threads_per_worker=1, processes=True,
                                         host="127.0.0.1", dashboard_address=None)

@@ -29,7 +29,6 @@ with ``path.max_deviation``, for :func:`plan_within_deviation`, to which it hand
 from __future__ import annotations
 
 import dataclasses
-import math
 import time
 from typing import Callable
 
@@ -45,6 +44,7 @@ from .optimize.size import check_size
 from .problems import Problem
 from .results import PlanResult
 from .spline import JointSpline
+from .units import angle_to_rad
 
 __all__ = ["INITIAL_KNOTS", "MAX_KNOTS", "MAX_ROUNDS", "plan_within_deviation",
            "span_deviation", "orientation_knots"]
@@ -221,7 +221,9 @@ def plan_within_deviation(problem: Problem, settings: Settings,
     if result.path_deviation is not None and result.path_deviation.orientation_max is not None:
         result.notes.append(
             "path.max_deviation bounds the tip's position only: its orientation strays up to "
-            f"{np.degrees(result.path_deviation.orientation_max):.3g} deg from the planned one")
+            + (f"{result.path_deviation.orientation_max:.3g} rad" if config.system == "si" else
+               f"{np.degrees(result.path_deviation.orientation_max):.3g} deg")
+            + " from the planned one")
     return result
 
 
@@ -272,7 +274,8 @@ def orientation_knots(config: Config, curve: CurvePath, knots_param: np.ndarray 
                               field="path.orientation")
         return np.unwrap(np.arctan2(d[:, 1], d[:, 0]))
     if isinstance(o, list):
-        angles = np.unwrap(np.radians(np.asarray(o, dtype=float)))
+        angles = np.asarray(o, dtype=float)
+        angles = np.unwrap(angles if config.system == "si" else np.radians(angles))
         if curve.fixed_knots:
             return angles
         # Blended by the curve's own basis: the angle rides along as a third coordinate,
@@ -285,4 +288,4 @@ def orientation_knots(config: Config, curve: CurvePath, knots_param: np.ndarray 
         drift = float(np.max(np.abs(values[:, :2] - np.asarray(curve(knots_param))[:, :2])))
         assert drift < 1e-9, drift  # the angle did not move the path
         return values[:, 2] / eps
-    return np.full(n_knots, math.radians(float(o)))
+    return np.full(n_knots, angle_to_rad(float(o), config.system))

@@ -13,7 +13,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-__all__ = ["SHAPES", "SIZE_TEXT", "rpy_matrix", "surface_points", "label"]
+__all__ = ["SHAPES", "SIZE_TEXT", "rpy_matrix", "surface_points", "label", "in_degrees"]
 
 #: Obstacle shapes and the number of values in their ``size``.
 SHAPES = {"box": 3, "sphere": 1, "cylinder": 2, "capsule": 2}
@@ -65,6 +65,22 @@ def surface_points(obstacle: dict[str, Any], n: int = 24) -> np.ndarray:
             local = np.vstack(caps)
     rot = rpy_matrix([math.radians(float(v)) for v in obstacle.get("rpy") or (0, 0, 0)])
     return local @ rot.T + np.asarray(obstacle["position"], dtype=float)
+
+
+def in_degrees(obstacles: Sequence[dict[str, Any]], system: str = "user"
+               ) -> list[dict[str, Any]]:
+    """The obstacles with ``rpy`` in degrees, as everything past the config takes them (the
+    collision model, the result JSON, the drawings).
+
+    Args:
+        obstacles: validated obstacle dicts, ``rpy`` in ``system``'s angle unit.
+        system: ``"si"`` (``unit_system = "si"``: ``rpy`` in radians) or the thesis's
+            (``"user"``/``"deg"``: already degrees; the list is returned as it is).
+    """
+    if system != "si":
+        return list(obstacles)
+    return [{**ob, "rpy": [math.degrees(float(v)) for v in ob.get("rpy") or (0, 0, 0)]}
+            for ob in obstacles]
 
 
 def label(name: str | None, index: int) -> str:

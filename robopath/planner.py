@@ -36,6 +36,8 @@ from .optimize.settings import OPTION_NAMES, Settings, check_option
 from .problems import Problem
 from .results import OptimizerInfo, PlanResult
 from .robot import RobotModel, build_robot
+from .obstacles import in_degrees as obstacles_in_degrees
+from .units import to_si
 
 __all__ = ["Problem", "build_problem", "plan", "plan_on_knots", "resolve_settings", "check",
            "limits_from_config", "interrupted_result"]
@@ -65,7 +67,9 @@ def limits_from_config(config: Config, robot: RobotModel, scara_limits: dict | N
     for fam in families():
         given = lc[fam.name]
         where = f"{source}: limits.{fam.name}"
+        system = config.system      # SCARA.DAT's limits are in its own (the thesis's) units
         if given is None and scara_limits is not None and fam.scara_dat:
+            system = "user"
             # The file's limits pass the same checks as a config's, in the same words after
             # the location (its line).
             raw = scara_limits[fam.name]
@@ -84,8 +88,8 @@ def limits_from_config(config: Config, robot: RobotModel, scara_limits: dict | N
                 str(config.source))
         if given is not None:
             if fam.limit_kind == "pairs":
-                _check_limit(fam, given, robot.joint_units, where, "[{i}]")
-            values[fam.name] = fam.si_limit(given, robot.joint_units)
+                _check_limit(fam, given, robot.joint_units, where, "[{i}]", system=system)
+            values[fam.name] = fam.si_limit(given, robot.joint_units, system)
         elif urdf is not None and fam.from_urdf and fam.name in urdf:
             values[fam.name] = tuple(urdf[fam.name])
             user = [None if b is None else tuple(float(v) for v in fam.to_user(np.asarray(b), u))
@@ -101,7 +105,7 @@ def limits_from_config(config: Config, robot: RobotModel, scara_limits: dict | N
 
 
 def _check_limit(fam, pairs, joint_units, where: str, joint: str, names=None,
-                 suffix: str = "") -> None:
+                 suffix: str = "", system: str = "user") -> None:
     """Refuse a limit no timing meets or no arm has (:meth:`Family.limit_problem`), from any
     source, in the same words after its location.
 
@@ -113,6 +117,7 @@ def _check_limit(fam, pairs, joint_units, where: str, joint: str, names=None,
         joint: appended per joint: ``{i}`` (0-based), ``{j}`` (1-based) and ``{name}``.
         names: the joints' names (for ``{name}``).
         suffix: appended to the message.
+        system: the unit system of ``pairs`` (``"user"``: the thesis's, or ``"si"``).
 
     Raises:
         ConfigError: the first unsound limit.
@@ -121,7 +126,7 @@ def _check_limit(fam, pairs, joint_units, where: str, joint: str, names=None,
         if pair is None:
             continue
         unit = joint_units[i] if fam.per_joint and i < len(joint_units) else None
-        problem = fam.limit_problem(pair[0], pair[1], unit)
+        problem = fam.limit_problem(pair[0], pair[1], unit, system)
         if problem:
             at = joint.format(i=i, j=i + 1, name=names[i] if names else "") if fam.per_joint \
                 else ""
@@ -140,7 +145,8 @@ def robot_from_config(config: Config):
     joint_path = config.path.curve == "joints"
     return build_robot(rc.scara_dat if rc.scara_dat is not None else rc.urdf,
                        scara_dat=rc.scara_dat is not None, joints=rc.joints, tip=rc.tip,
-                       locked=rc.locked, payload=rc.payload, tip_offset=rc.tip_offset,
+                       locked=rc.locked, locked_units=config.system,
+                       payload=rc.payload, tip_offset=rc.tip_offset,
                        plane=rc.plane, gravity=rc.gravity, all_joints=joint_path,
                        require_planar=not joint_path)
 
@@ -183,7 +189,10 @@ def _notes(config: Config, robot: RobotModel) -> list[str]:
         parts = []
         for name, value in robot.locked_user.items():
             origin = "robot.locked" if name in config.robot.locked else "default"
-            parts.append(f"{name} at {value:g} {robot.locked_units[name]} ({origin})")
+            unit = robot.locked_units[name]
+            if unit == "deg" and config.unit_system == "si":
+                value, unit = float(np.radians(value)), "rad"
+            parts.append(f"{name} at {value:g} {unit} ({origin})")
         default = "" if config.robot.joints else " (the default: " + (
             "every movable joint" if config.path.curve == "joints" else
             "the first two movable joints") + "; set robot.joints to plan others)"
@@ -225,7 +234,7 @@ def _attach_obstacles(config: Config, robot: RobotModel, joint_knots: np.ndarray
     from .robot.collision import attach_obstacles
 
     limit = 0.0 if limits.clearance is None else float(limits.clearance)
-    model = attach_obstacles(robot, config.obstacles, limit)
+    model = attach_obstacles(robot, obstacles_in_degrees(config.obstacles, config.system), limit)
     for i, q in enumerate(joint_knots):
         c = model.closest(q)
         if c.min < limit:
@@ -290,11 +299,12 @@ def build_problem(config: Config, knot_params: np.ndarray | None = None) -> Prob
             raise ConfigError(
                 f"{config.source or 'config'}: path.points: {pts.shape[1]} column(s) per knot, but "
                 f"{robot.n_joints} joints are planned ({', '.join(robot.joint_names)}); give one "
-                "value per planned joint [deg or m]", pts.shape[1], field="path.points")
+                f"value per planned joint [{'rad' if config.unit_system == 'si' else 'deg'} or m]",
+                pts.shape[1], field="path.points")
         if len(pts) < 2:
             raise ConfigError(f"{config.source or 'config'}: path.points: a joint path needs at "
                               f"least 2 knots, got {len(pts)}", len(pts), field="path.points")
-        joint_knots = robot.from_user(pts)
+        joint_knots = to_si(pts, "position", robot.joint_units, config.system)
         knots = robot.forward_kinematics(joint_knots)
         curve = None
     else:

@@ -19,6 +19,7 @@ import csv
 import io
 import json
 import math
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable, Protocol, TextIO
@@ -28,8 +29,9 @@ import numpy as np
 from .constraints import Evaluation, families, family, limit_scale
 from .deviation import path_deviation
 from .exceptions import RobopathError
+from .obstacles import in_degrees as obstacles_in_degrees
 from .spline import JointSpline
-from .units import to_user
+from .units import angles_in_degrees as _degrees, to_user
 
 if TYPE_CHECKING:  # pragma: no cover
     from .trajectory import Trajectory
@@ -162,6 +164,12 @@ class PlanResult:
             had reported, re-checked (JSON ``"interrupted": true``).
         path_deviation: the tip's deviation from the designed curve
             (:class:`~robopath.deviation.PathDeviation`; None for a joint path).
+        unit_system: ``"deg"`` or ``"si"``, the config's (:attr:`Config.unit_system`): the
+            units of the summary table, the violations, the CSV and :meth:`sample_spans`. The
+            attributes that mirror the JSON keep its units: ``control_points`` of a joint
+            path, ``locked_joints``, ``obstacles`` and ``path`` in degrees (as their JSON
+            keys); the arrays ``intervals``, ``joint_knots``, ``cartesian_knots`` and
+            ``orientation_knots`` are SI whatever the system (their units in brackets above).
     """
 
     title: str
@@ -184,6 +192,12 @@ class PlanResult:
     obstacles: list[dict[str, Any]] = field(default_factory=list)
     path_deviation: Any = None
     interrupted: bool = False
+    unit_system: str = "deg"
+
+    @property
+    def system(self) -> str:
+        """The :mod:`robopath.units` system of the reports (``"user"`` or ``"si"``)."""
+        return "si" if self.unit_system == "si" else "user"
 
     @property
     def total_time(self) -> float:
@@ -218,7 +232,7 @@ class PlanResult:
         from .trajectory import Trajectory
 
         kinds = ["prismatic" if u == "m" else "revolute" for u in self.joint_units]
-        return Trajectory(self.spline, list(self.joint_names), kinds)
+        return Trajectory(self.spline, list(self.joint_names), kinds, self.unit_system)
 
     @classmethod
     def from_evaluation(cls, problem: ProblemLike, ev: Evaluation,
@@ -240,8 +254,9 @@ class PlanResult:
         path: dict[str, Any] = {"curve": kind, "samples": len(problem.cartesian_knots)}
         if problem.curve is not None and problem.curve.uses_order:
             path["order"] = int(problem.curve.order)
+        system = problem.config.system if problem.config is not None else "user"
         if problem.config is not None and problem.config.path.orientation is not None:
-            path["orientation"] = problem.config.path.orientation
+            path["orientation"] = _degrees(problem.config.path.orientation, system)
         if problem.config is not None and problem.config.path.max_deviation is not None:
             path["max_deviation"] = float(problem.config.path.max_deviation)
         if problem.knot_params is not None and problem.config is not None and \
@@ -270,16 +285,19 @@ class PlanResult:
             path["boundary"] = "rest"
         return cls(problem.title, np.asarray(ev.h, dtype=float), bool(ev.feasible),
                    cart, joint_knots, ev, optimizer, robot,
-                   ctrl, kind, _user_violations(ev, r.joint_names, r.joint_units), path,
+                   ctrl, kind, _user_violations(ev, r.joint_names, r.joint_units, system), path,
                    list(r.joint_names), list(r.joint_units), problem.orientation_knots, locked,
                    list(problem.notes),
-                   list(problem.config.obstacles) if problem.config is not None else [],
-                   path_deviation(problem, ev.spline, problem.nearest()))
+                   obstacles_in_degrees(problem.config.obstacles, system)
+                   if problem.config is not None else [],
+                   path_deviation(problem, ev.spline, problem.nearest()),
+                   unit_system="si" if system == "si" else "deg")
 
-    def constraint_table(self) -> dict[str, dict[str, Any]]:
+    def constraint_table(self, system: str = "user") -> dict[str, dict[str, Any]]:
         """The contract's ``constraints`` object: extremes and limits per joint, user units
-        (each family's :meth:`~robopath.constraints.family.Family.json_entry`)."""
-        return {f.name: f.json_entry(self.evaluation.values[f.name], self.joint_units)
+        (each family's :meth:`~robopath.constraints.family.Family.json_entry`); ``system =
+        "si"``: the same in SI (the summary table of an SI result)."""
+        return {f.name: f.json_entry(self.evaluation.values[f.name], self.joint_units, system)
                 for f in families() if f.name in self.evaluation.values}
 
     def binding(self, tolerance: float = 1e-3) -> list[str]:
@@ -319,6 +337,7 @@ class PlanResult:
             "joint_names": list(self.joint_names),
             "joint_units": list(self.joint_units),
             "constraints": self.constraint_table(),
+            "unit_system": self.unit_system,
         }
         if self.orientation_knots is not None:
             out["orientation_knots_deg"] = np.degrees(self.orientation_knots).tolist()
@@ -354,8 +373,11 @@ class PlanResult:
         """The result JSON text (standard JSON: a non-finite number is written as null)."""
         return json.dumps(finite_json(self.to_dict()), indent=2, allow_nan=False) + "\n"
 
-    def sample(self, per_span: int = CSV_SAMPLES_PER_SPAN, robot=None) -> dict[str, np.ndarray]:
-        """The trajectory sampled at ``per_span`` points per interval (user units).
+    def sample_spans(self, per_span: int = CSV_SAMPLES_PER_SPAN, robot=None
+                     ) -> dict[str, np.ndarray]:
+        """The trajectory sampled at ``per_span`` points per interval: the CSV's columns, in
+        the result's :attr:`unit_system` (a fixed rate instead: :meth:`trajectory`'s
+        ``sample(dt)``, SI, or :func:`robopath.sample_every`).
 
         Args:
             per_span: samples per interval, both ends included.
@@ -363,12 +385,21 @@ class PlanResult:
 
         Returns:
             Columns: ``time`` [s], ``position``/``velocity``/``acceleration``/``jerk`` (k, J)
-            [deg or m...], and with a robot ``torque`` (k, J) [N m or N], ``tip`` (k, 2 or 3)
-            [m], ``tip_acceleration`` (k,) [m/s^2] and every other family the result
+            [deg, deg/s... or with ``unit_system = "si"`` rad, rad/s...; m, m/s... for
+            prismatic joints], and with a robot ``torque`` (k, J) [N m or N], ``tip`` (k, 2
+            or 3) [m], ``tip_acceleration`` (k,) [m/s^2] and every other family the result
             evaluated that has CSV columns (tip speed, power where limited).
         """
         return sample_spline(self.spline, per_span, robot, self.joint_units,
-                             names=list(self.evaluation.values))
+                             names=list(self.evaluation.values), system=self.system)
+
+    def sample(self, per_span: int = CSV_SAMPLES_PER_SPAN, robot=None) -> dict[str, np.ndarray]:
+        """Deprecated alias of :meth:`sample_spans` (``robopath.sample`` is another thing: a
+        fixed rate, now :func:`robopath.sample_every`)."""
+        warnings.warn("PlanResult.sample(per_span) is deprecated: use sample_spans(per_span) "
+                      "(or trajectory.sample(dt) for a fixed rate)", DeprecationWarning,
+                      stacklevel=2)
+        return self.sample_spans(per_span, robot)
 
     def to_csv(self, robot=None, per_span: int = CSV_SAMPLES_PER_SPAN) -> str:
         """The sampled trajectory as CSV text (see :meth:`sample`).
@@ -378,13 +409,13 @@ class PlanResult:
         world x, y, z for a non-planar arm) and ``<quantity>_<unit>`` per tip family
         (``tip_acceleration_m_s2``).
         """
-        cols = self.sample(per_span, robot)
+        cols = self.sample_spans(per_span, robot)
         header = ["time_s"]
         parts = [cols["time"][:, None]]
         csv_families = [f for f in families() if f.name in cols]
         for fam in csv_families:
             if fam.per_joint:
-                header += fam.csv_columns(self.joint_names, self.joint_units)
+                header += fam.csv_columns(self.joint_names, self.joint_units, self.system)
                 parts.append(cols[fam.name])
         if "tip" in cols:
             labels = self.robot.get("plane_labels") if cols["tip"].shape[1] == 2 else None
@@ -393,7 +424,7 @@ class PlanResult:
             parts.append(cols["tip"])
         for fam in csv_families:
             if not fam.per_joint:
-                header += fam.csv_columns(self.joint_names, self.joint_units)
+                header += fam.csv_columns(self.joint_names, self.joint_units, self.system)
                 parts.append(cols[fam.name][:, None])
         table = np.hstack(parts)
         buf = io.StringIO()
@@ -445,8 +476,9 @@ def finite_json(value: Any) -> Any:
 
 def sample_spline(sp: JointSpline, per_span: int, robot=None,
                   joint_units: list[str] | None = None,
-                  names: list[str] | None = None) -> dict[str, np.ndarray]:
-    """Columns of a sampled trajectory in user units (see :meth:`PlanResult.sample`).
+                  names: list[str] | None = None, system: str = "user"
+                  ) -> dict[str, np.ndarray]:
+    """Columns of a sampled trajectory in ``system`` (see :meth:`PlanResult.sample_spans`).
 
     Args:
         sp: the joint spline.
@@ -456,6 +488,7 @@ def sample_spline(sp: JointSpline, per_span: int, robot=None,
         names: the families to sample beyond those always sampled (every family with CSV
             columns that needs no limit to be evaluated: the joint quantities, torque, tip
             acceleration); a family that needs the robot is sampled only with one.
+        system: ``"user"`` (the thesis's units) or ``"si"``.
     """
     units = joint_units or (list(robot.joint_units) if robot is not None else
                             ["deg"] * sp.n_joints)
@@ -469,7 +502,7 @@ def sample_spline(sp: JointSpline, per_span: int, robot=None,
         values = fam.sample(sp, t, state, robot)
         if values is None:          # a sampled family without the robot
             continue
-        cols[fam.name] = fam.to_user(values, units) if fam.per_joint else \
+        cols[fam.name] = fam.to_user(values, units, system) if fam.per_joint else \
             np.asarray(values)[:, 0]
     if robot is not None:
         cols["tip"] = robot.forward_kinematics(state[0])
@@ -488,7 +521,7 @@ def units_table() -> dict[str, Any]:
 
 
 def _user_violations(ev: Evaluation, names: list[str] | None = None,
-                     joint_units: list[str] | None = None) -> list[str]:
+                     joint_units: list[str] | None = None, system: str = "user") -> list[str]:
     out = []
     for v in ev.values.values():
         n = len(v.max)
@@ -500,7 +533,7 @@ def _user_violations(ev: Evaluation, names: list[str] | None = None,
             who = v.name if v.min is None else f"{v.name} of {(names or ['?'] * (j + 1))[j]}"
             out.append(f"{who.replace('_', ' ')}: not a finite number (the intervals are too "
                        "short or too long for the arithmetic)")
-        out += family(v.name).violation_lines(v, jn, ju)
+        out += family(v.name).violation_lines(v, jn, ju, system)
     return out
 
 

@@ -1,18 +1,20 @@
-"""The trajectory at a fixed rate, for a controller: ``robopath plan --dt`` and :func:`sample`.
+"""The trajectory at a fixed rate, for a controller: ``robopath plan --dt`` and
+:func:`sample_every` (``rp.sample_every``; ``sample`` is its deprecated old name).
 
 The planned joint spline is evaluated at ``t = 0, dt, 2 dt, ...`` (each time computed as
 ``k * dt``, never accumulated) and at the final time ``T`` as the last row, so the controller's
 table ends exactly where the trajectory ends (at rest). Where ``T`` is a multiple of ``dt`` (to
 1e-9 of ``dt``) the last sample *is* ``T``: no near-duplicate row.
 
-Values are SI inside (:class:`SampledTrajectory`'s ``t``, ``q``, ``v``, ``a``); the files are in
-the result's user units (degrees for revolute joints, metres for prismatic ones), with the
-columns of the sampled ``trajectory.csv``: ``time_s``, then ``<joint>_position_<unit>`` for
+Values are SI inside (:class:`SampledTrajectory`'s ``t``, ``q``, ``v``, ``a``; its
+``joint_units`` say ``rad`` or ``m``); the files are in the result's unit system (degrees for
+revolute joints by default, radians under ``unit_system = "si"``; metres for prismatic ones), with
+the columns of the sampled ``trajectory.csv``: ``time_s``, then ``<joint>_position_<unit>`` for
 every joint, ``<joint>_velocity_<unit>``..., ``<joint>_acceleration_<unit>``...::
 
-    from robopath.sampling import sample
+    from robopath.sampling import sample_every
 
-    s = sample(result, 0.004)          # 250 Hz
+    s = sample_every(result, 0.004)    # 250 Hz
     s.save_npz("trajectory_dt.npz")    # one array per CSV column
     text = s.to_csv()
 """
@@ -22,6 +24,7 @@ from __future__ import annotations
 import csv
 import io
 import math
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -29,9 +32,10 @@ from typing import Any
 import numpy as np
 
 from .exceptions import ConfigError, OutputError
-from .units import csv_unit, to_user
+from .units import array_unit, csv_unit, to_user
 
-__all__ = ["SampledTrajectory", "sample", "sample_times", "MAX_ROWS", "SAMPLED_QUANTITIES"]
+__all__ = ["SampledTrajectory", "sample_every", "sample", "sample_times", "MAX_ROWS",
+           "SAMPLED_QUANTITIES"]
 
 #: Most rows a fixed-rate export may have (1e6 rows of 2 joints: about 60 MB of CSV).
 MAX_ROWS = 1_000_000
@@ -52,7 +56,10 @@ class SampledTrajectory:
         a: joint accelerations, (k, J) [rad/s^2, m/s^2].
         dt: the sample period [s].
         joint_names: the planned joints' URDF names.
-        joint_units: ``"deg"`` (revolute) or ``"m"`` (prismatic) per joint: the files' units.
+        joint_kinds: ``"revolute"`` or ``"prismatic"`` per joint (``"deg"`` and ``"m"``, the
+            results' ``joint_units``, are read as these).
+        unit_system: the files' units: ``"deg"`` (degrees for revolute joints) or ``"si"``
+            (radians); prismatic joints' are metres in both.
     """
 
     t: np.ndarray
@@ -61,7 +68,29 @@ class SampledTrajectory:
     a: np.ndarray
     dt: float
     joint_names: list[str]
-    joint_units: list[str]
+    joint_kinds: list[str]
+    unit_system: str = "deg"
+
+    def __post_init__(self) -> None:
+        kinds = ["prismatic" if k in ("prismatic", "m") else "revolute"
+                 for k in self.joint_kinds]
+        object.__setattr__(self, "joint_kinds", kinds)
+
+    @property
+    def joint_units(self) -> list[str]:
+        """The arrays' position unit per joint: ``"rad"`` or ``"m"`` (``q``; ``v`` is per
+        second, ``a`` per second squared)."""
+        return [array_unit(u) for u in self._kinds()]
+
+    @property
+    def file_units(self) -> list[str]:
+        """The files' position unit per joint: ``"deg"`` (or ``"rad"`` under SI) or ``"m"``."""
+        return [u if u == "m" else ("rad" if self.unit_system == "si" else "deg")
+                for u in self._kinds()]
+
+    def _kinds(self) -> list[str]:
+        """``"deg"`` or ``"m"`` per joint (:mod:`robopath.units`' joint kinds)."""
+        return ["m" if k == "prismatic" else "deg" for k in self.joint_kinds]
 
     @property
     def total_time(self) -> float:
@@ -73,23 +102,27 @@ class SampledTrajectory:
         return int(len(self.t))
 
     def columns(self) -> dict[str, np.ndarray]:
-        """The columns in user units, named and ordered as in the CSV.
+        """The columns in the files' units (:attr:`unit_system`), named and ordered as in the
+        CSV.
 
         Returns:
             ``{"time_s": (k,), "<joint>_position_<unit>": (k,), ...}``: time [s], then per
             quantity (position, velocity, acceleration) one column per joint [deg, deg/s,
-            deg/s^2 or m, m/s, m/s^2].
+            deg/s^2; rad, rad/s, rad/s^2 under SI; m, m/s, m/s^2].
         """
+        system = "si" if self.unit_system == "si" else "user"
+        kinds = self._kinds()
         out: dict[str, np.ndarray] = {"time_s": np.asarray(self.t, dtype=float)}
         for key, values in zip(SAMPLED_QUANTITIES, (self.q, self.v, self.a)):
-            user = to_user(values, key, self.joint_units)
-            for j, (name, u) in enumerate(zip(self.joint_names, self.joint_units)):
-                out[f"{name}_{key}_{csv_unit(key, u)}"] = np.ascontiguousarray(user[:, j])
+            user = to_user(values, key, kinds, system)
+            for j, (name, u) in enumerate(zip(self.joint_names, kinds)):
+                out[f"{name}_{key}_{csv_unit(key, u, system)}"] = \
+                    np.ascontiguousarray(user[:, j])
         return out
 
     def to_csv(self) -> str:
         """The samples as CSV text: a header row of :meth:`columns`' names, then one row per
-        sample, 12 significant digits (user units)."""
+        sample, 12 significant digits (the files' units)."""
         cols = self.columns()
         table = np.column_stack(list(cols.values()))
         buf = io.StringIO()
@@ -101,7 +134,7 @@ class SampledTrajectory:
 
     def to_npz_bytes(self) -> bytes:
         """The samples as the bytes of an uncompressed ``.npz`` archive: one float64 array per
-        column of :meth:`columns` (same names, user units), loadable without pickle."""
+        column of :meth:`columns` (same names and units), loadable without pickle."""
         buf = io.BytesIO()
         np.savez(buf, **self.columns())
         return buf.getvalue()
@@ -169,12 +202,12 @@ def sample_times(total_time: float, dt: float, field: str = "dt",
     return t
 
 
-def sample(result: Any, dt: float, field: str = "dt") -> SampledTrajectory:
+def sample_every(result: Any, dt: float, field: str = "dt") -> SampledTrajectory:
     """The result's joint spline at a fixed sample period, its final time included.
 
     Args:
         result: a :class:`~robopath.results.PlanResult` (anything with ``spline``,
-            ``joint_names`` and ``joint_units``).
+            ``joint_names`` and ``joint_units``; its ``unit_system`` sets the files' units).
         dt: the sample period [s], > 0, giving at most :data:`MAX_ROWS` rows.
         field: the name of ``dt`` in error messages.
 
@@ -188,4 +221,13 @@ def sample(result: Any, dt: float, field: str = "dt") -> SampledTrajectory:
     t = sample_times(sp.duration, dt, field=field)
     q, v, a = sp.state(t)
     return SampledTrajectory(t, q, v, a, float(dt), list(result.joint_names),
-                             list(result.joint_units))
+                             list(result.joint_units),
+                             getattr(result, "unit_system", "deg"))
+
+
+def sample(result: Any, dt: float, field: str = "dt") -> SampledTrajectory:
+    """Deprecated old name of :func:`sample_every` (``PlanResult.sample`` is another thing:
+    samples per span, now ``sample_spans``)."""
+    warnings.warn("robopath.sample(result, dt) is deprecated: use robopath.sample_every(result, "
+                  "dt) (or result.trajectory.sample(dt))", DeprecationWarning, stacklevel=2)
+    return sample_every(result, dt, field)

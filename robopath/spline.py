@@ -217,6 +217,7 @@ class JointSpline:
         vel[:-1] = slope - hh * (2 * acc[:-1] + acc[1:]) / 6              # eq. 3.29 at t_i
         vel[-1] = slope[-1] + h[-1] * (acc[-2] + 2 * acc[-1]) / 6         # eq. 3.29 at t_n
         times = np.concatenate([[0.0], np.cumsum(h)])
+        times[-1] = np.sum(h)       # T exactly as PlanResult.total_time sums it (pairwise)
         return cls(knots, h, times, acc, jerk, vel)
 
     @property

@@ -80,17 +80,17 @@ class Axis:
         """How messages name it: ``axis 1 (robot.payload)``."""
         return f"axis {self.index + 1} ({self.key})"
 
-    def unit(self, joint_units: Sequence[str] | None = None, joints_curve: bool = False
-             ) -> str | None:
+    def unit(self, joint_units: Sequence[str] | None = None, joints_curve: bool = False,
+             unit_system: str = "deg") -> str | None:
         """The unit of this axis's values (:func:`robopath.config_units.key_unit`)."""
         from .config_units import key_unit
 
-        return key_unit(self.key, joint_units, joints_curve)
+        return key_unit(self.key, joint_units, joints_curve, unit_system)
 
     def axis_label(self, joint_units: Sequence[str] | None = None,
-                   joints_curve: bool = False) -> str:
+                   joints_curve: bool = False, unit_system: str = "deg") -> str:
         """``robot.payload [kg]`` (the key alone where there is no unit)."""
-        unit = self.unit(joint_units, joints_curve)
+        unit = self.unit(joint_units, joints_curve, unit_system)
         return self.key if not unit else f"{self.key} [{unit}]"
 
     def covers(self, field: str | None) -> bool:

@@ -54,11 +54,14 @@ class Trajectory:
         spline: the joint spline [rad, m] in time [s].
         joint_names: the planned joints' URDF names.
         joint_kinds: ``"revolute"`` or ``"prismatic"`` per joint.
+        unit_system: the result's (``"deg"`` or ``"si"``): the units of the files that
+            :meth:`sample`'s table writes; the arrays here are SI whatever it is.
     """
 
     def __init__(self, spline: JointSpline, joint_names: list[str],
-                 joint_kinds: list[str]) -> None:
+                 joint_kinds: list[str], unit_system: str = "deg") -> None:
         self._spline = spline
+        self.unit_system = unit_system
         self.joint_names = list(joint_names)
         self.joint_kinds = ["prismatic" if k == "prismatic" else "revolute" for k in joint_kinds]
 
@@ -120,13 +123,14 @@ class Trajectory:
             dt: the sample period [s], > 0.
 
         Returns:
-            The samples (SI arrays; its CSV and NPZ files in degrees for revolute joints, m
-            for prismatic ones, as ``plan --dt`` writes them).
+            The samples (SI arrays; its CSV and NPZ files in the result's unit system:
+            degrees for revolute joints, or radians under SI; m for prismatic ones, as
+            ``plan --dt`` writes them).
 
         Raises:
             ConfigError: a bad ``dt``, or more than ``sampling.MAX_ROWS`` rows.
         """
         t = sample_times(self.duration, dt)
         q, v, a = self._spline.state(t)
-        units = ["m" if k == "prismatic" else "deg" for k in self.joint_kinds]
-        return SampledTrajectory(t, q, v, a, float(dt), list(self.joint_names), units)
+        return SampledTrajectory(t, q, v, a, float(dt), list(self.joint_names),
+                                 list(self.joint_kinds), self.unit_system)

@@ -24,13 +24,21 @@ import numpy as np
 __all__ = ["Dimension", "derivative", "effort", "fixed", "register_quantity",
            "unregister_quantity", "quantities",
            "unit", "csv_unit", "to_user", "to_si", "scale", "joint_unit", "DEGREES_PER_RADIAN",
-           "POSITION"]
+           "POSITION", "UNIT_SYSTEMS", "array_unit", "angle_to_rad",
+           "angles_in_degrees"]
 
 #: The factor from radians to degrees.
 DEGREES_PER_RADIAN = 180.0 / math.pi
 
 #: The unit systems: ``user`` (the thesis's: deg, deg/s, ...) and ``si`` (rad, rad/s, ...).
+#: A config's ``unit_system`` (:data:`UNIT_SYSTEMS`) names them ``"deg"`` and ``"si"``; every
+#: function here takes either name (anything but ``"si"`` is the thesis's system).
 SYSTEMS = ("user", "si")
+
+#: The values of a config's top-level ``unit_system`` key: ``"deg"`` (the default, the
+#: thesis's units: deg, deg/s, ...) and ``"si"`` (rad, rad/s, ...). Prismatic joints, lengths,
+#: efforts and the tip's quantities read the same in both.
+UNIT_SYSTEMS = ("deg", "si")
 
 _POWERS = {0: "", 1: "/s", 2: "/s^2", 3: "/s^3", 4: "/s^4"}
 
@@ -52,12 +60,12 @@ class Dimension:
 
     def unit(self, joint_units: str = "deg", system: str = "user") -> str:
         """The unit of a joint of kind ``joint_units`` (or of the tip) in ``system``."""
-        table = self.user if system == "user" else self.si
+        table = self.si if system == "si" else self.user
         return table.get(joint_units, table.get("*", ""))
 
     def scale(self, joint_units: str = "deg", system: str = "user") -> float:
         """The factor from SI to ``system`` for a joint of kind ``joint_units``."""
-        if system == "user" and self.angular and joint_units != "m":
+        if system != "si" and self.angular and joint_units != "m":
             return DEGREES_PER_RADIAN
         return 1.0
 
@@ -107,6 +115,27 @@ def _dimension(quantity: str) -> Dimension:
     except KeyError:
         raise KeyError(f"no units registered for {quantity!r} (known: "
                        f"{', '.join(sorted(_QUANTITIES))})") from None
+
+
+def array_unit(joint_units: str) -> str:
+    """The unit of a joint's position in robopath's arrays (always SI): ``"rad"`` or ``"m"``."""
+    return "m" if joint_units == "m" else "rad"
+
+
+def angle_to_rad(value: float, system: str = "user") -> float:
+    """An angle that is not a joint's (an orientation, an obstacle's rpy) to radians: degrees
+    in the thesis's system, radians already under ``unit_system = "si"``."""
+    return float(value) if system == "si" else math.radians(float(value))
+
+
+def angles_in_degrees(value: object, system: str = "user") -> object:
+    """An angle setting (a number, a list of numbers; a word such as ``"tangent"`` passes) in
+    degrees, from ``system``'s angle unit (the result JSON records angles in degrees)."""
+    if system != "si" or isinstance(value, (str, bool)) or value is None:
+        return value
+    if isinstance(value, (list, tuple)):
+        return [angles_in_degrees(v, system) for v in value]
+    return math.degrees(float(value))
 
 
 def joint_unit(kind: str) -> str:

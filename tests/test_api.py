@@ -152,9 +152,9 @@ def test_keywords_are_the_config_keys():
     sections = set().union(*(_KEYS[s] for s in ("robot", "path", "optimizer", "evaluation")))
     # Besides the config's keys: model= (a pinocchio model) and hj_acceleration=
     # (optimizer.acceleration's name in Python).
-    assert params == api.KEYWORDS == sections | {"title", "limits", "obstacles", "model",
-                                                 "hj_acceleration"}
-    assert len(params) == len(sections) + 5   # no key in two sections
+    assert params == api.KEYWORDS == sections | {"title", "unit_system", "limits", "obstacles",
+                                                 "model", "hj_acceleration"}
+    assert len(params) == len(sections) + 6   # no key in two sections
     assert all(p.kind is p.KEYWORD_ONLY and p.default is None
                for name, p in sig.parameters.items() if name != "source")
 

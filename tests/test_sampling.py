@@ -241,5 +241,5 @@ def test_sampled_trajectory_is_a_plain_dataclass(result):
     s = sample(result, 0.5)
     assert isinstance(s, SampledTrajectory)
     assert s.dt == 0.5 and s.joint_names == ["joint1", "joint2"]
-    assert s.joint_units == ["deg", "deg"]
+    assert s.joint_units == ["rad", "rad"] and s.file_units == ["deg", "deg"]   # arrays SI
     assert s.q.shape == s.v.shape == s.a.shape == (len(s), 2)

@@ -128,7 +128,7 @@ class Clearance(SampledFamily):
         res = certified_min(evaluator.robot.clearance_model, sp, evaluator.samples_per_span)
         return res
 
-    def json_entry(self, v, joint_units):
+    def json_entry(self, v, joint_units, system="user"):
         return {"min": float(v.info.get("min", v.min[0])), "max": finite_or_none(v.max[0]),
                 "lower": finite_or_none(v.lower[0]), "bound": finite_or_none(v.min[0])}
 
@@ -139,19 +139,19 @@ class Clearance(SampledFamily):
         return {"min": info["min"], "link": info["link"], "obstacle": info["obstacle"],
                 "time": info["time"], "bound": info["bound"], "lower": finite_or_none(v.lower[0])}
 
-    def table_rows(self, entry, v, joint_names, joint_units):
+    def table_rows(self, entry, v, joint_names, joint_units, system="user"):
         info = v.info if v is not None else {}
         where = f" ({info['link']} / {info['obstacle_label']})" if info else ""
         return [(f"clearance [m]{where}", entry["min"], None, entry["lower"], None, 4)]
 
-    def violation_lines(self, v, joint_names, joint_units):
+    def violation_lines(self, v, joint_names, joint_units, system="user"):
         if v.min[0] < v.lower[0] and "bound" in v.info and v.info.get("link"):
             # What the certified re-check found: a collision, an approach closer than the
             # limit, or only its certified bound below it.
             from ..robot.collision import clearance_violation
 
             return [clearance_violation(v.info, float(v.lower[0]))]
-        return super().violation_lines(v, joint_names, joint_units)
+        return super().violation_lines(v, joint_names, joint_units, system)
 
     def violation_detail(self, v: Any) -> str:
         if v.info.get("link"):

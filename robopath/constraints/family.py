@@ -194,7 +194,7 @@ class Family:
 
     # ------------------------------------------------------------------ limits
     def limit_problem(self, lower: float | None, upper: float | None,
-                      joint_unit: str | None = None) -> str | None:
+                      joint_unit: str | None = None, system: str = "user") -> str | None:
         """What makes a limit impossible or unphysical, in the words every source prints after
         its location (a config key, a SCARA.DAT line, a URDF joint); None if it is sound.
 
@@ -203,6 +203,8 @@ class Family:
                 quantity's magnitude is ``upper``, the clearance's ``lower``).
             joint_unit: ``"deg"`` or ``"m"`` (the joint's kind): the magnitudes are checked
                 against :attr:`magnitudes` (None: not checked).
+            system: the unit system of ``lower`` and ``upper`` (``"user"`` or ``"si"``); the
+                message speaks it.
         """
         what = f"{'an' if self.label[:1] in 'aeiou' else 'a'} {self.label} limit"
         if lower is not None and upper is not None and not lower < upper:
@@ -220,8 +222,10 @@ class Family:
         key = "*" if not self.per_joint else joint_unit
         if key not in ranges:
             return None
-        floor, ceiling = ranges[key]
-        unit = self.unit(joint_unit or "deg")
+        factor = self.dimension.scale(joint_unit or "deg", system) / \
+            self.dimension.scale(joint_unit or "deg")          # user units to ``system``
+        floor, ceiling = (factor * x for x in ranges[key])
+        unit = self.unit(joint_unit or "deg", system)
         for v in (lower, upper):
             if v is None or v == 0.0:
                 continue
@@ -246,14 +250,15 @@ class Family:
             raise reader.fail(field, problem, number)
         return number
 
-    def si_limit(self, value: Any, joint_units: Sequence[str]) -> Any:
-        """A parsed ``[limits]`` entry (user units) as the SI entry of :class:`Limits`."""
+    def si_limit(self, value: Any, joint_units: Sequence[str], system: str = "user") -> Any:
+        """A parsed ``[limits]`` entry (in ``system``: the thesis's units, or ``"si"``) as the
+        SI entry of :class:`Limits`."""
         if value is None:
             return None
         if self.limit_kind != "pairs":     # a tip quantity: one unit whatever the joints
-            return float(_units.to_si(float(value), self.name, "*"))
+            return float(_units.to_si(float(value), self.name, "*", system))
         return tuple(None if p is None else tuple(
-            float(v) for v in _units.to_si(np.asarray(p, dtype=float), self.name, u))
+            float(v) for v in _units.to_si(np.asarray(p, dtype=float), self.name, u, system))
             for p, u in zip(value, joint_units))
 
     def check_limit(self, value: Any) -> Any:
@@ -314,11 +319,13 @@ class Family:
         return [f"{n}_{self.name}_{_units.csv_unit(self.name, u, system)}"
                 for n, u in zip(joint_names, joint_units)]
 
-    def json_entry(self, v: Any, joint_units: Sequence[str]) -> dict[str, Any]:
-        """The result JSON's ``constraints[name]`` entry from its values (user units)."""
+    def json_entry(self, v: Any, joint_units: Sequence[str],
+                   system: str = "user") -> dict[str, Any]:
+        """The result JSON's ``constraints[name]`` entry from its values (user units; the
+        summary table's in ``system``)."""
         if not self.per_joint:
             def u(x: float) -> float:
-                return float(self.to_user(x, "*"))
+                return float(self.to_user(x, "*", system))
 
             entry: dict[str, Any] = {"max": u(v.max[0]),
                                      "upper": finite_or_none(u(v.upper[0]))}
@@ -332,25 +339,31 @@ class Family:
             # (239.99999999999997 -> 240.0); far below any physical precision.
             if not math.isfinite(x):
                 return None
-            return float(f"{float(self.to_user(x, joint_units[j])):.12g}")
+            return float(f"{float(self.to_user(x, joint_units[j], system)):.12g}")
 
         return {key: [f(x, j) for j, x in enumerate(getattr(v, key))]
                 for key in ("min", "max", "lower", "upper")}
 
     def table_rows(self, entry: dict[str, Any], v: Any, joint_names: Sequence[str],
-                   joint_units: Sequence[str]) -> list[tuple[str, Any, Any, Any, Any, int]]:
-        """The summary table's rows: ``(label, min, max, lower, upper, digits)``, user units.
+                   joint_units: Sequence[str], system: str = "user"
+                   ) -> list[tuple[str, Any, Any, Any, Any, int]]:
+        """The summary table's rows: ``(label, min, max, lower, upper, digits)`` in ``system``.
 
         Args:
-            entry: the family's JSON entry (:meth:`json_entry`).
+            entry: the family's JSON entry in ``system`` (:meth:`json_entry`).
             v: its :class:`~robopath.constraints.ConstraintValues`.
             joint_names, joint_units: the planned joints' names and kinds.
+            system: the unit system (``"user"``: the thesis's; ``"si"``).
         """
         if not self.per_joint:
-            return [(self.display_label(), entry.get("min"), entry.get("max"),
+            return [(self.display_label(system=system), entry.get("min"), entry.get("max"),
                      entry.get("lower"), entry.get("upper"), 3)]
-        return [(self.display_label(joint_names[j], joint_units[j]), entry["min"][j],
-                 entry["max"][j], entry["lower"][j], entry["upper"][j], 3)
+        # Radians need two more decimals than degrees for the same resolution (1e-5 rad is
+        # 6e-4 deg).
+        return [(self.display_label(joint_names[j], joint_units[j], system), entry["min"][j],
+                 entry["max"][j], entry["lower"][j], entry["upper"][j],
+                 5 if system == "si" and self.dimension.angular and joint_units[j] != "m"
+                 else 3)
                 for j in range(len(entry["max"]))]
 
     def binding_name(self, joint_name: str | None) -> str:
@@ -359,18 +372,19 @@ class Family:
             f"{self.name} {joint_name}"
 
     def violation_lines(self, v: Any, joint_names: Sequence[str],
-                        joint_units: Sequence[str]) -> list[str]:
-        """One line per violated limit in user units (``velocity of joint1: max ... > ...``)."""
+                        joint_units: Sequence[str], system: str = "user") -> list[str]:
+        """One line per violated limit in ``system``'s units (``velocity of joint1: max ... >
+        ...``; the thesis's units by default)."""
         out = []
         n = len(v.max)
         for j in range(n):
             if not self.per_joint:
-                label, u = self.label, self.unit("*")
-                conv = (lambda x: float(self.to_user(x, "*")))
+                label, u = self.label, self.unit("*", system)
+                conv = (lambda x: float(self.to_user(x, "*", system)))
             else:
                 label = f"{self.name} of {joint_names[j]}"
-                u = self.unit(joint_units[j])
-                conv = (lambda x, uu=joint_units[j]: float(self.to_user(x, uu)))
+                u = self.unit(joint_units[j], system)
+                conv = (lambda x, uu=joint_units[j]: float(self.to_user(x, uu, system)))
             if v.max[j] > v.upper[j]:
                 t = "" if v.t_max is None else f" at t = {v.t_max[j]:.4g} s"
                 out.append(f"{label}: max {conv(v.max[j]):.6g} {u} > upper limit "

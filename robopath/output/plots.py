@@ -128,7 +128,8 @@ def _arm_model(data: dict[str, Any], traj: dict[str, Any], knots: np.ndarray) ->
     if not lengths or len(lengths) < 2:
         return None
     geom = Geometry2R(lengths[0], lengths[1])
-    theta = np.radians(np.asarray(traj["joint_knots"], dtype=float))[:, :2]
+    theta = np.radians(np.asarray(traj.get("joint_knots_deg", traj["joint_knots"]),
+                                   dtype=float))[:, :2]
     tip = arm_points(geom, theta)[:, -1]
     scale = geom.l1 + geom.l2
     if tip.shape == knots.shape and np.max(np.abs(tip - knots)) <= 1e-6 * scale:
@@ -323,7 +324,7 @@ def _arm_figure(data: dict[str, Any], traj: dict[str, Any], arm: Any, curve: Any
     axes = fig.subplots(squeeze=False)
     ax = axes[0, 0]
     dense = curve_points(curve, np.zeros((0, 2)), knots, 400)
-    plot_arm(ax, arm, traj["joint_knots"], knots, path_points=dense, axis_labels=labels,
+    plot_arm(ax, arm, traj.get("joint_knots_deg", traj["joint_knots"]), knots, path_points=dense, axis_labels=labels,
              joint_units=traj.get("joint_units"))
     if obstacles and axes_world is not None:
         draw_obstacles(ax, obstacles, *axes_world)

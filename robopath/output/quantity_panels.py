@@ -216,26 +216,32 @@ def _joint_unit(traj: dict[str, Any], j: int) -> str:
     return str(units[j]) if units and j < len(units) else "deg"
 
 
-def _quantity_label(name: str, units: Sequence[str]) -> tuple[str, str]:
+def _system(traj: dict[str, Any]) -> str:
+    """The :mod:`robopath.units` system of a trajectory's columns (``"user"`` or ``"si"``)."""
+    return "si" if traj.get("unit_system") == "si" else "user"
+
+
+def _quantity_label(name: str, units: Sequence[str], system: str = "user") -> tuple[str, str]:
     """Axis label and unit of a joint quantity for joints of the given units."""
     fam = family(name)
     panel = fam.plot
     kinds = set(units)
     if kinds == {"m"}:
-        unit, axis = pretty_unit(fam.unit("m")), panel.linear_axis or panel.axis
+        unit, axis = pretty_unit(fam.unit("m", system)), panel.linear_axis or panel.axis
     elif kinds == {"deg", "m"}:
-        unit = f"{pretty_unit(fam.unit('deg'))} | {pretty_unit(fam.unit('m'))}"
+        unit = f"{pretty_unit(fam.unit('deg', system))} | {pretty_unit(fam.unit('m', system))}"
         axis = panel.mixed_axis or panel.axis
     else:
-        unit, axis = pretty_unit(fam.unit("deg")), panel.axis
+        unit, axis = pretty_unit(fam.unit("deg", system)), panel.axis
     return f"{axis} [{unit}]", unit
 
 
 def _span_steps(traj: dict[str, Any], spline: Any, name: str, j: int) -> np.ndarray:
-    """Joint j's value per span of a quantity drawn as steps (the jerk), user units."""
+    """Joint j's value per span of a quantity drawn as steps (the jerk), the columns' units."""
     fam = family(name)
     mids = 0.5 * (spline.times[:-1] + spline.times[1:])
-    return fam.to_user(fam.sample(spline, mids, None, None)[:, j], _joint_unit(traj, j))
+    return fam.to_user(fam.sample(spline, mids, None, None)[:, j], _joint_unit(traj, j),
+                       _system(traj))
 
 
 def _joint_series(traj: dict[str, Any], name: str, j: int) -> tuple[np.ndarray, np.ndarray]:
@@ -311,7 +317,7 @@ def plot_joint_quantity(axes: "Axes | Sequence[Axes]", traj: dict[str, Any], nam
         ax = ax_list[j]
         color = _joint_color(j)
         y = values[:, j]
-        ylabel, unit = _quantity_label(name, [_joint_unit(traj, j)])
+        ylabel, unit = _quantity_label(name, [_joint_unit(traj, j)], _system(traj))
         _draw_joint_curve(ax, traj, name, j, color, _joint_name(traj, j))
         if knots and knot_times.size:
             _knot_lines(ax, knot_times, label=True)
@@ -355,7 +361,8 @@ def _plot_joints_combined(ax: "Axes", traj: dict[str, Any], name: str, limits: b
                           knots: bool) -> "Axes":
     """Every joint of one quantity on a single Axes (the overview's panels)."""
     values = np.asarray(traj[name], dtype=float)
-    ylabel, unit = _quantity_label(name, [_joint_unit(traj, j) for j in range(values.shape[1])])
+    ylabel, unit = _quantity_label(name, [_joint_unit(traj, j) for j in range(values.shape[1])],
+                                   _system(traj))
     knot_times = np.asarray(traj.get("knot_times", []), dtype=float)
     t = np.asarray(traj["time"], dtype=float)
     lims = traj.get("limits") or {}

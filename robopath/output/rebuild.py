@@ -12,7 +12,7 @@ import numpy as np
 
 from ..exceptions import ConfigError, RobopathError, RobopathWarning
 from ..results import CSV_SAMPLES_PER_SPAN, sample_spline
-from ..units import to_si, to_user
+from ..units import UNIT_SYSTEMS, to_si, to_user
 from ..spline import JointSpline
 
 __all__ = ["load_result", "robot_from_result", "trajectory_from_result", "curve_from_result",
@@ -111,6 +111,9 @@ def load_result(path: str | Path) -> dict[str, Any]:
         raise bad("joint_units", f"expected {n} of \"deg\" or \"m\" (one per planned joint)")
     if names is None and n != 2:
         raise bad("joint_names", "missing: a result with other than two joints names them")
+    if "unit_system" in data and data["unit_system"] not in UNIT_SYSTEMS:
+        raise bad("unit_system", f"expected one of {', '.join(UNIT_SYSTEMS)}, got "
+                  f"{_short(data['unit_system'])}")
     _check_robot(data, n, bad)
     _check_constraints(data, n, bad)
     _check_times(data, h, bad)
@@ -410,11 +413,14 @@ def trajectory_from_result(data: dict[str, Any], per_span: int = CSV_SAMPLES_PER
         robot: the robot model, if already loaded.
 
     Returns:
-        The columns of :meth:`PlanResult.sample`, plus ``knot_times`` [s], ``joint_knots`` (n, J)
-        [deg], ``cartesian_knots`` (n, 2) [m], ``limits`` (the result's ``constraints``) and
-        ``robot`` (the model, or None).
+        The columns of :meth:`PlanResult.sample_spans` in the result's ``unit_system``, plus
+        ``knot_times`` [s], ``joint_knots`` (n, J) [in the unit system], ``joint_knots_deg``
+        (n, J) [deg, m], ``cartesian_knots`` (n, 2) [m], ``limits`` (the result's
+        ``constraints``, in the unit system), ``unit_system`` and ``robot`` (the model, or
+        None).
     """
     names, units = result_joints(data)
+    system = "si" if data.get("unit_system") == "si" else "user"
     knots = to_si(np.asarray(data["joint_knots_deg"], dtype=float), "position", units)
     h = np.asarray(data["intervals"], dtype=float)
     sp = JointSpline.fit(knots, h)
@@ -431,17 +437,41 @@ def trajectory_from_result(data: dict[str, Any], per_span: int = CSV_SAMPLES_PER
             warnings.warn(f"{_robot_quantities(data)} left out: the result's robot cannot be "
                           f"rebuilt ({err.message})", RobopathWarning, stacklevel=2)
             robot = None
-    cols = sample_spline(sp, per_span, robot, units, names=list(data.get("constraints") or {}))
+    cols = sample_spline(sp, per_span, robot, units, names=list(data.get("constraints") or {}),
+                         system=system)
     if robot is not None and robot.clearance_model is not None:
         cols["clearance"] = robot.clearance_model.distances(sp(cols["time"]))
     cols["knot_times"] = sp.times
-    cols["joint_knots"] = to_user(knots, "position", units)
+    cols["joint_knots"] = to_user(knots, "position", units, system)
+    cols["joint_knots_deg"] = to_user(knots, "position", units)
     cols["joint_names"], cols["joint_units"] = names, units
+    cols["unit_system"] = "si" if system == "si" else "deg"
     cols["cartesian_knots"] = np.asarray(data["cartesian_knots"], dtype=float)
-    cols["limits"] = data.get("constraints", {})
+    cols["limits"] = limits_in(data.get("constraints") or {}, units, system)
     cols["robot"] = robot
     cols["spline"] = sp
     return cols
+
+
+def limits_in(constraints: dict[str, Any], units: list[str], system: str) -> dict[str, Any]:
+    """A result JSON's ``constraints`` (user units) in ``system`` (``"si"``: each joint
+    family's values divided by its degrees-per-radian factor; the tip's are the same)."""
+    if system != "si":
+        return constraints
+    from ..constraints import families
+
+    per_joint = {f.name: f for f in families() if f.per_joint}
+    out: dict[str, Any] = {}
+    for name, entry in constraints.items():
+        fam = per_joint.get(name)
+        if fam is None or not isinstance(entry, dict):
+            out[name] = entry
+            continue
+        out[name] = {key: [None if x is None else float(to_si(float(x), name, u))
+                           for x, u in zip(values, units)]
+                     if isinstance(values, list) else values
+                     for key, values in entry.items()}
+    return out
 
 
 def _robot_quantities(data: dict[str, Any]) -> str:

@@ -71,9 +71,10 @@ def plot_sweep(sweep: SweepDesign, rows: Sequence[dict[str, Any] | None], out: P
     units = _joint_units(rows, out)
     joints_curve = bool(sweep.cases) and (sweep.cases[0].data.get("path") or {}).get(
         "curve") == "joints"
+    system = (sweep.cases[0].data.get("unit_system") if sweep.cases else None) or "deg"
 
     def label(axis: Any) -> str:      # robot.payload [kg]
-        return axis.axis_label(units, joints_curve)
+        return axis.axis_label(units, joints_curve, system)
     T = np.array([np.nan if r is None or r.get("total_time") is None else r["total_time"]
                   for r in rows], dtype=float)
     ok = np.array([bool(r and r.get("feasible")) for r in rows])

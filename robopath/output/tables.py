@@ -2,8 +2,9 @@
 table and its display in a Jupyter notebook.
 
 The summary is T [s] and feasibility, the optimiser, the intervals [s], then one row per
-constraint (and joint) with its extremes beside its limits in user units (deg, deg/s, ...,
-N m, m/s^2), the path deviation [mm] and the locked joints' holding torques.
+constraint (and joint) with its extremes beside its limits in the result's unit system (deg,
+deg/s, ..., N m, m/s^2; rad, rad/s, ... under ``unit_system = "si"``), the path deviation [mm]
+and the locked joints' holding torques.
 
 Importing this module registers :func:`show_summary` as the result's ``"show"`` renderer
 (:func:`robopath.results.register_renderer`): :meth:`PlanResult.show` calls it.
@@ -63,11 +64,11 @@ def summary_rows(result: "PlanResult", warning: bool = True
     # and checks the very trajectory planned (rounded intervals may exceed a limit they hold).
     lines.append("intervals [s]: " + ",".join(repr(float(h)) for h in result.intervals))
     rows = []
-    for name, entry in result.constraint_table().items():
+    for name, entry in result.constraint_table(result.system).items():
         fam = family(name)                     # each family's own rows (label, digits)
         for label, low, high, lower, upper, digits in fam.table_rows(
                 entry, result.evaluation.values.get(name), result.joint_names,
-                result.joint_units):
+                result.joint_units, result.system):
             rows.append([label] + [_cell(x, digits) for x in (low, high, lower, upper)])
     dev = result.path_deviation
     if dev is not None:
