@@ -23,6 +23,11 @@ Entry points:
     load_config(path)                  read and validate a TOML config -> Config
     config_from_dict(data)             validate a config dict (the TOML's tables) -> Config
     plot(result, out_dir)              write the PNG figures -> [Path]
+    figures(result, kinds=None)        the same figures as matplotlib Figures -> {kind: Figure}
+                                       (one: ``result.figure(kind)``)
+    robot_model(urdf, **robot_keys)    the arm's model before any path (geometry, FK, torques)
+    curve(kind, points)                a designed curve, callable on its parameter
+    scara_urdf()                       the thesis's SCARA URDF shipped with robopath
     animate(result, html_path)         a self-contained meshcat HTML page -> Path (no path:
                                        the live viewer; ``inline=True``: for a notebook cell)
     sweep(sweep_file_or_dict, out_dir) a design study over config keys -> SweepReport
@@ -71,11 +76,13 @@ from .exceptions import (  # noqa: F401
 _LAZY = {"plan": "api", "check": "api", "problem": "api", "plot": "api", "animate": "api",
          "load_config": "config", "config_from_dict": "config", "Config": "config",
          "Problem": "planner", "PlanResult": "results", "sample": "sampling",
-         "sample_every": "sampling"}
+         "sample_every": "sampling", "figures": "api", "robot_model": "api", "curve": "api",
+         "scara_urdf": "data"}
 
 __all__ = [
     "plan", "check", "problem", "load_config", "config_from_dict", "plot", "animate", "sweep",
-    "compare", "sample_every", "sample", "Config", "Problem", "PlanResult",
+    "compare", "sample_every", "sample", "figures", "robot_model", "curve", "scara_urdf",
+    "Config", "Problem", "PlanResult",
     "RobopathError", "RobopathWarning", "InputError", "ConfigError", "CurveError", "URDFError",
     "RobotModelError", "JointNameError", "FrameNameError", "NotPlanarError", "KinematicsError",
     "UnreachableKnotError", "SingularKnotError", "ElbowError", "OptimizerError", "OutputError",

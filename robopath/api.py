@@ -29,7 +29,7 @@ from .exceptions import ConfigError
 from .output import tables as _tables  # noqa: F401 - registers PlanResult.show's renderer
 from .optimize.settings import OPTION_NAMES
 from .planner import Problem, build_problem
-from .results import PlanResult
+from .results import PlanResult, register_renderer
 
 if TYPE_CHECKING:  # pragma: no cover
     from .sweep import Sweep, SweepReport
@@ -405,6 +405,96 @@ def _result_data(result: Any) -> tuple[dict[str, Any], Any]:
         return dict(result), None
     raise TypeError(f"expected a PlanResult, a result JSON dict or a result file, got "
                     f"{type(result).__name__}")
+
+
+def figures(result: Any, kinds: Sequence[str] | str | None = None, *,
+            dpi: int = 100) -> dict[str, Any]:
+    """A result's figures as matplotlib Figures, the same as the PNGs of :func:`plot`.
+
+    Args:
+        result: a :class:`~robopath.results.PlanResult`, a result JSON dict or file.
+        kinds: the figures wanted (``"overview"``, a family's name such as ``"velocity"``,
+            ``"path"``, ``"arm"``, or a PNG's stem); None: every one.
+        dpi: resolution [dots per inch].
+
+    Returns:
+        ``{kind: Figure}`` in the order ``plot`` writes them; a figure this result cannot
+        have (the torques without a robot model) is absent. The Figures are not registered
+        with pyplot: display one as a notebook cell's value, save it with ``savefig``.
+
+    Raises:
+        InputError: an unknown kind, or the robot cannot be rebuilt.
+    """
+    from .output.plots import figures_of
+
+    data, robot = _result_data(result)
+    return figures_of(data, robot=robot, dpi=dpi, figures=kinds)
+
+
+def _figures_with_the_plans_robot(result: PlanResult, kinds: Sequence[str] | None = None,
+                                  robot: Any = None, dpi: int = 100) -> dict[str, Any]:
+    """:meth:`PlanResult.figure`'s renderer: the output layer's, with the robot model of the
+    plan that made ``result`` in this process (not rebuilt from the JSON)."""
+    from .output import result_figures
+
+    if robot is None:
+        found = _PROBLEMS.get(id(result))
+        robot = found.robot if found is not None else None
+    return result_figures(result, kinds, robot, dpi)
+
+
+register_renderer("figures", _figures_with_the_plans_robot)
+
+
+def robot_model(urdf: str | Path | None = None, *, scara_dat: str | Path | None = None,
+          model: Any = None, joints: Sequence[str] | None = None, tip: str | None = None,
+          tip_offset: Sequence[float] | None = None, locked: Mapping[str, float] | None = None,
+          payload: float | None = None, plane: str | None = None,
+          gravity: Sequence[float] | None = None, unit_system: str = "deg",
+          all_joints: bool = False) -> Any:
+    """The robot model of an arm, as a config's ``[robot]`` describes it, before any path:
+    its planned joints, plane geometry (``robot.geometry``: link lengths, origin, axes), limits,
+    forward kinematics and torques (:class:`robopath.robot.RobotModel`).
+
+    Args:
+        urdf: the URDF file, or ``"erd:NAME"`` (an example-robot-data robot).
+        scara_dat: the thesis's SCARA.DAT instead.
+        model: a ``pinocchio.Model`` or ``RobotWrapper`` instead of a file.
+        joints, tip, tip_offset, locked, payload, plane, gravity: the config's ``[robot]`` keys
+            (``locked`` in ``unit_system``'s units: deg or rad for revolute joints, m).
+        unit_system: ``"deg"`` or ``"si"``.
+        all_joints: every movable joint planned by default (as ``curve = "joints"``), and no
+            plane required.
+
+    Raises:
+        RobopathError: the file cannot be read, or the keys do not fit it (one message).
+    """
+    keys: dict[str, Any] = {"urdf": urdf, "scara_dat": scara_dat, "model": model,
+                            "joints": joints, "tip": tip, "tip_offset": tip_offset,
+                            "locked": locked, "payload": payload, "plane": plane,
+                            "gravity": gravity}
+    keys = _normalise("robot_model", {k: v for k, v in keys.items() if v is not None})
+    data = _merge({"unit_system": unit_system,
+                   "path": {"points": [[0.0] * 8] if all_joints else [[0.0, 0.0]],
+                            "curve": "joints" if all_joints else "bezier"}}, keys)
+    return _planner.robot_from_config(config_from_dict(data))[0]
+
+
+def curve(kind: str, points: Any, order: int = 4) -> Any:
+    """A designed curve through or near Cartesian control points (``path.curve``), callable
+    on its parameter: ``rp.curve("bezier", pts)(np.linspace(0, 1, 400))`` -> (400, 2) [m].
+
+    Args:
+        kind: ``"bezier"``, ``"bspline"``, ``"parabolic"`` or ``"knots"``.
+        points: the control points, (m, 2) or (m, 3) [m].
+        order: the B-spline's order k.
+
+    Raises:
+        CurveError: too few or bad points, an unknown kind.
+    """
+    from .curves import make_curve
+
+    return make_curve(kind, _plain(points), order=order)
 
 
 def plot(result: Any, out_dir: str | Path, *, dpi: int = 120) -> list[Path]:

@@ -219,6 +219,30 @@ class PlanResult:
         """
         return render("rosbag", self, folder, rate)
 
+    def figure(self, kind: str = "overview", *, robot: Any = None, dpi: int = 100) -> Any:
+        """One figure of the result as a matplotlib Figure, the same as the PNG that ``plot``
+        writes (the output layer's renderer ``"figures"``; it is not registered with pyplot:
+        a notebook cell whose value it is shows it).
+
+        Args:
+            kind: ``"overview"``, a constraint family (``"velocity"``, ``"torque"``,
+                ``"tip_acceleration"``, ``"clearance"``...), ``"path"`` or ``"arm"``, or the
+                PNG's stem (``"joint_velocities"``, ``"arm_top_view"``).
+            robot: the robot model for torques and the tip (default: the plan's, when this
+                process made it with :func:`robopath.plan`, else rebuilt from the result).
+            dpi: resolution [dots per inch].
+
+        Raises:
+            InputError: an unknown kind.
+            RobopathError: the figure cannot be drawn for this result (the torques without a
+                robot model, the arm of a spatial path).
+        """
+        figs = render("figures", self, [kind], robot, dpi)
+        if not figs:
+            raise RobopathError(f"figure {kind!r} cannot be drawn for this result (it needs "
+                                "the robot model, or a planar path)", kind)
+        return next(iter(figs.values()))
+
     def to_ros_yaml(self, rate: float = 100.0) -> str:
         """The ``JointTrajectory`` as the YAML ``ros2 topic pub`` takes
         (:func:`robopath.output.ros.ros_yaml`)."""

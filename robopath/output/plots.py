@@ -87,6 +87,7 @@ __all__ = [
     "PLOT_FILES",
     "plot_files",
     "plot_result",
+    "figures_of",
     "plot_joint_quantity",
     "plot_tip_acceleration",
     "plot_path",
@@ -189,29 +190,81 @@ def plot_result(data: dict[str, Any], out: str | Path, robot: Any = None, dpi: i
                               (lambda name: True) if chosen is None else chosen.__contains__)
 
 
+def figures_of(data: dict[str, Any], robot: Any = None, dpi: int = 100,
+               figures: Collection[str] | None = None) -> dict[str, "Figure"]:
+    """The figures of a result as matplotlib Figures, the same as :func:`plot_result`'s PNG
+    files (``result.figure(kind)``, ``rp.figures(result)``).
+
+    Args:
+        data: a result JSON (a result's ``to_dict()``, or as :func:`load_result` loads it).
+        robot: the robot model, if already loaded (else rebuilt from ``data``).
+        dpi: the Figures' resolution [dots per inch].
+        figures: the figures wanted, keys of :func:`plot_files` or its files' stems
+            (``"velocity"`` or ``"joint_velocities"``); None: every one.
+
+    Returns:
+        ``{key: Figure}`` in :func:`plot_files` order (a figure not drawable, such as the
+        torques without a robot, is absent). Each Figure has its own Agg canvas; none is
+        registered with pyplot.
+
+    Raises:
+        InputError: an unknown figure name.
+    """
+    chosen = _chosen(_keys(figures))
+    spans = max(len(data["intervals"]), 1)
+    traj = trajectory_from_result(data, robot=robot, per_span=min(
+        CSV_SAMPLES_PER_SPAN, max(_LEAST_PER_SPAN, -(-_MOST_SAMPLES // spans))))
+    with drawing_style():
+        drawers = _drawers(data, traj, dpi,
+                           (lambda name: True) if chosen is None else chosen.__contains__, None)
+        return {name: draw() for name, (_, draw) in drawers.items()}
+
+
+def _keys(figures: Collection[str] | None) -> Collection[str] | None:
+    """Figure names as :func:`plot_files`' keys (a file's stem, ``joint_velocities``, too)."""
+    if figures is None:
+        return None
+    names = [figures] if isinstance(figures, str) else list(figures)
+    stems = {Path(file).stem: key for key, file in plot_files().items()}
+    return [stems.get(str(n), n) for n in names]
+
+
 def _write_figures(data: dict[str, Any], traj: dict[str, Any], out: Path, dpi: int,
                    wanted: Callable[[str], bool]) -> list[Path]:
     """Draw and write the figures ``wanted`` accepts (by :func:`plot_files` key), each job
-    weighted by its cost for :func:`~robopath.output.canvas.draw_files` (two processes): about
-    the seconds each took at 120 dpi, 9 knots, and their growth with the knots (``k``, in
-    thousands: the knot lines, the poses)."""
+    weighted by its cost for :func:`~robopath.output.canvas.draw_files` (two processes)."""
+    files = plot_files()
+    sheets: dict[Any, Any] = {}  # the per-joint figure, reused (_joint_sheet)
+    return draw_files([(weight, lambda name=name, draw=draw: save_png(draw(), out / files[name],
+                                                                      dpi))
+                       for name, (weight, draw) in _drawers(data, traj, dpi, wanted,
+                                                            sheets).items()])
+
+
+def _drawers(data: dict[str, Any], traj: dict[str, Any], dpi: int,
+             wanted: Callable[[str], bool], sheets: dict[Any, Any] | None
+             ) -> dict[str, tuple[float, Callable[[], "Figure"]]]:
+    """Each figure ``wanted`` accepts that can be drawn: ``{key: (weight, draw)}``. The weight
+    is its cost for :func:`~robopath.output.canvas.draw_files`: about the seconds each took at
+    120 dpi, 9 knots, and their growth with the knots (``k``, in thousands: the knot lines, the
+    poses). ``sheets``: the per-joint figure shared by the joint panels (emptied for each,
+    :func:`_joint_sheet`); None: each its own."""
     title = str(data.get("title") or "robopath result")
     total = float(data.get("total_time", np.sum(np.asarray(data["intervals"], dtype=float))))
     heading = f"{title}: T = {total:.4f} s"
-    files = plot_files()
     n_joints = np.asarray(traj["position"]).shape[1]
     k = len(traj["knot_times"]) / 1000.0
-    jobs: list[tuple[float, Callable[[], Path]]] = []
-    sheets: dict[Any, Any] = {}  # the per-joint figure, reused (_joint_sheet)
+    jobs: dict[str, tuple[float, Callable[[], "Figure"]]] = {}
 
     def job(weight: float, name: str, draw: Callable[[], "Figure"]) -> None:
-        jobs.append((weight, lambda: save_png(draw(), out / files[name], dpi)))
+        jobs[name] = (weight, draw)
 
     panels = [f for f in families() if f.plot is not None and f.name in traj and wanted(f.name)]
     for fam in sorted(panels, key=lambda f: (f.plot.output, f.order)):
         per_joint = (fam.plot.drawing or ("joints" if fam.per_joint else "tip")) == "joints"
         job(0.3 + 0.075 * n_joints if per_joint else 0.35 + 0.25 * k, fam.name,
-            lambda fam=fam: _panel_figure(fam, traj, data, heading, dpi, sheets))
+            lambda fam=fam: _panel_figure(fam, traj, data, heading, dpi,
+                                          {} if sheets is None else sheets))
     knots3 = np.asarray(traj["cartesian_knots"], dtype=float)
     planar = knots3.shape[1] == 2
     curve = curve_from_result(data) if planar and (wanted("path") or wanted("arm")) else None
@@ -223,7 +276,7 @@ def _write_figures(data: dict[str, Any], traj: dict[str, Any], out: Path, dpi: i
     if wanted("overview"):
         job(0.25 * len(_overview_families(traj)) * (1.0 + 0.3 * k), "overview",
             lambda: _overview_figure(traj, heading, dpi))
-    return draw_files(jobs)
+    return jobs
 
 
 def _panel_figure(fam: Any, traj: dict[str, Any], data: dict[str, Any], heading: str,
