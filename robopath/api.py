@@ -96,10 +96,14 @@ def _normalise(function: str, keys: Mapping[str, Any]) -> dict[str, Any]:
     if "model" in keys:      # a pinocchio.Model or RobotWrapper: robot.urdf = "mem:NAME"
         from .robot import memory
 
-        if "urdf" in keys or "scara_dat" in keys:
+        if "scara_dat" in keys:
             raise TypeError(f"{function}(): give model= (a pinocchio.Model or RobotWrapper) or "
-                            "urdf=/scara_dat= (a file), not both")
-        keys["urdf"] = memory.register(keys.pop("model"))
+                            "scara_dat= (a file), not both")
+        # urdf= beside it: the file the model came from (planned from the file where the
+        # model is that file's, else the model, with the file recorded as its source).
+        model = keys.pop("model")
+        keys["urdf"] = memory.model_or_file(model, _plain(keys["urdf"])) if "urdf" in keys \
+            else memory.register(model)
     if "hj_acceleration" in keys:
         if "acceleration" in keys:
             raise TypeError(f"{function}(): give hj_acceleration or its old name acceleration, "
@@ -287,8 +291,11 @@ def plan(source: Any = None, /, *,
         model: instead of a file, a ``pinocchio.Model`` built from a URDF, or a
             ``pinocchio.RobotWrapper`` (with ``tip=`` its tool frame): robopath reads it as the
             URDF it came from (:mod:`robopath.robot.from_model`); the result names it
-            ``mem:NAME``. Its collision geometry and meshes are not used (clearance takes the
-            automatic capsules; ``animate`` needs the URDF file).
+            ``mem:NAME``. With ``urdf=`` beside it (the file it was built from), a model equal
+            to the file's is planned from the file (later commands rebuild it, meshes
+            included), a changed one as given, the file recorded as its ``model_source``.
+            Its collision geometry and meshes are not used (clearance takes the automatic
+            capsules; ``animate`` needs the URDF file).
         joints: the planned joints' names, root to tip (default: the first two movable ones;
             every movable joint for ``curve="joints"``).
         tip: the tip frame (default: the chain's last frame).

@@ -266,7 +266,8 @@ class PlanResult:
         desc = r.describe()
         robot = {k: desc[k] for k in ("name", "urdf", "joints", "joint_kinds", "tip",
                                       "tip_offset", "payload", "locked", "gravity", "planar",
-                                      "plane_axes", "plane_labels", "reach", "link_lengths")
+                                      "plane_axes", "plane_labels", "reach", "link_lengths",
+                                      "model_source")
                  if k in desc}
         robot["scara_dat"] = r.urdf_path.suffix.upper() == ".DAT" or (
             problem.config is not None and problem.config.robot.scara_dat is not None)

@@ -107,7 +107,49 @@ def test_what_a_model_cannot_be_is_one_line():
                                                r"plan \(revolute and prismatic joints only\)"):
         rp.plan(example1_without_urdf(), model=floating, tip="tool")
     with pytest.raises(TypeError, match="not both"):
-        rp.plan(str(EXAMPLE1), model=pin.buildModelFromUrdf(str(URDF)), urdf=str(URDF))
+        rp.plan(example1_without_urdf(), model=pin.buildModelFromUrdf(str(URDF)),
+                scara_dat=str(CONFIGS / "SCARA.DAT"))
+
+
+def test_urdf_beside_model_names_the_file_later_commands_rebuild(tmp_path):
+    """urdf= beside model=: the file's own model is planned from the file (the result names
+    it, and a later process animates it); a changed model is planned as given, named
+    mem:NAME, with the file recorded as its source."""
+    import os
+    import subprocess
+    import sys
+
+    model = pin.buildModelFromUrdf(str(URDF))
+    same = rp.plan(example1_without_urdf(), model=model, urdf=str(URDF), tip="tool",
+                   method="slsqp")
+    ref = rp.plan(str(EXAMPLE1), method="slsqp")
+    assert same.total_time == pytest.approx(ref.total_time, abs=1e-12)
+    assert same.robot["urdf"] == str(URDF.resolve()) and "model_source" not in same.robot
+    result = tmp_path / "r.json"
+    result.write_text(same.to_json())
+    out = subprocess.run([sys.executable, "-m", "robopath", "animate", str(result), "--html",
+                          str(tmp_path / "a.html")], capture_output=True, text=True,
+                         timeout=120, env=dict(os.environ, OPENBLAS_NUM_THREADS="1"))
+    assert out.returncode == 0, out.stderr
+    assert (tmp_path / "a.html").stat().st_size > 100_000
+    heavy = pin.buildModelFromUrdf(str(URDF))
+    heavy.inertias[2] = pin.Inertia(4.0 * heavy.inertias[2].mass, heavy.inertias[2].lever,
+                                    4.0 * heavy.inertias[2].inertia)
+    changed = rp.plan(example1_without_urdf(), model=heavy, urdf=str(URDF), tip="tool",
+                      method="slsqp")
+    assert changed.robot["urdf"].startswith("mem:scara")
+    assert changed.robot["model_source"] == str(URDF)
+    tau, tau_ref = (np.asarray(r.to_dict()["constraints"]["torque"]["max"]) for r in
+                    (changed, ref))
+    assert abs(tau[1]) > 2.0 * abs(tau_ref[1])          # joint 2 carries the heavier link
+    wrapper = pin.RobotWrapper.BuildFromURDF(str(erd.resolve("erd:ur5")),
+                                             package_dirs=package_dirs(erd.resolve("erd:ur5")))
+    r = rp.plan(model=wrapper, urdf="erd:ur5", curve="joints", method="slsqp",
+                points=[[0, -90, 90, 0, 0, 0], [30, -60, 60, 10, 20, 0]],
+                limits={"velocity": [[-90, 90]] * 6})
+    assert r.robot["urdf"] == str(erd.resolve("erd:ur5"))
+    with pytest.raises(rp.URDFError, match="beside model=: cannot read it"):
+        rp.plan(example1_without_urdf(), model=model, urdf=str(tmp_path / "no.urdf"))
 
 
 def test_a_tool_frame_added_in_code_is_kept_and_plannable():

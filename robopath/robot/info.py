@@ -39,6 +39,11 @@ class Description:
             "branches": [f.as_dict() for f in getattr(self, "forks", [])],
             "tip_problem": getattr(self, "tip_problem", None),
         }
+        from . import memory
+
+        source = memory.source_of(str(self.urdf_path))
+        if source is not None:       # a model from memory built from (and changed from) a file
+            out["model_source"] = source
         if g is None:
             out["not_planar"] = self.planar_error
         else:

@@ -10,15 +10,18 @@ registered (config validation imports :func:`is_memory`).
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 from ..exceptions import ConfigError
 
-__all__ = ["PREFIX", "is_memory", "register", "urdf_text"]
+__all__ = ["PREFIX", "is_memory", "register", "model_or_file", "source_of", "urdf_text"]
 
 #: The prefix of a model from memory.
 PREFIX = "mem:"
 _TEXTS: dict[str, str] = {}
+#: The URDF file a registered model was built from (``urdf=`` beside ``model=``).
+_SOURCES: dict[str, str] = {}
 
 
 def is_memory(value: Any) -> bool:
@@ -48,6 +51,41 @@ def register(model: Any) -> str:
         name = f"{base}#{k}"
     _TEXTS[name] = text
     return name
+
+
+def model_or_file(model: Any, urdf: str) -> str:
+    """``urdf=`` beside ``model=``: the URDF (a path or ``erd:NAME``) where the model is that
+    file's model (the same joints, frames, inertias and limits; later commands can rebuild it),
+    else the model registered as ``mem:NAME`` with the file recorded as its source
+    (:func:`source_of`: the result names it; a changed model, such as other inertias, is
+    planned as given).
+
+    Raises:
+        RobotModelError: not such a model; URDFError: the file cannot be read.
+    """
+    import pinocchio as pin
+
+    from . import erd
+    from .from_model import model_of, urdf_from_model
+    from ..exceptions import URDFError
+
+    text = urdf_from_model(model_of(model))
+    path = erd.resolve(urdf, "urdf") if erd.is_erd(urdf) else Path(str(urdf)).resolve()
+    try:
+        file_text = urdf_from_model(pin.buildModelFromUrdf(str(path)))
+    except (RuntimeError, ValueError, OSError) as err:
+        raise URDFError(f"urdf={urdf!s} beside model=: cannot read it ({err})", str(urdf),
+                        file=str(path)) from None
+    if file_text == text:
+        return str(urdf)
+    name = register(model)
+    _SOURCES[name] = str(path)
+    return name
+
+
+def source_of(name: str) -> str | None:
+    """The URDF file the model ``name`` was built from, where ``urdf=`` named it (else None)."""
+    return _SOURCES.get(str(name))
 
 
 def urdf_text(name: str, field: str = "robot.urdf") -> str:
