@@ -30,6 +30,7 @@ Entry points:
     scara_urdf()                       the thesis's SCARA URDF shipped with robopath
     animate(result, html_path)         a self-contained meshcat HTML page -> Path (no path:
                                        the live viewer; ``inline=True``: for a notebook cell)
+    viewer()                           a live viewer kept open: ``v.show(result)`` per plan
     sweep(sweep_file_or_dict, out_dir) a design study over config keys -> SweepReport
     compare(config)                    the same path by TOPP-RA (no jerk limit) beside ours
     sample_every(result, dt)           the trajectory at a fixed rate (t, q, v, a) for a controller
@@ -77,11 +78,13 @@ _LAZY = {"plan": "api", "check": "api", "problem": "api", "plot": "api", "animat
          "load_config": "config", "config_from_dict": "config", "Config": "config",
          "Problem": "planner", "PlanResult": "results", "sample": "sampling",
          "sample_every": "sampling", "figures": "api", "robot_model": "api", "curve": "api",
+         "viewer": "api",
          "scara_urdf": "data"}
 
 __all__ = [
     "plan", "check", "problem", "load_config", "config_from_dict", "plot", "animate", "sweep",
-    "compare", "sample_every", "sample", "figures", "robot_model", "curve", "scara_urdf",
+    "compare", "sample_every", "sample", "figures", "viewer", "robot_model", "curve",
+    "scara_urdf",
     "Config", "Problem", "PlanResult",
     "RobopathError", "RobopathWarning", "InputError", "ConfigError", "CurveError", "URDFError",
     "RobotModelError", "JointNameError", "FrameNameError", "NotPlanarError", "KinematicsError",

@@ -439,7 +439,8 @@ def figures(result: Any, kinds: Sequence[str] | str | None = None, *,
 
 
 def _figures_with_the_plans_robot(result: PlanResult, kinds: Sequence[str] | None = None,
-                                  robot: Any = None, dpi: int = 100) -> dict[str, Any]:
+                                  robot: Any = None, dpi: int = 100,
+                                  into: Any = None) -> dict[str, Any]:
     """:meth:`PlanResult.figure`'s renderer: the output layer's, with the robot model of the
     plan that made ``result`` in this process (not rebuilt from the JSON)."""
     from .output import result_figures
@@ -447,7 +448,7 @@ def _figures_with_the_plans_robot(result: PlanResult, kinds: Sequence[str] | Non
     if robot is None:
         found = _PROBLEMS.get(id(result))
         robot = found.robot if found is not None else None
-    return result_figures(result, kinds, robot, dpi)
+    return result_figures(result, kinds, robot, dpi, into)
 
 
 register_renderer("figures", _figures_with_the_plans_robot)
@@ -556,6 +557,23 @@ def animate(result: Any, html_path: str | Path | None = None, *, fps: float = 30
         return animation.inline_html(data, float(fps), robot, height=height)
     return animation.animate_result(data, html=None if html_path is None else Path(html_path),
                                     fps=float(fps), robot=robot, open_browser=open_browser)
+
+
+def viewer(*, fps: float = 30.0) -> Any:
+    """A live MeshCat viewer on ``127.0.0.1`` that stays open: ``v.show(result)`` sends each
+    new plan to the same page (``v.url``; in a notebook ``display(v.iframe())`` once), so a
+    session loads the viewer once instead of a page per plan
+    (:class:`robopath.output.live_viewer.LiveViewer`; ``v.close()`` or the end of the
+    process stops it).
+
+    Args:
+        fps: frames per second of the animations.
+    """
+    from .output.frame_rate import check_frame_rate
+    from .output.live_viewer import LiveViewer
+
+    check_frame_rate(fps, [1.0])
+    return LiveViewer(float(fps), resolve=_result_data)
 
 
 def _toml(value: Any) -> str:

@@ -219,7 +219,8 @@ class PlanResult:
         """
         return render("rosbag", self, folder, rate)
 
-    def figure(self, kind: str = "overview", *, robot: Any = None, dpi: int = 100) -> Any:
+    def figure(self, kind: str = "overview", *, robot: Any = None, dpi: int = 100,
+               fig: Any = None) -> Any:
         """One figure of the result as a matplotlib Figure, the same as the PNG that ``plot``
         writes (the output layer's renderer ``"figures"``; it is not registered with pyplot:
         a notebook cell whose value it is shows it).
@@ -231,13 +232,16 @@ class PlanResult:
             robot: the robot model for torques and the tip (default: the plan's, when this
                 process made it with :func:`robopath.plan`, else rebuilt from the result).
             dpi: resolution [dots per inch].
+            fig: draw into this matplotlib Figure instead (cleared first; its canvas, size and
+                resolution kept: a notebook's live ``ipympl`` figure updated in place, no new
+                figure per change); it is returned.
 
         Raises:
             InputError: an unknown kind.
             RobopathError: the figure cannot be drawn for this result (the torques without a
                 robot model, the arm of a spatial path).
         """
-        figs = render("figures", self, [kind], robot, dpi)
+        figs = render("figures", self, [kind], robot, dpi, fig)
         if not figs:
             raise RobopathError(f"figure {kind!r} cannot be drawn for this result (it needs "
                                 "the robot model, or a planar path)", kind)

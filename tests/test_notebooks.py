@@ -7,28 +7,27 @@ before the user's and the system's) runs ``sys.executable -m ipykernel_launcher`
 kernel's ``sys.executable``.
 
 ``03_explore.ipynb`` is interactive: after it ran, cells executed in its kernel move its widgets
-(the knot count, a limit) and check that each change planned again (T changes, then returns to
-the first value when the value is restored) and updated the summary, the figure and the meshcat
-view; the view's page is then rendered once in headless Chromium (skipped without Chromium).
+(the knot count, a limit, the figure menu) and check that each change planned again (T changes,
+then returns to the first value when the value is restored) and updated the summary, the one
+live figure (the same Figure and canvas, redrawn in place) and the one live meshcat page (the
+same server and URL, sent each plan); the live viewer's page itself is drawn in headless
+Chromium by tests/test_visualization.py.
 """
 
 from __future__ import annotations
 
-import html
 import json
 import re
 import sys
 import time
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 nbformat = pytest.importorskip("nbformat")
 nbclient = pytest.importorskip("nbclient")
 pytest.importorskip("ipykernel")
 
-from test_visualization import CHROMIUM, _chromium_args, _run_browsers  # noqa: E402
 
 NOTEBOOKS = Path(__file__).resolve().parent.parent / "notebooks"
 NAMES = ["01_thesis_example.ipynb", "02_your_own_arm.ipynb"]
@@ -93,21 +92,24 @@ def test_notebook_runs(name, kernel_path, monkeypatch, tmp_path):
 
 # ------------------------------------------------------------------------- 03_explore.ipynb
 #: Run in the explorer's kernel after the notebook: drive its widgets, record what each change
-#: did, write the meshcat view's HTML to the file {view!r}.
+#: did (the figure and the 3-D view's identities: one of each for the session).
 _DRIVE = """
 import json
-from pathlib import Path
+import urllib.request
 
 def snapshot():
     r = state.result
-    return {{"T": state.T, "replans": state.replans, "error": state.error,
+    return {"T": state.T, "replans": state.replans, "error": state.error,
             "binding": r.binding(), "method": r.optimizer.method, "n": len(r.intervals),
             "deviation": r.path_deviation.max, "summary": summary.value,
-            "seconds": state.seconds,
-            "png": figure.value[:8].hex(), "png_size": len(figure.value),
-            "view": view.value}}
+            "seconds": state.seconds, "update": state.update_seconds,
+            "fig": id(fig), "canvas": id(fig.canvas), "axes": len(fig.axes),
+            "ylabel": fig.axes[0].get_ylabel(), "title": fig._suptitle.get_text(),
+            "view": view.value, "url": viewer.url, "pid": viewer.server.pid,
+            "shown": viewer.shown, "scene_T": viewer.scene.duration,
+            "knots_3d": len(viewer.scene.knot_points), "status": status.value}
 
-record = {{"start": snapshot()}}
+record = {"start": snapshot()}
 controls["samples"].value = 15
 record["samples 15"] = snapshot()
 controls["samples"].value = 9
@@ -116,21 +118,13 @@ controls["acceleration_2"].value = 35.0
 record["acceleration 35"] = snapshot()
 controls["acceleration_2"].value = 70.0
 record["acceleration 70"] = snapshot()
-Path({view!r}).write_text(view.value, encoding="utf-8")
-for snap in record.values():
-    snap["view"] = len(snap["view"])
+shown.value = "torque"
+record["torque figure"] = snapshot()
+page = urllib.request.urlopen(viewer.url, timeout=10).read().decode("utf-8", "replace")
+record["page"] = {"size": len(page), "meshcat": "MeshCat" in page}
 print("RECORD" + json.dumps(record))
+viewer.close()
 """
-
-
-#: Appended to the view's page: what the meshcat viewer loaded, for --dump-dom.
-_PROBE = """<pre id="robopath-probe"></pre><script>
-(function () {
-  var a = viewer.animator, out = {actions: a.actions.length, duration: a.duration, meshes: 0};
-  viewer.scene.traverse(function (o) { if (o.isMesh) { out.meshes += 1; } });
-  document.getElementById("robopath-probe").textContent = "PROBE" + JSON.stringify(out) + "END";
-})();
-</script></body>"""
 
 
 def test_explore_notebook_replans_when_its_widgets_change(kernel_path, monkeypatch, tmp_path):
@@ -138,8 +132,7 @@ def test_explore_notebook_replans_when_its_widgets_change(kernel_path, monkeypat
     monkeypatch.setenv("JUPYTER_PATH", str(kernel_path))
     monkeypatch.setenv("MPLBACKEND", "module://matplotlib_inline.backend_inline")
     nb = nbformat.read(NOTEBOOKS / EXPLORE, as_version=4)
-    view_file = tmp_path / "view.html"
-    nb.cells.append(nbformat.v4.new_code_cell(_DRIVE.format(view=str(view_file))))
+    nb.cells.append(nbformat.v4.new_code_cell(_DRIVE))
     client = nbclient.NotebookClient(nb, kernel_name="python3", timeout=CELL_TIMEOUT,
                                      allow_errors=False,
                                      resources={"metadata": {"path": str(NOTEBOOKS)}})
@@ -155,6 +148,7 @@ def test_explore_notebook_replans_when_its_widgets_change(kernel_path, monkeypat
     assert views, "the explorer's widgets are displayed"
     text = "".join(out.get("text", "") for out in nb.cells[-1].outputs)
     record = json.loads(re.search(r"RECORD(.*)", text).group(1))
+    page = record.pop("page")
     first = record["start"]
 
     # The first plan: Example 1 (SLSQP, 8 intervals): T = 5.8549 s, joint 2's 70 deg/s^2 binds.
@@ -176,40 +170,25 @@ def test_explore_notebook_replans_when_its_widgets_change(kernel_path, monkeypat
     again = record["acceleration 70"]
     assert again["replans"] == 5 and again["T"] == pytest.approx(first["T"], abs=1e-9)
     assert again["binding"] == first["binding"]
-    # The summary, the figure and the 3-D view follow each plan.
-    for snap in record.values():
+    # The figure menu redraws the same figure without planning again.
+    torque = record["torque figure"]
+    assert torque["replans"] == 5 and torque["ylabel"] == "joint torque [N m]"
+    # The summary follows each plan; one figure and one 3-D page serve the whole session:
+    # the same Figure and canvas redrawn in place, the same viewer page (its server, its
+    # URL) sent each new plan, whose animation lasts that plan's T.
+    for name, snap in record.items():
         assert f"<b>{snap['T']:.4f} s</b>, feasible" in snap["summary"]
         assert "binding" in snap["summary"] and "path deviation" in snap["summary"]
         assert f"max {1e3 * snap['deviation']:.3f} mm" in snap["summary"]
-        assert snap["png"] == "89504e470d0a1a0a" and snap["png_size"] > 20000   # a PNG
-        assert snap["view"] > 500_000
+        assert (snap["fig"], snap["canvas"]) == (first["fig"], first["canvas"]), name
+        assert snap["view"] == first["view"] and snap["url"] in snap["view"], name
+        assert snap["url"].startswith("http://127.0.0.1:") and snap["pid"] == first["pid"]
+        assert snap["shown"] == snap["replans"] and snap["scene_T"] == pytest.approx(snap["T"])
+        assert snap["knots_3d"] == snap["n"] + 1 and snap["status"] == ""
+        assert f"T = {snap['T']:.4f} s" in snap["title"]
+    assert first["axes"] == 2 and first["ylabel"] == "joint acceleration [deg/s²]"
+    assert len(first["view"]) < 1000                     # an iframe of the live page, once
+    assert page["meshcat"] and page["size"] > 500        # the viewer page the iframe loads
     assert record["samples 15"]["summary"] != first["summary"]
-    # How long each replan's rp.plan took in the kernel (a benchmark figure, not asserted).
-    print("replans [s]: " + ", ".join(f"{k} {v['seconds']:.3f}" for k, v in record.items()))
-
-    # The meshcat view, rendered once in headless Chromium: the viewer loads the scene and its
-    # animation lasts T.
-    if CHROMIUM is None:
-        pytest.skip("Chromium not installed: run .ci/install-browser.sh (the rest passed)")
-    value = view_file.read_text(encoding="utf-8")
-    assert value.count("<iframe srcdoc=") == 1
-    page = html.unescape(re.search(r'<iframe srcdoc="(.*?)" style=', value, re.S).group(1))
-    assert "MeshCat.Viewer" in page
-    probe = tmp_path / "probe.html"
-    probe.write_text(page.replace("</body>", _PROBE, 1), encoding="utf-8")
-    shot = tmp_path / "view.png"
-    dom, _ = _run_browsers([
-        _chromium_args(tmp_path / "profile-dom", "--dump-dom", probe.as_uri()),
-        _chromium_args(tmp_path / "profile-shot", f"--screenshot={shot}", probe.as_uri())])
-    m = re.search(r"PROBE(.*?)END", dom)
-    assert m, "the view's script did not run in the browser"
-    seen = json.loads(m.group(1))
-    print(f"headless Chromium: {seen}")
-    assert seen["actions"] > 0 and seen["meshes"] > 3
-    assert seen["duration"] == pytest.approx(again["T"], abs=1e-6)   # three.js: float32
-    from matplotlib.image import imread
-
-    pixels = imread(shot)[..., :3].reshape(-1, 3)
-    colours = len(np.unique(np.round(pixels * 255).astype(int), axis=0))
-    print(f"screenshot: {colours} colours, pixel spread {pixels.std():.3f}")
-    assert colours > 100 and pixels.std() > 0.02, "the view is blank"
+    # How long each update took in the kernel (the benchmark's figure, not asserted here).
+    print("updates [s]: " + ", ".join(f"{k} {v['update']:.3f}" for k, v in record.items()))

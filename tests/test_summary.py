@@ -61,7 +61,8 @@ def test_the_core_registers_nothing_and_the_api_registers_show():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          timeout=120, cwd=ROOT)
     assert out.returncode == 0, out.stderr
-    assert out.stdout.splitlines() == ["[] False", "['html', 'ros_yaml', 'rosbag', 'show']"]
+    assert out.stdout.splitlines() == ["[] False",
+                                       "['figures', 'html', 'ros_yaml', 'rosbag', 'show']"]
 
 
 def test_html_summary_has_the_text_rows(checked):

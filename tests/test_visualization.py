@@ -580,6 +580,38 @@ def test_browser_live_viewer_draws_the_arm(result, robot, tmp_path):
     assert orange.mean() > 0.002, f"no orange link in the live viewer ({orange.mean():.4f})"
 
 
+def test_one_live_viewer_shows_each_new_plan_on_the_same_page(result, tmp_path):
+    """rp.viewer(): one server and one page for a session; each show() replaces the path,
+    the knots and the animation (a 15-knot plan after the 9-knot one), the page in Chromium
+    draws the arm, and close() leaves no process."""
+    import robopath as rp
+    from matplotlib.image import imread
+
+    longer = rp.plan(ROOT / "configs" / "example1_bezier.toml", method="slsqp", samples=15)
+    with rp.viewer(fps=15) as v:
+        url, pid = v.url, v.server.pid
+        first = v.show(result)
+        second = v.show(longer)
+        assert (v.url, v.server.pid, v.shown) == (url, pid, 2)
+        assert len(first.knot_points) == 9 and len(second.knot_points) == 15
+        assert second.duration == pytest.approx(longer.total_time)
+        assert second.times[-1] == pytest.approx(longer.total_time, abs=1e-12)
+        assert np.diff(second.times).max() <= 1 / 15 + 1e-12      # the viewer's own fps
+        shot = tmp_path / "live.png"
+        _run_browsers([_chromium_args(tmp_path / "profile-v", f"--screenshot={shot}", url)]) \
+            if CHROMIUM is not None else None
+        assert url.startswith("http://127.0.0.1:") and url in repr(v)
+    assert _gone(pid) and v.server.process is None
+    with pytest.raises(rp.RobopathError, match="closed"):
+        v.show(result)
+    if CHROMIUM is None:
+        pytest.skip("Chromium not installed: run .ci/install-browser.sh (the rest passed)")
+    img = imread(shot)[..., :3]
+    shaded = img / np.maximum(img.max(axis=-1, keepdims=True), 1e-6)
+    orange = np.all(np.abs(shaded - np.array([1.0, 0.58, 0.16])) < 0.06, axis=-1)
+    assert orange.mean() > 0.002, f"no orange link in the live viewer ({orange.mean():.4f})"
+
+
 def test_missing_mesh_names_the_link_and_the_search_path(result, tmp_path):
     """A missing mesh no longer aborts (docs/animation.md): one warning names the link, the
     file and where it was searched, and the page is drawn with the link's collision shape."""

@@ -21,12 +21,13 @@ from .rebuild import curve_from_result, load_result, robot_from_result, trajecto
 
 
 def result_figures(result: Any, kinds: Collection[str] | None = None, robot: Any = None,
-                   dpi: int = 100) -> dict[str, Any]:
+                   dpi: int = 100, into: Any = None) -> dict[str, Any]:
     """The result's figures as matplotlib Figures (:func:`robopath.output.plots.figures_of`
-    on its JSON): ``{key: Figure}``; ``robot``: its model, if loaded (else rebuilt)."""
+    on its JSON): ``{key: Figure}``; ``robot``: its model, if loaded (else rebuilt); ``into``:
+    a Figure to draw the one kind into (cleared, its canvas kept)."""
     from .plots import figures_of
 
-    return figures_of(result.to_dict(), robot=robot, dpi=dpi, figures=kinds)
+    return figures_of(result.to_dict(), robot=robot, dpi=dpi, figures=kinds, into=into)
 
 
 register_renderer("figures", result_figures)

@@ -13,6 +13,7 @@ matplotlib is imported inside the functions: importing this module does not impo
 
 from __future__ import annotations
 
+import contextvars
 import gc
 import io
 import os
@@ -30,7 +31,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.figure import Figure
     from matplotlib.text import Text
 
-__all__ = ["new_figure", "save_png", "drawing_style", "fit_layout", "legend_outside", "mark_above",
+__all__ = ["new_figure", "drawing_into", "save_png", "drawing_style", "fit_layout", "legend_outside", "mark_above",
            "knot_label_indices", "draw_files", "figure_processes", "can_fork", "PROCESSES",
            "JOINT_COLORS", "LIMIT_COLOR", "KNOT_COLOR", "MAX_KNOT_LABELS"]
 
@@ -55,6 +56,24 @@ _PNG_COMPRESSION = 3
 _STYLE = {"text.hinting": "no_hinting", "text.hinting_factor": 1}
 
 
+#: A Figure the next :func:`new_figure` clears and returns instead of a new one
+#: (:func:`drawing_into`).
+_TARGET: contextvars.ContextVar["Figure | None"] = contextvars.ContextVar("robopath_target",
+                                                                         default=None)
+
+
+@contextmanager
+def drawing_into(fig: "Figure") -> Iterator[None]:
+    """Make the next :func:`new_figure` call clear and return ``fig`` (its canvas, size and
+    resolution kept: a notebook's live ipympl figure redrawn in place) instead of a new
+    Figure."""
+    token = _TARGET.set(fig)
+    try:
+        yield
+    finally:
+        _TARGET.reset(token)
+
+
 def new_figure(figsize: tuple[float, float], dpi: float = 100.0,
                layout: str | None = "constrained") -> "Figure":
     """A Figure on the Agg canvas (no pyplot, no global backend change).
@@ -68,6 +87,13 @@ def new_figure(figsize: tuple[float, float], dpi: float = 100.0,
     """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
+
+    target = _TARGET.get()
+    if target is not None:            # drawing_into: that figure, emptied, once
+        _TARGET.set(None)
+        target.clear()
+        target.set_layout_engine(layout or "none")
+        return target
 
     fig = Figure(figsize=figsize, dpi=dpi, layout=layout or "none")
     FigureCanvasAgg(fig)

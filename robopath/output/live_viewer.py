@@ -1,4 +1,6 @@
-"""The animation in a live MeshCat viewer on ``127.0.0.1``, replayed until Ctrl-C.
+"""The animation in a live MeshCat viewer on ``127.0.0.1``: replayed until Ctrl-C
+(:func:`serve_result`, ``robopath animate``), or kept open for a session (:class:`LiveViewer`,
+``rp.viewer()``: a notebook shows one page that each new plan is sent to).
 
 :func:`serve_result` starts a loopback-only :class:`~robopath.output.meshcat_server.MeshcatServer`
 (meshcat 0.3.2's ``meshcat-server`` serves HTTP on every interface), draws the scene
@@ -13,14 +15,95 @@ import time
 import webbrowser
 from typing import TYPE_CHECKING, Any, Callable
 
+from ..exceptions import RobopathError
 from ..interrupt import Terminated
+from .frame_rate import check_frame_rate
 from .meshcat_server import MeshcatServer, close_visualizer
 from .scene import DEFAULT_FPS, build_scene
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..robot import RobotModel
 
-__all__ = ["serve_result"]
+__all__ = ["serve_result", "LiveViewer"]
+
+
+class LiveViewer:
+    """One live MeshCat viewer on ``127.0.0.1`` for a whole session: each :meth:`show` sends a
+    result's scene and animation to the same server, so a page showing :attr:`url` (a
+    browser tab, or the notebook's :meth:`iframe`) stays and plays every new plan, instead of
+    a new page per plan (about 1 MB each).
+
+    Args:
+        fps: frames per second of the animations.
+        resolve: turns what :meth:`show` is given into ``(result JSON, robot model or None)``
+            (the API's: a PlanResult, a dict or a file); default: a result JSON dict, as is.
+
+    Attributes:
+        server: the :class:`MeshcatServer` (started here; :meth:`close`, ``with``, or the
+            process's exit stops it).
+        shown: how many results were sent.
+        scene: the last :class:`~robopath.output.scene.AnimationScene` sent (None before).
+    """
+
+    def __init__(self, fps: float = DEFAULT_FPS,
+                 resolve: Callable[[Any], tuple[dict[str, Any], Any]] | None = None) -> None:
+        self.fps = float(fps)
+        self._resolve = resolve or (lambda data: (data, None))
+        self.server = MeshcatServer().start()
+        try:
+            self.visualizer = self.server.visualizer()
+        except BaseException:
+            self.server.stop()
+            raise
+        self.shown = 0
+        self.scene = None
+
+    @property
+    def url(self) -> str:
+        """The viewer page's URL (``http://127.0.0.1:PORT/static/``)."""
+        return str(self.server.web_url)
+
+    def show(self, result: Any) -> Any:
+        """Send ``result``'s scene and its looping animation to the viewer (the last one's
+        path, knots and obstacles removed first).
+
+        Returns:
+            The :class:`~robopath.output.scene.AnimationScene` sent.
+        """
+        if self.server.process is None:
+            raise RobopathError("this viewer is closed: open another with rp.viewer()", None)
+        data, robot = self._resolve(result)
+        check_frame_rate(self.fps, data["intervals"])
+        if self.shown:
+            for node in ("robopath/path", "robopath/knots", "robopath/obstacles"):
+                self.visualizer[node].delete()
+        self.scene = build_scene(data, self.visualizer, self.fps, robot)
+        self.scene.send_animation()
+        self.shown += 1
+        return self.scene
+
+    def iframe(self, height: int = 450) -> Any:
+        """The viewer page for a notebook cell: an ``IPython.display.HTML`` iframe of
+        :attr:`url` (the page, loaded once by the browser, receives every later plan)."""
+        from IPython.display import HTML
+
+        return HTML(f'<iframe src="{self.url}" style="width: 100%; height: {int(height)}px; '
+                    'border: none"></iframe>')
+
+    def close(self) -> None:
+        """Stop the server (idempotent)."""
+        close_visualizer(self.visualizer)
+        self.server.stop()
+
+    def __enter__(self) -> "LiveViewer":
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
+
+    def __repr__(self) -> str:
+        state = "closed" if self.server.process is None else self.url
+        return f"LiveViewer({state}, {self.shown} shown)"
 
 
 def serve_result(data: dict[str, Any], fps: float = DEFAULT_FPS, robot: "RobotModel | None" = None,

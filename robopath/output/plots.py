@@ -56,8 +56,8 @@ import numpy as np
 from ..exceptions import InputError
 from ..results import CSV_SAMPLES_PER_SPAN
 from .canvas import JOINT_COLORS, KNOT_COLOR, LIMIT_COLOR  # noqa: F401 - importable from here
-from .canvas import (draw_files, drawing_style, fit_layout, legend_outside, new_figure,
-                     save_png)
+from .canvas import (draw_files, drawing_into, drawing_style, fit_layout, legend_outside,
+                     new_figure, save_png)
 from .path_drawings import (
     Geometry2R,
     arm_points,
@@ -191,7 +191,8 @@ def plot_result(data: dict[str, Any], out: str | Path, robot: Any = None, dpi: i
 
 
 def figures_of(data: dict[str, Any], robot: Any = None, dpi: int = 100,
-               figures: Collection[str] | None = None) -> dict[str, "Figure"]:
+               figures: Collection[str] | None = None, into: "Figure | None" = None
+               ) -> dict[str, "Figure"]:
     """The figures of a result as matplotlib Figures, the same as :func:`plot_result`'s PNG
     files (``result.figure(kind)``, ``rp.figures(result)``).
 
@@ -201,6 +202,8 @@ def figures_of(data: dict[str, Any], robot: Any = None, dpi: int = 100,
         dpi: the Figures' resolution [dots per inch].
         figures: the figures wanted, keys of :func:`plot_files` or its files' stems
             (``"velocity"`` or ``"joint_velocities"``); None: every one.
+        into: draw the one figure asked for into this Figure (cleared; its canvas, size and
+            resolution kept), instead of a new one: a notebook's figure updated in place.
 
     Returns:
         ``{key: Figure}`` in :func:`plot_files` order (a figure not drawable, such as the
@@ -208,16 +211,31 @@ def figures_of(data: dict[str, Any], robot: Any = None, dpi: int = 100,
         registered with pyplot.
 
     Raises:
-        InputError: an unknown figure name.
+        InputError: an unknown figure name, or ``into`` with other than one figure.
     """
     chosen = _chosen(_keys(figures))
+    if into is not None and (chosen is None or len(chosen) != 1):
+        raise InputError("a figure drawn into a given Figure must be one kind, got "
+                         f"{'every one' if chosen is None else sorted(chosen)}", figures)
     spans = max(len(data["intervals"]), 1)
     traj = trajectory_from_result(data, robot=robot, per_span=min(
         CSV_SAMPLES_PER_SPAN, max(_LEAST_PER_SPAN, -(-_MOST_SAMPLES // spans))))
+    wanted = (lambda name: True) if chosen is None else chosen.__contains__
     with drawing_style():
-        drawers = _drawers(data, traj, dpi,
-                           (lambda name: True) if chosen is None else chosen.__contains__, None)
-        return {name: draw() for name, (_, draw) in drawers.items()}
+        if into is None:
+            return {name: draw() for name, (_, draw) in
+                    _drawers(data, traj, dpi, wanted, None).items()}
+        # A per-joint figure drawn into the same Figure again keeps its Axes (emptied of the
+        # last drawing: a third of the time, :func:`_joint_sheet`); anything else clears it.
+        sheets = {n: s for n, s in getattr(into, "_robopath_sheets", {}).items()
+                  if s[0] is into and all(ax in into.axes for ax in s[1].ravel())}
+        out = {}
+        for name, (_, draw) in _drawers(data, traj, into.dpi, wanted, sheets).items():
+            with drawing_into(into):
+                out[name] = draw()
+        into._robopath_sheets = sheets if len(into.axes) == sum(
+            s[1].size for s in sheets.values()) else {}
+        return out
 
 
 def _keys(figures: Collection[str] | None) -> Collection[str] | None:
