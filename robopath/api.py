@@ -47,7 +47,8 @@ _OPTIMIZER_KEYS = frozenset(OPTION_NAMES)
 #: (``hj_acceleration``: ``optimizer.acceleration``, Hooke-Jeeves' pattern acceleration
 #: factor; ``acceleration=`` is its deprecated old name).
 KEYWORDS: frozenset[str] = frozenset(_SECTION_OF) | {"title", "unit_system", "limits",
-                                                     "obstacles", "hj_acceleration", "model"}
+                                                     "obstacles", "hj_acceleration", "model",
+                                                     "geometry"}
 #: Keywords that take one number, and the limit family a dict or list given there suggests.
 _NUMBER_KEYS = {"acceleration": "acceleration", "step": None, "tolerance": None, "goal": None,
                 "max_evaluations": None, "time_limit": None, "feasibility_time_limit": None,
@@ -93,6 +94,10 @@ def _normalise(function: str, keys: Mapping[str, Any]) -> dict[str, Any]:
     """The keywords with ``hj_acceleration`` under its config name, ``acceleration=`` warned
     of (deprecated), and a table or list where one number belongs refused with a hint."""
     keys = dict(keys)
+    geometry = keys.pop("geometry", None)
+    if geometry is not None and "model" not in keys:
+        raise TypeError(f"{function}(): geometry= (a pinocchio.GeometryModel) goes with "
+                        "model= (a URDF file brings its own geometry)")
     if "model" in keys:      # a pinocchio.Model or RobotWrapper: robot.urdf = "mem:NAME"
         from .robot import memory
 
@@ -102,8 +107,8 @@ def _normalise(function: str, keys: Mapping[str, Any]) -> dict[str, Any]:
         # urdf= beside it: the file the model came from (planned from the file where the
         # model is that file's, else the model, with the file recorded as its source).
         model = keys.pop("model")
-        keys["urdf"] = memory.model_or_file(model, _plain(keys["urdf"])) if "urdf" in keys \
-            else memory.register(model)
+        keys["urdf"] = memory.model_or_file(model, _plain(keys["urdf"]), geometry) \
+            if "urdf" in keys else memory.register(model, geometry)
     if "hj_acceleration" in keys:
         if "acceleration" in keys:
             raise TypeError(f"{function}(): give hj_acceleration or its old name acceleration, "
@@ -264,7 +269,7 @@ def plan(source: Any = None, /, *,
          max_evaluations: int | None = None, goal: float | None = None,
          starts: int | None = None, seed: int | None = None,
          time_limit: float | None = None, feasibility_time_limit: float | None = None,
-         model: Any = None,
+         model: Any = None, geometry: Any = None,
          samples_per_span: int | None = None,
          recheck_samples_per_span: int | None = None) -> PlanResult:
     """Plan a minimum-time trajectory: ``rp.plan("my.toml")`` or ``rp.plan(urdf=..., points=...)``.
@@ -294,8 +299,10 @@ def plan(source: Any = None, /, *,
             ``mem:NAME``. With ``urdf=`` beside it (the file it was built from), a model equal
             to the file's is planned from the file (later commands rebuild it, meshes
             included), a changed one as given, the file recorded as its ``model_source``.
-            Its collision geometry and meshes are not used (clearance takes the automatic
-            capsules; ``animate`` needs the URDF file).
+        geometry: with ``model=``, its ``pinocchio.GeometryModel`` (clearance to the
+            obstacles and the drawings) or a ``(collision, visual)`` pair; a ``RobotWrapper``
+            brings its own. Without: clearance takes robopath's automatic capsules, and
+            ``animate`` needs the URDF file.
         joints: the planned joints' names, root to tip (default: the first two movable ones;
             every movable joint for ``curve="joints"``).
         tip: the tip frame (default: the chain's last frame).
@@ -455,11 +462,11 @@ register_renderer("figures", _figures_with_the_plans_robot)
 
 
 def robot_model(urdf: str | Path | None = None, *, scara_dat: str | Path | None = None,
-          model: Any = None, joints: Sequence[str] | None = None, tip: str | None = None,
-          tip_offset: Sequence[float] | None = None, locked: Mapping[str, float] | None = None,
-          payload: float | None = None, plane: str | None = None,
-          gravity: Sequence[float] | None = None, unit_system: str = "deg",
-          all_joints: bool = False) -> Any:
+                model: Any = None, geometry: Any = None, joints: Sequence[str] | None = None,
+                tip: str | None = None, tip_offset: Sequence[float] | None = None,
+                locked: Mapping[str, float] | None = None, payload: float | None = None,
+                plane: str | None = None, gravity: Sequence[float] | None = None,
+                unit_system: str = "deg", all_joints: bool = False) -> Any:
     """The robot model of an arm, as a config's ``[robot]`` describes it, before any path:
     its planned joints, plane geometry (``robot.geometry``: link lengths, origin, axes), limits,
     forward kinematics and torques (:class:`robopath.robot.RobotModel`).
@@ -467,7 +474,8 @@ def robot_model(urdf: str | Path | None = None, *, scara_dat: str | Path | None 
     Args:
         urdf: the URDF file, or ``"erd:NAME"`` (an example-robot-data robot).
         scara_dat: the thesis's SCARA.DAT instead.
-        model: a ``pinocchio.Model`` or ``RobotWrapper`` instead of a file.
+        model: a ``pinocchio.Model`` or ``RobotWrapper`` instead of a file (``geometry``: its
+            ``pinocchio.GeometryModel``, as :func:`plan` takes it).
         joints, tip, tip_offset, locked, payload, plane, gravity: the config's ``[robot]`` keys
             (``locked`` in ``unit_system``'s units: deg or rad for revolute joints, m).
         unit_system: ``"deg"`` or ``"si"``.
@@ -478,6 +486,7 @@ def robot_model(urdf: str | Path | None = None, *, scara_dat: str | Path | None 
         RobopathError: the file cannot be read, or the keys do not fit it (one message).
     """
     keys: dict[str, Any] = {"urdf": urdf, "scara_dat": scara_dat, "model": model,
+                            "geometry": geometry,
                             "joints": joints, "tip": tip, "tip_offset": tip_offset,
                             "locked": locked, "payload": payload, "plane": plane,
                             "gravity": gravity}

@@ -153,8 +153,8 @@ def test_keywords_are_the_config_keys():
     # Besides the config's keys: model= (a pinocchio model) and hj_acceleration=
     # (optimizer.acceleration's name in Python).
     assert params == api.KEYWORDS == sections | {"title", "unit_system", "limits", "obstacles",
-                                                 "model", "hj_acceleration"}
-    assert len(params) == len(sections) + 6   # no key in two sections
+                                                 "model", "geometry", "hj_acceleration"}
+    assert len(params) == len(sections) + 7   # no key in two sections
     assert all(p.kind is p.KEYWORD_ONLY and p.default is None
                for name, p in sig.parameters.items() if name != "source")
 

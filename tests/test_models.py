@@ -191,3 +191,60 @@ def test_models_a_urdf_cannot_say_are_refused_in_one_line():
     bare.addBodyFrame("l2", 2, pin.SE3.Identity(), fid)
     with pytest.raises(rp.RobopathError, match=r"model=: the model has no root link frame"):
         urdf_from_model(bare)       # j1's parent is the universe itself, no link
+
+
+def _example1_with_fixture(clearance=0.01):
+    from test_obstacles import FIXTURE
+
+    data = example1_without_urdf()
+    data["obstacles"] = [dict(FIXTURE)]
+    data["limits"]["clearance"] = clearance
+    return data
+
+
+def test_geometry_beside_model_is_the_clearance_and_the_drawing(tmp_path):
+    """geometry= (or a RobotWrapper's own models): the clearance to an obstacle is computed
+    on the given collision geometry (the same plan as from the file; without it the
+    automatic capsules give another) and animate draws the given visuals, no file needed."""
+    ref_data = _example1_with_fixture()
+    ref_data["robot"]["urdf"] = str(URDF)
+    ref = rp.plan(ref_data, method="slsqp")
+    model = pin.buildModelFromUrdf(str(URDF))
+    collision = pin.buildGeomFromUrdf(model, str(URDF), pin.GeometryType.COLLISION)
+    visual = pin.buildGeomFromUrdf(model, str(URDF), pin.GeometryType.VISUAL)
+    given = rp.plan(_example1_with_fixture(), model=model, geometry=(collision, visual),
+                    tip="tool", method="slsqp")
+    # The automatic capsules come closer (8 mm less at knot 1: the 1 cm limit is refused).
+    capsules = rp.plan(_example1_with_fixture(0.0), model=model, tip="tool", method="slsqp")
+    c_ref, c_given, c_caps = (r.to_dict()["clearance"] for r in (ref, given, capsules))
+    assert given.feasible and given.total_time == pytest.approx(ref.total_time, abs=1e-9)
+    assert c_given["min"] == pytest.approx(c_ref["min"], abs=1e-9)
+    assert c_given["link"] == c_ref["link"] and c_given["link"] in {
+        model.frames[o.parentFrame].name for o in collision.geometryObjects}
+    assert abs(c_caps["min"] - c_ref["min"]) > 1e-4        # the capsules are another shape
+    wrapper = pin.RobotWrapper.BuildFromURDF(str(URDF), package_dirs=package_dirs(URDF))
+    own = rp.plan(_example1_with_fixture(), model=wrapper, tip="tool", method="slsqp")
+    assert own.to_dict()["clearance"]["min"] == pytest.approx(c_ref["min"], abs=1e-9)
+    # The drawing: the given visuals, in this process, with no URDF file named.
+    page = rp.animate(given, tmp_path / "given.html")
+    from_file = rp.animate(ref, tmp_path / "file.html")
+    assert given.robot["urdf"].startswith("mem:scara")
+    from robopath.output.animation import build_scene
+
+    scenes = [build_scene(r.to_dict(), robot=rp.problem(r).robot, meshes=False)
+              for r in (given, ref)]
+    names = [sorted(v.name for v in s.robot_drawing.visuals) for s in scenes]
+    assert names[0] == names[1] and len(names[0]) == visual.ngeoms
+    assert page.stat().st_size == pytest.approx(from_file.stat().st_size, rel=0.02)
+
+
+def test_geometry_without_a_model_or_of_a_wrong_type_is_one_line():
+    model = pin.buildModelFromUrdf(str(URDF))
+    collision = pin.buildGeomFromUrdf(model, str(URDF), pin.GeometryType.COLLISION)
+    with pytest.raises(TypeError, match="geometry= .* goes with model="):
+        rp.plan(str(EXAMPLE1), geometry=collision)
+    with pytest.raises(rp.RobopathError) as info:
+        rp.plan(example1_without_urdf(), model=model, geometry="scara.urdf", tip="tool")
+    assert info.value.message == ("geometry=: expected a pinocchio.GeometryModel (for "
+                                  "clearance and drawing) or a (collision, visual) pair of "
+                                  "them, got str")

@@ -157,9 +157,14 @@ class ClearanceModel:
         path = robot.urdf_path
         from .urdf_file import quiet_stderr
 
+        from . import memory
+
+        given = memory.geometry(str(path), "collision", full)   # rp.plan(model=, geometry=)
         try:
             with quiet_stderr():
-                if path.is_file() and path.suffix.lower() == ".urdf":
+                if given is not None:
+                    geom = given
+                elif path.is_file() and path.suffix.lower() == ".urdf":
                     geom = pin.buildGeomFromUrdf(full, str(path), pin.GeometryType.COLLISION,
                                                  package_dirs=list(package_dirs))
                 else:

@@ -12,8 +12,10 @@ What a URDF cannot say, or a model does not keep, is refused with one line namin
 other than revolute (aligned or not, bounded or continuous) and prismatic (free-flyers,
 spherical, planar, composite, mimic joints), and models without link frames (built by hand).
 A model keeps no mimic relation unless it was built with ``mimic=True`` (then refused: give the
-URDF), no collision geometry and no meshes: clearance uses robopath's automatic capsules and
-animation needs the URDF file (``urdf=`` beside ``model=``).
+URDF), and no geometry: ``geometry=`` beside it (or a ``RobotWrapper``'s own collision and
+visual models, :mod:`robopath.robot.memory`) gives clearance and the drawings their shapes;
+without, clearance uses robopath's automatic capsules and animation needs the URDF file
+(``urdf=`` beside ``model=``).
 """
 
 from __future__ import annotations

@@ -15,13 +15,42 @@ from typing import Any
 
 from ..exceptions import ConfigError
 
-__all__ = ["PREFIX", "is_memory", "register", "model_or_file", "source_of", "urdf_text"]
+__all__ = ["PREFIX", "is_memory", "register", "model_or_file", "source_of", "geometry",
+           "urdf_text"]
 
 #: The prefix of a model from memory.
 PREFIX = "mem:"
 _TEXTS: dict[str, str] = {}
 #: The URDF file a registered model was built from (``urdf=`` beside ``model=``).
 _SOURCES: dict[str, str] = {}
+#: A registered model's geometry: ``{name: (model, {"collision": G, "visual": G})}``.
+_GEOMETRY: dict[str, tuple[Any, dict[str, Any]]] = {}
+
+
+def _geometries(obj: Any, geometry: Any) -> dict[str, Any]:
+    """The collision and visual ``pinocchio.GeometryModel`` given (``geometry=``: one for both,
+    or ``(collision, visual)``), else a ``RobotWrapper``'s own; empty ones left out.
+
+    Raises:
+        RobotModelError: ``geometry`` is neither (one line naming the accepted types).
+    """
+    import pinocchio as pin
+
+    from ..exceptions import RobotModelError
+
+    if geometry is None:
+        pair = (getattr(obj, "collision_model", None), getattr(obj, "visual_model", None))
+    elif isinstance(geometry, pin.GeometryModel):
+        pair = (geometry, geometry)
+    elif isinstance(geometry, (tuple, list)) and len(geometry) == 2 and all(
+            g is None or isinstance(g, pin.GeometryModel) for g in geometry):
+        pair = tuple(geometry)
+    else:
+        raise RobotModelError("geometry=: expected a pinocchio.GeometryModel (for clearance "
+                              "and drawing) or a (collision, visual) pair of them, got "
+                              f"{type(geometry).__name__}", type(geometry).__name__)
+    return {kind: g for kind, g in zip(("collision", "visual"), pair)
+            if isinstance(g, pin.GeometryModel) and g.ngeoms > 0}
 
 
 def is_memory(value: Any) -> bool:
@@ -29,8 +58,14 @@ def is_memory(value: Any) -> bool:
     return isinstance(value, str) and value.startswith(PREFIX)
 
 
-def register(model: Any) -> str:
+def register(model: Any, geometry: Any = None) -> str:
     """Register a model (a ``pinocchio.Model`` or a ``RobotWrapper``) and return its name.
+
+    Args:
+        model: the model.
+        geometry: its ``pinocchio.GeometryModel`` (collision and drawing) or a ``(collision,
+            visual)`` pair; None: a ``RobotWrapper``'s own models, else none (clearance then
+            takes robopath's automatic capsules, and drawing needs the URDF file).
 
     Raises:
         RobotModelError: not such a model, or one URDF cannot express (one line).
@@ -39,12 +74,32 @@ def register(model: Any) -> str:
 
     m = model_of(model)
     text = urdf_from_model(m)
+    geoms = _geometries(model, geometry)
+    if geoms:                      # a model with its geometry: a name of its own
+        for name, (_, known) in _GEOMETRY.items():     # unless it is the same again
+            if _TEXTS[name] == text and {k: id(g) for k, g in known.items()} == \
+                    {k: id(g) for k, g in geoms.items()}:
+                return name
+        name = _new_name(m, text)
+        _GEOMETRY[name] = (m, geoms)
+        return name
+    base = _base(m)
+    for name, known in _TEXTS.items():      # the same model again: the same name
+        if known == text and (name == base or name.startswith(base + "#")) and \
+                name not in _GEOMETRY:
+            return name
+    return _new_name(m, text)
+
+
+def _base(m: Any) -> str:
     # A name a path keeps as it is (robot.urdf is a Path: "a//b" would read back as "a/b").
     clean = "".join(c if c.isalnum() or c in "-_." else "_" for c in (m.name or "robot"))
-    base = f"{PREFIX}{clean}"
-    for name, known in _TEXTS.items():      # the same model again: the same name
-        if known == text and (name == base or name.startswith(base + "#")):
-            return name
+    return f"{PREFIX}{clean}"
+
+
+def _new_name(m: Any, text: str) -> str:
+    """Register ``text`` under a new name for model ``m``."""
+    base = _base(m)
     name, k = base, 1
     while name in _TEXTS:
         k += 1
@@ -53,12 +108,13 @@ def register(model: Any) -> str:
     return name
 
 
-def model_or_file(model: Any, urdf: str) -> str:
+def model_or_file(model: Any, urdf: str, geometry: Any = None) -> str:
     """``urdf=`` beside ``model=``: the URDF (a path or ``erd:NAME``) where the model is that
     file's model (the same joints, frames, inertias and limits; later commands can rebuild it),
     else the model registered as ``mem:NAME`` with the file recorded as its source
     (:func:`source_of`: the result names it; a changed model, such as other inertias, is
-    planned as given).
+    planned as given). A ``geometry`` given keeps the model in memory (the file's geometry is
+    not the one given).
 
     Raises:
         RobotModelError: not such a model; URDFError: the file cannot be read.
@@ -76,11 +132,40 @@ def model_or_file(model: Any, urdf: str) -> str:
     except (RuntimeError, ValueError, OSError) as err:
         raise URDFError(f"urdf={urdf!s} beside model=: cannot read it ({err})", str(urdf),
                         file=str(path)) from None
-    if file_text == text:
+    if file_text == text and geometry is None:
         return str(urdf)
-    name = register(model)
+    name = register(model, geometry)
     _SOURCES[name] = str(path)
     return name
+
+
+def geometry(name: str, kind: str, full: Any) -> Any:
+    """The ``kind`` (``"collision"`` or ``"visual"``) geometry given with the model ``name``,
+    its objects moved onto ``full`` (the model robopath rebuilt from it: the same joint and
+    link names, maybe other indices); None where none was given.
+
+    Raises:
+        RobotModelError: an object hangs on a joint or frame ``full`` does not have.
+    """
+    entry = _GEOMETRY.get(str(name))
+    if entry is None or kind not in entry[1]:
+        return None
+    import pinocchio as pin
+
+    from ..exceptions import RobotModelError
+
+    src, geoms = entry[0], entry[1][kind]
+    out = pin.GeometryModel()
+    for obj in geoms.geometryObjects:
+        joint, frame = src.names[obj.parentJoint], src.frames[obj.parentFrame].name
+        if not full.existJointName(joint) or not full.existFrame(frame):
+            raise RobotModelError(f"geometry=: object {obj.name!r} hangs on joint {joint!r}, "
+                                  f"frame {frame!r}, which the model does not have", obj.name)
+        moved = obj.copy()
+        moved.parentJoint = full.getJointId(joint)
+        moved.parentFrame = full.getFrameId(frame)
+        out.addGeometryObject(moved)
+    return out
 
 
 def source_of(name: str) -> str | None:

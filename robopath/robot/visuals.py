@@ -86,6 +86,11 @@ def visual_model(robot: Any, package_dirs: Sequence[str]) -> Any:
     Raises:
         URDFError: a mesh file that exists cannot be loaded (names the folders searched).
     """
+    from . import memory
+
+    given = memory.geometry(str(robot.urdf_path), "visual", robot.full_model)
+    if given is not None:          # rp.plan(model=, geometry=): drawn as given
+        return given
     dirs = [str(d) for d in package_dirs]
     path = Path(robot.urdf_path)
 
