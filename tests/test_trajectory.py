@@ -201,3 +201,52 @@ def test_an_infeasible_trajectory_is_never_exported(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "robopath: note: --ros/--ros-yaml not written: the trajectory is infeasible" in err
     assert not (tmp_path / "t.yaml").exists() and not (tmp_path / "bag").exists()
+
+
+#: What each distribution's metadata.yaml decoder requires (rosbag2's yaml.hpp /
+#: metadata_io.cpp on the foxy, galactic, humble, iron, jazzy and rolling branches: no branch
+#: refuses a newer version; each reads the keys of the versions it knows, a missing one fails).
+_REQUIRED = {1: ("version", "storage_identifier", "duration", "starting_time", "message_count",
+                 "topics_with_message_count", "relative_file_paths"),
+             3: ("compression_format", "compression_mode"), 5: ("files",),
+             6: ("custom_data",), 8: ("ros_distro",)}
+#: The sqlite columns the readers SELECT (Foxy: the first three of topics).
+_TOPIC_COLUMNS = {"id", "name", "type", "serialization_format", "offered_qos_profiles"}
+
+
+def test_the_bag_has_what_every_distribution_since_foxy_reads(result, tmp_path):
+    """Version 8 (not 9: its QoS sequence breaks Humble's and Iron's readers), every key each
+    decoder requires, the QoS as a string of integer enums, and the sqlite columns the
+    readers select: a structural check against rosbag2's readers (no ROS 2 here to run)."""
+    import sqlite3
+
+    import yaml
+
+    pytest.importorskip("rosbags")
+    bag = result.to_rosbag(tmp_path / "bag")
+    info = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    assert info["version"] == 8
+    for keys in _REQUIRED.values():
+        assert set(keys) <= set(info), set(keys) - set(info)
+    assert info["storage_identifier"] == "sqlite3" and info["message_count"] == 1
+    topic = info["topics_with_message_count"][0]["topic_metadata"]
+    assert {"name", "type", "serialization_format", "offered_qos_profiles",
+            "type_description_hash"} <= set(topic)
+    assert isinstance(topic["offered_qos_profiles"], str)       # v9 would be a sequence
+    for qos in yaml.safe_load(topic["offered_qos_profiles"]) or []:
+        assert all(isinstance(qos[k], int) for k in ("history", "reliability", "durability"))
+    assert (topic["name"], topic["type"]) == ("/robopath/joint_trajectory",
+                                              "trajectory_msgs/msg/JointTrajectory")
+    db = bag / info["relative_file_paths"][0]
+    with sqlite3.connect(db) as con:
+        cols = {r[1] for r in con.execute("PRAGMA table_info(topics)")}
+        assert _TOPIC_COLUMNS <= cols
+        rows = con.execute("SELECT data, timestamp, topics.name FROM messages JOIN topics ON "
+                           "messages.topic_id = topics.id ORDER BY messages.timestamp"
+                           ).fetchall()
+        assert len(rows) == 1 and rows[0][2] == "/robopath/joint_trajectory"
+        tables = {r[0] for r in
+                  con.execute("SELECT name FROM sqlite_master WHERE type='table'")}
+        assert "metadata" in tables     # Iron and later read the db's own copy: version 8 too
+        version, text = con.execute("SELECT metadata_version, metadata FROM metadata").fetchone()
+        assert version == 8 and yaml.safe_load(text)["version"] == 8

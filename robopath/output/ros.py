@@ -6,7 +6,7 @@ accelerations; ``time_from_start`` [s, ns]) whatever the config's units:
 - a rosbag2 folder (``plan --ros DIR``, ``r.to_rosbag(DIR)``): sqlite3 storage, one message on
   :data:`TOPIC`, written by the pure-Python ``rosbags`` library (the ``ros`` extra; no ROS
   install needed), bag metadata version :data:`BAG_VERSION` (read back here with ``rosbags``;
-  older distributions' ``ros2 bag`` untested);
+  by rosbag2's readers' source, every distribution since Foxy reads it: see BAG_VERSION);
 - the message as the YAML that ``ros2 topic pub TOPIC trajectory_msgs/msg/JointTrajectory``
   takes (``plan --ros-yaml FILE``, ``r.to_ros_yaml()``).
 
@@ -38,8 +38,12 @@ TOPIC = "/robopath/joint_trajectory"
 RATE = 100.0
 #: The message type.
 MSGTYPE = "trajectory_msgs/msg/JointTrajectory"
-#: The rosbag2 metadata version written (rosbags writes only 8 or 9). Which distributions'
-#: ``ros2 bag`` read it is untested here (no ROS 2 installation at hand).
+#: The rosbag2 metadata version written (rosbags writes only 8 or 9). 8, not 9: rosbag2's
+#: decoders (``yaml.hpp``/``metadata_io.cpp`` on the foxy ... rolling branches) never refuse a
+#: newer version and read only the keys of the versions they know, all of which version 8
+#: has; version 9's QoS sequence (not a string) breaks Humble's and Iron's readers
+#: (ros2/rosbag2#2013). Checked against the readers' source and by the bag's structure
+#: (tests/test_trajectory.py), not by running each distribution (no ROS 2 installation here).
 BAG_VERSION = 8
 
 
