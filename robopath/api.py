@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import copy
 import difflib
-import math
 import tempfile
 import warnings
 import weakref
@@ -90,9 +89,11 @@ def _check_keywords(function: str, keys: Mapping[str, Any]) -> None:
             raise TypeError(f"{function}() got an unexpected keyword argument {key!r}{hint}")
 
 
-def _normalise(function: str, keys: Mapping[str, Any]) -> dict[str, Any]:
+def _normalise(function: str, keys: Mapping[str, Any], source: Any = None) -> dict[str, Any]:
     """The keywords with ``hj_acceleration`` under its config name, ``acceleration=`` warned
-    of (deprecated), and a table or list where one number belongs refused with a hint."""
+    of (deprecated), a table or list where one number belongs refused with a hint, and
+    ``model=`` registered (``urdf=`` beside it resolved as the config resolves it: against
+    ``source``'s folder where ``source`` is a file, else the current folder)."""
     keys = dict(keys)
     geometry = keys.pop("geometry", None)
     if geometry is not None and "model" not in keys:
@@ -107,8 +108,14 @@ def _normalise(function: str, keys: Mapping[str, Any]) -> dict[str, Any]:
         # urdf= beside it: the file the model came from (planned from the file where the
         # model is that file's, else the model, with the file recorded as its source).
         model = keys.pop("model")
-        keys["urdf"] = memory.model_or_file(model, _plain(keys["urdf"]), geometry) \
-            if "urdf" in keys else memory.register(model, geometry)
+        if "urdf" in keys:
+            urdf = str(_plain(keys["urdf"]))
+            if not urdf.startswith("erd:"):
+                base = Path(source).parent if isinstance(source, (str, Path)) else Path()
+                urdf = str((base / urdf).resolve())
+            keys["urdf"] = memory.model_or_file(model, urdf, geometry)
+        else:
+            keys["urdf"] = memory.register(model, geometry)
     if "hj_acceleration" in keys:
         if "acceleration" in keys:
             raise TypeError(f"{function}(): give hj_acceleration or its old name acceleration, "
@@ -180,7 +187,7 @@ def _split(source: Any, keys: Mapping[str, Any], function: str
     """The problem of ``source`` with ``keys`` applied, and the optimiser settings still to pass
     to :func:`robopath.planner.plan` (for a built problem or a loaded Config)."""
     _check_keywords(function, keys)
-    keys = _normalise(function, keys)
+    keys = _normalise(function, keys, source)
     if isinstance(source, (PlanResult, Problem, Config)):
         others = sorted(set(keys) - _OPTIMIZER_KEYS)
         if others:
@@ -203,11 +210,30 @@ def _config(source: Any, keys: Mapping[str, Any]) -> Config:
         return config_from_dict(_merge({}, keys))
     if isinstance(source, (str, Path)):
         path = Path(source)
-        return config_from_dict(_merge(_read_config_file(path), keys), path)
+        data = _read_config_file(path)
+        _same_system(data, keys, path)
+        return config_from_dict(_merge(data, keys), path)
     if isinstance(source, Mapping):
-        return config_from_dict(_merge(_plain(source), keys))
+        data = _plain(source)
+        _same_system(data, keys, None)
+        return config_from_dict(_merge(data, keys))
     raise TypeError(f"expected a config file, a config dict, a Config, a Problem or a "
                     f"PlanResult, got {type(source).__name__}")
+
+
+def _same_system(data: Any, keys: Mapping[str, Any], path: Path | None) -> None:
+    """Refuse ``unit_system=`` that differs from the source's own: the source's angles are in
+    its system, and another would read them wrongly (200 deg/s as 200 rad/s)."""
+    if "unit_system" not in keys or not isinstance(data, dict):
+        return
+    own = data.get("unit_system", "deg")
+    if keys["unit_system"] != own:
+        where = f"{path}: " if path is not None else ""
+        raise ConfigError(f"{where}unit_system={keys['unit_system']!r}: the config's values are "
+                          f"in {own!r} (its unit_system); set unit_system in the config and "
+                          "convert its angles there, or leave the keyword out",
+                          keys["unit_system"], field="unit_system",
+                          file=None if path is None else str(path))
 
 
 def problem_of(result: PlanResult) -> Problem:
@@ -585,31 +611,6 @@ def viewer(*, fps: float = 30.0) -> Any:
     return LiveViewer(float(fps), resolve=_result_data)
 
 
-def _toml(value: Any) -> str:
-    """A value as TOML (inline arrays and tables)."""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, int):
-        return str(value)
-    if isinstance(value, float):
-        if math.isnan(value):
-            return "nan"
-        return repr(value) if math.isfinite(value) else ("inf" if value > 0 else "-inf")
-    if isinstance(value, str):
-        import json
-
-        return json.dumps(value)  # a JSON string is a TOML basic string
-    if isinstance(value, list):
-        return "[" + ", ".join(_toml(v) for v in value) + "]"
-    if isinstance(value, dict):
-        import json
-
-        return "{" + ", ".join(f"{json.dumps(str(k))} = {_toml(v)}"
-                               for k, v in value.items()) + "}"
-    raise ConfigError(f"a sweep value must be a number, a string, a bool, a list or a table, got "
-                      f"{value!r}", value)
-
-
 def _sweep_from_dict(doc: Mapping[str, Any]) -> "Sweep":
     """Validate a sweep given as a dict (the sweep file's keys; paths relative to the current
     folder) with :func:`robopath.sweep.load_sweep`."""
@@ -623,7 +624,13 @@ def _sweep_from_dict(doc: Mapping[str, Any]) -> "Sweep":
                 isinstance(axis.get("values"), list):
             axis["values"] = [str(Path(v).resolve()) if isinstance(v, str) else v
                               for v in axis["values"]]
-    text = "".join(f"{_toml(str(key))} = {_toml(value)}\n" for key, value in doc.items())
+    import tomli_w
+
+    try:
+        text = tomli_w.dumps({str(k): v for k, v in doc.items()})
+    except TypeError as err:      # not a TOML value (a set, an object...)
+        raise ConfigError(f"a sweep value must be a number, a string, a bool, a list or a "
+                          f"table ({err})", None) from None
     with tempfile.TemporaryDirectory(prefix="robopath-sweep-") as folder:
         file = Path(folder) / "sweep.toml"
         file.write_text(text, encoding="utf-8")

@@ -197,7 +197,8 @@ class Comparison:
         return bool(np.all(~np.isfinite(f) | (f <= 1 + rel_tol)))
 
     def to_dict(self) -> dict[str, Any]:
-        """The comparison as JSON data, joint quantities in user units (deg or m based).
+        """The comparison as JSON data, joint quantities in the config's unit system (deg or m
+        based; rad under ``unit_system = "si"``, recorded as ``unit_system``).
 
         Keys: ``title``, ``config``, ``joint_names``, ``joint_units``, ``robopath`` and
         ``toppra`` (each ``total_time`` [s], ``seconds`` [s], ``jerk`` {``max``, ``min``,
@@ -206,10 +207,11 @@ class Comparison:
         ``units``.
         """
         u = self.joint_units
+        system = self.ours.system
 
         def user(x: np.ndarray, q: str, digits: int = 17) -> list[float | None]:
             return [float(f"{v:.{digits}g}") if math.isfinite(v) else None
-                    for v in to_user(x, q, u)]
+                    for v in to_user(x, q, u, system)]
 
         def jerk(jmax: np.ndarray, jmin: np.ndarray) -> dict[str, Any]:
             return {"max": user(jmax, "jerk"), "min": user(jmin, "jerk"),
@@ -225,6 +227,7 @@ class Comparison:
             "config": self.config,
             "joint_names": list(self.joint_names),
             "joint_units": list(u),
+            "unit_system": self.ours.unit_system,
             "robopath": {"total_time": self.ours_total_time, "seconds": self.ours_seconds,
                          "method": self.method, "feasible": bool(ours.feasible),
                          "knots": int(len(ours.joint_knots)) - (
@@ -248,9 +251,9 @@ class Comparison:
                                  if np.any(np.isfinite(np.concatenate(self.limits[k])))],
             "limits_not_in_toppra": list(self.not_in_toppra),
             "notes": list(self.notes),
-            "units": {"time": "s", "jerk": [unit("jerk", x) for x in u],
-                      "velocity": [unit("velocity", x) for x in u],
-                      "acceleration": [unit("acceleration", x) for x in u]},
+            "units": {"time": "s", "jerk": [unit("jerk", x, system) for x in u],
+                      "velocity": [unit("velocity", x, system) for x in u],
+                      "acceleration": [unit("acceleration", x, system) for x in u]},
         }
 
     def to_json(self) -> str:

@@ -352,8 +352,8 @@ class ConfigReader:
         for i, p in enumerate(value):
             if joints:
                 if not isinstance(p, list) or not p:
-                    raise self.fail(f"{name}[{i}]", f"expected a row of joint values [{self.angle} or m], "
-                                    f"got {p!r}", p)
+                    raise self.fail(f"{name}[{i}]", "expected a row of joint values "
+                                    f"[{self.angle} or m], got {p!r}", p)
                 if width is not None and len(p) != width:
                     raise self.fail(f"{name}[{i}]", f"{len(p)} joint values, but knot 1 has "
                                     f"{width}", p)

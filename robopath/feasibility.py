@@ -50,9 +50,11 @@ def prove_feasible_knots(problem) -> None:
     bad = (knots < lower - 1e-9) | (knots > upper + 1e-9)
     if np.any(bad):
         k, j = (int(v) for v in np.argwhere(bad)[0])
-        user = robot.to_user(knots[k])[j]
-        lo, hi = (float(v) for v in pos.to_user(np.array([lower[j], upper[j]]), units[j]))
-        unit = pos.unit(units[j])
+        system = config.system if config is not None else "user"
+        user = float(pos.to_user(knots[k][j], units[j], system))
+        lo, hi = (float(v) for v in pos.to_user(np.array([lower[j], upper[j]]), units[j],
+                                                 system))
+        unit = pos.unit(units[j], system)
         origin = f"path.points[{k}]" if joint_path else "the path"
         raise ConfigError(
             f"{where}: knot {k + 1}: joint {names[j]} at {user:.6g} {unit} is outside its "

@@ -92,11 +92,13 @@ def limits_from_config(config: Config, robot: RobotModel, scara_limits: dict | N
             values[fam.name] = fam.si_limit(given, robot.joint_units, system)
         elif urdf is not None and fam.from_urdf and fam.name in urdf:
             values[fam.name] = tuple(urdf[fam.name])
-            user = [None if b is None else tuple(float(v) for v in fam.to_user(np.asarray(b), u))
-                    for b, u in zip(values[fam.name], robot.joint_units)]
+            user = [None if b is None else tuple(
+                float(v) for v in fam.to_user(np.asarray(b), u, config.system))
+                for b, u in zip(values[fam.name], robot.joint_units)]
             _check_limit(fam, user, robot.joint_units,
                          f"{robot.urdf_path or 'URDF'}: joint", " {name} <limit>",
-                         robot.joint_names, suffix="; set limits." + fam.name + " instead")
+                         robot.joint_names, suffix="; set limits." + fam.name + " instead",
+                         system=config.system)
         elif fam.limit_kind == "pairs":
             values[fam.name] = (None,) * n
     return Limits(**values)

@@ -243,8 +243,9 @@ class PlanResult:
         """
         figs = render("figures", self, [kind], robot, dpi, fig)
         if not figs:
-            raise RobopathError(f"figure {kind!r} cannot be drawn for this result (it needs "
-                                "the robot model, or a planar path)", kind)
+            raise RobopathError(f"figure {kind!r} cannot be drawn for this result: it did not "
+                                "evaluate that quantity (no such limit), or the figure needs "
+                                "the robot model or a planar path", kind)
         return next(iter(figs.values()))
 
     def to_ros_yaml(self, rate: float = 100.0) -> str:
@@ -431,7 +432,7 @@ class PlanResult:
         return self.sample_spans(per_span, robot)
 
     def to_csv(self, robot=None, per_span: int = CSV_SAMPLES_PER_SPAN) -> str:
-        """The sampled trajectory as CSV text (see :meth:`sample`).
+        """The sampled trajectory as CSV text (see :meth:`sample_spans`).
 
         Columns: ``time_s``, ``<URDF joint name>_<quantity>_<unit>`` per joint and per-joint
         family, then the tip's coordinates named by the plane's axes (``tip_x_m``, ``tip_z_m``;

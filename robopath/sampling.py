@@ -72,6 +72,8 @@ class SampledTrajectory:
     unit_system: str = "deg"
 
     def __post_init__(self) -> None:
+        if self.unit_system not in ("deg", "si"):
+            raise ValueError(f"unit_system: expected 'deg' or 'si', got {self.unit_system!r}")
         kinds = ["prismatic" if k in ("prismatic", "m") else "revolute"
                  for k in self.joint_kinds]
         object.__setattr__(self, "joint_kinds", kinds)

@@ -130,12 +130,13 @@ def angle_to_rad(value: float, system: str = "user") -> float:
 
 def angles_in_degrees(value: object, system: str = "user") -> object:
     """An angle setting (a number, a list of numbers; a word such as ``"tangent"`` passes) in
-    degrees, from ``system``'s angle unit (the result JSON records angles in degrees)."""
+    degrees, from ``system``'s angle unit (the result JSON records angles in degrees; 12
+    significant digits, as the limits: 60, not 59.99999999999999)."""
     if system != "si" or isinstance(value, (str, bool)) or value is None:
         return value
     if isinstance(value, (list, tuple)):
         return [angles_in_degrees(v, system) for v in value]
-    return math.degrees(float(value))
+    return float(f"{math.degrees(float(value)):.12g}")
 
 
 def joint_unit(kind: str) -> str:

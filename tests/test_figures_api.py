@@ -54,12 +54,9 @@ def test_the_figure_draws_the_trajectory(result):
     t, y = (np.asarray(v, dtype=float) for v in line.get_data())
     np.testing.assert_allclose(y, np.degrees(result.spline(t, 1)[:, 0]), atol=1e-9)
     assert t[-1] == pytest.approx(result.total_time)
-    si = rp.plan(ROOT / "configs" / "example1_bezier.toml", method="slsqp", unit_system="si",
-                 limits={"position": [[-4.2, 4.2], [-4.7, 4.7]],
-                         "velocity": [[-3.49, 3.49], [-2.61, 2.61]],
-                         "acceleration": [[-1.5707963267948966, 1.5707963267948966],
-                                          [-1.2217304763960306, 1.2217304763960306]],
-                         "jerk": [[-1.0471975511965976, 1.0471975511965976]] * 2})
+    from test_unit_system import example1
+
+    si = rp.plan(example1(True))                  # Example 1's limits in rad, rad/s, ...
     assert si.total_time == pytest.approx(result.total_time, rel=1e-9)
     ax = si.figure("acceleration").axes[0]
     assert ax.get_ylabel() == "joint acceleration [rad/s²]"

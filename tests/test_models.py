@@ -248,3 +248,32 @@ def test_geometry_without_a_model_or_of_a_wrong_type_is_one_line():
     assert info.value.message == ("geometry=: expected a pinocchio.GeometryModel (for "
                                   "clearance and drawing) or a (collision, visual) pair of "
                                   "them, got str")
+
+
+def test_urdf_beside_model_is_found_as_the_config_finds_it(tmp_path, monkeypatch):
+    """A relative urdf= is the config file's neighbour when the source is a file (as the
+    config resolves robot.urdf), the current folder's otherwise; a file that is not the
+    model's (other joints) is refused; the source is recorded for that plan only."""
+    import shutil
+
+    folder = tmp_path / "cfg"
+    folder.mkdir()
+    shutil.copy(URDF, folder / "scara.urdf")
+    cfg = folder / "ex1.toml"
+    cfg.write_text(EXAMPLE1.read_text().replace('urdf = "../urdf/scara.urdf"',
+                                               'urdf = "scara.urdf"'))
+    heavy = pin.buildModelFromUrdf(str(URDF))
+    heavy.inertias[2] = pin.Inertia(4.0 * heavy.inertias[2].mass, heavy.inertias[2].lever,
+                                    4.0 * heavy.inertias[2].inertia)
+    monkeypatch.chdir(tmp_path)         # no scara.urdf here: only the config's folder has it
+    r = rp.plan(cfg, model=heavy, urdf="scara.urdf", tip="tool", method="slsqp")
+    assert r.robot["model_source"] == str((folder / "scara.urdf").resolve())
+    assert r.robot["urdf"].startswith("mem:scara")
+    with pytest.raises(rp.URDFError, match="cannot read it"):      # keywords: the cwd's
+        rp.plan(example1_without_urdf(), model=heavy, urdf="scara.urdf", tip="tool")
+    again = rp.plan(example1_without_urdf(), model=heavy, tip="tool", method="slsqp")
+    assert "model_source" not in again.robot                      # not the earlier plan's
+    assert again.total_time == pytest.approx(r.total_time, abs=1e-12)
+    with pytest.raises(rp.RobopathError, match=r"urdf=erd:ur5 beside model=: its joints "
+                                               r"\['shoulder_pan_joint'"):
+        rp.plan(example1_without_urdf(), model=heavy, urdf="erd:ur5", tip="tool")

@@ -287,3 +287,35 @@ def test_the_old_names_warn_and_give_the_same(pair):
         warnings.simplefilter("error")
         rp.sample_every(deg, 0.5)
         deg.sample_spans(3)
+
+
+def test_a_knot_outside_the_position_limit_is_told_in_rad():
+    data = example1(True)
+    data["limits"]["position"] = [[-1.0, 1.0], [-4.7, 4.7]]          # [rad]
+    with pytest.raises(ConfigError) as err:
+        rp.plan(data)
+    msg = str(err.value)
+    assert "rad is outside its position limit [-1, 1] rad" in msg and "deg" not in msg
+
+
+def test_the_keyword_cannot_reread_a_config_in_another_system():
+    with pytest.raises(ConfigError) as err:
+        rp.plan(CONFIG, unit_system="si")
+    assert err.value.field == "unit_system" and "the config's values are in 'deg'" in \
+        str(err.value)
+    ok = rp.plan(example1(True), unit_system="si")      # the config's own system: fine
+    assert ok.unit_system == "si"
+
+
+def test_compare_speaks_the_system():
+    pytest.importorskip("toppra")
+    deg = rp.compare(config_from_dict(example1(False)))
+    si = rp.compare(config_from_dict(example1(True)))
+    d, s = deg.to_dict(), si.to_dict()
+    assert s["unit_system"] == "si" and d["unit_system"] == "deg"
+    assert s["units"]["jerk"] == ["rad/s^3", "rad/s^3"]
+    np.testing.assert_allclose(s["jerk_limit"]["upper"], np.radians(d["jerk_limit"]["upper"]),
+                               rtol=1e-9)
+    np.testing.assert_allclose(s["robopath"]["jerk"]["peak"],
+                               np.radians(d["robopath"]["jerk"]["peak"]), rtol=1e-6)
+    assert "rad/s^3" in si.summary() and "deg" not in si.summary()

@@ -45,6 +45,7 @@ def plot_comparison(comparison: Any, path: str | Path, dpi: int = 100) -> Path:
     """
     c = comparison
     units = c.joint_units
+    system = c.ours.system            # the config's unit system (deg or SI)
     n = len(c.joint_names)
     sp = c.ours.spline
     t_ours = sp.sample_times(_PER_SPAN)
@@ -61,17 +62,18 @@ def plot_comparison(comparison: Any, path: str | Path, dpi: int = 100) -> Path:
         for j in range(n):
             ax = axes[j, col]
             u = units[j]
-            ax.plot(t_ours, to_user(ours[:, j], name, u), color=_OURS, lw=1.4,
+            ax.plot(t_ours, to_user(ours[:, j], name, u, system), color=_OURS, lw=1.4,
                     label=f"robopath ({c.method}), T = {c.ours_total_time:.4g} s")
-            ax.plot(t_tp, to_user(theirs[:, j], name, u), color=_TOPPRA, lw=1.0,
+            ax.plot(t_tp, to_user(theirs[:, j], name, u, system), color=_TOPPRA, lw=1.0,
                     label=f"TOPP-RA, T = {c.toppra_total_time:.4g} s")
             first = True
             for bound in (lo[j], up[j]):
                 if np.isfinite(bound):
-                    ax.axhline(float(to_user(bound, name, u)), color=_LIMIT, ls="--", lw=1.0,
+                    ax.axhline(float(to_user(bound, name, u, system)), color=_LIMIT, ls="--",
+                               lw=1.0,
                                label="limit" if first else None)
                     first = False
-            ax.set_ylabel(f"{c.joint_names[j]} {name} [{unit(name, u)}]")
+            ax.set_ylabel(f"{c.joint_names[j]} {name} [{unit(name, u, system)}]")
             ax.grid(alpha=0.3)
             if j == 0:
                 ax.set_title("joint velocities" if name == "velocity" else

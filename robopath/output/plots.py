@@ -395,8 +395,8 @@ def _arm_figure(data: dict[str, Any], traj: dict[str, Any], arm: Any, curve: Any
     axes = fig.subplots(squeeze=False)
     ax = axes[0, 0]
     dense = curve_points(curve, np.zeros((0, 2)), knots, 400)
-    plot_arm(ax, arm, traj.get("joint_knots_deg", traj["joint_knots"]), knots, path_points=dense, axis_labels=labels,
-             joint_units=traj.get("joint_units"))
+    plot_arm(ax, arm, traj.get("joint_knots_deg", traj["joint_knots"]), knots,
+             path_points=dense, axis_labels=labels, joint_units=traj.get("joint_units"))
     if obstacles and axes_world is not None:
         draw_obstacles(ax, obstacles, *axes_world)
         legend_outside(ax)

@@ -13,7 +13,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from ..exceptions import ConfigError
+from ..exceptions import ConfigError, RobotModelError
 
 __all__ = ["PREFIX", "is_memory", "register", "model_or_file", "source_of", "geometry",
            "urdf_text"]
@@ -35,8 +35,6 @@ def _geometries(obj: Any, geometry: Any) -> dict[str, Any]:
         RobotModelError: ``geometry`` is neither (one line naming the accepted types).
     """
     import pinocchio as pin
-
-    from ..exceptions import RobotModelError
 
     if geometry is None:
         pair = (getattr(obj, "collision_model", None), getattr(obj, "visual_model", None))
@@ -86,7 +84,7 @@ def register(model: Any, geometry: Any = None) -> str:
     base = _base(m)
     for name, known in _TEXTS.items():      # the same model again: the same name
         if known == text and (name == base or name.startswith(base + "#")) and \
-                name not in _GEOMETRY:
+                name not in _GEOMETRY and name not in _SOURCES:
             return name
     return _new_name(m, text)
 
@@ -125,16 +123,26 @@ def model_or_file(model: Any, urdf: str, geometry: Any = None) -> str:
     from .from_model import model_of, urdf_from_model
     from ..exceptions import URDFError
 
-    text = urdf_from_model(model_of(model))
+    m = model_of(model)
+    text = urdf_from_model(m)
     path = erd.resolve(urdf, "urdf") if erd.is_erd(urdf) else Path(str(urdf)).resolve()
     try:
-        file_text = urdf_from_model(pin.buildModelFromUrdf(str(path)))
+        built = pin.buildModelFromUrdf(str(path))
     except (RuntimeError, ValueError, OSError) as err:
         raise URDFError(f"urdf={urdf!s} beside model=: cannot read it ({err})", str(urdf),
                         file=str(path)) from None
-    if file_text == text and geometry is None:
+    if list(built.names) != list(m.names):       # not the file the model came from
+        raise RobotModelError(f"urdf={urdf!s} beside model=: its joints "
+                              f"{list(built.names)[1:]} are not the model's "
+                              f"{list(m.names)[1:]}; give the URDF the model was built from",
+                              str(urdf))
+    if urdf_from_model(built) == text and geometry is None:
         return str(urdf)
-    name = register(model, geometry)
+    # A name of its own: the same model given later without urdf= names no source.
+    name = _new_name(m, text)
+    geoms = _geometries(model, geometry)
+    if geoms:
+        _GEOMETRY[name] = (m, geoms)
     _SOURCES[name] = str(path)
     return name
 
@@ -151,8 +159,6 @@ def geometry(name: str, kind: str, full: Any) -> Any:
     if entry is None or kind not in entry[1]:
         return None
     import pinocchio as pin
-
-    from ..exceptions import RobotModelError
 
     src, geoms = entry[0], entry[1][kind]
     out = pin.GeometryModel()
