@@ -145,12 +145,14 @@ def robot_from_config(config: Config):
     """
     rc = config.robot
     joint_path = config.path.curve == "joints"
-    return build_robot(rc.scara_dat if rc.scara_dat is not None else rc.urdf,
-                       scara_dat=rc.scara_dat is not None, joints=rc.joints, tip=rc.tip,
-                       locked=rc.locked, locked_units=config.system,
-                       payload=rc.payload, tip_offset=rc.tip_offset,
-                       plane=rc.plane, gravity=rc.gravity, all_joints=joint_path,
-                       require_planar=not joint_path)
+    robot, scara = build_robot(rc.scara_dat if rc.scara_dat is not None else rc.urdf,
+                               scara_dat=rc.scara_dat is not None, joints=rc.joints,
+                               tip=rc.tip, locked=rc.locked, locked_units=config.system,
+                               payload=rc.payload, tip_offset=rc.tip_offset,
+                               plane=rc.plane, gravity=rc.gravity, all_joints=joint_path,
+                               require_planar=not joint_path)
+    robot.angle_unit = "rad" if config.unit_system == "si" else "deg"    # its messages
+    return robot, scara
 
 
 def _massless(config: Config, robot: RobotModel, limits: Limits) -> list[str]:

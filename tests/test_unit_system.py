@@ -319,3 +319,11 @@ def test_compare_speaks_the_system():
     np.testing.assert_allclose(s["robopath"]["jerk"]["peak"],
                                np.radians(d["robopath"]["jerk"]["peak"]), rtol=1e-6)
     assert "rad/s^3" in si.summary() and "deg" not in si.summary()
+
+
+def test_the_ik_messages_speak_the_system():
+    si = rp.problem(example1(True)).robot
+    deg = rp.problem(example1(False)).robot
+    assert (si.angle_unit, deg.angle_unit) == ("rad", "deg")
+    assert si._angles([math.pi / 2, -0.25]) == "+1.5708, -0.2500 rad"
+    assert deg._angles([math.pi / 2, -0.25]) == "+90.00, -14.32 deg"

@@ -116,7 +116,20 @@ class InverseKinematics:
     frame (``model``, ``data``, ``_fid``, ``_jids``, ``_q``, ``_world_jacobian``), its forward
     kinematics (``forward_kinematics``, ``orientation``, ``joint_points``) and
     ``singularity_tolerance``.
+
+    Attributes:
+        angle_unit: the unit its messages give angles in: ``"deg"`` (the default), or
+            ``"rad"`` for a config with ``unit_system = "si"`` (the planner sets it).
     """
+
+    angle_unit: str = "deg"
+
+    def _angles(self, values: Sequence[float], fmt: str = "+.2f") -> str:
+        """Angles [rad] as the messages give them: ``+12.30, -4.10 deg`` (or in rad)."""
+        if self.angle_unit == "rad":
+            return ", ".join(f"{float(v):{'+.4f' if fmt == '+.2f' else fmt}}"
+                             for v in values) + " rad"
+        return ", ".join(f"{np.degrees(float(v)):{fmt}}" for v in values) + " deg"
 
     # ------------------------------------------------------------------ limits in SI
     def _position_bounds(self, limits: Sequence | None) -> tuple[np.ndarray, np.ndarray]:
@@ -211,10 +224,10 @@ class InverseKinematics:
         sign = 1.0 if branch == "positive" else -1.0
         pick = next((c for c in candidates if sign * wrap(c[joint]) > 0), None)
         if pick is None:  # possible when the tip is offset from link 2's line
-            values = ", ".join(f"{np.degrees(wrap(c[joint])):+.2f}" for c in candidates)
+            values = self._angles([wrap(c[joint]) for c in candidates])
             raise ElbowError(
                 f"robot.elbow = {branch!r}: at {self._where(i, p)} no solution has joint "
-                f"{self.joint_names[joint]!r} {branch} (the solutions: {values} deg); "
+                f"{self.joint_names[joint]!r} {branch} (the solutions: {values}); "
                 "choose the other elbow", branch, index=i + 1)
         return np.array([float(wrap(v)) if self.joint_kinds[k] != "prismatic" else float(v)
                          for k, v in enumerate(pick)])
@@ -362,11 +375,11 @@ class InverseKinematics:
                     sign = 1.0 if branch == "positive" else -1.0
                     on_branch = [q for q in sols if sign * q[elbow_joint] > 0]
                     if not on_branch:
-                        values = ", ".join(f"{np.degrees(q[elbow_joint]):+.2f}" for q in sols[:4])
+                        values = self._angles([q[elbow_joint] for q in sols[:4]])
                         raise ElbowError(
                             f"robot.elbow = {branch!r}: at {self._where(i, p)} no solution has "
-                            f"joint {self.joint_names[elbow_joint]!r} {branch} (found: {values} "
-                            "deg); choose the other elbow", branch, index=i + 1)
+                            f"joint {self.joint_names[elbow_joint]!r} {branch} (found: "
+                            f"{values}); choose the other elbow", branch, index=i + 1)
                     sols = on_branch
                 cost = lambda q: float(np.sum((q - mid) ** 2))  # noqa: E731
                 q = min(sols, key=cost)
@@ -416,7 +429,7 @@ class InverseKinematics:
             if bad.size:
                 i = int(bad[0])
                 raise KinematicsError(f"{self._where(i, pts[i])}: the tip's orientation is "
-                                      f"{np.degrees(d[i]):.3g} deg off the requested one",
+                                      f"{self._angles([d[i]], '.3g')} off the requested one",
                                       tuple(pts[i]), index=i + 1)
 
     def _warn_flips(self, q: np.ndarray) -> None:
