@@ -21,6 +21,28 @@ from robopath.robot.from_model import urdf_from_model
 EXAMPLE1 = CONFIGS / "example1_bezier.toml"
 
 
+def _animate_elsewhere(result, tmp_path):
+    """``robopath animate`` of the result's JSON in another process: (its run, the JSON)."""
+    import os
+    import subprocess
+    import sys
+
+    path = tmp_path / "r.json"
+    path.write_text(result.to_json())
+    out = subprocess.run([sys.executable, "-m", "robopath", "animate", str(path), "--html",
+                          str(tmp_path / "a.html")], capture_output=True, text=True,
+                         timeout=120, env=dict(os.environ, OPENBLAS_NUM_THREADS="1"))
+    return out, path
+
+
+def _heavier_link2():
+    """The SCARA's model with link 2 four times heavier (a model changed from its file)."""
+    heavy = pin.buildModelFromUrdf(str(URDF))
+    heavy.inertias[2] = pin.Inertia(4.0 * heavy.inertias[2].mass, heavy.inertias[2].lever,
+                                    4.0 * heavy.inertias[2].inertia)
+    return heavy
+
+
 def example1_without_urdf() -> dict:
     data = tomllib.loads(EXAMPLE1.read_text())
     data["robot"].pop("urdf")
@@ -79,15 +101,7 @@ def test_a_ur5_robot_wrapper_plans_joint_waypoints_as_its_urdf_does(tmp_path):
     assert r.feasible and r.joint_names == ref.joint_names and len(r.joint_names) == 6
     assert r.total_time == pytest.approx(ref.total_time, abs=1e-9)
     # A later command in another process cannot find the model: it says so.
-    import os
-    import subprocess
-    import sys
-
-    result = tmp_path / "r.json"
-    result.write_text(r.to_json())
-    out = subprocess.run([sys.executable, "-m", "robopath", "animate", str(result), "--html",
-                          str(tmp_path / "a.html")], capture_output=True, text=True,
-                         timeout=120, env=dict(os.environ, OPENBLAS_NUM_THREADS="1"))
+    out, result = _animate_elsewhere(r, tmp_path)
     assert out.returncode == 2, out.stderr
     assert out.stderr.strip() == (
         f"robopath: error: {result}: robot.urdf: mem:ur5 is a model from memory "
@@ -115,26 +129,16 @@ def test_urdf_beside_model_names_the_file_later_commands_rebuild(tmp_path):
     """urdf= beside model=: the file's own model is planned from the file (the result names
     it, and a later process animates it); a changed model is planned as given, named
     mem:NAME, with the file recorded as its source."""
-    import os
-    import subprocess
-    import sys
-
     model = pin.buildModelFromUrdf(str(URDF))
     same = rp.plan(example1_without_urdf(), model=model, urdf=str(URDF), tip="tool",
                    method="slsqp")
     ref = rp.plan(str(EXAMPLE1), method="slsqp")
     assert same.total_time == pytest.approx(ref.total_time, abs=1e-12)
     assert same.robot["urdf"] == str(URDF.resolve()) and "model_source" not in same.robot
-    result = tmp_path / "r.json"
-    result.write_text(same.to_json())
-    out = subprocess.run([sys.executable, "-m", "robopath", "animate", str(result), "--html",
-                          str(tmp_path / "a.html")], capture_output=True, text=True,
-                         timeout=120, env=dict(os.environ, OPENBLAS_NUM_THREADS="1"))
+    out, _ = _animate_elsewhere(same, tmp_path)
     assert out.returncode == 0, out.stderr
     assert (tmp_path / "a.html").stat().st_size > 100_000
-    heavy = pin.buildModelFromUrdf(str(URDF))
-    heavy.inertias[2] = pin.Inertia(4.0 * heavy.inertias[2].mass, heavy.inertias[2].lever,
-                                    4.0 * heavy.inertias[2].inertia)
+    heavy = _heavier_link2()
     changed = rp.plan(example1_without_urdf(), model=heavy, urdf=str(URDF), tip="tool",
                       method="slsqp")
     assert changed.robot["urdf"].startswith("mem:scara")
@@ -262,9 +266,7 @@ def test_urdf_beside_model_is_found_as_the_config_finds_it(tmp_path, monkeypatch
     cfg = folder / "ex1.toml"
     cfg.write_text(EXAMPLE1.read_text().replace('urdf = "../urdf/scara.urdf"',
                                                'urdf = "scara.urdf"'))
-    heavy = pin.buildModelFromUrdf(str(URDF))
-    heavy.inertias[2] = pin.Inertia(4.0 * heavy.inertias[2].mass, heavy.inertias[2].lever,
-                                    4.0 * heavy.inertias[2].inertia)
+    heavy = _heavier_link2()
     monkeypatch.chdir(tmp_path)         # no scara.urdf here: only the config's folder has it
     r = rp.plan(cfg, model=heavy, urdf="scara.urdf", tip="tool", method="slsqp")
     assert r.robot["model_source"] == str((folder / "scara.urdf").resolve())
