@@ -29,6 +29,7 @@ from .output import tables as _tables  # noqa: F401 - registers PlanResult.show'
 from .optimize.settings import OPTION_NAMES
 from .planner import Problem, build_problem
 from .results import PlanResult, register_renderer
+from .units import UNIT_SYSTEMS
 
 if TYPE_CHECKING:  # pragma: no cover
     from .sweep import Sweep, SweepReport
@@ -111,7 +112,8 @@ def _normalise(function: str, keys: Mapping[str, Any], source: Any = None) -> di
         if "urdf" in keys:
             urdf = str(_plain(keys["urdf"]))
             if not urdf.startswith("erd:"):
-                base = Path(source).parent if isinstance(source, (str, Path)) else Path()
+                base = Path(source).resolve().parent if isinstance(source, (str, Path)) \
+                    else Path()
                 urdf = str((base / urdf).resolve())
             keys["urdf"] = memory.model_or_file(model, urdf, geometry)
         else:
@@ -187,14 +189,15 @@ def _split(source: Any, keys: Mapping[str, Any], function: str
     """The problem of ``source`` with ``keys`` applied, and the optimiser settings still to pass
     to :func:`robopath.planner.plan` (for a built problem or a loaded Config)."""
     _check_keywords(function, keys)
-    keys = _normalise(function, keys, source)
-    if isinstance(source, (PlanResult, Problem, Config)):
-        others = sorted(set(keys) - _OPTIMIZER_KEYS)
+    if isinstance(source, (PlanResult, Problem, Config)):   # before a model is registered
+        others = sorted(set(keys) - _OPTIMIZER_KEYS - {"hj_acceleration"})
         if others:
             what = type(source).__name__
             raise TypeError(f"{function}(): {', '.join(others)} cannot change a {what}; give the "
                             "config file or a config dict with these keywords instead (only "
                             f"the optimizer's keywords apply to a {what})")
+    keys = _normalise(function, keys, source)
+    if isinstance(source, (PlanResult, Problem, Config)):
         settings = _optimizer_settings(keys)
         if isinstance(source, PlanResult):
             return problem_of(source), settings
@@ -227,6 +230,8 @@ def _same_system(data: Any, keys: Mapping[str, Any], path: Path | None) -> None:
     if "unit_system" not in keys or not isinstance(data, dict):
         return
     own = data.get("unit_system", "deg")
+    if own not in UNIT_SYSTEMS or keys["unit_system"] not in UNIT_SYSTEMS:
+        return                     # config_from_dict names the bad value
     if keys["unit_system"] != own:
         where = f"{path}: " if path is not None else ""
         raise ConfigError(f"{where}unit_system={keys['unit_system']!r}: the config's values are "

@@ -89,3 +89,43 @@ def test_notebooks_use_the_public_api_only(name):
     for internal in ("plots.", "trajectory_from_result", "build_problem", "RobotModel",
                      "make_curve", "rebuild", "robopath.output"):
         assert internal not in code, (name, internal)
+
+
+def test_a_figure_redrawn_in_place_is_the_fresh_figure(result):
+    """fig=: the kind drawn into the given Figure (a bare one gets the Agg canvas); a
+    per-joint figure drawn again keeps its Axes and draws the same pixels as a fresh one;
+    whatever a user added, or another kind, makes it start from an empty figure."""
+    from matplotlib.figure import Figure
+    from matplotlib.offsetbox import AnchoredText
+
+    from robopath.output import canvas
+
+    def pixels(f):
+        with drawing_style():
+            f.canvas.draw()
+            return np.asarray(f.canvas.buffer_rgba()).copy()
+
+    fig = Figure(figsize=(10, 5), dpi=72)
+    assert result.figure("acceleration", fig=fig) is fig and len(fig.axes) == 2
+    axes = list(fig.axes)
+    result.figure("velocity", fig=fig)
+    assert fig.axes == axes and fig.axes[0].get_ylabel() == "joint velocity [deg/s]"
+    fresh = result.figure("velocity", fig=Figure(figsize=(10, 5), dpi=72))
+    np.testing.assert_array_equal(pixels(fig), pixels(fresh))
+    fig.axes[0].add_artist(AnchoredText("a note", loc="center"))
+    fig.text(0.5, 0.5, "mine")
+    result.figure("jerk", fig=fig)
+    assert fig.axes[0] not in axes and not fig.axes[0].artists
+    texts = [t.get_text() for t in fig.texts]
+    assert "mine" not in texts and len(texts) == 1 and "Optimum joint jerks" in texts[0]
+    result.figure("overview", fig=fig)
+    assert len(fig.axes) == 6
+    result.figure("acceleration", fig=fig)
+    assert len(fig.axes) == 2
+    from robopath.output.plots import figures_of
+
+    with pytest.raises(rp.InputError, match="one kind"):
+        figures_of(result.to_dict(), figures=["velocity", "jerk"], into=fig)
+    with pytest.raises(rp.InputError):
+        result.figure("nope", fig=fig)
+    assert canvas._TARGET.get() is None                 # nothing left for the next figure

@@ -220,8 +220,7 @@ def test_the_bag_has_what_every_distribution_since_foxy_reads(result, tmp_path):
     readers select: a structural check against rosbag2's readers (no ROS 2 here to run)."""
     import sqlite3
 
-    import yaml
-
+    yaml = pytest.importorskip("yaml")
     pytest.importorskip("rosbags")
     bag = result.to_rosbag(tmp_path / "bag")
     info = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]

@@ -604,6 +604,16 @@ def test_one_live_viewer_shows_each_new_plan_on_the_same_page(result, tmp_path):
     assert _gone(pid) and v.server.process is None
     with pytest.raises(rp.RobopathError, match="closed"):
         v.show(result)
+    # A server that died under it: one message, and the viewer reads closed.
+    import os
+    import signal
+
+    dead = rp.viewer(fps=15)
+    os.killpg(dead.server.pid, signal.SIGKILL)
+    dead.server.process.wait(timeout=10)
+    with pytest.raises(rp.RobopathError, match=r"the meshcat server exited \(code -9\)"):
+        dead.show(result)
+    assert "closed" in repr(dead) and dead.server.process is None
     if CHROMIUM is None:
         pytest.skip("Chromium not installed: run .ci/install-browser.sh (the rest passed)")
     img = imread(shot)[..., :3]

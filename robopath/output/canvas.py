@@ -31,9 +31,10 @@ if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.figure import Figure
     from matplotlib.text import Text
 
-__all__ = ["new_figure", "drawing_into", "save_png", "drawing_style", "fit_layout", "legend_outside", "mark_above",
-           "knot_label_indices", "draw_files", "figure_processes", "can_fork", "PROCESSES",
-           "JOINT_COLORS", "LIMIT_COLOR", "KNOT_COLOR", "MAX_KNOT_LABELS"]
+__all__ = ["new_figure", "drawing_into", "save_png", "drawing_style", "fit_layout",
+           "legend_outside", "mark_above", "knot_label_indices", "draw_files",
+           "figure_processes", "can_fork", "PROCESSES", "JOINT_COLORS", "LIMIT_COLOR",
+           "KNOT_COLOR", "MAX_KNOT_LABELS"]
 
 #: Joint line colours (red is kept for the limits).
 JOINT_COLORS = ("tab:blue", "tab:green", "tab:purple", "tab:brown", "tab:pink", "tab:olive",
@@ -93,6 +94,8 @@ def new_figure(figsize: tuple[float, float], dpi: float = 100.0,
         _TARGET.set(None)
         target.clear()
         target.set_layout_engine(layout or "none")
+        if not hasattr(target.canvas, "get_renderer"):   # a bare Figure(): the Agg canvas
+            FigureCanvasAgg(target)
         return target
 
     fig = Figure(figsize=figsize, dpi=dpi, layout=layout or "none")

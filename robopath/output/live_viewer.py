@@ -70,17 +70,39 @@ class LiveViewer:
         Returns:
             The :class:`~robopath.output.scene.AnimationScene` sent.
         """
-        if self.server.process is None:
-            raise RobopathError("this viewer is closed: open another with rp.viewer()", None)
+        import zmq
+
+        self._check_running()
         data, robot = self._resolve(result)
         check_frame_rate(self.fps, data["intervals"])
-        if self.shown:
-            for node in ("robopath/path", "robopath/knots", "robopath/obstacles"):
+        try:
+            # The last scene out, whatever it held (another arm, more knots) or how far a
+            # failed show got; the camera is placed once, so an orbit the user made stays.
+            for node in ("robopath/robot", "robopath/path", "robopath/knots",
+                         "robopath/obstacles"):
                 self.visualizer[node].delete()
-        self.scene = build_scene(data, self.visualizer, self.fps, robot)
-        self.scene.send_animation()
+            self.scene = build_scene(data, self.visualizer, self.fps, robot,
+                                     camera=self.shown == 0)
+            self.scene.send_animation()
+        except zmq.ZMQError as err:   # a reply that did not come (10 s) leaves the socket stuck
+            close_visualizer(self.visualizer)
+            self._check_running()
+            self.visualizer = self.server.visualizer()      # a new socket for the next show
+            raise RobopathError(f"the meshcat server at {self.url} did not answer ({err}); "
+                                "show the result again", None) from None
         self.shown += 1
         return self.scene
+
+    def _check_running(self) -> None:
+        """Raise where the server is closed or has exited."""
+        proc = self.server.process
+        if proc is None:
+            raise RobopathError("this viewer is closed: open another with rp.viewer()", None)
+        if proc.poll() is not None:
+            code = proc.returncode
+            self.close()
+            raise RobopathError(f"the meshcat server exited (code {code}): open another "
+                                "viewer with rp.viewer()", code)
 
     def iframe(self, height: int = 450) -> Any:
         """The viewer page for a notebook cell: an ``IPython.display.HTML`` iframe of
@@ -102,7 +124,8 @@ class LiveViewer:
         self.close()
 
     def __repr__(self) -> str:
-        state = "closed" if self.server.process is None else self.url
+        proc = self.server.process
+        state = "closed" if proc is None or proc.poll() is not None else self.url
         return f"LiveViewer({state}, {self.shown} shown)"
 
 

@@ -226,16 +226,29 @@ def figures_of(data: dict[str, Any], robot: Any = None, dpi: int = 100,
             return {name: draw() for name, (_, draw) in
                     _drawers(data, traj, dpi, wanted, None).items()}
         # A per-joint figure drawn into the same Figure again keeps its Axes (emptied of the
-        # last drawing: a third of the time, :func:`_joint_sheet`); anything else clears it.
-        sheets = {n: s for n, s in getattr(into, "_robopath_sheets", {}).items()
-                  if s[0] is into and all(ax in into.axes for ax in s[1].ravel())}
+        # last drawing: a third of the time, :func:`_joint_sheet`) if the Figure is as this
+        # left it; anything else (another kind, what a user added) clears it.
+        sheets = {}
+        if getattr(into, "_robopath_drawn", None) == _fingerprint(into):
+            sheets = {n: s for n, s in getattr(into, "_robopath_sheets", {}).items()
+                      if s[0] is into and all(ax in into.axes for ax in s[1].ravel())}
         out = {}
         for name, (_, draw) in _drawers(data, traj, into.dpi, wanted, sheets).items():
             with drawing_into(into):
                 out[name] = draw()
         into._robopath_sheets = sheets if len(into.axes) == sum(
             s[1].size for s in sheets.values()) else {}
+        into._robopath_drawn = _fingerprint(into)
         return out
+
+
+def _fingerprint(fig: "Figure") -> tuple:
+    """What a Figure holds beyond robopath's own curves: its children, each Axes' scales,
+    artists, insets and tables (a redraw reuses the Axes only while it is unchanged)."""
+    return (tuple(id(c) for c in fig.get_children()),
+            tuple((ax.get_xscale(), ax.get_yscale(), tuple(map(id, ax.artists)),
+                   tuple(map(id, ax.child_axes)), tuple(map(id, ax.tables)))
+                  for ax in fig.axes))
 
 
 def _keys(figures: Collection[str] | None) -> Collection[str] | None:

@@ -165,7 +165,7 @@ class AnimationScene:
         self.visualizer.set_animation(self.animation, play=play, repetitions=repetitions)
 
 
-def _camera(vis: "meshcat.Visualizer", robot: "RobotModel",
+def _camera(vis: "meshcat.Visualizer | None", robot: "RobotModel",
             points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Place the default camera to look down on the arm's plane at an angle.
 
@@ -182,7 +182,8 @@ def _camera(vis: "meshcat.Visualizer", robot: "RobotModel",
     three.js coordinates; :data:`robopath.output.meshcat_server.VIEW_HOOK_JS`).
 
     Returns:
-        The target (workspace centre) and the camera position, world coordinates [m].
+        The target (workspace centre) and the camera position, world coordinates [m] (``vis``
+        None: computed only, nothing sent).
     """
     g = robot.geometry
     centre = 0.5 * (points.min(axis=0) + points.max(axis=0))
@@ -214,6 +215,8 @@ def _camera(vis: "meshcat.Visualizer", robot: "RobotModel",
     # A live viewer's orbit controls look at the world origin: back off from there instead.
     reach = max(float(np.max(np.linalg.norm(points, axis=1))), radius)
     live = fit * reach * view
+    if vis is None:
+        return centre, position
     camera = vis["/Cameras/default/rotated/<object>"]
     camera.set_property("fov", _CAMERA_FOV)
     # The camera lives in the "rotated" frame (three.js y-up): world (x, y, z) -> (x, z, -y).
@@ -259,7 +262,8 @@ def _draw_obstacle(visualizer: Any, index: int, ob: dict[str, Any], mg: Any) -> 
 def build_scene(data: dict[str, Any], visualizer: "meshcat.Visualizer | None" = None,
                 fps: float = DEFAULT_FPS, robot: "RobotModel | None" = None, *,
                 draw_robot: bool = True, draw_path: bool = True,
-                meshes: "MeshLibrary | bool | None" = True) -> AnimationScene:
+                meshes: "MeshLibrary | bool | None" = True,
+                camera: bool = True) -> AnimationScene:
     """Draw a planned result in a MeshCat viewer and build its animation.
 
     Args:
@@ -274,6 +278,8 @@ def build_scene(data: dict[str, Any], visualizer: "meshcat.Visualizer | None" = 
             decimated and cached (:mod:`robopath.output.meshes`; full size, with one warning
             line, without the ``meshes`` extra); a :class:`~robopath.output.meshes.MeshLibrary`
             with its own settings; False or None: the mesh files as they are (full size).
+        camera: send the camera's view (False: keep the view a live viewer shows, such as
+            the user's orbit, when it receives the next plan).
 
     Returns:
         The scene (the animation is built but not sent: call :meth:`AnimationScene.send_animation`).
@@ -369,7 +375,8 @@ def build_scene(data: dict[str, Any], visualizer: "meshcat.Visualizer | None" = 
 
     base = world_of(robot.geometry.origin[None, :]) if planar else np.zeros((1, 3))
     scene.camera_target, scene.camera_position = _camera(
-        visualizer, robot, np.vstack([world_of(trace), world_of(cart), base]))
+        visualizer if camera else None, robot,
+        np.vstack([world_of(trace), world_of(cart), base]))
     window = getattr(visualizer, "window", None)
     if isinstance(window, SceneRecorder):
         window.camera = (scene.camera_target, scene.camera_position)

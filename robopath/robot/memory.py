@@ -47,8 +47,20 @@ def _geometries(obj: Any, geometry: Any) -> dict[str, Any]:
         raise RobotModelError("geometry=: expected a pinocchio.GeometryModel (for clearance "
                               "and drawing) or a (collision, visual) pair of them, got "
                               f"{type(geometry).__name__}", type(geometry).__name__)
-    return {kind: g for kind, g in zip(("collision", "visual"), pair)
-            if isinstance(g, pin.GeometryModel) and g.ngeoms > 0}
+    out = {kind: g for kind, g in zip(("collision", "visual"), pair)
+           if isinstance(g, pin.GeometryModel) and g.ngeoms > 0}
+    model = obj if isinstance(obj, pin.Model) else getattr(obj, "model", None)
+    for g in out.values():         # each object on a joint and a frame of the model
+        for o in g.geometryObjects:
+            bad = o.parentJoint >= model.njoints or (
+                o.parentFrame < model.nframes and
+                model.frames[o.parentFrame].parentJoint != o.parentJoint)
+            if bad:
+                raise RobotModelError(f"geometry=: object {o.name!r} hangs on joint "
+                                      f"{o.parentJoint} (frame {o.parentFrame}), which is not "
+                                      f"the model's (it has {model.njoints} joints): give the "
+                                      "geometry built for this model", o.name)
+    return out
 
 
 def is_memory(value: Any) -> bool:
@@ -75,8 +87,8 @@ def register(model: Any, geometry: Any = None) -> str:
     geoms = _geometries(model, geometry)
     if geoms:                      # a model with its geometry: a name of its own
         for name, (_, known) in _GEOMETRY.items():     # unless it is the same again
-            if _TEXTS[name] == text and {k: id(g) for k, g in known.items()} == \
-                    {k: id(g) for k, g in geoms.items()}:
+            if _TEXTS[name] == text and name not in _SOURCES and \
+                    {k: id(g) for k, g in known.items()} == {k: id(g) for k, g in geoms.items()}:
                 return name
         name = _new_name(m, text)
         _GEOMETRY[name] = (m, geoms)
@@ -138,9 +150,15 @@ def model_or_file(model: Any, urdf: str, geometry: Any = None) -> str:
                               str(urdf))
     if urdf_from_model(built) == text and geometry is None:
         return str(urdf)
-    # A name of its own: the same model given later without urdf= names no source.
-    name = _new_name(m, text)
+    # A name of its own (the same model given later without urdf= names no source), or the
+    # one this model and file had before.
     geoms = _geometries(model, geometry)
+    ids = {k: id(g) for k, g in geoms.items()}
+    for name, source in _SOURCES.items():
+        if source == str(path) and _TEXTS[name] == text and ids == {
+                k: id(g) for k, g in _GEOMETRY.get(name, (None, {}))[1].items()}:
+            return name
+    name = _new_name(m, text)
     if geoms:
         _GEOMETRY[name] = (m, geoms)
     _SOURCES[name] = str(path)
@@ -163,7 +181,12 @@ def geometry(name: str, kind: str, full: Any) -> Any:
     src, geoms = entry[0], entry[1][kind]
     out = pin.GeometryModel()
     for obj in geoms.geometryObjects:
-        joint, frame = src.names[obj.parentJoint], src.frames[obj.parentFrame].name
+        joint = src.names[obj.parentJoint]
+        # No frame given (GeometryObject(name, joint, placement, shape)): the joint's link.
+        frame = src.frames[obj.parentFrame].name if obj.parentFrame < src.nframes else None
+        if frame is None:
+            frame = next((f.name for f in full.frames if f.type == pin.FrameType.BODY and
+                          full.names[f.parentJoint] == joint), joint)
         if not full.existJointName(joint) or not full.existFrame(frame):
             raise RobotModelError(f"geometry=: object {obj.name!r} hangs on joint {joint!r}, "
                                   f"frame {frame!r}, which the model does not have", obj.name)
