@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import signal
 from pathlib import Path
 
 import pytest
@@ -10,6 +11,15 @@ from robopath.config import config_from_dict
 from robopath.planner import build_problem
 
 from thesis_data import LIMITS
+
+# The Ctrl-C tests send SIGINT to the robopath processes they start, as a terminal would. A
+# suite started in the background of a non-interactive shell (`make test &` in a script, a
+# job runner) inherits SIGINT *ignored*, and every child it starts keeps it ignored (Python
+# then installs no KeyboardInterrupt handler: any program run so ignores Ctrl-C, by design of
+# the shell). Ten SIGINT tests failed so in a suite run beside two CPU hogs. The suite
+# restores the default for itself and its children, before its workers start.
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 ROOT = Path(__file__).resolve().parent.parent
 URDF = ROOT / "robopath" / "data" / "urdf" / "scara.urdf"
