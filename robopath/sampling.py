@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from .exceptions import ConfigError, OutputError
-from .units import array_unit, csv_unit, to_user
+from .units import UNIT_SYSTEMS, array_unit, csv_unit, to_user, unit
 
 __all__ = ["SampledTrajectory", "sample_every", "sample", "sample_times", "MAX_ROWS",
            "SAMPLED_QUANTITIES"]
@@ -72,7 +72,7 @@ class SampledTrajectory:
     unit_system: str = "deg"
 
     def __post_init__(self) -> None:
-        if self.unit_system not in ("deg", "si"):
+        if self.unit_system not in UNIT_SYSTEMS:
             raise ValueError(f"unit_system: expected 'deg' or 'si', got {self.unit_system!r}")
         kinds = ["prismatic" if k in ("prismatic", "m") else "revolute"
                  for k in self.joint_kinds]
@@ -87,8 +87,7 @@ class SampledTrajectory:
     @property
     def file_units(self) -> list[str]:
         """The files' position unit per joint: ``"deg"`` (or ``"rad"`` under SI) or ``"m"``."""
-        return [u if u == "m" else ("rad" if self.unit_system == "si" else "deg")
-                for u in self._kinds()]
+        return [unit("position", u, self.unit_system) for u in self._kinds()]
 
     def _kinds(self) -> list[str]:
         """``"deg"`` or ``"m"`` per joint (:mod:`robopath.units`' joint kinds)."""
