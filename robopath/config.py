@@ -14,12 +14,12 @@ Paths inside a config are relative to the config file.
 from __future__ import annotations
 
 import difflib
-import math
 import tomllib
 from dataclasses import Field, dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
+from .config_reader import MAX_SAMPLES, MAX_TITLE, ConfigReader
 from .curves import CURVE_KINDS, curve_class
 from .exceptions import ConfigError
 from .obstacles import SHAPES as OBSTACLE_SHAPES, SIZE_TEXT
@@ -28,14 +28,13 @@ from .optimize import METHODS
 from .optimize.settings import OPTION_NAMES, Settings
 from .robot import erd, memory
 from .units import UNIT_SYSTEMS
+from .waypoints import read_points_file
 
 __all__ = ["Config", "RobotConfig", "PathConfig", "LimitsConfig", "OptimizerConfig",
            "EvaluationConfig", "load_config", "config_from_dict", "config_keys",
            "fixed_knots_refusal", "CURVES",
            "METHODS", "ConfigReader", "validate_obstacles", "parse_obstacles"]
 
-#: Bounds on sizes a user gives (beyond them robopath would only exhaust memory or the screen).
-MAX_TITLE, MAX_SAMPLES, MAX_POINTS = 200, 5000, 10000
 
 #: Curves through Cartesian points in the arm's plane (from robopath.curves).
 CARTESIAN_CURVES = CURVE_KINDS
@@ -51,7 +50,8 @@ _KEYS: dict[str, set[str]] = {
     "obstacles": {"shape", "size", "position", "rpy", "name"},
     "robot": {"urdf", "scara_dat", "joints", "tip", "tip_offset", "locked", "payload", "elbow",
               "plane", "gravity"},
-    "path": {"curve", "points", "samples", "order", "orientation", "boundary", "max_deviation"},
+    "path": {"curve", "points", "points_file", "samples", "order", "orientation", "boundary",
+             "max_deviation"},
     "limits": {"from_urdf"},           # and every constraint family's name (config_keys)
     "optimizer": set(OPTION_NAMES),
     "evaluation": {"samples_per_span", "recheck_samples_per_span"},
@@ -119,6 +119,10 @@ class PathConfig:
         curve: bezier | bspline | parabolic | knots | joints.
         points: control points (or the knots themselves) [m]; for "joints" the joint knots,
             one column per planned joint [deg or m].
+        points_file: for "joints": the CSV or NPY file the knots were read from
+            (:mod:`robopath.waypoints`), resolved; None: given as ``points``.
+        points_header: that CSV's header (the planned joints' names, checked by the
+            planner); None for NPY or ``points``.
         samples: Cartesian knots generated on the curve.
         order: B-spline order k.
         orientation: the tip's orientation for 3+ planned joints: "free" | "tangent" | a
@@ -132,6 +136,8 @@ class PathConfig:
 
     curve: str = "bezier"
     points: list[list[float]] = field(default_factory=list)
+    points_file: str | None = None
+    points_header: list[str] | None = None
     samples: int = 9
     order: int = 4
     orientation: str | float | list[float] | None = None
@@ -272,128 +278,23 @@ class Config:
         return cfg
 
 
-class ConfigReader:
-    """Validation helpers that name the file and field in every message."""
-
-    def __init__(self, file: Path | None, angle: str = "deg") -> None:
-        self.file = file
-        #: The unit of angles in its messages: ``"deg"``, or ``"rad"`` under
-        #: ``unit_system = "si"``.
-        self.angle = angle
-
-    def fail(self, field_name: str, message: str, value: Any = None) -> ConfigError:
-        where = f"{self.file}: " if self.file else ""
-        return ConfigError(f"{where}{field_name}: {message}", value, field=field_name,
-                           file=None if self.file is None else str(self.file))
-
-    def check_keys(self, section: str, table: dict[str, Any]) -> None:
-        valid = config_keys(section)
-        for key in table:
-            if key not in valid:
-                name = f"{section}.{key}" if section else key
-                close = difflib.get_close_matches(key, sorted(valid), n=1, cutoff=0.5)
-                hint = f"; did you mean {close[0]!r}?" if close else \
-                    f"; valid keys: {', '.join(sorted(valid))}"
-                raise self.fail(name, f"unknown key{hint}", key)
-
-    def number(self, name: str, value: Any, *, positive: bool = False,
-               nonnegative: bool = False) -> float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise self.fail(name, f"expected a number, got {value!r}", value)
-        value = float(value)
-        if not math.isfinite(value):
-            raise self.fail(name, f"must be finite, got {value}", value)
-        if positive and value <= 0:
-            raise self.fail(name, f"must be > 0, got {value:g}", value)
-        if nonnegative and value < 0:
-            raise self.fail(name, f"must be >= 0, got {value:g}", value)
-        return value
-
-    def integer(self, name: str, value: Any, minimum: int) -> int:
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise self.fail(name, f"expected a whole number, got {value!r}", value)
-        if value < minimum:
-            raise self.fail(name, f"must be >= {minimum}, got {value}", value)
-        return value
-
-    def string(self, name: str, value: Any, choices: tuple[str, ...] | None = None) -> str:
-        if not isinstance(value, str):
-            raise self.fail(name, f"expected a string, got {value!r}", value)
-        if choices is not None and value not in choices:
-            close = difflib.get_close_matches(value, choices, n=1, cutoff=0.5)
-            hint = f" (did you mean {close[0]!r}?)" if close else ""
-            raise self.fail(name, f"{value!r} is not one of {', '.join(choices)}{hint}", value)
-        return value
-
-    def boolean(self, name: str, value: Any) -> bool:
-        if not isinstance(value, bool):
-            raise self.fail(name, f"expected true or false, got {value!r}", value)
-        return value
-
-    def file_path(self, name: str, value: Any) -> Path:
-        value = self.string(name, value)
-        path = Path(value)
-        if not path.is_absolute() and self.file is not None:
-            path = self.file.parent / path
-        try:
-            return path.resolve()
-        except (OSError, RuntimeError) as err:  # a symlink loop
-            raise self.fail(name, f"cannot resolve {value!r} ({err})", value) from None
-
-    def points(self, name: str, value: Any, joints: bool = False) -> list[list[float]]:
-        what = f"joint knots, one row per knot [{self.angle} or m]" if joints else \
-            "[x, y] points [m]"
-        if not isinstance(value, list) or not value:
-            raise self.fail(name, f"expected a list of {what}, got {value!r}", value)
-        if len(value) > MAX_POINTS:
-            raise self.fail(name, f"{len(value)} points (at most {MAX_POINTS})", len(value))
-        out = []
-        width = None
-        for i, p in enumerate(value):
-            if joints:
-                if not isinstance(p, list) or not p:
-                    raise self.fail(f"{name}[{i}]", "expected a row of joint values "
-                                    f"[{self.angle} or m], got {p!r}", p)
-                if width is not None and len(p) != width:
-                    raise self.fail(f"{name}[{i}]", f"{len(p)} joint values, but knot 1 has "
-                                    f"{width}", p)
-                width = len(p)
-            elif not isinstance(p, list) or len(p) != 2:
-                raise self.fail(f"{name}[{i}]", f"expected an [x, y] pair [m], got {p!r}", p)
-            out.append([self.number(f"{name}[{i}][{j}]" if joints else f"{name}[{i}]", c)
-                        for j, c in enumerate(p)])
-        return out
-
-    def joint_limits(self, name: str, value: Any, family: Any
-                     ) -> list[tuple[float, float] | None]:
-        """A ``[[lower, upper], ...]`` entry, one pair (or [] for none) per planned joint;
-        each pair passes ``family``'s :meth:`~robopath.constraints.family.Family.limit_problem`
-        (lower below upper; zero inside where the family needs it)."""
-        shape = "[[lower, upper], [lower, upper], ...] (one pair per planned joint)"
-        if not isinstance(value, list) or not value:
-            raise self.fail(name, f"expected {shape}, got {value!r}", value)
-        out: list[tuple[float, float] | None] = []
-        for j, pair in enumerate(value):
-            label = f"{name}[{j}]"
-            if pair == []:
-                out.append(None)
-                continue
-            if not isinstance(pair, list) or len(pair) != 2:
-                raise self.fail(label, f"expected [lower, upper] for joint {j + 1}, got {pair!r}",
-                                pair)
-            lower, upper = (self.number(label, v) for v in pair)
-            problem = family.limit_problem(lower, upper)
-            if problem:
-                raise self.fail(label, problem, pair)
-            out.append((lower, upper))
-        return out
+def check_keys(rd: ConfigReader, section: str, table: dict[str, Any]) -> None:
+    """Refuse a key of ``table`` that ``section`` does not have, suggesting the closest."""
+    valid = config_keys(section)
+    for key in table:
+        if key not in valid:
+            name = f"{section}.{key}" if section else key
+            close = difflib.get_close_matches(key, sorted(valid), n=1, cutoff=0.5)
+            hint = f"; did you mean {close[0]!r}?" if close else \
+                f"; valid keys: {', '.join(sorted(valid))}"
+            raise rd.fail(name, f"unknown key{hint}", key)
 
 
 def _table(reader: ConfigReader, data: dict[str, Any], key: str) -> dict[str, Any]:
     value = data.get(key, {})
     if not isinstance(value, dict):
         raise reader.fail(key, f"expected a [{key}] table, got {value!r}", value)
-    reader.check_keys(key, value)
+    check_keys(reader, key, value)
     return value
 
 
@@ -412,7 +313,7 @@ def config_from_dict(data: dict[str, Any], source: str | Path | None = None) -> 
     """
     file = None if source is None else Path(source).resolve()
     rd = ConfigReader(file)
-    rd.check_keys("", data)
+    check_keys(rd, "", data)
     title = data.get("title", file.stem if file else "robopath")
     title = rd.string("title", title)
     if len(title) > MAX_TITLE:
@@ -478,9 +379,21 @@ def config_from_dict(data: dict[str, Any], source: str | Path | None = None) -> 
     path = PathConfig()
     if "curve" in pt:
         path.curve = rd.string("path.curve", pt["curve"], CURVES)
-    if "points" not in pt:
-        raise rd.fail("path.points", "missing: give the control points [[x, y], ...] [m]")
-    path.points = rd.points("path.points", pt["points"], joints=path.curve == "joints")
+    if "points_file" in pt:
+        if path.curve != "joints":
+            raise rd.fail("path.points_file", "reads joint waypoints: only with curve = "
+                          f"\"joints\" (this path's curve is {path.curve!r})", pt["points_file"])
+        if "points" in pt:
+            raise rd.fail("path.points_file", "give path.points or path.points_file, not both",
+                          pt["points_file"])
+        file_ = rd.file_path("path.points_file", pt["points_file"])
+        path.points, path.points_header = read_points_file(rd, file_)
+        path.points_file = str(file_)
+    elif "points" not in pt:
+        raise rd.fail("path.points", "missing: give the control points [[x, y], ...] [m]" +
+                      (" (or path.points_file)" if path.curve == "joints" else ""))
+    else:
+        path.points = rd.points("path.points", pt["points"], joints=path.curve == "joints")
     if "samples" in pt:
         path.samples = rd.integer("path.samples", pt["samples"], 2)
         if path.samples > MAX_SAMPLES:

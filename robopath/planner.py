@@ -38,6 +38,7 @@ from .results import OptimizerInfo, PlanResult
 from .robot import RobotModel, build_robot
 from .obstacles import in_degrees as obstacles_in_degrees
 from .units import to_si
+from .waypoints import check_header
 
 __all__ = ["Problem", "build_problem", "plan", "plan_on_knots", "resolve_settings", "check",
            "limits_from_config", "interrupted_result"]
@@ -299,15 +300,19 @@ def build_problem(config: Config, knot_params: np.ndarray | None = None) -> Prob
     orientation = None
     if pc.curve == "joints":
         pts = np.asarray(pc.points, dtype=float)
+        where = config.source or "config"
+        name = "path.points_file" if pc.points_file else "path.points"
+        if pc.points_file:
+            check_header(pc.points_header, robot.joint_names, where, Path(pc.points_file).name)
         if pts.shape[1] != robot.n_joints:
             raise ConfigError(
-                f"{config.source or 'config'}: path.points: {pts.shape[1]} column(s) per knot, but "
+                f"{where}: {name}: {pts.shape[1]} column(s) per knot, but "
                 f"{robot.n_joints} joints are planned ({', '.join(robot.joint_names)}); give one "
                 f"value per planned joint [{'rad' if config.unit_system == 'si' else 'deg'} or m]",
-                pts.shape[1], field="path.points")
+                pts.shape[1], field=name)
         if len(pts) < 2:
-            raise ConfigError(f"{config.source or 'config'}: path.points: a joint path needs at "
-                              f"least 2 knots, got {len(pts)}", len(pts), field="path.points")
+            raise ConfigError(f"{where}: {name}: a joint path needs at least 2 knots, got "
+                              f"{len(pts)}", len(pts), field=name)
         joint_knots = to_si(pts, "position", robot.joint_units, config.system)
         knots = robot.forward_kinematics(joint_knots)
         curve = None
@@ -337,12 +342,8 @@ def build_problem(config: Config, knot_params: np.ndarray | None = None) -> Prob
         notes += _attach_obstacles(config, robot, joint_knots, knots, limits)
     elif config.limits.clearance is not None:
         notes.append("limits.clearance is set but there are no [[obstacles]]: nothing to clear")
-    lower = interval_lower_bounds(joint_knots, limits, floor=INTERVAL_FLOOR)
-    if pc.boundary == "rest":
-        # The virtual knots split the first and last spans: each half keeps the 1 ms floor
-        # only (eq. 4.17 bounds a span by its own displacement, which is not known before).
-        lower = np.concatenate([[INTERVAL_FLOOR] * 2, lower[1:-1], [INTERVAL_FLOOR] * 2]) \
-            if len(lower) > 1 else np.full(3, INTERVAL_FLOOR)
+    lower = interval_lower_bounds(joint_knots, limits, floor=INTERVAL_FLOOR,
+                                  boundary=pc.boundary)
     problem = Problem(config.title, robot, curve, np.asarray(knots, dtype=float), joint_knots,
                       limits, lower, config.evaluation.samples_per_span,
                       config.evaluation.recheck_samples_per_span, config,

@@ -90,7 +90,8 @@ class Problem:
         """The optimisers' constraint evaluation (``samples_per_span``: default the problem's)."""
         spans = self.samples_per_span if samples_per_span is None else samples_per_span
         return ConstraintEvaluator(self.joint_knots, self.limits, self.robot,
-                                   samples_per_span=spans, boundary=self.boundary)
+                                   samples_per_span=spans, boundary=self.boundary,
+                                   limited_only=True)
 
     def recheck_evaluator(self) -> ConstraintEvaluator:
         """The independent re-check: finer sampling, Pinocchio frame accelerations."""

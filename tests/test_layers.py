@@ -39,6 +39,7 @@ LAYERS: dict[str, int] = {
     "robopath.feasibility": 5,
     "robopath.config": 4, "robopath.results": 4, "robopath.deviation": 4,
     "robopath.sampling": 4, "robopath.trajectory": 4, "robopath.config_units": 4,
+    "robopath.config_reader": 4, "robopath.waypoints": 4,
     "robopath.optimize": 3,
     "robopath.constraints": 2, "robopath.spline": 2, "robopath.span": 2,
     "robopath.robot": 1, "robopath.robot.erd": 1, "robopath.curves": 1, "robopath.obstacles": 1,

@@ -54,6 +54,9 @@ class ConstraintEvaluator:
         certify: replace sampled extremes by certified ones where a family has them
             (clearance; the independent re-check). Otherwise such families are held
             ``optimiser_margin`` inside their limits.
+        limited_only: evaluate only the sampled families that have a limit (the optimisers':
+            an unlimited tip acceleration is reported by the re-check, and sampling it cost a
+            1000-waypoint ur5 plan 0.5 s of Pinocchio calls that decided nothing).
 
     Attributes:
         exact: the exact families (every one, constrained or not).
@@ -66,7 +69,7 @@ class ConstraintEvaluator:
     def __init__(self, knots: np.ndarray, limits: Limits, robot: "RobotModel | None" = None,
                  samples_per_span: int = 16, refine: bool = True,
                  tip_method: str = "closed-form", certify: bool = False,
-                 boundary: str = "clamped") -> None:
+                 boundary: str = "clamped", limited_only: bool = False) -> None:
         self.knots = np.asarray(knots, dtype=float)
         self.limits = limits
         self.robot = robot
@@ -81,8 +84,9 @@ class ConstraintEvaluator:
         self.boundary = boundary
         self.n_joints = self.knots.shape[1]
         self.exact = [f for f in families() if not f.sampled]
-        self.sampled = [f for f in families() if f.sampled and f.active(robot, limits)] \
-            if robot is not None else []
+        self.limited_only = bool(limited_only)
+        self.sampled = [f for f in families() if f.sampled and f.active(robot, limits) and
+                        (f.limited(limits) or not limited_only)] if robot is not None else []
         self.bounds = {f.name: f.bounds(limits, self.n_joints) for f in families()}
         if not self.certify:
             for f in self.sampled:
@@ -297,7 +301,7 @@ class ConstraintEvaluator:
                 # exact term: the point is infeasible either way.)
                 sp = self._fit(H[b])
                 out[b] = self._exact_excess(sp)
-            if out[b] == 0 and self.robot is not None:
+            if out[b] == 0 and self.sampled:
                 out[b] = self._dynamic_excess(sp or self._fit(H[b]))
         return out
 

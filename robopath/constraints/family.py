@@ -152,6 +152,11 @@ class Family:
             per joint kind (``"deg"``: revolute, ``"m"``: prismatic; ``"*"``: a tip quantity):
             physical values only (a velocity limit of 1e-12 deg/s would ask for 1e14 s, one of
             1e308 for intervals below any clock's). None: no range.
+        screened: the sparse optimiser may leave its rows that are far from their limits at
+            a start close to the optimum out of the programme it solves, checking them at its
+            result (:func:`robopath.optimize.ipopt.solve_screened`): its value there predicts
+            its value at the optimum. Not the jerk, the highest derivative, which an optimum
+            switches between its limits over many spans where a start is smooth.
     """
 
     name: ClassVar[str]
@@ -175,6 +180,7 @@ class Family:
     refine_within: ClassVar[float] = 0.0
     reported_unlimited: ClassVar[bool] = True
     magnitudes: ClassVar[dict[str, tuple[float, float]] | None] = None
+    screened: ClassVar[bool] = True
 
     # ------------------------------------------------------------------ units
     def unit(self, joint_units: str = "deg", system: str = "user") -> str:

@@ -21,6 +21,7 @@ class Jerk(ExactFamily):
     dimension = derivative(3)
     time_power = 3
     derivative_order = 3
+    screened = False    # bang-bang at an optimum, smooth at a start (Family.screened)
     must_allow_zero = True
     scara_dat = True
     plot = Panel("joint_jerks.png", "jerks", 4, "joint jerk", steps=True)

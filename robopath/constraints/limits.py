@@ -88,7 +88,8 @@ def _rebuild_limits(values: dict[str, Any]) -> Limits:
     return Limits(**values)
 
 
-def interval_lower_bounds(knots: np.ndarray, limits: Limits, floor: float = 1e-3) -> np.ndarray:
+def interval_lower_bounds(knots: np.ndarray, limits: Limits, floor: float = 1e-3,
+                          boundary: str = "clamped") -> np.ndarray:
     """Lower bound of each knot interval from the velocity limits (eq. 4.17, Lin et al. 1983).
 
     ``h'_i = max_j |theta_j,i+1 - theta_j,i| / VC_j`` with ``VC_j`` the velocity limit in the
@@ -98,10 +99,17 @@ def interval_lower_bounds(knots: np.ndarray, limits: Limits, floor: float = 1e-3
         knots: joint knots, (n, J) [rad].
         limits: the limits.
         floor: smallest interval returned [s].
+        boundary: ``"rest"``: the two virtual knots split the first and last spans, and each
+            half keeps the floor only (eq. 4.17 bounds a span by its own displacement, which
+            is not known before).
 
     Returns:
-        (n-1,) [s].
+        (n-1,) [s], or (n+1,) at rest.
     """
+    if boundary == "rest":
+        inner = interval_lower_bounds(knots, limits, floor)
+        return np.concatenate([[floor] * 2, inner[1:-1], [floor] * 2]) if len(inner) > 1 \
+            else np.full(3, floor)
     knots = np.asarray(knots, dtype=float)
     dq = np.diff(knots, axis=0)
     lower, upper = limits.bounds_arrays("velocity", knots.shape[1])

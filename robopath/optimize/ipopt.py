@@ -115,7 +115,8 @@ def _write(buffer, values: np.ndarray) -> None:
         np.frombuffer(buffer, dtype=np.float64)[:] = values
 
 
-def solve(nlp, x0: np.ndarray, max_iterations: int | None = None, best_h=None) -> dict:
+def solve(nlp, x0: np.ndarray, max_iterations: int | None = None, best_h=None,
+          options: dict | None = None, whole=None) -> dict:
     """Run IPOPT on ``nlp`` (a :class:`~robopath.optimize.programme.SparseTiming`) from ``x0``.
 
     Args:
@@ -123,6 +124,9 @@ def solve(nlp, x0: np.ndarray, max_iterations: int | None = None, best_h=None) -
         x0: the start (variables).
         max_iterations: IPOPT's iteration cap.
         best_h: called with each feasible iterate's intervals that improves on the best so far.
+        options: IPOPT options over :data:`IPOPT_OPTIONS`.
+        whole: the programme ``nlp`` was screened from (:meth:`SparseTiming.screened`): an
+            iterate is feasible only where it holds every row of this one.
 
     Returns:
         ``x``, ``status`` (IPOPT's), ``iterations``, ``best`` (the best feasible iterate's
@@ -262,10 +266,10 @@ def solve(nlp, x0: np.ndarray, max_iterations: int | None = None, best_h=None) -
 
     hess_cb, jac_cb = _Hessian(), _JacG()
     keep += [hess_cb, jac_cb]
-    progress = _Progress(nlp, ca, best_h)
+    progress = _Progress(nlp, ca, best_h, whole)
     rows = _Rows()
     x = ca.MX.sym("x", nx)
-    opts = {f"ipopt.{k}": v for k, v in IPOPT_OPTIONS.items()}
+    opts = {f"ipopt.{k}": v for k, v in {**IPOPT_OPTIONS, **(options or {})}.items()}
     if max_iterations is not None:
         opts["ipopt.max_iter"] = int(max_iterations)
     opts.update({"print_time": False, "iteration_callback": progress,
@@ -276,20 +280,83 @@ def solve(nlp, x0: np.ndarray, max_iterations: int | None = None, best_h=None) -
     res = solver(x0=x0, lbx=nlp.lbx, ubx=nlp.ubx, lbg=nlp.lbg, ubg=nlp.ubg)
     stats = solver.stats()
     keep.clear()
+    for _, cand in sorted(progress.candidates, key=lambda c: c[0]):
+        # A screened programme's feasible iterates, best first: the first that holds every
+        # row of the whole one (evaluating the whole at each iterate cost 2 ms an iteration).
+        if whole.violation(whole.evaluate(cand, check=False)[0]) <= 1e-7:
+            progress.best = cand
+            if best_h is not None:
+                best_h(cand[:nlp.m].copy())
+            break
     return {"x": np.asarray(res["x"]).reshape(-1), "status": str(stats.get("return_status")),
             "iterations": int(stats.get("iter_count", 0)), "best": progress.best,
             "stopped": progress.stopped}
 
 
+#: Rows within this much (scaled: a fraction of their limit) of a bound at the start, or beyond
+#: it, are in the programme IPOPT solves; the others are checked at its result
+#: (:func:`solve_screened`). On Example 1 at 1025 knots, 1370 of 19457 inequality rows are
+#: within 0.5 of a bound at the optimum, all the jerk's and position's.
+SCREEN_MARGIN = 0.5
+#: Solves with more rows added, at most, before the whole programme is solved.
+SCREEN_ROUNDS = 4
+#: IPOPT's options when it solves again from its own result with rows added.
+RESOLVE_OPTIONS = {"mu_init": 1e-5, "bound_push": 1e-5, "bound_frac": 1e-5}
+
+
+def solve_screened(nlp, x0: np.ndarray, max_iterations: int | None = None, best_h=None,
+                   options: dict | None = None, screen: bool = True) -> dict:
+    """:func:`solve` on the rows of ``nlp`` that can matter, checking the others.
+
+    The rows near or beyond a bound at ``x0`` (:data:`SCREEN_MARGIN`) are solved for; at the
+    result every row of ``nlp`` is evaluated, and where one left out breaks its bound (by
+    more than IPOPT's ``constr_viol_tol``) the rows near a bound there are added and IPOPT
+    solves again from its result, at most :data:`SCREEN_ROUNDS` times before it solves the
+    whole programme. Every row holds at the result as it would without screening; the linear
+    algebra and the callbacks work on the rows kept only (the KKT system of Example 1 at 1025
+    knots shrinks from 44 000 to 8 000 unknowns).
+
+    Returns:
+        :func:`solve`'s dictionary, its iterations summed over the solves, and
+        ``screened_out`` (the rows left out of the last solve) and ``solves``.
+    """
+    g0, _ = nlp.evaluate(x0, check=False)
+    keep = nlp.near(g0, SCREEN_MARGIN) if screen else np.ones(nlp.ng, dtype=bool)
+    x, iterations = x0, 0
+    tol = IPOPT_OPTIONS["constr_viol_tol"]
+    for round_ in range(SCREEN_ROUNDS + 1):
+        if round_ == SCREEN_ROUNDS:
+            keep[:] = True
+        sub = nlp if keep.all() else nlp.screened(keep)
+        res = solve(sub, x, max_iterations, best_h, options, whole=None if sub is nlp else nlp)
+        if sub is not nlp:
+            nlp.evaluations += sub.evaluations
+        iterations += res["iterations"]
+        res["screened_out"], res["solves"] = sub.screened_out, round_ + 1
+        if res["stopped"] or sub is nlp:
+            break
+        g, _ = nlp.evaluate(res["x"], check=False)
+        with np.errstate(invalid="ignore"):
+            broken = ~keep & ((g > nlp.ubg + tol) | (g < nlp.lbg - tol))
+        if not broken.any():
+            break
+        keep |= nlp.near(g, SCREEN_MARGIN)
+        x = res["x"]
+        options = {**(options or {}), **RESOLVE_OPTIONS}
+    res["iterations"] = iterations
+    return res
+
+
 class _Progress:
     """IPOPT's iteration callback: the best feasible iterate, and a stop when interrupted."""
 
-    def __new__(cls, nlp, ca, best_h):
+    def __new__(cls, nlp, ca, best_h, whole=None):
         class Callback(ca.Callback):
             def __init__(self) -> None:
                 ca.Callback.__init__(self)
                 self.best = None
                 self.best_T = np.inf
+                self.candidates: list = []
                 self.stopped = False
                 self.construct("robopath_progress", {})
 
@@ -321,9 +388,13 @@ class _Progress:
                 T = float(np.sum(x[:nlp.m]))
                 if T < self.best_T and nlp.violation(g) <= 1e-7 and \
                         np.all(x >= nlp.lbx - 1e-9) and np.all(x <= nlp.ubx + 1e-9):
-                    self.best, self.best_T = x.copy(), T
-                    if best_h is not None:
-                        best_h(x[:nlp.m].copy())
+                    if whole is not None:       # checked against every row at the end
+                        self.candidates.append((T, x.copy()))
+                        self.best_T = T
+                    else:
+                        self.best, self.best_T = x.copy(), T
+                        if best_h is not None:
+                            best_h(x[:nlp.m].copy())
                 try:
                     _interrupt.check()
                     if _state["exiting"]:
@@ -343,6 +414,12 @@ class _Progress:
 #: (velocities at 1/3 of the start's, jerks at 1/27) 16-33. Measured in
 #: benchmarks/bench_optimizers.py.
 START_PUSH = (3.0, 1.5, 6.0)
+#: From the coarse problem's interpolated optimum (:mod:`robopath.optimize.coarse`), which is
+#: close to the optimum already, the starts and IPOPT's options in turn: a small stretch
+#: first, then the uniform start's. Measured on Example 1 (257-2049 knots, 32-96 coarse
+#: spans: iterations of the coarse and the whole run): x1.02 53-69; x1.1 57-85; with
+#: mu_init = 1e-2 or 1e-3 instead of IPOPT's 0.1, 57-155 and 57-263.
+WARM_STARTS = ((1.02, None), (3.0, None), (6.0, None))
 #: Where IPOPT converges from none of its starts, SLSQP refines its best point on problems of at
 #: most this many intervals (SLSQP's own limit).
 SLSQP_FALLBACK_UP_TO = SLSQP_MAX_INTERVALS
@@ -367,13 +444,31 @@ def run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings,
         return _run(ev, h0, lower, settings, fallback)
 
 
+def _coarse_start(ev, h: np.ndarray, lower: np.ndarray, settings: Settings):
+    """The start interpolated from the optimum on every k-th knot (:mod:`.coarse`), scaled to
+    feasibility, with the coarse run's iterations and knots; None on paths of at most
+    :data:`~robopath.optimize.coarse.COARSE_ABOVE` spans or where the coarse run fails."""
+    from .coarse import COARSE_ABOVE, coarse_problem, interpolate_timing
+
+    if len(ev.knots) - 1 <= COARSE_ABOVE:
+        return None
+    coarse, low, idx = coarse_problem(ev, lower)
+    out = _run(coarse, np.full(len(low), float(np.sum(h)) / len(low)), low, settings,
+               fallback=False, report=False)
+    if not out.feasible or out.status != "converged":
+        return None
+    warm = np.maximum(interpolate_timing(ev.knots, idx, out.h, ev.boundary), lower)
+    scaled = scale_evaluated(ev, warm)
+    return None if scaled is None else (scaled[0], out.iterations or 0, len(idx))
+
+
 #: IPOPT's return statuses that mean a budget ran out (not a failure of the method).
 BUDGET_STATUSES = ("Maximum_Iterations_Exceeded", "Maximum_CpuTime_Exceeded",
                    "Maximum_WallTime_Exceeded")
 
 
 def _run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings,
-         fallback: bool) -> Outcome:
+         fallback: bool, report: bool = True) -> Outcome:
     from .programme import SparseTiming
 
     scaled = scale_evaluated(ev, np.maximum(h0, lower))
@@ -396,22 +491,34 @@ def _run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings,
     else:
         start = scaled[0]
         outcome = Outcome(start)
-    report = (lambda h: _interrupt.report_best(h, "ipopt"))
-    report(start)
+    starts = [(push, None) for push in START_PUSH]
+    iterations = 0
+    warm = _coarse_start(ev, start, lower, settings) if report and not prefix else None
+    if warm is not None:
+        start, iterations, n_coarse = warm
+        starts = list(WARM_STARTS)
+        prefix += (f"started from the optimum on {n_coarse} of the {len(ev.knots)} knots "
+                   f"({iterations} iterations) interpolated; ")
+    report = (lambda h: _interrupt.report_best(h, "ipopt")) if report else None
+    if report is not None:
+        report(start)
     nlp = SparseTiming(ev)
     check_sparse_memory(nlp.nnz + nlp.hess_nnz, nlp.m)   # before IPOPT allocates
     # The intervals keep the problem's lower bounds (eq. 4.17) inside IPOPT too.
     nlp.lbx[:nlp.m] = np.maximum(nlp.lbx[:nlp.m], lower)
     tried = []
-    iterations = 0
     finished = []
     converged = False
-    for push in START_PUSH:
-        res = solve(nlp, nlp.point(np.maximum(start * push, lower)),
-                    max_iterations=ITERATIONS_PER_START, best_h=report)
+    screened = []
+    for push, options in starts:
+        res = solve_screened(nlp, nlp.point(np.maximum(start * push, lower)),
+                             max_iterations=ITERATIONS_PER_START, best_h=report,
+                             options=options, screen=warm is not None)
         _interrupt.check()
         iterations += res["iterations"]
-        tried.append(f"x{push:g}: {res['status']}, {res['iterations']} iterations")
+        screened.append(res["screened_out"])
+        tried.append(f"x{push:g}: {res['status']}, {res['iterations']} iterations" +
+                     (f" in {res['solves']} solves" if res["solves"] > 1 else ""))
         finished.append((_finish(ev, nlp, start, lower, res), res))
         if res["status"] in ("Solve_Succeeded", "Solved_To_Acceptable_Level"):
             converged = True
@@ -425,7 +532,8 @@ def _run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings,
         tried.append("the result is the scaled start, not an optimum")
     if not converged and fallback and len(h) <= SLSQP_FALLBACK_UP_TO:
         # auto: IPOPT did not converge from any start: SLSQP from the best point it reached.
-        report(h)
+        if report is not None:
+            report(h)
         again = refine(ev, h, lower, Outcome(h))
         tried.append(f"auto then ran SLSQP from the best: {again.message}")
         ipopt_run = Outcome(h, True, status=status, message="; ".join(tried[:-1]))
@@ -445,7 +553,8 @@ def _run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings,
         if not names:
             break
         tightened += names
-        res = solve(nlp, res["x"], max_iterations=ITERATIONS_PER_START, best_h=report)
+        res = solve_screened(nlp, res["x"], max_iterations=ITERATIONS_PER_START, best_h=report,
+                             options=RESOLVE_OPTIONS, screen=warm is not None)
         _interrupt.check()
         iterations += res["iterations"]
         tried.append(f"again with {', '.join(dict.fromkeys(names))} tightened: "
@@ -456,6 +565,9 @@ def _run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings,
     outcome.iterations = iterations
     outcome.evaluations = (outcome.evaluations or 0) + nlp.evaluations
     notes = "; ".join(f"{k}: {v}" for k, v in nlp.derivative_notes.items())
+    if screened and screened[-1]:
+        tried.append(f"{screened[-1]} of the {nlp.ng - nlp.n_eq} inequality rows were far "
+                     "from their bounds and checked at the result only")
     outcome.message = prefix + "IPOPT from the scaled start " + "; ".join(tried) + \
         (f" (derivatives: {notes})" if notes else "")
     outcome.h = h

@@ -137,26 +137,14 @@ class SparseTiming:
             lbx[self.iW[[0, -1]]] = 0.0
             ubx[self.iW[[0, -1]]] = 0.0
         self.lbx, self.ubx = lbx, ubx
-        # ---- rows
-        rows: list[np.ndarray] = []
-        cols: list[np.ndarray] = []
-        lbg: list[np.ndarray] = []
-        ubg: list[np.ndarray] = []
+        # ---- rows (numbered by _finalise, in the order of the blocks)
         self.blocks: list[dict] = []
-        count = 0
 
         def add_block(kind: str, span: np.ndarray, col: np.ndarray, local_cols: np.ndarray,
                       lower: np.ndarray, upper: np.ndarray, **extra) -> None:
-            nonlocal count
-            r = len(span)
-            idx = count + np.arange(r)
-            count += r
-            rows.append(np.repeat(idx, local_cols.shape[1]))
-            cols.append(local_cols.reshape(-1))
-            lbg.append(lower)
-            ubg.append(upper)
-            self.blocks.append(dict(kind=kind, rows=idx, span=span, col=col,
-                                     width=local_cols.shape[1], local=local_cols, **extra))
+            self.blocks.append(dict(kind=kind, span=span, col=col, width=local_cols.shape[1],
+                                    local=local_cols, lower=np.asarray(lower, dtype=float),
+                                    upper=np.asarray(upper, dtype=float), **extra))
 
         # Spline equations, knot k joint j: h_{k-1}, h_k, P_{k-1..k+1}, W_{k-1..k+1}.
         kk, jj = np.meshgrid(np.arange(N), np.arange(J), indexing="ij")
@@ -168,7 +156,7 @@ class SparseTiming:
         local = np.stack([km, kp, self.iP[kl, jj], self.iP[kk, jj], self.iP[kr, jj],
                           self.iW[kl, jj], self.iW[kk, jj], self.iW[kr, jj]], axis=1)
         add_block("spline", kk, jj, local, np.zeros(len(kk)), np.zeros(len(kk)))
-        self.n_eq = count
+        self.n_eq = len(kk)
         # The exact families' rows, each on one span: h_i, P_i, P_i+1, W_i, W_i+1 of joint j
         # (their fraction of the span fixed, or moving smoothly with the variables).
         # One block per kind of row, every limited joint in it (per-row scales).
@@ -215,6 +203,7 @@ class SparseTiming:
         self.derivative_notes = {}
         local_all = np.concatenate([g_span[:, None], self.iP[g_span], self.iP[g_span + 1],
                                     self.iW[g_span], self.iW[g_span + 1]], axis=1)
+        self._grid_local = local_all
         offset = 0
         r = len(g_span)
         for fam in self.sampled:
@@ -228,40 +217,54 @@ class SparseTiming:
                     continue
                 add_block("sampled", g_span, np.full(r, c), local_all,
                           np.full(r, lo[c] / scale[c]), np.full(r, up[c] / scale[c]),
-                          scale=scale[c], family=fam, column=offset + c)
+                          scale=scale[c], family=fam, column=offset + c, grid=np.arange(r))
             offset += width
-        self.ng = count
         self._sampled_columns = sorted({b["column"] for b in self.blocks
                                         if b["kind"] == "sampled"})
-        raw_rows = np.concatenate(rows).astype(np.int64)
-        raw_cols = np.concatenate(cols).astype(np.int64)
-        self.lbg = np.concatenate(lbg)
-        self.ubg = np.concatenate(ubg)
+        self.screened_out = 0
+        self.evaluations = 0
+        self._finalise()
+
+    def _finalise(self) -> None:
+        """Number the blocks' rows and build the Jacobian's and the Hessian's structure."""
+        count = 0
+        for b in self.blocks:
+            b["rows"] = count + np.arange(len(b["span"]))
+            count += len(b["span"])
+        self.ng = count
+        blocks = self.blocks
+        raw_rows = np.concatenate([np.repeat(b["rows"], b["width"]) for b in blocks])
+        raw_cols = np.concatenate([b["local"].reshape(-1) for b in blocks]).astype(np.int64)
+        self.lbg = np.concatenate([b["lower"] for b in blocks])
+        self.ubg = np.concatenate([b["upper"] for b in blocks])
         # The structure without repeats, in compressed-column (CSC) order; ``inverse`` maps
         # each computed entry to its place (repeats are summed).
         keys, self.inverse = np.unique(raw_cols * self.ng + raw_rows, return_inverse=True)
         self.rows, self.cols = keys % self.ng, keys // self.ng
         self.nnz = len(keys)
         self.colptr = np.searchsorted(self.cols, np.arange(self.nx + 1))
+        # The sampled rows' grid points (all of them, or those screened in), and each sampled
+        # block's rows among them.
+        sampled = [b for b in blocks if b["kind"] == "sampled"]
+        self.grid_used = np.unique(np.concatenate([b["grid"] for b in sampled])) if sampled \
+            else np.zeros(0, dtype=int)
+        for b in sampled:
+            b["grid_pos"] = np.searchsorted(self.grid_used, b["grid"])
         # The Hessian of the Lagrangian: upper triangle (row <= column), CSC order. Each row
         # contributes its local k x k Hessian; the ordered local pairs (a, b) whose global
         # columns satisfy col[a] <= col[b] land on entry (col[a], col[b]).
-        # Every sampled block shares the grid's local variables: the first one carries the
-        # weighted sum of all of them (:meth:`_sampled_hessians`), the others have no entries.
+        # Every sampled row of a grid point shares that point's local variables: one local
+        # Hessian per used grid point carries the weighted sum of all of them
+        # (:meth:`_sampled_hessians`); the sampled blocks have no entries of their own.
         hkeys = []
-        first_sampled = True
-        for b in self.blocks:
-            b["in_hessian"] = b["kind"] != "sampled" or first_sampled
-            if b["kind"] == "sampled":
-                first_sampled = False
-            if not b["in_hessian"]:
-                continue
-            L = b["local"]
+        carriers = [self._grid_local[self.grid_used]] if sampled else []
+        self._hess_keep = []
+        for L in carriers + [b["local"] for b in blocks if b["kind"] != "sampled"]:
             k = L.shape[1]
             ga = np.repeat(L, k, axis=1)                 # (r, k*k): a major
             gb = np.tile(L, (1, k))
             keep = (ga <= gb).reshape(-1)
-            b["hess_keep"] = np.flatnonzero(keep)
+            self._hess_keep.append(np.flatnonzero(keep))
             hkeys.append(gb.reshape(-1)[keep] * self.nx + ga.reshape(-1)[keep])
         hk, self.hess_inverse = np.unique(np.concatenate(hkeys), return_inverse=True)
         self.hess_rows, self.hess_cols = hk % self.nx, hk // self.nx
@@ -270,7 +273,50 @@ class SparseTiming:
         self._cache_key: bytes | None = None
         self._cache: tuple[np.ndarray, np.ndarray] | None = None
         self._ycols: np.ndarray | None = None      # reduced(): the spline's free variables
-        self.evaluations = 0
+
+    def screened(self, keep: np.ndarray) -> "SparseTiming":
+        """The programme with only the rows ``keep`` (a mask over :attr:`ng`; the spline
+        equations always stay), their bounds as they are now, the same variables and bounds.
+
+        Every row depends on one span's variables, so dropping rows leaves the rest as they
+        are: the optimiser solves the smaller programme and checks the whole one at its result
+        (:func:`robopath.optimize.ipopt.solve_screened`).
+        """
+        keep = np.asarray(keep, dtype=bool).copy()
+        keep[:self.n_eq] = True
+        out = object.__new__(SparseTiming)
+        out.__dict__.update(self.__dict__)
+        out.lbx, out.ubx = self.lbx.copy(), self.ubx.copy()
+        out.blocks = []
+        for b in self.blocks:
+            sel = np.flatnonzero(keep[b["rows"]])
+            if len(sel) == 0 and b["kind"] != "spline":
+                continue
+            nb = dict(b)
+            for name in ("span", "col", "local", "grid"):
+                if name in b:
+                    nb[name] = b[name][sel]
+            nb["lower"], nb["upper"] = self.lbg[b["rows"]][sel], self.ubg[b["rows"]][sel]
+            if isinstance(b.get("scale"), np.ndarray):
+                nb["scale"] = b["scale"][sel]
+            out.blocks.append(nb)
+        out.screened_out = int(self.ng - keep.sum())
+        out.evaluations = 0
+        out._sampled_columns = sorted({b["column"] for b in out.blocks if b["kind"] == "sampled"})
+        out._finalise()
+        return out
+
+    def near(self, g: np.ndarray, margin: float) -> np.ndarray:
+        """The rows within ``margin`` (scaled: a fraction of the limit) of a bound, or beyond
+        it, at row values ``g``; the spline equations and the rows of every family that is
+        not :attr:`~robopath.constraints.family.Family.screened` always."""
+        with np.errstate(invalid="ignore"):
+            out = (g > self.ubg - margin) | (g < self.lbg + margin)
+        out[:self.n_eq] = True
+        for b in self.blocks:
+            if b["kind"] != "spline" and not b["family"].screened:
+                out[b["rows"]] = True
+        return out
 
     # ------------------------------------------------------------------ variables
     def unpack(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -316,7 +362,8 @@ class SparseTiming:
                 if dyn is None:
                     dyn = self._sampled_rows(h, P, W)
                 val, d = dyn[b["column"]]
-                val, d = val / b["scale"], d / b["scale"]
+                pos = b["grid_pos"]
+                val, d = val[pos] / b["scale"], d[pos] / b["scale"]
             g[b["rows"]] = val
             jac.append(d.reshape(-1))
         raw = np.concatenate(jac) if jac else np.zeros(0)
@@ -358,15 +405,17 @@ class SparseTiming:
         return h[i], P[i, j], P[i + 1, j], W[i, j], W[i + 1, j]
 
     def _sampled_rows(self, h, P, W) -> dict:
-        """Every sampled column on the grid, with its derivatives in each grid point's span
-        variables (h_i, P_i[J], P_i+1[J], W_i[J], W_i+1[J]): {column: (values, derivatives)}."""
-        sp = self.grid_span
-        return self._sampled_local(h[sp], P[sp], P[sp + 1], W[sp], W[sp + 1])
+        """Every sampled column on the used grid points (:attr:`grid_used`), with its
+        derivatives in each point's span variables (h_i, P_i[J], P_i+1[J], W_i[J], W_i+1[J]):
+        {column: (values, derivatives)}."""
+        sp = self.grid_span[self.grid_used]
+        return self._sampled_local(h[sp], P[sp], P[sp + 1], W[sp], W[sp + 1],
+                                   self.grid_s[self.grid_used])
 
-    def _sampled_local(self, hi, p0, p1, w0, w1) -> dict:
-        """:meth:`_sampled_rows` from each grid point's own span variables."""
+    def _sampled_local(self, hi, p0, p1, w0, w1, s) -> dict:
+        """:meth:`_sampled_rows` from each grid point's own span variables and fraction."""
         J = self.J
-        st = local_state(hi, p0, p1, w0, w1, self.grid_s)
+        st = local_state(hi, p0, p1, w0, w1, s)
         cvals = self._columns(st.q, st.v, st.a)                          # (r, C)
         dq, dv, da = self._column_derivatives(st.q, st.v, st.a)          # (r, C, J) each
         out = {}
@@ -383,7 +432,8 @@ class SparseTiming:
     def _sampled_hessians(self, h, P, W, weights: dict) -> np.ndarray:
         """The weighted sum of every sampled column's local Hessian on the grid, (r, k, k).
 
-        ``weights[c]`` (r,) multiplies column ``c`` (its rows' multipliers over its scale). By
+        ``weights[c]`` (r,) multiplies column ``c`` on the used grid points (its rows'
+        multipliers over its scale, zero where it has no row). By
         the chain rule through the spline, ``H = Js^T H_state Js + sum_j (dc/dq_j d2q_j +
         dc/dv_j d2v_j)``: ``Js`` is the joint state's exact Jacobian in the span's variables
         and the second term the spline's own curvature (exact; the acceleration is linear in
@@ -392,11 +442,12 @@ class SparseTiming:
         family names in ``second_order`` (torque: positions and velocities, since it is linear
         in the accelerations), for every grid point at once.
         """
-        sp = self.grid_span
+        sp = self.grid_span[self.grid_used]
+        grid_s = self.grid_s[self.grid_used]
         J = self.J
         k = 1 + 4 * J
         hi, p0, p1, w0, w1 = h[sp], P[sp], P[sp + 1], W[sp], W[sp + 1]
-        st = local_state(hi, p0, p1, w0, w1, self.grid_s)
+        st = local_state(hi, p0, p1, w0, w1, grid_s)
         r = len(sp)
         # The joint state's Jacobian in the local variables: (r, 3J, k).
         Js = np.zeros((r, 3 * J, k))
@@ -418,7 +469,7 @@ class SparseTiming:
                 continue
             wf = np.zeros((r, width))
             for c in cols:
-                wf[:, c - col0] = weights[c]
+                wf[:, c - col0] = weights.get(c, 0.0)
 
             order = fam.second_order
             done = np.repeat(np.array([n in order for n in names]), J)
@@ -450,7 +501,7 @@ class SparseTiming:
             col0 += width
         H = Js.transpose(0, 2, 1) @ (Hs @ Js)
         # The spline's curvature per joint: only (h, h) and (h, other) entries.
-        s_ = self.grid_s[:, None]
+        s_ = grid_s[:, None]
         u = 1.0 - s_
         hh = hi[:, None]
         c0, c1 = (u ** 3 - u) / 6.0, (s_ ** 3 - s_) / 6.0
@@ -479,16 +530,18 @@ class SparseTiming:
         h, P, W = self.unpack(x)
         lam = np.asarray(lam, dtype=float).reshape(-1)
         parts = []
-        sampled = None
+        keep = iter(self._hess_keep)
+        if len(self.grid_used):    # one carrier for every sampled row (_finalise)
+            weights: dict = {}
+            for b in self.blocks:
+                if b["kind"] == "sampled":
+                    w = weights.setdefault(b["column"], np.zeros(len(self.grid_used)))
+                    w[b["grid_pos"]] += lam[b["rows"]] / b["scale"]
+            sampled = self._sampled_hessians(h, P, W, weights)
+            parts.append(sampled.reshape(-1)[next(keep)])
         for b in self.blocks:
             kind = b["kind"]
-            if not b["in_hessian"]:
-                continue
-            if kind == "sampled":      # the first sampled block: all of them (__init__)
-                weights = {bb["column"]: lam[bb["rows"]] / bb["scale"] for bb in self.blocks
-                           if bb["kind"] == "sampled"}
-                sampled = self._sampled_hessians(h, P, W, weights)
-                parts.append(sampled.reshape(-1)[b["hess_keep"]])
+            if kind == "sampled":
                 continue
             if kind == "spline":
                 Hl = self._spline_hessians(h, P, W)
@@ -496,7 +549,7 @@ class SparseTiming:
                 Hl = b["rows_of"].hessians(*self._span_variables(h, P, W, b))
                 Hl = Hl / b["scale"][:, None, None]
             Hl = Hl * lam[b["rows"]][:, None, None]
-            parts.append(Hl.reshape(-1)[b["hess_keep"]])
+            parts.append(Hl.reshape(-1)[next(keep)])
         return np.bincount(self.hess_inverse, weights=np.concatenate(parts),
                            minlength=self.hess_nnz)
 

@@ -176,7 +176,8 @@ def _check_times(data: dict[str, Any], h: np.ndarray, bad) -> None:
 def _check_path(data: dict[str, Any], n: int, knots: int, bad) -> None:
     """``curve``, ``control_points`` and ``path`` (what the path figure and the animation's
     designed curve are rebuilt from)."""
-    from ..config import CURVES, MAX_POINTS
+    from ..config import CURVES
+    from ..config_reader import MAX_POINTS
 
     kind = data.get("curve")
     if kind is not None and kind != "" and (

@@ -1,0 +1,132 @@
+"""Long paths: the screened sparse programme and the coarse start (#23 item 1).
+
+Independent references, computed here:
+
+1. :meth:`SparseTiming.screened` against the whole programme: each kept row's value and
+   Jacobian entries equal the whole's, and the Hessian of ``lam^T g`` over the kept rows equals
+   the whole's with the dropped rows' multipliers at zero (every row kind, clamped and at rest,
+   with torque, tip acceleration and tip speed rows);
+2. :func:`solve_screened` against IPOPT on the whole programme from the same start: the same
+   T to 1e-6, and every row of the whole programme held at its result (evaluated here);
+3. the coarse start: its knot subset, its chord parameter against a hand computation, its
+   interpolation reproducing a timing given on every knot, and a 257-knot plan that starts
+   from it with the T of the cold start's (the value of the code before it, to 1e-6).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy import sparse
+
+from robopath.optimize import coarse, ipopt
+from robopath.optimize.programme import SparseTiming
+from robopath.planner import plan
+from test_sparse import TIP_SPEED, problem_of
+
+CASES = [("clamped", 0.0), ("rest", 2.5)]
+
+
+def matrices(nlp: SparseTiming, x: np.ndarray, lam: np.ndarray):
+    g, vals = nlp.evaluate(x)
+    jac = sparse.csc_matrix((vals, (nlp.rows, nlp.cols)), shape=(nlp.ng, nlp.nx)).toarray()
+    hv = nlp.hessian(x, lam)
+    hess = sparse.csc_matrix((hv, (nlp.hess_rows, nlp.hess_cols)), shape=(nlp.nx, nlp.nx))
+    return g, jac, hess.toarray()
+
+
+@pytest.mark.parametrize("boundary, payload", CASES)
+def test_screened_rows_are_the_whole_programmes(boundary, payload):
+    problem = problem_of(samples=7, payload=payload, boundary=boundary, tip_speed=TIP_SPEED)
+    whole = SparseTiming(problem.evaluator())
+    rng = np.random.default_rng(3)
+    x = whole.point(np.full(whole.m, 0.7)) * (1 + 0.05 * rng.standard_normal(whole.nx))
+    x[:whole.m] = np.abs(x[:whole.m])
+    keep = rng.random(whole.ng) < 0.4
+    sub = whole.screened(keep)
+    kept = np.flatnonzero(keep | (np.arange(whole.ng) < whole.n_eq))
+    assert sub.ng == len(kept) and sub.n_eq == whole.n_eq
+    assert sub.screened_out == whole.ng - len(kept) > 0
+    kinds = {b["kind"] for b in sub.blocks}
+    assert kinds == {"spline", "exact", "sampled"}
+    assert 0 < len(sub.grid_used) < len(whole.grid_span)
+    lam = rng.standard_normal(whole.ng)
+    lam_sub = lam[kept]
+    g, jac, hess = matrices(whole, x, np.where(np.isin(np.arange(whole.ng), kept), lam, 0.0))
+    gs, jacs, hesss = matrices(sub, x, lam_sub)
+    np.testing.assert_array_equal(gs, g[kept])
+    np.testing.assert_allclose(jacs, jac[kept], rtol=1e-13, atol=1e-13)
+    np.testing.assert_allclose(hesss, hess, rtol=1e-10, atol=1e-10)
+    np.testing.assert_array_equal(sub.lbg, whole.lbg[kept])
+    np.testing.assert_array_equal(sub.ubg, whole.ubg[kept])
+    # near(): within the margin of a bound or beyond it, and the jerk's rows always.
+    near = whole.near(g, 0.5)
+    jerk = np.concatenate([b["rows"] for b in whole.blocks
+                           if b["kind"] == "exact" and b["family"].name == "jerk"])
+    assert near[jerk].all() and near[:whole.n_eq].all()
+    others = np.setdiff1d(np.arange(whole.n_eq, whole.ng), jerk)
+    close = (g[others] > whole.ubg[others] - 0.5) | (g[others] < whole.lbg[others] + 0.5)
+    np.testing.assert_array_equal(near[others], close)
+
+
+def test_screened_solve_holds_every_row_and_finds_the_whole_optimum():
+    problem = problem_of(samples=33, tip_speed=TIP_SPEED)
+    nlp = SparseTiming(problem.evaluator())
+    nlp.lbx[:nlp.m] = np.maximum(nlp.lbx[:nlp.m], problem.lower_bounds)
+    x0 = nlp.point(np.full(nlp.m, 6.0 / nlp.m) * 1.5)
+    whole = ipopt.solve(nlp, x0, max_iterations=300)
+    screened = ipopt.solve_screened(nlp, x0, max_iterations=300)
+    assert whole["status"] == screened["status"] == "Solve_Succeeded"
+    assert screened["screened_out"] > 0.3 * (nlp.ng - nlp.n_eq)
+    T = float(np.sum(screened["x"][:nlp.m]))
+    assert T == pytest.approx(float(np.sum(whole["x"][:nlp.m])), abs=1e-6)
+    g, _ = nlp.evaluate(screened["x"])
+    assert np.all(g <= nlp.ubg + 1e-8) and np.all(g >= nlp.lbg - 1e-8)
+    assert nlp.violation(g) <= 1e-8
+
+
+def test_coarse_knots_and_chord_parameter():
+    for n in (130, 257, 1000, 1025, 2049):
+        idx = coarse.coarse_knots(n)
+        assert idx[0] == 0 and idx[-1] == n - 1 and np.all(np.diff(idx) > 0)
+        assert len(idx) - 1 <= coarse.COARSE_SPANS + 1
+        steps = np.diff(idx)
+        assert steps.max() <= -(-(n - 1) // coarse.COARSE_SPANS) * 1.5 + 1
+    knots = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 2.0], [1.0, 2.0], [3.0, 2.0]])
+    u = coarse.chord_parameter(knots)
+    # Each joint in its own range: steps of 1/3, 1, 0, 2/3 (joint 1 spans 3, joint 2 spans 2).
+    ref = np.cumsum([0, 1 / 3, 1.0, 0.0, 2 / 3]) / (1 / 3 + 1 + 2 / 3)
+    np.testing.assert_allclose(u, ref, atol=1e-8)
+    assert np.all(np.diff(u) > 0)               # the pause still gets distinct parameters
+
+
+@pytest.mark.parametrize("boundary", ["clamped", "rest"])
+def test_interpolated_timing_reproduces_a_timing_on_every_knot(boundary):
+    rng = np.random.default_rng(1)
+    n = 300
+    knots = np.cumsum(rng.random((n, 3)), axis=0)
+    u = coarse.chord_parameter(knots)
+    times = 2.0 * u + 0.3 * u ** 2               # a smooth timing of the path [s]
+    h_fine = coarse.intervals_from_times(times, boundary)
+    assert len(h_fine) == (n + 1 if boundary == "rest" else n - 1)
+    np.testing.assert_allclose(coarse.real_knot_times(h_fine, boundary), times, atol=1e-12)
+    idx = coarse.coarse_knots(n)
+    h_coarse = coarse.intervals_from_times(times[idx], boundary)
+    h = coarse.interpolate_timing(knots, idx, h_coarse, boundary)
+    assert h.shape == h_fine.shape and np.all(h > 0)
+    np.testing.assert_allclose(coarse.real_knot_times(h, boundary), times, atol=2e-4)
+
+
+def test_a_long_plan_starts_from_the_coarse_optimum_with_the_same_T():
+    """257 knots of Example 1: started from the 65-knot optimum interpolated (a message says
+    so), the rows far from their bounds screened out, and the T of the code before both
+    (5.738028616216836 s, the cold start on the whole programme, measured 2026-12-24)."""
+    problem = problem_of(samples=257)
+    result = plan(problem, method="ipopt")
+    assert result.feasible
+    assert result.total_time == pytest.approx(5.738028616216836, abs=1e-6)
+    message = result.optimizer.message
+    assert "started from the optimum on 65 of the 257 knots" in message
+    assert "checked at the result only" in message
+    # The coarse run and the whole one: fewer iterations than the cold start's 36 plus margin.
+    assert result.optimizer.iterations <= 80
