@@ -33,6 +33,8 @@ Entry points:
     viewer()                           a live viewer kept open: ``v.show(result)`` per plan
     sweep(sweep_file_or_dict, out_dir) a design study over config keys -> SweepReport
     compare(config)                    the same path by TOPP-RA (no jerk limit) beside ours
+    reference(config)                  the least time along the designed curve itself (an
+                                       estimate with its error) -> Reference
     sample_every(result, dt)           the trajectory at a fixed rate (t, q, v, a) for a controller
                                        (``sample``: its deprecated old name)
     Config, Problem, PlanResult        the config (user units), the problem (SI), the result
@@ -83,8 +85,8 @@ _LAZY = {"plan": "api", "check": "api", "problem": "api", "plot": "api", "animat
 
 __all__ = [
     "plan", "check", "problem", "load_config", "config_from_dict", "plot", "animate", "sweep",
-    "compare", "sample_every", "sample", "figures", "viewer", "robot_model", "curve",
-    "scara_urdf",
+    "compare", "reference", "sample_every", "sample", "figures", "viewer", "robot_model",
+    "curve", "scara_urdf",
     "Config", "Problem", "PlanResult",
     "RobopathError", "RobopathWarning", "InputError", "ConfigError", "CurveError", "URDFError",
     "RobotModelError", "JointNameError", "FrameNameError", "NotPlanarError", "KinematicsError",
@@ -94,7 +96,8 @@ __all__ = [
 
 
 #: Submodules that are entry points too: calling the module calls this function.
-_CALLABLE_MODULES = {"sweep": ("api", "sweep"), "compare": ("compare", "compare")}
+_CALLABLE_MODULES = {"sweep": ("api", "sweep"), "compare": ("compare", "compare"),
+                     "reference": ("reference", "reference")}
 
 
 class _CallableModule(types.ModuleType):

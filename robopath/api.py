@@ -162,7 +162,8 @@ def _merge(data: dict[str, Any], keys: Mapping[str, Any]) -> dict[str, Any]:
             if not isinstance(table, dict):  # config_from_dict names the bad section
                 continue
             table[key] = value
-            for a, b in (("samples", "max_deviation"), ("max_deviation", "samples")):
+            for a, b in (("samples", "max_deviation"), ("max_deviation", "samples"),
+                         ("points", "points_file"), ("points_file", "points")):
                 if key == a and b not in keys:
                     table.pop(b, None)
     return data
@@ -291,6 +292,7 @@ def plan(source: Any = None, /, *,
          curve: str | None = None, points: Any = None, samples: int | None = None,
          order: int | None = None, orientation: str | float | Sequence[float] | None = None,
          boundary: str | None = None, max_deviation: float | None = None,
+         points_file: str | Path | None = None,
          limits: Mapping[str, Any] | None = None,
          obstacles: Sequence[Mapping[str, Any]] | None = None,
          method: str | None = None, initial: float | Sequence[float] | None = None,
@@ -355,6 +357,8 @@ def plan(source: Any = None, /, *,
             acceleration).
         max_deviation: choose the knots so the tip stays within this distance of the curve
             [m] (instead of ``samples`` fixed knots).
+        points_file: a joint path's waypoints (``curve = "joints"``) from a CSV (a header of
+            the planned joints' names) or NPY file, in place of ``points``.
         limits: the ``[limits]`` table: ``position`` [deg], ``velocity`` [deg/s],
             ``acceleration`` [deg/s^2], ``jerk`` [deg/s^3], ``torque`` [N m] as one
             [lower, upper] pair per planned joint ([] for none; m, m/s... and N for prismatic

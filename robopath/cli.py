@@ -21,7 +21,7 @@ from typing import Iterator, Sequence
 
 from . import __version__
 from .config import CURVES, METHODS
-from .exceptions import ConfigError, InputError, JointNameError, OutputError, RobopathError
+from .exceptions import ConfigError, InputError, OutputError, RobopathError
 from .interrupt import (EXIT_INTERRUPTED, EXIT_TERMINATED, exit_code, leave, stop_line,
                         terminate_as_interrupt)
 
@@ -90,6 +90,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--figures", choices=("none", "overview", "all"), default="all",
                    help="with --out: all nine PNG figures (default), the overview, or none")
     p.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    p.add_argument("--reference", action="store_true", help="also estimate the least time "
+                   "along the designed curve (robopath reference) and put T beside it")
     p.add_argument("--dt", metavar="SECONDS",
                    help="also write the trajectory sampled every SECONDS (and at T) into the "
                         "--out folder: trajectory_dt.csv and trajectory_dt.npz")
@@ -177,6 +179,21 @@ def build_parser() -> argparse.ArgumentParser:
                     help="write compare.png (velocity and acceleration overlay) and "
                          "compare.json to this folder")
     cm.add_argument("--debug", action="store_true", help="show tracebacks of errors")
+
+    rf = sub.add_parser("reference", help="the least time along the designed curve itself",
+                        description="Estimate the least time in which a motion that follows "
+                                    "the config's designed curve exactly can run it under its "
+                                    "limits (jerk included) and boundary: direct collocation on "
+                                    "grids refined until Richardson's extrapolation converges, "
+                                    "with an error estimate (a local optimum, not a certified "
+                                    "bound). Exit 0: estimated; 2: bad input (a joint path, or "
+                                    "a curve whose curvature jumps).")
+    rf.add_argument("config", metavar="CONFIG", help="TOML config file")
+    rf.add_argument("--rel-tol", metavar="R", help="stop when the error estimate is below R "
+                    "times T (default 5e-5: 4 significant digits)")
+    rf.add_argument("--json", metavar="FILE", help="write the estimate as JSON here")
+    rf.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    rf.add_argument("--debug", action="store_true", help="show tracebacks of errors")
 
     inf = sub.add_parser("info", help="a URDF's joints, plane, reach and limits",
                          description="Print a URDF's movable joints, which would be planned and "
@@ -304,6 +321,10 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     except KeyboardInterrupt as err:
         _write_interrupted(err, problem, out, json_file)
         raise
+    if args.reference:
+        from .reference import attach
+
+        run_interruptible(lambda: attach(result, problem.config))
     sampled = None
     if dt is not None:  # before any file is written: too many rows is bad input (exit 2)
         from .sampling import sample_every
@@ -587,54 +608,21 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def _cmd_info(args: argparse.Namespace) -> int:
-    import json
+    from .robot.info import info_text
 
-    from .robot import build_robot, erd
-    from .robot.info import describe_text
-
-    if args.urdf == erd.PREFIX:  # the names of example-robot-data's robots
-        print(erd.listing(as_json=args.json))
-        return EXIT_OK
-    joints = [j.strip() for j in args.joints.split(",") if j.strip()] if args.joints else None
-    if args.plane:
-        from .robot.plane import parse_plane
-
-        try:
-            parse_plane(args.plane)
-        except ValueError as err:
-            raise ConfigError(f"--plane: {err}", args.plane, field="--plane") from None
-    path = erd.resolve(args.urdf, "URDF") if erd.is_erd(args.urdf) else Path(args.urdf)
-    offset = [p.strip() for p in (args.tip_offset or "").split(",")]
-    if args.tip_offset is not None and (len(offset) != 3 or not all(_NUMBER.fullmatch(p)
-                                                                    for p in offset)):
-        raise ConfigError(f"--tip-offset: expected X,Y,Z [m], got {args.tip_offset!r}",
-                          args.tip_offset, field="--tip-offset")
-    where = {"tip": args.tip, "require_planar": False, "plane": args.plane, "strict_tip": False,
-             "tip_offset": [float(p) for p in offset] if args.tip_offset else None}
-    try:
-        try:
-            robot, _ = build_robot(path, joints=joints, **where)
-        except JointNameError:
-            if joints is not None:
-                raise
-            # Fewer than two movable joints: show them all.
-            robot, _ = build_robot(path, all_joints=True, **where)
-    except RobopathError as err:  # name the options, not the config fields
-        raise type(err)(err.message.replace("robot.joints", "--joints")
-                        .replace("robot.plane", "--plane").replace("robot.tip_offset",
-                                                                   "--tip-offset")
-                        .replace("robot.tip", "--tip"), err.value) from None
-    desc = robot.describe()
-    if args.json:
-        print(json.dumps(desc, indent=2))
-    else:
-        print(describe_text(desc))
+    print(info_text(args.urdf, args.joints, args.plane, args.tip, args.tip_offset, args.json))
     return EXIT_OK
+
+
+def _cmd_reference(args: argparse.Namespace) -> int:
+    from .reference import command
+
+    return command(args.config, args.rel_tol, args.json, args.quiet)
 
 
 _COMMANDS = {"plan": _cmd_plan, "check": _cmd_check, "reproduce": _cmd_reproduce,
              "plot": _cmd_plot, "animate": _cmd_animate, "info": _cmd_info,
-             "sweep": _cmd_sweep, "compare": _cmd_compare}
+             "sweep": _cmd_sweep, "compare": _cmd_compare, "reference": _cmd_reference}
 
 
 def _single_threaded_blas() -> None:

@@ -162,6 +162,9 @@ class PlanResult:
         obstacles: the obstacles (user units: m, deg), as in the config.
         interrupted: written after Ctrl-C or SIGTERM: the best feasible point the optimiser
             had reported, re-checked (JSON ``"interrupted": true``).
+        reference: ``plan --reference``'s estimate of the least time along the designed
+            curve (:mod:`robopath.reference`): ``{"T" [s], "error" [s], "converged",
+            "ratio"}`` (ratio: this plan's T over it); None: not asked for.
         path_deviation: the tip's deviation from the designed curve
             (:class:`~robopath.deviation.PathDeviation`; None for a joint path).
         unit_system: ``"deg"`` or ``"si"``, the config's (:attr:`Config.unit_system`): the
@@ -193,6 +196,7 @@ class PlanResult:
     path_deviation: Any = None
     interrupted: bool = False
     unit_system: str = "deg"
+    reference: dict[str, Any] | None = None
 
     @property
     def system(self) -> str:
@@ -396,6 +400,8 @@ class PlanResult:
         out["notes"] = self.notes
         if self.interrupted:   # written after Ctrl-C: the best feasible point found so far
             out["interrupted"] = True
+        if self.reference is not None:
+            out["reference"] = dict(self.reference)
         out["units"] = units_table()
         return out
 

@@ -38,7 +38,7 @@ def optimum() -> float:
     return plan(problem(), method="slsqp").total_time
 
 
-def failing_solve(nlp, x0, max_iterations=None, best_h=None):
+def failing_solve(nlp, x0, max_iterations=None, best_h=None, options=None, whole=None):
     """IPOPT failing at iteration 0, as it did under a 1 GiB address-space limit."""
     return {"x": np.asarray(x0, dtype=float), "status": "Error_In_Step_Computation",
             "iterations": 0, "best": None, "stopped": False}

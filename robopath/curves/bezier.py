@@ -26,6 +26,8 @@ class BezierCurve(Path):
 
     kind = "bezier"
     rank = 10
+    #: Path.continuity (a polynomial: every derivative).
+    continuity = 1000
 
     def __init__(self, points: ArrayLike) -> None:
         self.points = as_points(points, min_points=2, what="a Bezier curve")

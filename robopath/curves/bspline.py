@@ -83,6 +83,11 @@ class BSplineCurve(Path):
 
     kind = "bspline"
     rank = 20
+
+    @property
+    def continuity(self) -> int:
+        """Path.continuity: order k - 2 (a B-spline of order k is C^(k-2))."""
+        return self.order - 2
     uses_order = True
 
     @classmethod

@@ -28,6 +28,8 @@ class KnotPath(Path):
 
     kind = "knots"
     rank = 40
+    #: Path.continuity (the segments meet in position only).
+    continuity = 0
     fixed_knots = True
 
     def __init__(self, points: ArrayLike) -> None:

@@ -127,6 +127,8 @@ class ParabolicBlendCurve(Path):
 
     kind = "parabolic"
     rank = 30
+    #: Path.continuity (the curvature jumps where a blend meets a line).
+    continuity = 1
 
     def __init__(self, points: ArrayLike) -> None:
         self.points = pts = as_points(points, min_points=3, what="a parabolic blending curve")

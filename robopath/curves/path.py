@@ -92,6 +92,10 @@ class Path(abc.ABC):
         fixed_knots: the points are the knots themselves (``path.samples`` and
             ``path.max_deviation`` do not apply).
         uses_order: the kind has an order (``path.order``: the B-spline).
+        continuity: how many derivatives of the point in ``s`` are continuous (a Bezier
+            curve: all of them; a B-spline of order k: k - 2; parabolic blending: 1, its
+            curvature jumps; the knots: 0). A jerk-limited motion that follows the curve
+            exactly needs 2 (:mod:`robopath.reference`).
     """
 
     points: np.ndarray
@@ -99,6 +103,11 @@ class Path(abc.ABC):
     rank: ClassVar[int] = 100
     fixed_knots: ClassVar[bool] = False
     uses_order: ClassVar[bool] = False
+
+    @property
+    def continuity(self) -> int:
+        """See the class docstring (every kind declares it)."""
+        raise NotImplementedError
 
     @classmethod
     def build(cls, points: ArrayLike, order: int = 4) -> "Path":

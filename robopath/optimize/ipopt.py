@@ -200,7 +200,8 @@ def solve(nlp, x0: np.ndarray, max_iterations: int | None = None, best_h=None,
         def get_jac_sparsity(self, oind, iind, symmetric):
             return jac_sparsity
 
-    hess_sparsity = ca.Sparsity(nx, nx, nlp.hess_colptr.tolist(), nlp.hess_rows.tolist())
+    hess_sparsity = ca.Sparsity(nx, nx, nlp.hess_colptr.tolist(), nlp.hess_rows.tolist()) \
+        if nlp.exact_hessian else None
 
     class _Hessian(_Buffered):
         """[x, p, lam_f, lam_g] -> the Lagrangian's Hessian, upper triangle (CasADi's
@@ -264,8 +265,12 @@ def solve(nlp, x0: np.ndarray, max_iterations: int | None = None, best_h=None,
             _write(res[1], vals)
             return 0
 
-    hess_cb, jac_cb = _Hessian(), _JacG()
-    keep += [hess_cb, jac_cb]
+    jac_cb = _JacG()
+    keep.append(jac_cb)
+    hess_cb = None
+    if nlp.exact_hessian:
+        hess_cb = _Hessian()
+        keep.append(hess_cb)
     progress = _Progress(nlp, ca, best_h, whole)
     rows = _Rows()
     x = ca.MX.sym("x", nx)
@@ -273,7 +278,9 @@ def solve(nlp, x0: np.ndarray, max_iterations: int | None = None, best_h=None,
     if max_iterations is not None:
         opts["ipopt.max_iter"] = int(max_iterations)
     opts.update({"print_time": False, "iteration_callback": progress,
-                 "error_on_fail": False, "hess_lag": hess_cb, "jac_g": jac_cb})
+                 "error_on_fail": False, "jac_g": jac_cb})
+    if hess_cb is not None:
+        opts["hess_lag"] = hess_cb
     m = nlp.m
     f = ca.sum1(x[:m])
     solver = ca.nlpsol("robopath_ipopt", "ipopt", {"x": x, "f": f, "g": rows(x)}, opts)

@@ -97,6 +97,9 @@ class SparseTiming:
         derivative_notes: how each sampled family is differentiated.
     """
 
+    #: :meth:`hessian` gives IPOPT the Lagrangian's exact Hessian.
+    exact_hessian = True
+
     def __init__(self, ev) -> None:
         self.ev = ev
         self.rest = ev.boundary == "rest"

@@ -168,6 +168,14 @@ def _check_times(data: dict[str, Any], h: np.ndarray, bad) -> None:
             raise bad("knot_times", "they do not match the running sum of the intervals")
     if "interrupted" in data and not isinstance(data["interrupted"], bool):
         raise bad("interrupted", "expected true or false")
+    if "reference" in data:
+        ref = data["reference"]
+        if not isinstance(ref, dict) or set(ref) != {"T", "error", "converged", "ratio"} or \
+                not all(_is_number(ref[k]) for k in ("T", "error", "ratio")) or \
+                not isinstance(ref["converged"], bool) or not ref["T"] > 0 or \
+                not ref["error"] >= 0 or abs(ref["ratio"] * ref["T"] - total) > 1e-6 * total:
+            raise bad("reference", "expected {T [s] > 0, error [s] >= 0, converged, ratio = "
+                      "the plan's T over T}")
     title = data.get("title")
     if title is not None and (not isinstance(title, str) or len(title) > MAX_RESULT_TITLE):
         raise bad("title", f"expected a string of at most {MAX_RESULT_TITLE} characters")

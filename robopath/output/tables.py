@@ -63,6 +63,11 @@ def summary_rows(result: "PlanResult", warning: bool = True
     # without spaces: the line's value pastes into ``robopath check --intervals`` as one word
     # and checks the very trajectory planned (rounded intervals may exceed a limit they hold).
     lines.append("intervals [s]: " + ",".join(repr(float(h)) for h in result.intervals))
+    if result.reference is not None:
+        ref = result.reference
+        lines.append(f"reference along the designed curve: T = {ref['T']:.5f} s "
+                     f"(+- {ref['error']:.1g} s{'' if ref['converged'] else ', not converged'}); "
+                     f"this plan's T is {ref['ratio']:.5f} times it")
     rows = []
     for name, entry in result.constraint_table(result.system).items():
         fam = family(name)                     # each family's own rows (label, digits)

@@ -13,7 +13,7 @@ import numpy as np
 
 from ..units import to_user, unit
 
-__all__ = ["Description", "describe_text"]
+__all__ = ["Description", "describe_text", "info_text"]
 
 
 class Description:
@@ -125,3 +125,57 @@ def describe_text(desc: dict[str, Any]) -> str:
     for name in planned:
         lines.append(f"  {name}: {_limit_text(desc['urdf_limits'].get(name, {}), units[name])}")
     return "\n".join(lines)
+
+
+def info_text(urdf: str, joints: str | None, plane: str | None, tip: str | None,
+              tip_offset: str | None, as_json: bool) -> str:
+    """``robopath info``'s output for its options (each checked, named in its message).
+
+    Args:
+        urdf: a URDF file, or ``"erd:NAME"`` (``"erd:"``: the names).
+        joints: ``"J1,J2,..."`` (default: the first two movable joints).
+        plane: the arm's plane (``"xz"``; default: automatic).
+        tip: the tip frame; tip_offset: ``"X,Y,Z"`` [m].
+        as_json: JSON instead of text.
+    """
+    import json
+    import re
+    from pathlib import Path
+
+    from ..exceptions import ConfigError, JointNameError, RobopathError
+    from . import build_robot, erd
+
+    if urdf == erd.PREFIX:  # the names of example-robot-data's robots
+        return erd.listing(as_json=as_json)
+    names = [j.strip() for j in joints.split(",") if j.strip()] if joints else None
+    if plane:
+        from .plane import parse_plane
+
+        try:
+            parse_plane(plane)
+        except ValueError as err:
+            raise ConfigError(f"--plane: {err}", plane, field="--plane") from None
+    path = erd.resolve(urdf, "URDF") if erd.is_erd(urdf) else Path(urdf)
+    offset = [p.strip() for p in (tip_offset or "").split(",")]
+    number = re.compile(r"[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?")
+    if tip_offset is not None and (len(offset) != 3 or not all(number.fullmatch(p)
+                                                               for p in offset)):
+        raise ConfigError(f"--tip-offset: expected X,Y,Z [m], got {tip_offset!r}",
+                          tip_offset, field="--tip-offset")
+    where = {"tip": tip, "require_planar": False, "plane": plane, "strict_tip": False,
+             "tip_offset": [float(p) for p in offset] if tip_offset else None}
+    try:
+        try:
+            robot, _ = build_robot(path, joints=names, **where)
+        except JointNameError:
+            if names is not None:
+                raise
+            # Fewer than two movable joints: show them all.
+            robot, _ = build_robot(path, all_joints=True, **where)
+    except RobopathError as err:  # name the options, not the config fields
+        raise type(err)(err.message.replace("robot.joints", "--joints")
+                        .replace("robot.plane", "--plane").replace("robot.tip_offset",
+                                                                   "--tip-offset")
+                        .replace("robot.tip", "--tip"), err.value) from None
+    desc = robot.describe()
+    return json.dumps(desc, indent=2) if as_json else describe_text(desc)
