@@ -34,6 +34,7 @@ PKG = Path(__file__).resolve().parents[1] / "robopath"
 LAYERS: dict[str, int] = {
     "robopath": 7, "robopath.__main__": 7, "robopath.cli": 7, "robopath.api": 7,
     "robopath.reproduce": 7, "robopath.sweep": 7, "robopath.compare": 7,
+    "robopath.reference": 7,
     "robopath.output": 6,
     "robopath.knots": 5, "robopath.planner": 5, "robopath.problems": 5,
     "robopath.feasibility": 5,
