@@ -615,9 +615,19 @@ def _cmd_info(args: argparse.Namespace) -> int:
 
 
 def _cmd_reference(args: argparse.Namespace) -> int:
-    from .reference import command
+    import json
 
-    return command(args.config, args.rel_tol, args.json, args.quiet)
+    from .output.atomic import write_atomic
+    from .reference import command, reference_text
+
+    json_file = Path(args.json) if args.json else None
+    _check_writable(None, json_file)
+    ref = command(args.config, args.rel_tol)
+    if json_file is not None:
+        write_atomic(json_file, json.dumps(ref.to_dict(), indent=2) + "\n")
+    if not args.quiet:
+        print(reference_text(ref))
+    return EXIT_OK
 
 
 _COMMANDS = {"plan": _cmd_plan, "check": _cmd_check, "reproduce": _cmd_reproduce,

@@ -492,18 +492,14 @@ def attach(result, config, rel_tol: float = 5e-5) -> Reference:
     return ref
 
 
-def command(config_file: str, rel_tol: str | None, json_file: str | None, quiet: bool) -> int:
-    """``robopath reference``: the estimate printed (and written as JSON); the exit code."""
-    import json
+def command(config_file: str, rel_tol: str | None) -> Reference:
+    """``robopath reference``'s estimate: ``--rel-tol`` checked (exit 2 naming it), the config
+    read, the estimate made (Ctrl-C and SIGTERM stop it)."""
     import math
-    from pathlib import Path
 
     from .config import load_config
     from .interrupt import run_interruptible
-    from .output.atomic import check_writable, write_atomic
 
-    target = Path(json_file) if json_file else None
-    check_writable(None, target)
     tol = 5e-5
     if rel_tol is not None:
         try:
@@ -514,9 +510,4 @@ def command(config_file: str, rel_tol: str | None, json_file: str | None, quiet:
             raise ConfigError(f"--rel-tol: expected a number in (0, 0.1), got {rel_tol!r}",
                               rel_tol, field="--rel-tol")
     config = load_config(config_file)
-    ref = run_interruptible(lambda: reference(config, rel_tol=tol))
-    if target is not None:
-        write_atomic(target, json.dumps(ref.to_dict(), indent=2) + "\n")
-    if not quiet:
-        print(reference_text(ref))
-    return 0
+    return run_interruptible(lambda: reference(config, rel_tol=tol))
