@@ -11,8 +11,8 @@ from __future__ import annotations
 import argparse
 import contextlib
 import math
-import re
 import os
+import re
 import signal
 import sys
 import traceback
@@ -21,6 +21,7 @@ from typing import Iterator, Sequence
 
 from . import __version__
 from .config import CURVES, METHODS
+from .config_reader import PLAIN_NUMBER as _NUMBER
 from .exceptions import ConfigError, InputError, OutputError, RobopathError
 from .interrupt import (EXIT_INTERRUPTED, EXIT_TERMINATED, exit_code, leave, stop_line,
                         terminate_as_interrupt)
@@ -32,7 +33,6 @@ EXIT_OK, EXIT_INPUT, EXIT_INFEASIBLE = 0, 2, 3
 EXIT_SOME_FAILED = 4
 
 
-_NUMBER = re.compile(r"[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?")
 #: Most intervals a command line may give.
 MAX_INTERVALS = 100000
 
@@ -295,10 +295,11 @@ def safe_text(text: str) -> str:
 def _cmd_plan(args: argparse.Namespace) -> int:
     from .output.files import result_file_names, write_result_files
     from .planner import plan
+    from .sampling import sample_period
 
     out = Path(args.out) if args.out else None
     json_file = Path(args.json) if args.json else None
-    dt = _sample_period(args.dt, out) if args.dt is not None else None
+    dt = sample_period(args.dt, out is not None) if args.dt is not None else None
     names = result_file_names(sampled=dt is not None)
     _check_writable(out, json_file, names)
     from .output.ros import check_targets, write_outputs
@@ -314,6 +315,10 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         problem.intervals(_floats(args.initial, "--initial"), field="--initial")
     from .interrupt import StopToken, run_interruptible
 
+    if args.reference:      # first: a curve it cannot follow is exit 2 before any plan
+        from .reference import attach, reference
+
+        estimate = run_interruptible(lambda: reference(problem.config))
     token = StopToken()      # what the plan is doing, for the progress display
     try:
         with _plan_progress(args.quiet, token):
@@ -322,9 +327,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         _write_interrupted(err, problem, out, json_file)
         raise
     if args.reference:
-        from .reference import attach
-
-        run_interruptible(lambda: attach(result, problem.config))
+        attach(result, estimate)
     sampled = None
     if dt is not None:  # before any file is written: too many rows is bad input (exit 2)
         from .sampling import sample_every
@@ -350,28 +353,6 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     for line in write_outputs(result, args.ros, args.ros_yaml, ros_rate, args.quiet):
         print(line, file=sys.stderr if line[:9] == "robopath:" or args.json == "-" else sys.stdout)
     return _infeasible_exit(result)
-
-
-def _sample_period(text: str, out: Path | None) -> float:
-    """``plan --dt``: a plain decimal number > 0 [s], with ``--out`` given.
-
-    Raises:
-        ConfigError: (field ``--dt``) not a number, not > 0, or no ``--out`` folder.
-    """
-    from .sampling import MAX_ROWS
-
-    p = str(text).strip()
-    if not _NUMBER.fullmatch(p):  # plain decimals only: no "nan", "inf", "1_0"
-        raise ConfigError(f"--dt: {p!r} is not a number (give the sample period in seconds, "
-                          "e.g. --dt 0.004)", text, field="--dt")
-    dt = float(p)
-    if not math.isfinite(dt) or dt <= 0:
-        raise ConfigError(f"--dt: the sample period must be a number > 0 s, got {p}", text,
-                          field="--dt")
-    if out is None:
-        raise ConfigError("--dt: needs --out DIR, the folder for trajectory_dt.csv and "
-                          f"trajectory_dt.npz (at most {MAX_ROWS} rows)", text, field="--dt")
-    return dt
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
@@ -610,7 +591,12 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 def _cmd_info(args: argparse.Namespace) -> int:
     from .robot.info import info_text
 
-    print(info_text(args.urdf, args.joints, args.plane, args.tip, args.tip_offset, args.json))
+    offset = None if args.tip_offset is None else [p.strip() for p in args.tip_offset.split(",")]
+    if offset is not None and (len(offset) != 3 or not all(map(_NUMBER.fullmatch, offset))):
+        raise ConfigError(f"--tip-offset: expected X,Y,Z [m], got {args.tip_offset!r}",
+                          args.tip_offset, field="--tip-offset")
+    print(info_text(args.urdf, args.joints, args.plane, args.tip,
+                    offset and [float(p) for p in offset], args.json))
     return EXIT_OK
 
 

@@ -8,12 +8,17 @@ from __future__ import annotations
 
 import difflib
 import math
+import re
 from pathlib import Path
 from typing import Any
 
 from .exceptions import ConfigError
 
-__all__ = ["ConfigReader", "MAX_TITLE", "MAX_SAMPLES", "MAX_POINTS"]
+__all__ = ["ConfigReader", "MAX_TITLE", "MAX_SAMPLES", "MAX_POINTS", "PLAIN_NUMBER"]
+
+#: A number as text where robopath reads text (command-line options, CSV cells): plain
+#: decimals only, no "1_0", "nan", "inf", "true" or other digits than 0-9.
+PLAIN_NUMBER = re.compile(r"[+-]?([0-9]+(\.[0-9]*)?|\.[0-9]+)([eE][+-]?[0-9]+)?")
 
 #: Bounds on sizes a user gives (beyond them robopath would only exhaust memory or the screen).
 MAX_TITLE, MAX_SAMPLES, MAX_POINTS = 200, 5000, 10000

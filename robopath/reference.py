@@ -376,16 +376,23 @@ class Reference:
                 "levels": [dataclasses.asdict(lv) for lv in self.levels]}
 
 
+#: The least convergence order Richardson's extrapolation is trusted with (a ratio of
+#: successive differences near 1 would divide by nearly zero).
+MIN_ORDER = 0.5
+
+
 def extrapolate(Ts: list[float]) -> tuple[float, float | None]:
     """Richardson's extrapolation of the last three values of ``T_N`` on grids doubled in
-    turn: ``(T, p)``; with fewer values, or differences that do not shrink, the last value and
-    None."""
+    turn: ``(T, p)``; with fewer values, or differences that do not shrink as ``N^-p`` with
+    ``p >=`` :data:`MIN_ORDER`, the last value and None."""
     if len(Ts) < 3:
         return Ts[-1], None
     d1, d2 = Ts[-3] - Ts[-2], Ts[-2] - Ts[-1]
-    if d1 == 0 or d2 == 0 or d2 / d1 <= 0 or abs(d2) >= abs(d1):
+    if d1 == 0 or d2 == 0 or d2 / d1 <= 0:
         return Ts[-1], None
     p = float(np.log2(d1 / d2))
+    if p < MIN_ORDER:
+        return Ts[-1], None
     return Ts[-1] - d2 / (2 ** p - 1), p
 
 
@@ -415,7 +422,7 @@ def reference(config, rel_tol: float = 5e-5, first_nodes: int = FIRST_NODES,
     levels: list[ReferenceLevel] = []
     nodes, x, prev = int(first_nodes), None, None
     Ts: list[float] = []
-    history: list[float] = []
+    history: list[float] = []       # the extrapolations made
     error, p = np.inf, None
     while True:
         prog = CollocationProgramme(path, nodes)
@@ -433,15 +440,18 @@ def reference(config, rel_tol: float = 5e-5, first_nodes: int = FIRST_NODES,
                                          time.perf_counter() - t1))
             Ts.append(float(x[0]))
             est, p = extrapolate(Ts)
-            history.append(est)
-            if p is not None and len(history) >= 2 and np.isfinite(history[-2]):
-                error = abs(history[-1] - history[-2])
-            elif len(Ts) >= 2:
-                error = abs(Ts[-1] - Ts[-2])
+            history = history + [est] if p is not None else []
+            # The change of the extrapolation between the last two grids, where both are
+            # extrapolations; else the change of T_N itself.
+            error = abs(history[-1] - history[-2]) if len(history) >= 2 else \
+                abs(Ts[-1] - Ts[-2]) if len(Ts) >= 2 else np.inf
             prev = prog
         if (ok and error <= rel_tol * Ts[-1]) or nodes * 2 > max_nodes or not ok:
             break
         nodes *= 2
+    if len(Ts) < 2:
+        raise OptimizerError(f"reference: IPOPT converged on one grid only ({nodes} "
+                             "intervals at most): no error estimate", len(Ts))
     T, p = extrapolate(Ts)
     return Reference(T, float(error), p, bool(error <= rel_tol * T), levels,
                      time.perf_counter() - t0)
@@ -483,13 +493,11 @@ def reference_text(ref: Reference) -> str:
     return "\n".join(lines)
 
 
-def attach(result, config, rel_tol: float = 5e-5) -> Reference:
-    """``plan --reference``: the estimate for ``config`` put beside ``result``'s T
+def attach(result, ref: Reference) -> None:
+    """``plan --reference``: the estimate put beside ``result``'s T
     (:attr:`~robopath.results.PlanResult.reference`)."""
-    ref = reference(config, rel_tol=rel_tol)
     result.reference = {"T": ref.T, "error": ref.error, "converged": ref.converged,
                         "ratio": result.total_time / ref.T}
-    return ref
 
 
 def command(config_file: str, rel_tol: str | None) -> Reference:

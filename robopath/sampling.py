@@ -34,8 +34,8 @@ import numpy as np
 from .exceptions import ConfigError, OutputError
 from .units import UNIT_SYSTEMS, array_unit, csv_unit, to_user, unit
 
-__all__ = ["SampledTrajectory", "sample_every", "sample", "sample_times", "MAX_ROWS",
-           "SAMPLED_QUANTITIES"]
+__all__ = ["SampledTrajectory", "sample_every", "sample", "sample_times", "sample_period",
+           "MAX_ROWS", "SAMPLED_QUANTITIES"]
 
 #: Most rows a fixed-rate export may have (1e6 rows of 2 joints: about 60 MB of CSV).
 MAX_ROWS = 1_000_000
@@ -232,3 +232,28 @@ def sample(result: Any, dt: float, field: str = "dt") -> SampledTrajectory:
     warnings.warn("robopath.sample(result, dt) is deprecated: use robopath.sample_every(result, "
                   "dt) (or result.trajectory.sample(dt))", DeprecationWarning, stacklevel=2)
     return sample_every(result, dt, field)
+
+
+def sample_period(text: str, has_out: bool) -> float:
+    """``plan --dt``: a plain decimal number > 0 [s], with ``--out`` given.
+
+    Raises:
+        ConfigError: (field ``--dt``) not a number, not > 0, or no ``--out`` folder.
+    """
+    import math
+
+    from .config_reader import PLAIN_NUMBER
+    from .exceptions import ConfigError
+
+    p = str(text).strip()
+    if not PLAIN_NUMBER.fullmatch(p):  # plain decimals only: no "nan", "inf", "1_0"
+        raise ConfigError(f"--dt: {p!r} is not a number (give the sample period in seconds, "
+                          "e.g. --dt 0.004)", text, field="--dt")
+    dt = float(p)
+    if not math.isfinite(dt) or dt <= 0:
+        raise ConfigError(f"--dt: the sample period must be a number > 0 s, got {p}", text,
+                          field="--dt")
+    if not has_out:
+        raise ConfigError("--dt: needs --out DIR, the folder for trajectory_dt.csv and "
+                          f"trajectory_dt.npz (at most {MAX_ROWS} rows)", text, field="--dt")
+    return dt

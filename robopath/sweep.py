@@ -57,7 +57,9 @@ __all__ = ["Axis", "Sweep", "SweepCase", "SweepReport", "load_sweep", "run_sweep
 #: The columns of sweep.csv after the axes.
 COLUMNS = ("total_time", "feasible", "binding", "path_deviation", "clearance", "seconds",
            "result", "error")
-_PATH_KEYS = {"robot.urdf", "robot.scara_dat"}
+_PATH_KEYS = {"robot.urdf", "robot.scara_dat", "path.points_file"}
+#: The config's file names: (section, key).
+_FILE_KEYS = (("robot", "urdf"), ("robot", "scara_dat"), ("path", "points_file"))
 _TOKEN = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)|\[(\d+)\]")
 
 
@@ -305,13 +307,14 @@ def _axis_values(rd_fail: Callable[..., ConfigError], i: int, entry: Any) -> tup
 
 def _absolute(data: dict[str, Any], folder: Path) -> None:
     """Make the config's file paths absolute (relative to ``folder``)."""
-    robot = data.get("robot")
-    if isinstance(robot, dict):
-        for key in ("urdf", "scara_dat"):
-            if key == "urdf" and erd.is_erd(robot.get(key)):  # example-robot-data's file
-                robot[key] = str(erd.resolve(robot[key]))
-            elif isinstance(robot.get(key), str) and not Path(robot[key]).is_absolute():
-                robot[key] = str((folder / robot[key]).resolve())
+    for section, key in _FILE_KEYS:
+        table = data.get(section)
+        if not isinstance(table, dict):
+            continue
+        if key == "urdf" and erd.is_erd(table.get(key)):  # example-robot-data's file
+            table[key] = str(erd.resolve(table[key]))
+        elif isinstance(table.get(key), str) and not Path(table[key]).is_absolute():
+            table[key] = str((folder / table[key]).resolve())
 
 
 def file_digest(path: str | Path) -> str | None:
@@ -328,8 +331,9 @@ def file_digest(path: str | Path) -> str | None:
 
 def case_id(data: dict[str, Any], digests: dict[str, str | None] | None = None) -> str:
     """The id of a resolved config: the first 16 hex digits of the SHA-256 of its canonical
-    JSON and of the contents of the files it names (``robot.urdf``, ``robot.scara_dat``), so
-    that a URDF or SCARA.DAT edited in place makes new cases (a re-run plans them again).
+    JSON and of the contents of the files it names (``robot.urdf``, ``robot.scara_dat``,
+    ``path.points_file``), so that a file edited in place makes new cases (a re-run plans
+    them again).
 
     Args:
         data: the case's config (absolute file paths).
@@ -337,14 +341,13 @@ def case_id(data: dict[str, Any], digests: dict[str, str | None] | None = None) 
     """
     digests = {} if digests is None else digests
     files = {}
-    robot = data.get("robot")
-    if isinstance(robot, dict):
-        for key in ("urdf", "scara_dat"):
-            name = robot.get(key)
-            if isinstance(name, str) and name:
-                if name not in digests:
-                    digests[name] = file_digest(name)
-                files[key] = digests[name]
+    for section, key in _FILE_KEYS:
+        table = data.get(section)
+        name = table.get(key) if isinstance(table, dict) else None
+        if isinstance(name, str) and name:
+            if name not in digests:
+                digests[name] = file_digest(name)
+            files[key] = digests[name]
     text = json.dumps({"config": data, "files": files}, sort_keys=True, separators=(",", ":"),
                       default=str)
     return hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]

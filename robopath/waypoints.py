@@ -21,7 +21,7 @@ import math
 from pathlib import Path
 from typing import Sequence
 
-from .config_reader import MAX_POINTS, ConfigReader
+from .config_reader import MAX_POINTS, PLAIN_NUMBER, ConfigReader
 from .exceptions import ConfigError
 
 __all__ = ["read_points_file", "check_header"]
@@ -59,7 +59,9 @@ def _read_csv(rd: ConfigReader, path: Path) -> tuple[list[list[float]], list[str
     header: list[str] | None = None
     with open(path, newline="", encoding="utf-8-sig") as f:
         try:
-            for line, record in enumerate(csv.reader(f), start=1):
+            reader = csv.reader(f)
+            for record in reader:
+                line = reader.line_num
                 if not any(cell.strip() for cell in record):
                     continue
                 if header is None:
@@ -102,10 +104,7 @@ def _header_problem(rd: ConfigReader, path: Path, header: list[str]) -> None:
 
 
 def _number(rd: ConfigReader, path: Path, cell: str, row: int, line: int, name: str) -> float:
-    try:
-        value = float(cell)
-    except ValueError:
-        value = math.nan
+    value = float(cell) if PLAIN_NUMBER.fullmatch(cell.strip()) else math.nan
     if not math.isfinite(value):
         raise rd.fail(FIELD, f"{path.name} row {row} (line {line}), joint {name!r}: "
                       f"{cell.strip()!r} is not a finite number", cell)
@@ -117,8 +116,9 @@ def _read_npy(rd: ConfigReader, path: Path) -> list[list[float]]:
 
     try:
         array = np.load(path, mmap_mode="r", allow_pickle=False)
-    except ValueError as err:       # an object array, or not an NPY file
-        raise rd.fail(FIELD, f"{path.name}: not a numeric NPY array ({err})", str(path)) from None
+    except (ValueError, EOFError) as err:   # an object array, not an NPY file, empty
+        raise rd.fail(FIELD, f"{path.name}: not a numeric NPY array ({err or 'empty'})",
+                      str(path)) from None
     if array.ndim != 2 or array.shape[1] == 0:
         raise rd.fail(FIELD, f"{path.name}: an array of shape {array.shape}; expected one row "
                       "per waypoint and one column per planned joint", list(array.shape))

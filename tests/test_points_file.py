@@ -142,6 +142,12 @@ def blank_then_bad(d):
      "an array of <U1 values; expected numbers"),
     (lambda d: (d / "p.npy").write_text("not an array"), "points_file = \"p.npy\"",
      "p.npy: not a numeric NPY array"),
+    (lambda d: (d / "p.npy").write_bytes(b""), "points_file = \"p.npy\"",
+     "p.npy: not a numeric NPY array"),
+    (lambda d: (d / "p.csv").write_text("joint1,joint2\n1_0,2\n"), "points_file = \"p.csv\"",
+     "p.csv row 1 (line 2), joint 'joint1': '1_0' is not a finite number"),
+    (lambda d: (d / "p.csv").write_text('joint1,joint2\n"1\n",2\n3,x\n'),
+     "points_file = \"p.csv\"", "p.csv row 2 (line 4), joint 'joint2': 'x'"),   # a cell of 2 lines
     (lambda d: (d / "p.txt").write_text("x"), "points_file = \"p.txt\"",
      "p.txt: expected a .csv or .npy file"),
     (lambda d: None, "points_file = \"missing.csv\"", "missing.csv is not a file"),
@@ -165,3 +171,19 @@ def test_points_file_needs_a_joint_path(tmp_path):
     assert "path.points_file: reads joint waypoints: only with curve = \"joints\" (this " \
            "path's curve is 'bezier')" in str(info.value)
     assert info.value.field == "path.points_file"
+
+
+def test_sweeps_resolve_the_file_and_see_its_contents(tmp_path):
+    """A sweep's cases name the points file by its absolute path, and a file edited in place
+    makes new cases (its contents are in the case id)."""
+    from robopath.sweep import _absolute, case_id
+
+    csv = write_csv(tmp_path / "p.csv", KNOTS)
+    data = {"robot": {"urdf": str(URDF)}, "path": {"curve": "joints", "points_file": "p.csv"}}
+    _absolute(data, tmp_path)
+    assert data["path"]["points_file"] == str(csv.resolve())
+    before = case_id(data)
+    write_csv(csv, KNOTS * 1.01)
+    assert case_id(data) != before
+    write_csv(csv, KNOTS)
+    assert case_id(data) == before

@@ -199,12 +199,29 @@ def test_plan_with_reference(tmp_path, capsys):
     assert code == 2 and "reference" in one_message(err)
 
 
-@pytest.mark.parametrize("curve, needle", [
-    ("parabolic", "a parabolic curve is continuous in 1 derivative(s) only"),
+def test_extrapolation_of_a_known_series():
+    """T_N = 5 + 3 N^-1.3 on N = 64, 128, 256: the limit and the order come back."""
+    Ts = [5 + 3 * n ** -1.3 for n in (64, 128, 256)]
+    T, p = extrapolate(Ts)
+    assert T == pytest.approx(5.0, abs=1e-12) and p == pytest.approx(1.3, abs=1e-12)
+    assert extrapolate(Ts[:2]) == (Ts[1], None)
+    # Differences that grow, change sign or barely shrink (p < 0.5): no extrapolation.
+    assert extrapolate([5.0, 5.1, 5.3]) == (5.3, None)
+    assert extrapolate([5.0, 4.9, 5.0]) == (5.0, None)
+    assert extrapolate([5.0, 4.9, 4.81]) == (4.81, None)
+
+
+@pytest.mark.parametrize("curve, extra, needle", [
+    ("parabolic", "", "a parabolic curve is continuous in 1 derivative(s) only"),
+    ("knots", "", "a knots curve is continuous in 0 derivative(s) only"),
+    ("bspline", "order = 3\n", "a bspline curve is continuous in 1 derivative(s) only"),
 ])
-def test_reference_refuses_curves_it_cannot_follow(tmp_path, capsys, curve, needle):
+def test_reference_refuses_curves_it_cannot_follow(tmp_path, capsys, curve, extra, needle):
     cfg = tmp_path / "c.toml"
-    cfg.write_text(example1_text().replace('curve = "bezier"', f'curve = "{curve}"'))
+    text = example1_text().replace('curve = "bezier"', f'curve = "{curve}"\n{extra}')
+    if curve == "knots":
+        text = "\n".join(line for line in text.splitlines() if not line.startswith("samples"))
+    cfg.write_text(text)
     code, _, err = run(capsys, "reference", cfg)
     assert code == 2
     assert needle in one_message(err)
@@ -213,7 +230,9 @@ def test_reference_refuses_curves_it_cannot_follow(tmp_path, capsys, curve, need
 def test_reference_refuses_a_joint_path(tmp_path, capsys):
     cfg = tmp_path / "j.toml"
     cfg.write_text('[robot]\nurdf = "erd:ur5"\n[path]\ncurve = "joints"\n'
-                   'points = [[0, -90], [20, -80]]\n[limits]\nfrom_urdf = true\n')
+                   'points = [[0, -90, 90, 0, 90, 0], [20, -80, 80, 10, 80, 10]]\n'
+                   '[limits]\nfrom_urdf = true\n')
+    assert build_problem(load_config(cfg)).n_intervals == 1      # a valid config
     code, _, err = run(capsys, "reference", cfg)
     assert code == 2
     line = one_message(err)

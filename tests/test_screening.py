@@ -75,7 +75,9 @@ def test_screened_solve_holds_every_row_and_finds_the_whole_optimum():
     nlp.lbx[:nlp.m] = np.maximum(nlp.lbx[:nlp.m], problem.lower_bounds)
     x0 = nlp.point(np.full(nlp.m, 6.0 / nlp.m) * 1.5)
     whole = ipopt.solve(nlp, x0, max_iterations=300)
-    screened = ipopt.solve_screened(nlp, x0, max_iterations=300)
+    screened = ipopt.solve_screened(nlp, x0, max_iterations=300, screen_at=x0)
+    unscreened = ipopt.solve_screened(nlp, x0, max_iterations=300)
+    assert unscreened["screened_out"] == 0 and unscreened["solves"] == 1
     assert whole["status"] == screened["status"] == "Solve_Succeeded"
     assert screened["screened_out"] > 0.3 * (nlp.ng - nlp.n_eq)
     T = float(np.sum(screened["x"][:nlp.m]))
@@ -130,3 +132,27 @@ def test_a_long_plan_starts_from_the_coarse_optimum_with_the_same_T():
     assert "checked at the result only" in message
     # The coarse run and the whole one: fewer iterations than the cold start's 36 plus margin.
     assert result.optimizer.iterations <= 80
+
+
+def test_a_stop_during_the_coarse_run_keeps_the_scaled_start(monkeypatch):
+    """The scaled start is reported before the coarse run starts: a stop inside it (a time
+    limit, Ctrl-C) leaves the interrupted result that start, not nothing (a review found
+    T = 7168 s, "before a feasible point was found", where the code before gave 384.9 s)."""
+    from robopath import interrupt
+    from robopath.interrupt import StopToken, run_interruptible
+
+    seen = {}
+
+    def stopped_coarse(ev, h, lower, settings):
+        seen["best"] = None if token.best is None else float(np.sum(token.best))
+        raise interrupt.Stopped()
+
+    monkeypatch.setattr(ipopt, "_coarse_start", stopped_coarse)
+    problem = problem_of(samples=257)
+    token = StopToken()
+    with pytest.raises(KeyboardInterrupt):
+        try:
+            run_interruptible(lambda: plan(problem, method="ipopt"), token=token)
+        except interrupt.Stopped as err:       # as the command line's handler sees it
+            raise KeyboardInterrupt() from err
+    assert seen["best"] is not None and 5.74 < seen["best"] < 400

@@ -9,7 +9,11 @@ quasi-Newton alternative needed 14 to 350 iterations on Example 1.
 
 The start is the initial intervals scaled uniformly to the feasible boundary (as for SLSQP),
 then stretched by :data:`START_PUSH` (IPOPT, an interior-point method, is slow from a point
-where constraints are active). CasADi calls back into Python for the constraint values with
+where constraints are active). On paths of more than
+:data:`~robopath.optimize.coarse.COARSE_ABOVE` spans it is instead the optimum on every k-th
+knot, interpolated (:mod:`robopath.optimize.coarse`), stretched by :data:`WARM_STARTS`, and
+IPOPT solves for the rows near their bounds there only, checking the others at its result
+(:func:`solve_screened`). CasADi calls back into Python for the constraint values with
 their Jacobian and for the Hessian (:class:`casadi.Callback` objects declared with their
 sparsity, passed as ``jac_g`` and ``hess_lag``, writing into CasADi's buffers: building a DM
 from 30 000 values took 1-2 ms a call), and after every iteration into
@@ -312,35 +316,41 @@ RESOLVE_OPTIONS = {"mu_init": 1e-5, "bound_push": 1e-5, "bound_frac": 1e-5}
 
 
 def solve_screened(nlp, x0: np.ndarray, max_iterations: int | None = None, best_h=None,
-                   options: dict | None = None, screen: bool = True) -> dict:
+                   options: dict | None = None, screen_at: np.ndarray | None = None) -> dict:
     """:func:`solve` on the rows of ``nlp`` that can matter, checking the others.
 
-    The rows near or beyond a bound at ``x0`` (:data:`SCREEN_MARGIN`) are solved for; at the
-    result every row of ``nlp`` is evaluated, and where one left out breaks its bound (by
-    more than IPOPT's ``constr_viol_tol``) the rows near a bound there are added and IPOPT
-    solves again from its result, at most :data:`SCREEN_ROUNDS` times before it solves the
-    whole programme. Every row holds at the result as it would without screening; the linear
-    algebra and the callbacks work on the rows kept only (the KKT system of Example 1 at 1025
-    knots shrinks from 44 000 to 8 000 unknowns).
+    The rows near or beyond a bound at ``screen_at`` (:data:`SCREEN_MARGIN`; a start close to
+    the optimum, before any stretch) are solved for, from ``x0``; at the result every row of
+    ``nlp`` is evaluated, and where one left out breaks its bound (by more than IPOPT's
+    ``constr_viol_tol``) the rows near a bound there are added and IPOPT solves again from its
+    result, at most :data:`SCREEN_ROUNDS` times before it solves the whole programme; the
+    solves share ``max_iterations``. At a converged result every row holds as it would
+    without screening (a stopped run's point is made feasible and re-checked by the caller);
+    the linear algebra and the callbacks work on the rows kept only (the KKT system of
+    Example 1 at 1025 knots shrinks from 44 000 to 8 000 unknowns). Without ``screen_at`` the
+    whole programme is solved.
 
     Returns:
         :func:`solve`'s dictionary, its iterations summed over the solves, and
         ``screened_out`` (the rows left out of the last solve) and ``solves``.
     """
-    g0, _ = nlp.evaluate(x0, check=False)
-    keep = nlp.near(g0, SCREEN_MARGIN) if screen else np.ones(nlp.ng, dtype=bool)
+    if screen_at is None:
+        keep = np.ones(nlp.ng, dtype=bool)
+    else:
+        keep = nlp.near(nlp.evaluate(screen_at, check=False)[0], SCREEN_MARGIN)
     x, iterations = x0, 0
     tol = IPOPT_OPTIONS["constr_viol_tol"]
     for round_ in range(SCREEN_ROUNDS + 1):
         if round_ == SCREEN_ROUNDS:
             keep[:] = True
         sub = nlp if keep.all() else nlp.screened(keep)
-        res = solve(sub, x, max_iterations, best_h, options, whole=None if sub is nlp else nlp)
+        left = None if max_iterations is None else max(max_iterations - iterations, 1)
+        res = solve(sub, x, left, best_h, options, whole=None if sub is nlp else nlp)
         if sub is not nlp:
             nlp.evaluations += sub.evaluations
         iterations += res["iterations"]
         res["screened_out"], res["solves"] = sub.screened_out, round_ + 1
-        if res["stopped"] or sub is nlp:
+        if res["stopped"] or sub is nlp or (left is not None and iterations >= max_iterations):
             break
         g, _ = nlp.evaluate(res["x"], check=False)
         with np.errstate(invalid="ignore"):
@@ -393,11 +403,10 @@ class _Progress:
                 x = np.asarray(arg[0]).reshape(-1)
                 g = np.asarray(arg[2]).reshape(-1)
                 T = float(np.sum(x[:nlp.m]))
-                if T < self.best_T and nlp.violation(g) <= 1e-7 and \
+                if (whole is not None or T < self.best_T) and nlp.violation(g) <= 1e-7 and \
                         np.all(x >= nlp.lbx - 1e-9) and np.all(x <= nlp.ubx + 1e-9):
-                    if whole is not None:       # checked against every row at the end
+                    if whole is not None:       # every one checked on every row at the end
                         self.candidates.append((T, x.copy()))
-                        self.best_T = T
                     else:
                         self.best, self.best_T = x.copy(), T
                         if best_h is not None:
@@ -461,7 +470,7 @@ def _coarse_start(ev, h: np.ndarray, lower: np.ndarray, settings: Settings):
         return None
     coarse, low, idx = coarse_problem(ev, lower)
     out = _run(coarse, np.full(len(low), float(np.sum(h)) / len(low)), low, settings,
-               fallback=False, report=False)
+               fallback=False, nested=True)
     if not out.feasible or out.status != "converged":
         return None
     warm = np.maximum(interpolate_timing(ev.knots, idx, out.h, ev.boundary), lower)
@@ -475,7 +484,9 @@ BUDGET_STATUSES = ("Maximum_Iterations_Exceeded", "Maximum_CpuTime_Exceeded",
 
 
 def _run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings,
-         fallback: bool, report: bool = True) -> Outcome:
+         fallback: bool, nested: bool = False) -> Outcome:
+    """:func:`run`'s work; ``nested``: the coarse problem of a long path's start (it
+    reports no intervals to the interrupt and has no coarse start of its own)."""
     from .programme import SparseTiming
 
     scaled = scale_evaluated(ev, np.maximum(h0, lower))
@@ -500,19 +511,24 @@ def _run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings,
         outcome = Outcome(start)
     starts = [(push, None) for push in START_PUSH]
     iterations = 0
-    warm = _coarse_start(ev, start, lower, settings) if report and not prefix else None
+    report = None if nested else (lambda h: _interrupt.report_best(h, "ipopt"))
+    if report is not None:
+        report(start)       # before the coarse run: a stop during it keeps the scaled start
+    nlp = SparseTiming(ev)
+    check_sparse_memory(nlp.nnz + nlp.hess_nnz, nlp.m)   # before IPOPT allocates
+    # The intervals keep the problem's lower bounds (eq. 4.17) inside IPOPT too.
+    nlp.lbx[:nlp.m] = np.maximum(nlp.lbx[:nlp.m], lower)
+    # Intervals given one per interval (a multi-start's variations among them) are the start
+    # as given: the coarse start would make every variation the same.
+    given = isinstance(settings.initial, (list, tuple)) and len(settings.initial) > 1
+    warm = None if nested or prefix or given else _coarse_start(ev, start, lower, settings)
     if warm is not None:
         start, iterations, n_coarse = warm
         starts = list(WARM_STARTS)
         prefix += (f"started from the optimum on {n_coarse} of the {len(ev.knots)} knots "
                    f"({iterations} iterations) interpolated; ")
-    report = (lambda h: _interrupt.report_best(h, "ipopt")) if report else None
-    if report is not None:
-        report(start)
-    nlp = SparseTiming(ev)
-    check_sparse_memory(nlp.nnz + nlp.hess_nnz, nlp.m)   # before IPOPT allocates
-    # The intervals keep the problem's lower bounds (eq. 4.17) inside IPOPT too.
-    nlp.lbx[:nlp.m] = np.maximum(nlp.lbx[:nlp.m], lower)
+        if report is not None:
+            report(start)
     tried = []
     finished = []
     converged = False
@@ -520,7 +536,8 @@ def _run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings,
     for push, options in starts:
         res = solve_screened(nlp, nlp.point(np.maximum(start * push, lower)),
                              max_iterations=ITERATIONS_PER_START, best_h=report,
-                             options=options, screen=warm is not None)
+                             options=options,
+                             screen_at=None if warm is None else nlp.point(start))
         _interrupt.check()
         iterations += res["iterations"]
         screened.append(res["screened_out"])
@@ -561,7 +578,8 @@ def _run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings,
             break
         tightened += names
         res = solve_screened(nlp, res["x"], max_iterations=ITERATIONS_PER_START, best_h=report,
-                             options=RESOLVE_OPTIONS, screen=warm is not None)
+                             options=RESOLVE_OPTIONS,
+                             screen_at=None if warm is None else res["x"])
         _interrupt.check()
         iterations += res["iterations"]
         tried.append(f"again with {', '.join(dict.fromkeys(names))} tightened: "

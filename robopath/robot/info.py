@@ -128,18 +128,17 @@ def describe_text(desc: dict[str, Any]) -> str:
 
 
 def info_text(urdf: str, joints: str | None, plane: str | None, tip: str | None,
-              tip_offset: str | None, as_json: bool) -> str:
+              tip_offset: list[float] | None, as_json: bool) -> str:
     """``robopath info``'s output for its options (each checked, named in its message).
 
     Args:
         urdf: a URDF file, or ``"erd:NAME"`` (``"erd:"``: the names).
         joints: ``"J1,J2,..."`` (default: the first two movable joints).
         plane: the arm's plane (``"xz"``; default: automatic).
-        tip: the tip frame; tip_offset: ``"X,Y,Z"`` [m].
+        tip: the tip frame; tip_offset: its offset in the frame [m] (None: none).
         as_json: JSON instead of text.
     """
     import json
-    import re
     from pathlib import Path
 
     from ..exceptions import ConfigError, JointNameError, RobopathError
@@ -156,14 +155,8 @@ def info_text(urdf: str, joints: str | None, plane: str | None, tip: str | None,
         except ValueError as err:
             raise ConfigError(f"--plane: {err}", plane, field="--plane") from None
     path = erd.resolve(urdf, "URDF") if erd.is_erd(urdf) else Path(urdf)
-    offset = [p.strip() for p in (tip_offset or "").split(",")]
-    number = re.compile(r"[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?")
-    if tip_offset is not None and (len(offset) != 3 or not all(number.fullmatch(p)
-                                                               for p in offset)):
-        raise ConfigError(f"--tip-offset: expected X,Y,Z [m], got {tip_offset!r}",
-                          tip_offset, field="--tip-offset")
     where = {"tip": tip, "require_planar": False, "plane": plane, "strict_tip": False,
-             "tip_offset": [float(p) for p in offset] if tip_offset else None}
+             "tip_offset": tip_offset}
     try:
         try:
             robot, _ = build_robot(path, joints=names, **where)
