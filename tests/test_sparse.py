@@ -565,8 +565,8 @@ def _plan_threads():
 
 
 def test_interrupted_ipopt_stops_at_once_with_the_best_feasible_intervals(capfd):
-    problem = problem_of(samples=800)     # a plan of several seconds (200 knots: under one)
-    assert problem.n_intervals == 799
+    problem = problem_of(samples=2049)    # a plan of 2 s or more (800 knots: under one)
+    assert problem.n_intervals == 2048
     raised = {}
 
     def handler(signum, frame):
@@ -576,7 +576,7 @@ def test_interrupted_ipopt_stops_at_once_with_the_best_feasible_intervals(capfd)
     previous = signal.signal(signal.SIGALRM, handler)
     t0 = time.perf_counter()
     try:
-        signal.setitimer(signal.ITIMER_REAL, 1.0)
+        signal.setitimer(signal.ITIMER_REAL, 0.7)
         with pytest.raises(KeyboardInterrupt) as info:
             run_interruptible(lambda: plan(problem, method="ipopt"))
         caught = time.perf_counter()
@@ -597,7 +597,7 @@ def test_interrupted_ipopt_stops_at_once_with_the_best_feasible_intervals(capfd)
     assert delay < 1.0
     assert not _plan_threads(), "the planning thread still runs"
     assert stopped < 2.0
-    assert best is not None and len(best) == 799
+    assert best is not None and len(best) == 2048
     # Feasible intervals: the optimisers' evaluation and the independent re-check agree.
     assert problem.evaluator().violation(best) == 0.0
     assert check(problem, best).feasible
