@@ -6,9 +6,9 @@ Prints, in one run, each a whole plan (``build_problem`` + ``plan``, its indepen
 included) after one warm-up plan:
 
 1. Example 1 (the thesis's Bezier path, Table 4 limits: jerk, torque and tip acceleration) at
-   65 ... 2049 knots with IPOPT: wall time, IPOPT iterations (the coarse start's and the whole
-   path's), T, the last solve's programme (variables, rows kept of all, Jacobian + Hessian
-   nonzeros: the KKT system's) and its time per iteration; TOPP-RA on the designed curve's
+   65 ... 2049 knots with IPOPT: wall time, IPOPT iterations (of each solve), T, the last
+   solve's programme (variables, rows kept of all, Jacobian + Hessian nonzeros: the KKT
+   system's) and its time per iteration; TOPP-RA on the designed curve's
    dense IK at as many grid points, without the jerk and tip limits (it has neither), its time
    and T, and the ratios;
 2. ur5 (example-robot-data) on a 1000-waypoint closed curve in joint space written here, with

@@ -1,4 +1,4 @@
-"""Long paths: the screened sparse programme and the coarse start (#23 item 1).
+"""Long paths: the screened sparse programme (#23 item 1).
 
 Independent references, computed here:
 
@@ -8,9 +8,8 @@ Independent references, computed here:
    with torque, tip acceleration and tip speed rows);
 2. :func:`solve_screened` against IPOPT on the whole programme from the same start: the same
    T to 1e-6, and every row of the whole programme held at its result (evaluated here);
-3. the coarse start: its knot subset, its chord parameter against a hand computation, its
-   interpolation reproducing a timing given on every knot, and a 257-knot plan that starts
-   from it with the T of the cold start's (the value of the code before it, to 1e-6).
+3. a 257-knot plan: the T of the code before screening (the whole programme from the same
+   start, 5.738028616216836 s, measured 2026-12-24) in fewer iterations.
 """
 
 from __future__ import annotations
@@ -19,7 +18,7 @@ import numpy as np
 import pytest
 from scipy import sparse
 
-from robopath.optimize import coarse, ipopt
+from robopath.optimize import ipopt
 from robopath.optimize.programme import SparseTiming
 from robopath.planner import plan
 from test_sparse import TIP_SPEED, problem_of
@@ -87,72 +86,15 @@ def test_screened_solve_holds_every_row_and_finds_the_whole_optimum():
     assert nlp.violation(g) <= 1e-8
 
 
-def test_coarse_knots_and_chord_parameter():
-    for n in (130, 257, 1000, 1025, 2049):
-        idx = coarse.coarse_knots(n)
-        assert idx[0] == 0 and idx[-1] == n - 1 and np.all(np.diff(idx) > 0)
-        assert len(idx) - 1 <= coarse.COARSE_SPANS + 1
-        steps = np.diff(idx)
-        assert steps.max() <= -(-(n - 1) // coarse.COARSE_SPANS) * 1.5 + 1
-    knots = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 2.0], [1.0, 2.0], [3.0, 2.0]])
-    u = coarse.chord_parameter(knots)
-    # Each joint in its own range: steps of 1/3, 1, 0, 2/3 (joint 1 spans 3, joint 2 spans 2).
-    ref = np.cumsum([0, 1 / 3, 1.0, 0.0, 2 / 3]) / (1 / 3 + 1 + 2 / 3)
-    np.testing.assert_allclose(u, ref, atol=1e-8)
-    assert np.all(np.diff(u) > 0)               # the pause still gets distinct parameters
-
-
-@pytest.mark.parametrize("boundary", ["clamped", "rest"])
-def test_interpolated_timing_reproduces_a_timing_on_every_knot(boundary):
-    rng = np.random.default_rng(1)
-    n = 300
-    knots = np.cumsum(rng.random((n, 3)), axis=0)
-    u = coarse.chord_parameter(knots)
-    times = 2.0 * u + 0.3 * u ** 2               # a smooth timing of the path [s]
-    h_fine = coarse.intervals_from_times(times, boundary)
-    assert len(h_fine) == (n + 1 if boundary == "rest" else n - 1)
-    np.testing.assert_allclose(coarse.real_knot_times(h_fine, boundary), times, atol=1e-12)
-    idx = coarse.coarse_knots(n)
-    h_coarse = coarse.intervals_from_times(times[idx], boundary)
-    h = coarse.interpolate_timing(knots, idx, h_coarse, boundary)
-    assert h.shape == h_fine.shape and np.all(h > 0)
-    np.testing.assert_allclose(coarse.real_knot_times(h, boundary), times, atol=2e-4)
-
-
-def test_a_long_plan_starts_from_the_coarse_optimum_with_the_same_T():
-    """257 knots of Example 1: started from the 65-knot optimum interpolated (a message says
-    so), the rows far from their bounds screened out, and the T of the code before both
-    (5.738028616216836 s, the cold start on the whole programme, measured 2026-12-24)."""
+def test_a_long_plan_screens_its_rows_and_keeps_its_T():
+    """257 knots of Example 1: the rows far from their bounds at the scaled start left out (a
+    message says how many), one solve, and the T of the whole programme (5.738028616216836 s,
+    36 iterations before screening) in fewer iterations."""
     problem = problem_of(samples=257)
     result = plan(problem, method="ipopt")
     assert result.feasible
     assert result.total_time == pytest.approx(5.738028616216836, abs=1e-6)
     message = result.optimizer.message
-    assert "started from the optimum on 65 of the 257 knots" in message
-    assert "checked at the result only" in message
-    # The coarse run and the whole one: fewer iterations than the cold start's 36 plus margin.
-    assert result.optimizer.iterations <= 80
-
-
-def test_a_stop_during_the_coarse_run_keeps_the_scaled_start(monkeypatch):
-    """The scaled start is reported before the coarse run starts: a stop inside it (a time
-    limit, Ctrl-C) leaves the interrupted result that start, not nothing (a review found
-    T = 7168 s, "before a feasible point was found", where the code before gave 384.9 s)."""
-    from robopath import interrupt
-    from robopath.interrupt import StopToken, run_interruptible
-
-    seen = {}
-
-    def stopped_coarse(ev, h, lower, settings):
-        seen["best"] = None if token.best is None else float(np.sum(token.best))
-        raise interrupt.Stopped()
-
-    monkeypatch.setattr(ipopt, "_coarse_start", stopped_coarse)
-    problem = problem_of(samples=257)
-    token = StopToken()
-    with pytest.raises(KeyboardInterrupt):
-        try:
-            run_interruptible(lambda: plan(problem, method="ipopt"), token=token)
-        except interrupt.Stopped as err:       # as the command line's handler sees it
-            raise KeyboardInterrupt() from err
-    assert seen["best"] is not None and 5.74 < seen["best"] < 400
+    assert "of the 4865 inequality rows were far from their bounds and checked at the result " \
+           "only" in message and "solves" not in message
+    assert result.optimizer.iterations <= 36

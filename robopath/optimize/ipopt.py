@@ -9,11 +9,8 @@ quasi-Newton alternative needed 14 to 350 iterations on Example 1.
 
 The start is the initial intervals scaled uniformly to the feasible boundary (as for SLSQP),
 then stretched by :data:`START_PUSH` (IPOPT, an interior-point method, is slow from a point
-where constraints are active). On paths of more than
-:data:`~robopath.optimize.coarse.COARSE_ABOVE` spans it is instead the optimum on every k-th
-knot, interpolated (:mod:`robopath.optimize.coarse`), stretched by :data:`WARM_STARTS`, and
-IPOPT solves for the rows near their bounds there only, checking the others at its result
-(:func:`solve_screened`). CasADi calls back into Python for the constraint values with
+where constraints are active). IPOPT solves for the rows near their bounds at the unstretched
+start only, and checks the others at its result (:func:`solve_screened`). CasADi calls back into Python for the constraint values with
 their Jacobian and for the Hessian (:class:`casadi.Callback` objects declared with their
 sparsity, passed as ``jac_g`` and ``hess_lag``, writing into CasADi's buffers: building a DM
 from 30 000 values took 1-2 ms a call), and after every iteration into
@@ -430,12 +427,6 @@ class _Progress:
 #: (velocities at 1/3 of the start's, jerks at 1/27) 16-33. Measured in
 #: benchmarks/bench_optimizers.py.
 START_PUSH = (3.0, 1.5, 6.0)
-#: From the coarse problem's interpolated optimum (:mod:`robopath.optimize.coarse`), which is
-#: close to the optimum already, the starts and IPOPT's options in turn: a small stretch
-#: first, then the uniform start's. Measured on Example 1 (257-2049 knots, 32-96 coarse
-#: spans: iterations of the coarse and the whole run): x1.02 53-69; x1.1 57-85; with
-#: mu_init = 1e-2 or 1e-3 instead of IPOPT's 0.1, 57-155 and 57-263.
-WARM_STARTS = ((1.02, None), (3.0, None), (6.0, None))
 #: Where IPOPT converges from none of its starts, SLSQP refines its best point on problems of at
 #: most this many intervals (SLSQP's own limit).
 SLSQP_FALLBACK_UP_TO = SLSQP_MAX_INTERVALS
@@ -460,33 +451,13 @@ def run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings,
         return _run(ev, h0, lower, settings, fallback)
 
 
-def _coarse_start(ev, h: np.ndarray, lower: np.ndarray, settings: Settings):
-    """The start interpolated from the optimum on every k-th knot (:mod:`.coarse`), scaled to
-    feasibility, with the coarse run's iterations and knots; None on paths of at most
-    :data:`~robopath.optimize.coarse.COARSE_ABOVE` spans or where the coarse run fails."""
-    from .coarse import COARSE_ABOVE, coarse_problem, interpolate_timing
-
-    if len(ev.knots) - 1 <= COARSE_ABOVE:
-        return None
-    coarse, low, idx = coarse_problem(ev, lower)
-    out = _run(coarse, np.full(len(low), float(np.sum(h)) / len(low)), low, settings,
-               fallback=False, nested=True)
-    if not out.feasible or out.status != "converged":
-        return None
-    warm = np.maximum(interpolate_timing(ev.knots, idx, out.h, ev.boundary), lower)
-    scaled = scale_evaluated(ev, warm)
-    return None if scaled is None else (scaled[0], out.iterations or 0, len(idx))
-
-
 #: IPOPT's return statuses that mean a budget ran out (not a failure of the method).
 BUDGET_STATUSES = ("Maximum_Iterations_Exceeded", "Maximum_CpuTime_Exceeded",
                    "Maximum_WallTime_Exceeded")
 
 
 def _run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings,
-         fallback: bool, nested: bool = False) -> Outcome:
-    """:func:`run`'s work; ``nested``: the coarse problem of a long path's start (it
-    reports no intervals to the interrupt and has no coarse start of its own)."""
+         fallback: bool) -> Outcome:
     from .programme import SparseTiming
 
     scaled = scale_evaluated(ev, np.maximum(h0, lower))
@@ -509,35 +480,21 @@ def _run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings,
     else:
         start = scaled[0]
         outcome = Outcome(start)
-    starts = [(push, None) for push in START_PUSH]
-    iterations = 0
-    report = None if nested else (lambda h: _interrupt.report_best(h, "ipopt"))
-    if report is not None:
-        report(start)       # before the coarse run: a stop during it keeps the scaled start
+    report = (lambda h: _interrupt.report_best(h, "ipopt"))
+    report(start)
     nlp = SparseTiming(ev)
     check_sparse_memory(nlp.nnz + nlp.hess_nnz, nlp.m)   # before IPOPT allocates
     # The intervals keep the problem's lower bounds (eq. 4.17) inside IPOPT too.
     nlp.lbx[:nlp.m] = np.maximum(nlp.lbx[:nlp.m], lower)
-    # Intervals given one per interval (a multi-start's variations among them) are the start
-    # as given: the coarse start would make every variation the same.
-    given = isinstance(settings.initial, (list, tuple)) and len(settings.initial) > 1
-    warm = None if nested or prefix or given else _coarse_start(ev, start, lower, settings)
-    if warm is not None:
-        start, iterations, n_coarse = warm
-        starts = list(WARM_STARTS)
-        prefix += (f"started from the optimum on {n_coarse} of the {len(ev.knots)} knots "
-                   f"({iterations} iterations) interpolated; ")
-        if report is not None:
-            report(start)
     tried = []
     finished = []
     converged = False
     screened = []
-    for push, options in starts:
+    iterations = 0
+    for push in START_PUSH:
         res = solve_screened(nlp, nlp.point(np.maximum(start * push, lower)),
                              max_iterations=ITERATIONS_PER_START, best_h=report,
-                             options=options,
-                             screen_at=None if warm is None else nlp.point(start))
+                             screen_at=nlp.point(start))
         _interrupt.check()
         iterations += res["iterations"]
         screened.append(res["screened_out"])
@@ -556,8 +513,7 @@ def _run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings,
         tried.append("the result is the scaled start, not an optimum")
     if not converged and fallback and len(h) <= SLSQP_FALLBACK_UP_TO:
         # auto: IPOPT did not converge from any start: SLSQP from the best point it reached.
-        if report is not None:
-            report(h)
+        report(h)
         again = refine(ev, h, lower, Outcome(h))
         tried.append(f"auto then ran SLSQP from the best: {again.message}")
         ipopt_run = Outcome(h, True, status=status, message="; ".join(tried[:-1]))
@@ -578,8 +534,7 @@ def _run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings,
             break
         tightened += names
         res = solve_screened(nlp, res["x"], max_iterations=ITERATIONS_PER_START, best_h=report,
-                             options=RESOLVE_OPTIONS,
-                             screen_at=None if warm is None else res["x"])
+                             options=RESOLVE_OPTIONS, screen_at=res["x"])
         _interrupt.check()
         iterations += res["iterations"]
         tried.append(f"again with {', '.join(dict.fromkeys(names))} tightened: "
