@@ -80,7 +80,11 @@ def test_a_planners_thousand_waypoints_are_retimed(tmp_path):
     assert problem.n_intervals == 999
     result = plan(problem, method="ipopt")
     assert result.feasible
-    assert "started from the optimum on" in result.optimizer.message
+    assert "inequality rows were far from their bounds and checked at the result only" in \
+        result.optimizer.message
+    # Independent: the re-check's velocities hold the limits it was given, at every knot too.
+    v = np.gradient(result.joint_knots, result.spline.times, axis=0)
+    assert np.all(np.abs(v[1:-1]) <= np.radians(200) * 1.05)
 
 
 @pytest.mark.parametrize("setup, needle", [
