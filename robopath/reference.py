@@ -331,6 +331,13 @@ class CollocationProgramme:
             out[c] = (vals[:, c], du, dw, np.einsum("rj,rj->r", da[:, c], da_da))
         return out
 
+    def jacobian(self, x: np.ndarray):
+        """The Jacobian as a sparse matrix (ng, nx)."""
+        from scipy import sparse
+
+        _, vals = self.evaluate(x)
+        return sparse.csr_matrix((vals, (self.rows, self.cols)), shape=(self.ng, self.nx))
+
     def violation(self, g: np.ndarray) -> float:
         """The largest scaled violation of the row bounds."""
         return float(max(0.0, np.max(self.lbg - g, initial=0.0),

@@ -21,7 +21,7 @@ import json
 import numpy as np
 import pytest
 
-from conftest import CONFIGS, URDF, one_message, run
+from conftest import CONFIGS, URDF, one_message, rows_jacobian_fd, run
 from robopath.config import load_config
 from robopath.planner import build_problem, plan
 from robopath.reference import CollocationProgramme, JointPath, extrapolate, reference
@@ -50,17 +50,8 @@ def test_collocation_jacobian_is_its_rows_derivative(path):
     rng = np.random.default_rng(2)
     x = prog.start(7.0) + 0.01 * rng.standard_normal(prog.nx)
     x[prog.iu] = np.clip(x[prog.iu], path.s0, path.s1)
-    g, vals = prog.evaluate(x)
-    from scipy import sparse
-
-    jac = sparse.csc_matrix((vals, (prog.rows, prog.cols)), shape=(prog.ng, prog.nx)).toarray()
-    fd = np.empty_like(jac)
-    for i in range(prog.nx):
-        step = 1e-6 * max(1.0, abs(x[i]))
-        xp, xm = x.copy(), x.copy()
-        xp[i] += step
-        xm[i] -= step
-        fd[:, i] = (prog.evaluate(xp)[0] - prog.evaluate(xm)[0]) / (2 * step)
+    jac, fd = rows_jacobian_fd(prog, x, np.arange(prog.ng))
+    assert np.count_nonzero(jac) > 10 * prog.nx           # every row kind is in it
     np.testing.assert_allclose(jac, fd, rtol=1e-5, atol=1e-6)
 
 
