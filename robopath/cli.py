@@ -592,7 +592,8 @@ def _cmd_info(args: argparse.Namespace) -> int:
     from .robot.info import info_text
 
     offset = None if args.tip_offset is None else [p.strip() for p in args.tip_offset.split(",")]
-    if offset is not None and (len(offset) != 3 or not all(map(_NUMBER.fullmatch, offset))):
+    if offset is not None and (len(offset) != 3 or not all(map(_NUMBER.fullmatch, offset))
+                               or not all(math.isfinite(float(p)) for p in offset)):
         raise ConfigError(f"--tip-offset: expected X,Y,Z [m], got {args.tip_offset!r}",
                           args.tip_offset, field="--tip-offset")
     print(info_text(args.urdf, args.joints, args.plane, args.tip,
@@ -610,7 +611,7 @@ def _cmd_reference(args: argparse.Namespace) -> int:
     _check_writable(None, json_file)
     ref = command(args.config, args.rel_tol)
     if json_file is not None:
-        write_atomic(json_file, json.dumps(ref.to_dict(), indent=2) + "\n")
+        write_atomic(json_file, json.dumps(ref.to_dict(), indent=2, allow_nan=False) + "\n")
     if not args.quiet:
         print(reference_text(ref))
     return EXIT_OK

@@ -21,9 +21,11 @@ limited-memory Hessian.
 Limits hold at the nodes only, so ``T_N`` converges as the grid is refined (``N`` doubled from
 :data:`FIRST_NODES`, each grid started from the last one's optimum split in two, which meets
 the dynamics exactly), and the limit is estimated by Richardson extrapolation from the last
-three grids: ``T_N = T + C N^-p`` with ``p`` estimated from them. The error estimate is the
-change of the extrapolated value between the last two refinements (or, before three grids or
-where the differences do not shrink, the change of ``T_N`` itself). It stops when the estimate
+three grids: ``T_N = T + C N^-p`` with ``p`` estimated from them (at least
+:data:`MIN_ORDER`; else no extrapolation). The error estimate is the change of the
+extrapolated value between the last two refinements (or, before two extrapolations, the larger
+of the last change of ``T_N`` and the extrapolation's step). Fewer than two converged grids
+give no estimate (an error). It stops when the estimate
 is below ``rel_tol`` of ``T`` (4 significant digits by default) or the finest grid has
 :data:`MAX_NODES` intervals.
 
@@ -449,9 +451,10 @@ def reference(config, rel_tol: float = 5e-5, first_nodes: int = FIRST_NODES,
             est, p = extrapolate(Ts)
             history = history + [est] if p is not None else []
             # The change of the extrapolation between the last two grids, where both are
-            # extrapolations; else the change of T_N itself.
+            # extrapolations; else the larger of the last change of T_N and the
+            # extrapolation's own step from the finest T_N.
             error = abs(history[-1] - history[-2]) if len(history) >= 2 else \
-                abs(Ts[-1] - Ts[-2]) if len(Ts) >= 2 else np.inf
+                max(abs(Ts[-1] - Ts[-2]), abs(est - Ts[-1])) if len(Ts) >= 2 else np.inf
             prev = prog
         if (ok and error <= rel_tol * Ts[-1]) or nodes * 2 > max_nodes or not ok:
             break

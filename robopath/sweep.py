@@ -58,6 +58,8 @@ __all__ = ["Axis", "Sweep", "SweepCase", "SweepReport", "load_sweep", "run_sweep
 COLUMNS = ("total_time", "feasible", "binding", "path_deviation", "clearance", "seconds",
            "result", "error")
 _PATH_KEYS = {"robot.urdf", "robot.scara_dat", "path.points_file"}
+#: The keys that name the robot's own files (a sweep over one checks each case's robot).
+_ROBOT_FILE_KEYS = {"robot.urdf", "robot.scara_dat"}
 #: The config's file names: (section, key).
 _FILE_KEYS = (("robot", "urdf"), ("robot", "scara_dat"), ("path", "points_file"))
 _TOKEN = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)|\[(\d+)\]")
@@ -461,7 +463,7 @@ def load_sweep(path: str | Path, max_cases: int = MAX_CASES) -> Sweep:
                               "valid config: "
                               f"{err.message}", values, field=axis.key if axis else None,
                               file=str(path)) from None
-        if not any(a.key in _PATH_KEYS for a in axes):   # the base robot's file, every case
+        if not any(a.key in _ROBOT_FILE_KEYS for a in axes):   # the base robot, every case
             _check_robot(config, axes, values, robots, path)
 
     robots: dict[tuple, None] = {}

@@ -117,7 +117,7 @@ def _read_npy(rd: ConfigReader, path: Path) -> list[list[float]]:
     try:
         array = np.load(path, mmap_mode="r", allow_pickle=False)
     except (ValueError, EOFError) as err:   # an object array, not an NPY file, empty
-        raise rd.fail(FIELD, f"{path.name}: not a numeric NPY array ({err or 'empty'})",
+        raise rd.fail(FIELD, f"{path.name}: not a numeric NPY array ({str(err) or 'empty'})",
                       str(path)) from None
     if array.ndim != 2 or array.shape[1] == 0:
         raise rd.fail(FIELD, f"{path.name}: an array of shape {array.shape}; expected one row "

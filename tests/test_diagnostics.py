@@ -56,6 +56,9 @@ def test_info_takes_the_tip_and_its_offset(capsys):
     assert main(["info", "erd:ur5", "--tip-offset", "0,0"]) == 2
     assert capsys.readouterr().err.strip() == ("robopath: error: --tip-offset: expected X,Y,Z "
                                                "[m], got '0,0'")
+    assert main(["info", "erd:ur5", "--tip-offset", "1e999,0,0", "--json"]) == 2   # no Infinity
+    assert capsys.readouterr().err.strip() == ("robopath: error: --tip-offset: expected X,Y,Z "
+                                               "[m], got '1e999,0,0'")
 
 
 @pytest.mark.parametrize("intervals, words", [

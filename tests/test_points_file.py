@@ -82,9 +82,12 @@ def test_a_planners_thousand_waypoints_are_retimed(tmp_path):
     assert result.feasible
     assert "inequality rows were far from their bounds and checked at the result only" in \
         result.optimizer.message
-    # Independent: the re-check's velocities hold the limits it was given, at every knot too.
-    v = np.gradient(result.joint_knots, result.spline.times, axis=0)
-    assert np.all(np.abs(v[1:-1]) <= np.radians(200) * 1.05)
+    # Independent: the spline's jerk from its knot accelerations, (W_i+1 - W_i) / h_i, is at
+    # the limit that binds (3000 deg/s^3) and never beyond it.
+    W = result.spline.acc
+    jerk = np.abs(np.diff(W, axis=0) / np.asarray(result.intervals)[:, None])
+    assert jerk.max() == pytest.approx(np.radians(3000), rel=1e-3)
+    assert jerk.max() <= np.radians(3000) * (1 + 1e-9)
 
 
 @pytest.mark.parametrize("setup, needle", [

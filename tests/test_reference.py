@@ -228,3 +228,24 @@ def test_reference_refuses_a_joint_path(tmp_path, capsys):
     assert code == 2
     line = one_message(err)
     assert "path.curve: a joint path has no designed curve to follow" in line
+
+
+def test_one_grid_is_no_estimate():
+    with pytest.raises(Exception) as info:
+        reference(load_config(EXAMPLE1), first_nodes=32, max_nodes=32)
+    assert "converged on one grid only" in str(info.value)
+
+
+def test_plan_reference_refuses_before_planning(tmp_path, capsys, monkeypatch):
+    cfg = tmp_path / "c.toml"
+    cfg.write_text(example1_text().replace('curve = "bezier"', 'curve = "parabolic"'))
+    import robopath.planner as planner
+
+    def no_plan(*args, **kwargs):
+        raise AssertionError("planned before the reference refused")
+
+    monkeypatch.setattr(planner, "plan", no_plan)
+    out = tmp_path / "r.json"
+    code, _, err = run(capsys, "plan", cfg, "--reference", "--json", out)
+    assert code == 2 and "continuous in 1 derivative(s) only" in one_message(err)
+    assert not out.exists()

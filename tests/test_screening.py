@@ -98,3 +98,29 @@ def test_a_long_plan_screens_its_rows_and_keeps_its_T():
     assert "of the 4865 inequality rows were far from their bounds and checked at the result " \
            "only" in message and "solves" not in message
     assert result.optimizer.iterations <= 36
+
+
+def test_rows_added_round_by_round_and_the_shared_cap():
+    """Screened at a start stretched ten times (almost every row looks far from its bound),
+    IPOPT must add rows and solve again: the result holds every row and has the whole
+    programme's T. With the iterations used up while a left-out row is broken, the run is
+    never reported as converged."""
+    problem = problem_of(samples=33, tip_speed=0.15)
+    nlp = SparseTiming(problem.evaluator())
+    nlp.lbx[:nlp.m] = np.maximum(nlp.lbx[:nlp.m], problem.lower_bounds)
+    h = np.full(nlp.m, 6.0 / nlp.m)
+    x0 = nlp.point(h * 1.5)
+    whole = ipopt.solve(nlp, x0, max_iterations=300)
+    res = ipopt.solve_screened(nlp, x0, max_iterations=600, screen_at=nlp.point(h * 10))
+    assert res["solves"] > 1 and res["status"] == "Solve_Succeeded"
+    g, _ = nlp.evaluate(res["x"])
+    assert nlp.violation(g) <= 1e-8
+    assert float(np.sum(res["x"][:nlp.m])) == pytest.approx(float(np.sum(whole["x"][:nlp.m])),
+                                                          abs=1e-6)
+    first = ipopt.solve(nlp.screened(nlp.near(nlp.evaluate(nlp.point(h * 10))[0], 0.5)), x0,
+                        max_iterations=300)
+    capped = ipopt.solve_screened(nlp, x0, max_iterations=first["iterations"],
+                                  screen_at=nlp.point(h * 10))
+    g, _ = nlp.evaluate(capped["x"])
+    assert nlp.violation(g) > 1e-3                          # a left-out row is broken there
+    assert capped["solves"] == 1 and capped["status"] == "Maximum_Iterations_Exceeded"

@@ -614,11 +614,11 @@ def test_interrupted_ipopt_process_exits_cleanly(tmp_path):
         from test_sparse import problem_of
         from robopath.interrupt import run_interruptible
         from robopath.planner import plan
-        problem = problem_of(samples=800)
+        problem = problem_of(samples=2049)   # 2 s or more (800 knots: under one)
         def handler(signum, frame):
             raise KeyboardInterrupt
         signal.signal(signal.SIGALRM, handler)
-        signal.setitimer(signal.ITIMER_REAL, 1.0)
+        signal.setitimer(signal.ITIMER_REAL, 0.7)
         try:
             run_interruptible(lambda: plan(problem, method="ipopt"))
         except KeyboardInterrupt as err:

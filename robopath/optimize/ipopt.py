@@ -10,8 +10,8 @@ quasi-Newton alternative needed 14 to 350 iterations on Example 1.
 The start is the initial intervals scaled uniformly to the feasible boundary (as for SLSQP),
 then stretched by :data:`START_PUSH` (IPOPT, an interior-point method, is slow from a point
 where constraints are active). IPOPT solves for the rows near their bounds at the unstretched
-start only, and checks the others at its result (:func:`solve_screened`). CasADi calls back into Python for the constraint values with
-their Jacobian and for the Hessian (:class:`casadi.Callback` objects declared with their
+start only, and checks the others at its result (:func:`solve_screened`). CasADi calls back
+into Python for the constraint values with their Jacobian and for the Hessian (:class:`casadi.Callback` objects declared with their
 sparsity, passed as ``jac_g`` and ``hess_lag``, writing into CasADi's buffers: building a DM
 from 30 000 values took 1-2 ms a call), and after every iteration into
 :class:`_Progress`, which records the best feasible iterate (reported for an interrupted run)
@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import atexit
 import threading
+import time
 from contextlib import contextmanager
 
 import numpy as np
@@ -288,10 +289,10 @@ def solve(nlp, x0: np.ndarray, max_iterations: int | None = None, best_h=None,
     res = solver(x0=x0, lbx=nlp.lbx, ubx=nlp.ubx, lbg=nlp.lbg, ubg=nlp.ubg)
     stats = solver.stats()
     keep.clear()
-    for _, cand in sorted(progress.candidates, key=lambda c: c[0]):
-        # A screened programme's feasible iterates, best first: the first that holds every
-        # row of the whole one (evaluating the whole at each iterate cost 2 ms an iteration).
-        if whole.violation(whole.evaluate(cand, check=False)[0]) <= 1e-7:
+    for T, cand in progress.candidates:
+        # A screened programme's feasible iterates not checked during the run, best first:
+        # the first that holds every row of the whole one and improves on the best checked.
+        if T < progress.best_T and whole.violation(whole.evaluate(cand, check=False)[0]) <= 1e-7:
             progress.best = cand
             if best_h is not None:
                 best_h(cand[:nlp.m].copy())
@@ -306,7 +307,8 @@ def solve(nlp, x0: np.ndarray, max_iterations: int | None = None, best_h=None,
 #: (:func:`solve_screened`). On Example 1 at 1025 knots, 1370 of 19457 inequality rows are
 #: within 0.5 of a bound at the optimum, all the jerk's and position's.
 SCREEN_MARGIN = 0.5
-#: Solves with more rows added, at most, before the whole programme is solved.
+#: Screened solves, at most (the first and those with rows added), before the whole programme
+#: is solved.
 SCREEN_ROUNDS = 4
 #: IPOPT's options when it solves again from its own result with rows added.
 RESOLVE_OPTIONS = {"mu_init": 1e-5, "bound_push": 1e-5, "bound_frac": 1e-5}
@@ -320,8 +322,9 @@ def solve_screened(nlp, x0: np.ndarray, max_iterations: int | None = None, best_
     the optimum, before any stretch) are solved for, from ``x0``; at the result every row of
     ``nlp`` is evaluated, and where one left out breaks its bound (by more than IPOPT's
     ``constr_viol_tol``) the rows near a bound there are added and IPOPT solves again from its
-    result, at most :data:`SCREEN_ROUNDS` times before it solves the whole programme; the
-    solves share ``max_iterations``. At a converged result every row holds as it would
+    result: at most :data:`SCREEN_ROUNDS` screened solves, then the whole programme; the
+    solves share ``max_iterations`` (a screened result that breaks a left-out row when they
+    are used up is reported as ``Maximum_Iterations_Exceeded``, never as converged). At a converged result every row holds as it would
     without screening (a stopped run's point is made feasible and re-checked by the caller);
     the linear algebra and the callbacks work on the rows kept only (the KKT system of
     Example 1 at 1025 knots shrinks from 44 000 to 8 000 unknowns). Without ``screen_at`` the
@@ -347,18 +350,28 @@ def solve_screened(nlp, x0: np.ndarray, max_iterations: int | None = None, best_
             nlp.evaluations += sub.evaluations
         iterations += res["iterations"]
         res["screened_out"], res["solves"] = sub.screened_out, round_ + 1
-        if res["stopped"] or sub is nlp or (left is not None and iterations >= max_iterations):
+        if res["stopped"] or sub is nlp:
             break
         g, _ = nlp.evaluate(res["x"], check=False)
         with np.errstate(invalid="ignore"):
             broken = ~keep & ((g > nlp.ubg + tol) | (g < nlp.lbg - tol))
         if not broken.any():
             break
+        if left is not None and iterations >= max_iterations:
+            res["status"] = "Maximum_Iterations_Exceeded"     # a left-out row is broken
+            break
         keep |= nlp.near(g, SCREEN_MARGIN)
         x = res["x"]
         options = {**(options or {}), **RESOLVE_OPTIONS}
     res["iterations"] = iterations
     return res
+
+
+#: A screened programme's feasible iterate that improves on the best is checked on every row
+#: of the whole programme at once if none was in this long [s] (evaluating the whole cost 2 ms
+#: at 1025 knots), else kept, with at most this many others, for the check at the end.
+CHECK_WHOLE_EVERY = 0.2
+MAX_CANDIDATES = 8
 
 
 class _Progress:
@@ -371,6 +384,7 @@ class _Progress:
                 self.best = None
                 self.best_T = np.inf
                 self.candidates: list = []
+                self.checked_at = -np.inf
                 self.stopped = False
                 self.construct("robopath_progress", {})
 
@@ -400,14 +414,21 @@ class _Progress:
                 x = np.asarray(arg[0]).reshape(-1)
                 g = np.asarray(arg[2]).reshape(-1)
                 T = float(np.sum(x[:nlp.m]))
-                if (whole is not None or T < self.best_T) and nlp.violation(g) <= 1e-7 and \
+                if T < self.best_T and nlp.violation(g) <= 1e-7 and \
                         np.all(x >= nlp.lbx - 1e-9) and np.all(x <= nlp.ubx + 1e-9):
-                    if whole is not None:       # every one checked on every row at the end
-                        self.candidates.append((T, x.copy()))
-                    else:
+                    now = time.perf_counter()
+                    if whole is not None and now - self.checked_at < CHECK_WHOLE_EVERY:
+                        # Checked on every row at the end (the best few only).
+                        self.candidates = sorted(self.candidates + [(T, x.copy())],
+                                                 key=lambda c: c[0])[:MAX_CANDIDATES]
+                    elif whole is None or whole.violation(
+                            whole.evaluate(x, check=False)[0]) <= 1e-7:
+                        self.checked_at = now
                         self.best, self.best_T = x.copy(), T
                         if best_h is not None:
                             best_h(x[:nlp.m].copy())
+                    else:
+                        self.checked_at = now
                 try:
                     _interrupt.check()
                     if _state["exiting"]:
