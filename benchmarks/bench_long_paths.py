@@ -23,7 +23,6 @@ within one run.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import os
 import time
 
@@ -60,15 +59,26 @@ def toppra_time(problem, grid: int = 1000, scheme: int = 1):
     """TOPP-RA on the designed curve's dense IK with the problem's velocity, acceleration and
     torque limits: (T, seconds, peak jerk per joint [rad/s^3]). ``scheme``: TOPP-RA's
     discretisation, 1 interpolation (its default), 0 collocation."""
+    curve, robot = problem.curve, problem.robot
+    s0, s1 = curve.path_interval
+    ss = np.linspace(s0, s1, grid + 1)
+    qs = robot.inverse_kinematics(curve(ss), elbow=problem.config.robot.elbow)
+    T, seconds, traj = toppra_run(problem, ss, qs, scheme)
+    tt = np.linspace(0, traj.duration, int(traj.duration * 1000) + 1)
+    acc = traj(tt, 2)
+    jerk = np.abs(np.diff(acc, axis=0) / np.diff(tt)[:, None]).max(axis=0)
+    return float(traj.duration), seconds, jerk
+
+
+def toppra_run(problem, ss: np.ndarray, qs: np.ndarray, scheme: int = 1):
+    """TOPP-RA on joint waypoints ``qs`` at path parameters ``ss`` with the problem's velocity,
+    acceleration and (where limited) torque limits: (T [s], its time [s], its trajectory)."""
     import toppra as ta
     import toppra.algorithm as algo
     import toppra.constraint as constraint
 
     ta.setup_logging("WARNING")
-    curve, robot, lim = problem.curve, problem.robot, problem.limits
-    s0, s1 = curve.path_interval
-    ss = np.linspace(s0, s1, grid + 1)
-    qs = robot.inverse_kinematics(curve(ss), elbow=problem.config.robot.elbow)
+    robot, lim = problem.robot, problem.limits
 
     def pairs(name):
         lo, up = lim.bounds_arrays(name, robot.n_joints)
@@ -78,17 +88,14 @@ def toppra_time(problem, grid: int = 1000, scheme: int = 1):
     path = ta.SplineInterpolator(ss, qs)
     cons = [constraint.JointVelocityConstraint(pairs("velocity")),
             constraint.JointAccelerationConstraint(pairs("acceleration"),
-                                                   discretization_scheme=scheme),
-            constraint.JointTorqueConstraint(lambda q, qd, qdd: robot.torques(q, qd, qdd),
-                                             pairs("torque"), np.zeros(robot.n_joints),
-                                             discretization_scheme=scheme)]
+                                                   discretization_scheme=scheme)]
+    if np.any(np.isfinite(pairs("torque"))):
+        cons.append(constraint.JointTorqueConstraint(
+            lambda q, qd, qdd: robot.torques(q, qd, qdd), pairs("torque"),
+            np.zeros(robot.n_joints), discretization_scheme=scheme))
     inst = algo.TOPPRA(cons, path, gridpoints=ss, parametrizer="ParametrizeConstAccel")
     traj = inst.compute_trajectory(0, 0)
-    seconds = time.perf_counter() - t0
-    tt = np.linspace(0, traj.duration, int(traj.duration * 1000) + 1)
-    acc = traj(tt, 2)
-    jerk = np.abs(np.diff(acc, axis=0) / np.diff(tt)[:, None]).max(axis=0)
-    return float(traj.duration), seconds, jerk
+    return float(traj.duration), time.perf_counter() - t0, traj
 
 
 def main() -> None:

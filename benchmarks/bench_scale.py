@@ -76,31 +76,13 @@ def timed_plan(cfg):
     return seconds, result, problem, log.solves
 
 
-def toppra_on(qs: np.ndarray, ss: np.ndarray, problem, torque: bool = True):
+def toppra_on(qs: np.ndarray, ss: np.ndarray, problem):
     """TOPP-RA on joint waypoints ``qs`` at parameters ``ss`` with the problem's velocity,
     acceleration (and torque) limits: (T, seconds)."""
-    import toppra as ta
-    import toppra.algorithm as algo
-    import toppra.constraint as constraint
+    from bench_long_paths import toppra_run   # this folder is the script's
 
-    ta.setup_logging("WARNING")
-    lim, robot = problem.limits, problem.robot
-
-    def pairs(name):
-        lo, up = lim.bounds_arrays(name, robot.n_joints)
-        return np.stack([lo, up], axis=1)
-
-    t0 = time.perf_counter()
-    path = ta.SplineInterpolator(ss, qs)
-    cons = [constraint.JointVelocityConstraint(pairs("velocity")),
-            constraint.JointAccelerationConstraint(pairs("acceleration"))]
-    if torque and np.any(np.isfinite(pairs("torque"))):
-        cons.append(constraint.JointTorqueConstraint(
-            lambda q, qd, qdd: robot.torques(q, qd, qdd), pairs("torque"),
-            np.zeros(robot.n_joints)))
-    traj = algo.TOPPRA(cons, path, gridpoints=ss,
-                       parametrizer="ParametrizeConstAccel").compute_trajectory(0, 0)
-    return float(traj.duration), time.perf_counter() - t0
+    T, seconds, _ = toppra_run(problem, ss, qs)
+    return T, seconds
 
 
 def example1(n: int):
