@@ -410,13 +410,14 @@ def _write_interrupted(err: KeyboardInterrupt, problem, out: Path | None,
                          f"written to {where} with \"interrupted\": true")
 
 
-def _plan_progress(quiet: bool, token) -> contextlib.AbstractContextManager:
-    """A long plan's progress on stderr (:mod:`robopath.progress`), unless ``quiet``."""
+def _plan_progress(quiet: bool, token, command: str = "plan") -> contextlib.AbstractContextManager:
+    """A long plan's (or estimate's) progress on stderr (:mod:`robopath.progress`), unless
+    ``quiet``."""
     if quiet:
         return contextlib.nullcontext()
     from .progress import Progress
 
-    return Progress("plan", status=token.status)
+    return Progress(command, status=token.status)
 
 
 def _cmd_check(args: argparse.Namespace) -> int:
@@ -607,9 +608,13 @@ def _cmd_reference(args: argparse.Namespace) -> int:
     from .output.atomic import write_atomic
     from .reference import command, reference_text
 
+    from .interrupt import StopToken
+
     json_file = Path(args.json) if args.json else None
     _check_writable(None, json_file)
-    ref = command(args.config, args.rel_tol)
+    token = StopToken()
+    with _plan_progress(args.quiet, token, "reference"):
+        ref = command(args.config, args.rel_tol, token)
     if json_file is not None:
         write_atomic(json_file, json.dumps(ref.to_dict(), indent=2, allow_nan=False) + "\n")
     if not args.quiet:

@@ -193,14 +193,15 @@ class StopToken(threading.Event):
 
 
 def doing(stage: str | None = None, method: str | None = None,
-          knots: int | None = None) -> None:
+          knots: int | None = None, evaluations: int | None = None) -> None:
     """Say what this thread's run is doing now (for the progress display; ignored outside
     :func:`run_interruptible`). Only the fields given change.
 
     Args:
         stage: the stage, e.g. ``"knot selection round 2"``.
         method: the optimiser starting now.
-        knots: the knots of the problem it optimises.
+        knots: the knots of the problem it optimises (0: none).
+        evaluations: the count of evaluations from now (0: a new count).
     """
     token = getattr(_local, "token", None)
     if token is not None:
@@ -210,6 +211,8 @@ def doing(stage: str | None = None, method: str | None = None,
             token.running = method
         if knots is not None:
             token.knots = int(knots)
+        if evaluations is not None:
+            token.evaluations = int(evaluations)
 
 
 def begin(problem, method: str | None = None) -> None:

@@ -426,14 +426,20 @@ def reference(config, rel_tol: float = 5e-5, first_nodes: int = FIRST_NODES,
     t0 = time.perf_counter()
     if not isinstance(config, Config):
         config = load_config(config)
+    _interrupt.doing(stage="the curve's IK at 4097 parameters")
     path = JointPath(config)
+    _interrupt.doing(stage="the start, a plan on 65 knots")
     timing, T0 = _plan_timing(config)
+    _interrupt.begin(None)      # the start plan's best T, knots and count are not the estimate's
+    _interrupt.doing(knots=0, evaluations=0)
     levels: list[ReferenceLevel] = []
     nodes, x, prev = int(first_nodes), None, None
     Ts: list[float] = []
     history: list[float] = []       # the extrapolations made
     error, p = np.inf, None
     while True:
+        _interrupt.doing(stage=f"grid {len(levels) + 1}, {nodes} intervals" + (
+            f", T_N = {levels[-1].T:.5f} s so far" if levels else ""), method="ipopt")
         prog = CollocationProgramme(path, nodes)
         x0 = prog.start(T0, timing) if x is None else prev.refined(x)
         t1 = time.perf_counter()
@@ -510,9 +516,10 @@ def attach(result, ref: Reference) -> None:
                         "ratio": result.total_time / ref.T}
 
 
-def command(config_file: str, rel_tol: str | None) -> Reference:
+def command(config_file: str, rel_tol: str | None, token=None) -> Reference:
     """``robopath reference``'s estimate: ``--rel-tol`` checked (exit 2 naming it), the config
-    read, the estimate made (Ctrl-C and SIGTERM stop it)."""
+    read, the estimate made (Ctrl-C and SIGTERM stop it; ``token``: a
+    :class:`~robopath.interrupt.StopToken` for the progress display)."""
     import math
 
     from .config import load_config
@@ -528,4 +535,4 @@ def command(config_file: str, rel_tol: str | None) -> Reference:
             raise ConfigError(f"--rel-tol: expected a number in (0, 0.1), got {rel_tol!r}",
                               rel_tol, field="--rel-tol")
     config = load_config(config_file)
-    return run_interruptible(lambda: reference(config, rel_tol=tol))
+    return run_interruptible(lambda: reference(config, rel_tol=tol), token=token)

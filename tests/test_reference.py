@@ -249,3 +249,27 @@ def test_plan_reference_refuses_before_planning(tmp_path, capsys, monkeypatch):
     code, _, err = run(capsys, "plan", cfg, "--reference", "--json", out)
     assert code == 2 and "continuous in 1 derivative(s) only" in one_message(err)
     assert not out.exists()
+
+
+@pytest.mark.parametrize("sig, code", [("SIGINT", 130), ("SIGTERM", 143)])
+def test_reference_shows_its_grids_and_stops_at_a_signal(tmp_path, sig, code):
+    """On a pipe the estimate says which grid it solves; a signal during a grid ends it with
+    the signal's exit code within a second of CPU, one line besides the progress lines, no
+    JSON written."""
+    import signal as signals
+
+    from conftest import Running
+
+    out = tmp_path / "ref.json"
+    run = Running(["reference", EXAMPLE1, "--json", out], cwd=tmp_path)
+    try:
+        line = run.wait_for(r"robopath: reference: grid 2, 128 intervals, T_N = 5\.8259")
+        run.signal(getattr(signals, sig), group=sig == "SIGINT")
+        assert run.finish() == code
+    finally:
+        run.kill()
+    run.assert_stopped_in_time()
+    assert "ipopt" in line
+    others = [ln for ln in run.err_lines if not ln.startswith("robopath: reference: ")]
+    assert len(others) == 1 and "Traceback" not in run.stderr, run.stderr
+    assert not out.exists()
