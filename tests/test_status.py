@@ -164,20 +164,20 @@ def test_time_limit_stops_the_pattern_search_with_its_best_point(optimum):
 
 
 def test_time_limit_bounds_ipopt_and_the_config_key(tmp_path, optimum):
-    """A 513-knot IPOPT plan (seconds) under a 0.3 s limit from the config file: stopped at
-    its first iterations with the best feasible iterate (or its scaled start, found in tens of
-    milliseconds)."""
+    """A 2049-knot IPOPT plan (2 s; 513 knots now plan in about 0.3 s) under a 0.3 s limit
+    from the config file: stopped at its first iterations with the best feasible iterate (or
+    its scaled start, found in tens of milliseconds)."""
     text = EXAMPLE1.read_text().replace('method = "hooke-jeeves"',
                                         'method = "ipopt"\ntime_limit = 0.3')
     text = text.replace('"../urdf/scara.urdf"', repr(str(EXAMPLE1.parent.parent / "urdf" /
                                                          "scara.urdf")).replace("'", '"'))
-    text = text.replace("samples = 9", "samples = 513")
+    text = text.replace("samples = 9", "samples = 2049")
     cfg = tmp_path / "long.toml"
     cfg.write_text(text)
     r = rp.plan(str(cfg))
     d = r.to_dict()["optimizer"]
     assert d["status"] == "budget" and "optimizer.time_limit = 0.3 s" in d["message"]
-    # Far from the optimum (9 knots: 5.855 s; 513 knots lie on the same curve, within 1 %).
+    # Far from the optimum (9 knots: 5.855 s; 2049 knots lie on the same curve, within 1 %).
     assert r.feasible and r.total_time > 1.05 * optimum
     assert d["seconds"] < 0.3 + 3.0
 
