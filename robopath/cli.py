@@ -321,7 +321,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         estimate = run_interruptible(lambda: reference(problem.config))
     token = StopToken()      # what the plan is doing, for the progress display
     try:
-        with _plan_progress(args.quiet, token):
+        with _progress(args.quiet, token):
             result = run_interruptible(lambda: plan(problem), token=token)
     except KeyboardInterrupt as err:
         _write_interrupted(err, problem, out, json_file)
@@ -410,7 +410,7 @@ def _write_interrupted(err: KeyboardInterrupt, problem, out: Path | None,
                          f"written to {where} with \"interrupted\": true")
 
 
-def _plan_progress(quiet: bool, token, command: str = "plan") -> contextlib.AbstractContextManager:
+def _progress(quiet: bool, token, command: str = "plan") -> contextlib.AbstractContextManager:
     """A long plan's (or estimate's) progress on stderr (:mod:`robopath.progress`), unless
     ``quiet``."""
     if quiet:
@@ -613,7 +613,7 @@ def _cmd_reference(args: argparse.Namespace) -> int:
     json_file = Path(args.json) if args.json else None
     _check_writable(None, json_file)
     token = StopToken()
-    with _plan_progress(args.quiet, token, "reference"):
+    with _progress(args.quiet, token, "reference"):
         ref = command(args.config, args.rel_tol, token)
     if json_file is not None:
         write_atomic(json_file, json.dumps(ref.to_dict(), indent=2, allow_nan=False) + "\n")

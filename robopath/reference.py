@@ -46,6 +46,7 @@ import numpy as np
 from . import interrupt as _interrupt
 from .constraints import limit_scale
 from .exceptions import ConfigError, OptimizerError
+from .optimize.programme import SparseTiming
 
 __all__ = ["reference", "attach", "command", "reference_text", "Reference", "ReferenceLevel",
            "JointPath", "CollocationProgramme",
@@ -82,6 +83,7 @@ class JointPath:
     def __init__(self, config) -> None:
         from scipy.interpolate import make_interp_spline
 
+        from .curves import make_curve
         from .planner import build_problem
 
         pc = config.path
@@ -90,8 +92,6 @@ class JointPath:
                           "reference needs a Cartesian curve)", pc.curve)
         dense = dataclasses.replace(config, path=dataclasses.replace(pc, max_deviation=None,
                                                                      samples=DENSE_KNOTS))
-        from .curves import make_curve
-
         curve = make_curve(pc.curve, pc.points, order=pc.order)
         if curve.continuity < 2:
             raise _refuse(config, f"a {pc.curve} curve is continuous in {curve.continuity} "
@@ -102,9 +102,8 @@ class JointPath:
         params = np.linspace(s0, s1, DENSE_KNOTS)
         self.problem = build_problem(dense, knot_params=params)
         self.s0, self.s1 = float(s0), float(s1)
-        self._spline = make_interp_spline(params, self.problem.joint_knots, k=5)
-        self._derivatives = [self._spline.derivative(d) if d else self._spline
-                             for d in range(5)]
+        spline = make_interp_spline(params, self.problem.joint_knots, k=5)
+        self._derivatives = [spline.derivative(d) if d else spline for d in range(5)]
 
     def __call__(self, u: np.ndarray, order: int = 0) -> np.ndarray:
         """``d^order q / du^order`` at ``u`` (k,): (k, J) [rad, m per unit of u^order];
@@ -333,17 +332,9 @@ class CollocationProgramme:
             out[c] = (vals[:, c], du, dw, np.einsum("rj,rj->r", da[:, c], da_da))
         return out
 
-    def jacobian(self, x: np.ndarray):
-        """The Jacobian as a sparse matrix (ng, nx)."""
-        from scipy import sparse
-
-        _, vals = self.evaluate(x)
-        return sparse.csr_matrix((vals, (self.rows, self.cols)), shape=(self.ng, self.nx))
-
-    def violation(self, g: np.ndarray) -> float:
-        """The largest scaled violation of the row bounds."""
-        return float(max(0.0, np.max(self.lbg - g, initial=0.0),
-                         np.max(g - self.ubg, initial=0.0)))
+    #: The same Jacobian matrix and row violation as the sparse optimiser's programme.
+    jacobian = SparseTiming.jacobian
+    violation = SparseTiming.violation
 
 
 @dataclass

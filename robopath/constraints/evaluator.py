@@ -84,7 +84,6 @@ class ConstraintEvaluator:
         self.boundary = boundary
         self.n_joints = self.knots.shape[1]
         self.exact = [f for f in families() if not f.sampled]
-        self.limited_only = bool(limited_only)
         self.sampled = [f for f in families() if f.sampled and f.active(robot, limits) and
                         (f.limited(limits) or not limited_only)] if robot is not None else []
         self.bounds = {f.name: f.bounds(limits, self.n_joints) for f in families()}

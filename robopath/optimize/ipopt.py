@@ -11,9 +11,10 @@ The start is the initial intervals scaled uniformly to the feasible boundary (as
 then stretched by :data:`START_PUSH` (IPOPT, an interior-point method, is slow from a point
 where constraints are active). IPOPT solves for the rows near their bounds at the unstretched
 start only, and checks the others at its result (:func:`solve_screened`). CasADi calls back
-into Python for the constraint values with their Jacobian and for the Hessian (:class:`casadi.Callback` objects declared with their
-sparsity, passed as ``jac_g`` and ``hess_lag``, writing into CasADi's buffers: building a DM
-from 30 000 values took 1-2 ms a call), and after every iteration into
+into Python for the constraint values with their Jacobian and for the Hessian
+(:class:`casadi.Callback` objects declared with their sparsity, passed as ``jac_g`` and
+``hess_lag``, writing into CasADi's buffers: building a DM from 30 000 values took 1-2 ms a
+call), and after every iteration into
 :class:`_Progress`, which records the best feasible iterate (reported for an interrupted run)
 and asks IPOPT to stop when the run is interrupted (IPOPT itself ignores SIGINT).
 
@@ -292,10 +293,8 @@ def solve(nlp, x0: np.ndarray, max_iterations: int | None = None, best_h=None,
     for T, cand in progress.candidates:
         # A screened programme's feasible iterates not checked during the run, best first:
         # the first that holds every row of the whole one and improves on the best checked.
-        if T < progress.best_T and whole.violation(whole.evaluate(cand, check=False)[0]) <= 1e-7:
-            progress.best = cand
-            if best_h is not None:
-                best_h(cand[:nlp.m].copy())
+        if T < progress.best_T and whole.holds(cand, check=False):
+            progress.adopt(cand, T)
             break
     return {"x": np.asarray(res["x"]).reshape(-1), "status": str(stats.get("return_status")),
             "iterations": int(stats.get("iter_count", 0)), "best": progress.best,
@@ -324,11 +323,11 @@ def solve_screened(nlp, x0: np.ndarray, max_iterations: int | None = None, best_
     ``constr_viol_tol``) the rows near a bound there are added and IPOPT solves again from its
     result: at most :data:`SCREEN_ROUNDS` screened solves, then the whole programme; the
     solves share ``max_iterations`` (a screened result that breaks a left-out row when they
-    are used up is reported as ``Maximum_Iterations_Exceeded``, never as converged). At a converged result every row holds as it would
-    without screening (a stopped run's point is made feasible and re-checked by the caller);
-    the linear algebra and the callbacks work on the rows kept only (the KKT system of
-    Example 1 at 1025 knots shrinks from 44 000 to 8 000 unknowns). Without ``screen_at`` the
-    whole programme is solved.
+    are used up is reported as ``Maximum_Iterations_Exceeded``, never as converged). At a
+    converged result every row holds as it would without screening (a stopped run's point is
+    made feasible and re-checked by the caller); the linear algebra and the callbacks work on
+    the rows kept only (the KKT system of Example 1 at 1025 knots shrinks from 44 000 to 8 000
+    unknowns). Without ``screen_at`` the whole programme is solved.
 
     Returns:
         :func:`solve`'s dictionary, its iterations summed over the solves, and
@@ -388,6 +387,12 @@ class _Progress:
                 self.stopped = False
                 self.construct("robopath_progress", {})
 
+            def adopt(self, x: np.ndarray, T: float) -> None:
+                """``x`` (T [s]) is the best feasible iterate: kept and reported."""
+                self.best, self.best_T = x, T
+                if best_h is not None:
+                    best_h(x[:nlp.m].copy())
+
             def get_n_in(self) -> int:
                 return ca.nlpsol_n_out()
 
@@ -421,14 +426,10 @@ class _Progress:
                         # Checked on every row at the end (the best few only).
                         self.candidates = sorted(self.candidates + [(T, x.copy())],
                                                  key=lambda c: c[0])[:MAX_CANDIDATES]
-                    elif whole is None or whole.violation(
-                            whole.evaluate(x, check=False)[0]) <= 1e-7:
-                        self.checked_at = now
-                        self.best, self.best_T = x.copy(), T
-                        if best_h is not None:
-                            best_h(x[:nlp.m].copy())
                     else:
                         self.checked_at = now
+                        if whole is None or whole.holds(x, check=False):
+                            self.adopt(x.copy(), T)
                 try:
                     _interrupt.check()
                     if _state["exiting"]:
@@ -510,7 +511,7 @@ def _run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings,
     tried = []
     finished = []
     converged = False
-    screened = []
+    screened_out = 0
     iterations = 0
     for push in START_PUSH:
         res = solve_screened(nlp, nlp.point(np.maximum(start * push, lower)),
@@ -518,7 +519,7 @@ def _run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings,
                              screen_at=nlp.point(start))
         _interrupt.check()
         iterations += res["iterations"]
-        screened.append(res["screened_out"])
+        screened_out = res["screened_out"]
         tried.append(f"x{push:g}: {res['status']}, {res['iterations']} iterations" +
                      (f" in {res['solves']} solves" if res["solves"] > 1 else ""))
         finished.append((_finish(ev, nlp, start, lower, res), res))
@@ -566,8 +567,8 @@ def _run(ev, h0: np.ndarray, lower: np.ndarray, settings: Settings,
     outcome.iterations = iterations
     outcome.evaluations = (outcome.evaluations or 0) + nlp.evaluations
     notes = "; ".join(f"{k}: {v}" for k, v in nlp.derivative_notes.items())
-    if screened and screened[-1]:
-        tried.append(f"{screened[-1]} of the {nlp.ng - nlp.n_eq} inequality rows were far "
+    if screened_out:
+        tried.append(f"{screened_out} of the {nlp.ng - nlp.n_eq} inequality rows were far "
                      "from their bounds and checked at the result only")
     outcome.message = prefix + "IPOPT from the scaled start " + "; ".join(tried) + \
         (f" (derivatives: {notes})" if notes else "")
@@ -587,7 +588,7 @@ def _finish(ev, nlp, start: np.ndarray, lower: np.ndarray, res: dict) -> np.ndar
     else the start): its final point, or where that breaks the programme's rows its best
     feasible iterate too, whichever is the better."""
     out = make_feasible(ev, start, np.maximum(res["x"][:nlp.m], lower))
-    if res["best"] is not None and nlp.violation(nlp.evaluate(res["x"])[0]) > 1e-7:
+    if res["best"] is not None and not nlp.holds(res["x"]):
         alt = make_feasible(ev, start, np.maximum(res["best"][:nlp.m], lower))
         if np.sum(alt) < np.sum(out):
             out = alt

@@ -222,8 +222,6 @@ class SparseTiming:
                           np.full(r, lo[c] / scale[c]), np.full(r, up[c] / scale[c]),
                           scale=scale[c], family=fam, column=offset + c, grid=np.arange(r))
             offset += width
-        self._sampled_columns = sorted({b["column"] for b in self.blocks
-                                        if b["kind"] == "sampled"})
         self.screened_out = 0
         self.evaluations = 0
         self._finalise()
@@ -249,6 +247,7 @@ class SparseTiming:
         # The sampled rows' grid points (all of them, or those screened in), and each sampled
         # block's rows among them.
         sampled = [b for b in blocks if b["kind"] == "sampled"]
+        self._sampled_columns = sorted({b["column"] for b in sampled})
         self.grid_used = np.unique(np.concatenate([b["grid"] for b in sampled])) if sampled \
             else np.zeros(0, dtype=int)
         for b in sampled:
@@ -305,7 +304,6 @@ class SparseTiming:
             out.blocks.append(nb)
         out.screened_out = int(self.ng - keep.sum())
         out.evaluations = 0
-        out._sampled_columns = sorted({b["column"] for b in out.blocks if b["kind"] == "sampled"})
         out._finalise()
         return out
 
@@ -604,6 +602,10 @@ class SparseTiming:
     def violation(self, g: np.ndarray) -> float:
         """The largest scaled violation of the row bounds (0 when every row holds)."""
         return float(max(0.0, np.max(self.lbg - g, initial=0.0), np.max(g - self.ubg, initial=0.0)))
+
+    def holds(self, x: np.ndarray, tol: float = 1e-7, check: bool = True) -> bool:
+        """Whether every row holds at ``x`` to ``tol`` (scaled; ``check``: as :meth:`evaluate`)."""
+        return self.violation(self.evaluate(x, check=check)[0]) <= tol
 
     def reduced(self, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The inequality rows as functions of the intervals alone, and their exact derivative.
