@@ -329,13 +329,14 @@ def test_live_viewer_frames_the_path(result, cache, tmp_path):
         ws = "ws://" + server.web_url.split("//", 1)[1].split("/", 1)[0] + "/"
         seen["ws"] = asyncio.run(_websocket_scene(ws, quiet=3.0))  # the camera comes last
         # The page gets the scene over its websocket, outside Chromium's virtual time: a loaded
-        # machine may dump the page before it has arrived, so try again (a fresh page each time).
-        for attempt in range(3):
+        # machine may dump the page before it has arrived, so try again (a fresh page each time,
+        # with a longer budget: 1.5 s failed three times in a row once in a full suite run).
+        for attempt in range(5):
             if CHROMIUM is None:
                 break
             seen["dom"] = _run_browsers([_chromium_args(
-                tmp_path / f"profile-{attempt}", "--virtual-time-budget=1500", "--dump-dom",
-                server.web_url)])[0]
+                tmp_path / f"profile-{attempt}", f"--virtual-time-budget={1500 * (attempt + 1)}",
+                "--dump-dom", server.web_url)])[0]
             if "data-robopath-view=" in seen["dom"]:
                 break
 
